@@ -113,6 +113,10 @@ pub enum Variable {
     KeyDistance,
     /// Key outside the database hull.
     OutsideHull,
+    /// Wind component against the direction of flight at the source height (positive =
+    /// headwind), m/s: the natural pair of [`Variable::Crosswind`]; the air-relative speed
+    /// of the rotor is the ground speed plus it.
+    Headwind,
 }
 
 impl Variable {

@@ -27,6 +27,9 @@ impl Effect for WindTrim {
             acts_through: vec![
                 Variable::WindSpeed,
                 Variable::Crosswind,
+                // The air-relative speed is the ground speed plus the headwind, so mu (and
+                // in descent alpha_TPP) move with the headwind component first.
+                Variable::Headwind,
                 Variable::AlphaTpp,
                 Variable::AdvanceRatio,
                 Variable::Airspeed,

@@ -78,6 +78,11 @@ pub struct AttributionOptions {
     pub min_fraction: f64,
     /// ... and exceeds the largest permutation fraction by at least this (default 0.01).
     pub min_margin: f64,
+    /// Parsimony between nested variables (default 0.8): a significant variable that is a
+    /// function of a finer categorical one (ground type and microphone height are functions
+    /// of the microphone id) is ranked before it when it explains at least this fraction of
+    /// the finer one's share; the finer one is then reported as its refinement.
+    pub parsimony: f64,
 }
 
 impl Default for AttributionOptions {
@@ -91,6 +96,7 @@ impl Default for AttributionOptions {
             max_samples: 200_000,
             min_fraction: 0.02,
             min_margin: 0.01,
+            parsimony: 0.8,
         }
     }
 }
@@ -133,8 +139,30 @@ pub struct VariableAttribution {
     pub effects: Vec<String>,
     /// A sentence for the report (which effects, or that none acts through it).
     pub note: String,
+    /// The finer categorical variables this one is a function of on the samples used
+    /// (ground type and microphone height: `["microphone"]`).
+    pub nested_in: Vec<String>,
+    /// Set on a finer variable when the parsimony rule ranked a coarser variable nested in
+    /// it before it: that variable's name (this one is then its refinement).
+    pub refinement_of: Option<String>,
+    /// Cross-validated fraction explained beyond the top variable: joint cells (top x this)
+    /// minus the top alone (`None` for the top variable itself).
+    pub conditional_fraction: Option<f64>,
     /// The residual curve.
     pub curve: Vec<CurvePoint>,
+}
+
+/// The best two-variable interaction with the top variable (joint cells).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PairAttribution {
+    /// The top variable and its best partner.
+    pub variables: [String; 2],
+    /// Cross-validated explained fraction of the joint cells.
+    pub explained_fraction: f64,
+    /// What the partner adds to the top variable alone.
+    pub gain_over_top: f64,
+    /// The gain is at least [`AttributionOptions::min_fraction`].
+    pub significant: bool,
 }
 
 /// The ranking of every variable on one grain, best first.
@@ -152,8 +180,10 @@ pub struct Attribution {
     pub residual_variance_db2: f64,
     /// What the explained fraction is, in words.
     pub statistic: String,
-    /// Variables, best first.
+    /// Variables, best first (after the parsimony rule).
     pub ranking: Vec<VariableAttribution>,
+    /// The best interaction of the top variable with another one.
+    pub top_pair: Option<PairAttribution>,
 }
 
 /// The sentence said of a variable with no effect in the catalog acting through it.
@@ -208,7 +238,17 @@ pub fn attribute(
     let variance = errors.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / n;
 
     let mut rng = SplitMix64(options.seed);
+    let flyover_of: Vec<usize> = used
+        .iter()
+        .map(|&i| {
+            present
+                .binary_search(&table.samples[i].flyover)
+                .unwrap_or(0)
+        })
+        .collect();
     let mut ranking = Vec::new();
+    // Bins of every ranked variable, for the nesting and conditional rules.
+    let mut binned: Vec<(Vec<usize>, usize)> = Vec::new();
     for (c, column) in table.variables.iter().enumerate() {
         let values: Vec<f64> = used
             .iter()
@@ -222,14 +262,6 @@ pub fn attribute(
         let ef =
             cross_validated_fraction(&errors, &fold_of, folds, &bins, binning.count(), options);
         let mut perm = Vec::with_capacity(options.permutations);
-        let flyover_of: Vec<usize> = used
-            .iter()
-            .map(|&i| {
-                present
-                    .binary_search(&table.samples[i].flyover)
-                    .unwrap_or(0)
-            })
-            .collect();
         let per_flyover = flyover_level_bins(&bins, &flyover_of, present.len());
         let mut shuffled = bins.clone();
         for _ in 0..options.permutations {
@@ -279,14 +311,70 @@ pub fn attribute(
             significant: ef >= options.min_fraction && ef >= perm_max.max(0.0) + options.min_margin,
             effects,
             note,
+            nested_in: Vec::new(),
+            refinement_of: None,
+            conditional_fraction: None,
             curve: curve(&errors, &values, &bins, &binning, &column.labels),
         });
+        binned.push((bins, binning.count()));
     }
-    ranking.sort_by(|a, b| {
-        b.explained_fraction
-            .total_cmp(&a.explained_fraction)
-            .then(a.variable_id.cmp(&b.variable_id))
+    // Nesting: which ranked variables are functions of which finer categorical ones.
+    let distinct: Vec<usize> = binned.iter().map(|(b, n)| distinct_bins(b, *n)).collect();
+    let mut nested: Vec<Vec<usize>> = vec![Vec::new(); ranking.len()];
+    for fine in 0..ranking.len() {
+        if ranking[fine].kind != VariableKind::Categorical {
+            continue;
+        }
+        for coarse in 0..ranking.len() {
+            if coarse != fine
+                && distinct[coarse] < distinct[fine]
+                && is_function_of(&binned[coarse].0, &binned[fine].0, binned[fine].1)
+            {
+                nested[coarse].push(fine);
+            }
+        }
+    }
+    for (v, fines) in nested.iter().enumerate() {
+        ranking[v].nested_in = fines.iter().map(|&f| ranking[f].variable.clone()).collect();
+    }
+    let mut order: Vec<usize> = (0..ranking.len()).collect();
+    order.sort_by(|&a, &b| {
+        ranking[b]
+            .explained_fraction
+            .total_cmp(&ranking[a].explained_fraction)
+            .then(ranking[a].variable_id.cmp(&ranking[b].variable_id))
     });
+    parsimony_order(&mut order, &mut ranking, &nested, options.parsimony);
+    // Conditional fractions: what each variable explains beyond the top one (joint cells).
+    let mut top_pair = None;
+    if let Some(&top) = order.first() {
+        let (tb, tn) = (&binned[top].0, binned[top].1);
+        let ef_top = ranking[top].explained_fraction;
+        let mut best: Option<(usize, f64, f64)> = None;
+        for v in 0..ranking.len() {
+            if v == top {
+                continue;
+            }
+            let (vb, vn) = (&binned[v].0, binned[v].1);
+            let joint =
+                joint_cross_validated_fraction(&errors, &fold_of, folds, tb, tn, vb, vn, options);
+            let gain = joint - ef_top;
+            ranking[v].conditional_fraction = Some(gain);
+            if best.is_none_or(|(_, g, _)| gain > g) {
+                best = Some((v, gain, joint));
+            }
+        }
+        if let Some((v, gain, joint)) = best {
+            top_pair = Some(PairAttribution {
+                variables: [ranking[top].variable.clone(), ranking[v].variable.clone()],
+                explained_fraction: joint,
+                gain_over_top: gain,
+                significant: gain >= options.min_fraction,
+            });
+        }
+    }
+    let mut slots: Vec<Option<VariableAttribution>> = ranking.into_iter().map(Some).collect();
+    let ranking: Vec<VariableAttribution> = order.iter().filter_map(|&i| slots[i].take()).collect();
     Ok(Attribution {
         grain,
         samples: errors.len(),
@@ -297,25 +385,112 @@ pub fn attribute(
             "cross-validated explained fraction of residual variance, 1 - SSE/SST over \
              out-of-fold predictions, {folds} folds grouped by flyover; binned means over {} \
              quantile bins (continuous) or group means (categorical), shrunk by {} samples \
-             towards the training mean",
-            options.bins, options.shrinkage
+             towards the training mean; a variable that is a function of a finer categorical \
+             one ranks before it when it explains at least {} of its share; conditional \
+             fractions from joint cells with the top variable, shrunk towards its cell means",
+            options.bins, options.shrinkage, options.parsimony
         ),
         ranking,
+        top_pair,
     })
 }
 
-/// The bin of each flyover when the variable's bin is the same for every sample of each
-/// flyover (a flight-level variable); `None` otherwise.
-fn flyover_level_bins(bins: &[usize], flyover_of: &[usize], flyovers: usize) -> Option<Vec<usize>> {
-    let mut value: Vec<Option<usize>> = vec![None; flyovers];
-    for (&b, &f) in bins.iter().zip(flyover_of) {
+/// Parsimony between nested variables (module documentation): in rank order, a variable
+/// `F` is preceded by the best significant variable `C` nested in it (a function of `F`
+/// with fewer categories) whose explained fraction is at least `parsimony` times `F`'s;
+/// `F` is marked as the refinement of `C`. Each variable moves at most once, so the rule
+/// terminates.
+fn parsimony_order(
+    order: &mut Vec<usize>,
+    ranking: &mut [VariableAttribution],
+    nested: &[Vec<usize>],
+    parsimony: f64,
+) {
+    if !(parsimony > 0.0 && parsimony <= 1.0) {
+        return;
+    }
+    let mut moved = vec![false; ranking.len()];
+    let mut pos = 0;
+    while pos < order.len() {
+        let fine = order[pos];
+        let ef_fine = ranking[fine].explained_fraction;
+        // Coarser variables nested in `fine`, ranked after it, qualifying.
+        let candidate = order[pos + 1..]
+            .iter()
+            .copied()
+            .filter(|&c| !moved[c] && nested[c].contains(&fine))
+            .filter(|&c| {
+                ranking[c].significant && ranking[c].explained_fraction >= parsimony * ef_fine
+            })
+            .max_by(|&a, &b| {
+                ranking[a]
+                    .explained_fraction
+                    .total_cmp(&ranking[b].explained_fraction)
+                    .then(ranking[b].variable_id.cmp(&ranking[a].variable_id))
+            });
+        match candidate {
+            Some(c) if ef_fine > 0.0 => {
+                let at = order.iter().position(|&x| x == c).unwrap_or(pos);
+                order.remove(at);
+                order.insert(pos, c);
+                moved[c] = true;
+                if ranking[fine].refinement_of.is_none() {
+                    ranking[fine].refinement_of = Some(ranking[c].variable.clone());
+                }
+                // Re-examine the moved variable at `pos` (it may itself have a coarser one).
+            }
+            _ => pos += 1,
+        }
+    }
+}
+
+/// Number of distinct bins taken by a variable.
+fn distinct_bins(bins: &[usize], count: usize) -> usize {
+    let mut seen = vec![false; count];
+    for &b in bins {
+        seen[b] = true;
+    }
+    seen.iter().filter(|&&s| s).count()
+}
+
+/// Whether `coarse` is a function of `fine` on the samples: every bin of `fine` holds a
+/// single bin of `coarse`.
+fn is_function_of(coarse: &[usize], fine: &[usize], fine_count: usize) -> bool {
+    let mut value: Vec<Option<usize>> = vec![None; fine_count];
+    for (&c, &f) in coarse.iter().zip(fine) {
         match value[f] {
-            None => value[f] = Some(b),
-            Some(v) if v != b => return None,
+            None => value[f] = Some(c),
+            Some(v) if v != c => return false,
             Some(_) => {}
         }
     }
-    Some(value.into_iter().map(|v| v.unwrap_or(0)).collect())
+    true
+}
+
+/// Share of a flyover's samples that must lie in its modal bin for the variable to count
+/// as flight-level in the permutation baseline (a wind component varies a little with
+/// height along a descent, yet is a property of the flyover).
+pub const FLIGHT_LEVEL_SHARE: f64 = 0.95;
+
+/// The modal bin of each flyover when at least [`FLIGHT_LEVEL_SHARE`] of the samples lie
+/// in their flyover's modal bin (a flight-level variable); `None` otherwise.
+fn flyover_level_bins(bins: &[usize], flyover_of: &[usize], flyovers: usize) -> Option<Vec<usize>> {
+    let mut per: Vec<std::collections::BTreeMap<usize, usize>> = vec![Default::default(); flyovers];
+    for (&b, &f) in bins.iter().zip(flyover_of) {
+        *per[f].entry(b).or_insert(0) += 1;
+    }
+    let mut modal = Vec::with_capacity(flyovers);
+    let mut in_modal = 0usize;
+    for counts in &per {
+        let best = counts
+            .iter()
+            .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
+            .map(|(&b, &n)| (b, n));
+        let (b, n) = best.unwrap_or((0, 0));
+        modal.push(b);
+        in_modal += n;
+    }
+    (in_modal as f64 >= FLIGHT_LEVEL_SHARE * bins.len() as f64).then_some(modal)
 }
 
 /// Assignment of values to bins: quantile edges or category indices, plus one bin for
@@ -428,6 +603,83 @@ fn cross_validated_fraction(
     let (mut sse, mut sst) = (0.0, 0.0);
     for ((&e, &k), &b) in errors.iter().zip(fold_of).zip(bins) {
         sse += (e - prediction[k * bin_count + b]).powi(2);
+        sst += (e - fold_mean[k]).powi(2);
+    }
+    if sst > 0.0 { 1.0 - sse / sst } else { 0.0 }
+}
+
+/// `1 − SSE/SST` of out-of-fold joint cells of two variables `(a, b)`: each cell mean is
+/// shrunk towards the shrunk mean of its `a` bin, itself shrunk towards the training mean
+/// (hierarchical shrinkage, both with `λ` = [`AttributionOptions::shrinkage`]), so a joint
+/// cell with few samples falls back on the first variable alone.
+#[allow(clippy::too_many_arguments)]
+fn joint_cross_validated_fraction(
+    errors: &[f64],
+    fold_of: &[usize],
+    folds: usize,
+    a: &[usize],
+    a_count: usize,
+    b: &[usize],
+    b_count: usize,
+    options: &AttributionOptions,
+) -> f64 {
+    let cells = a_count * b_count;
+    let lambda = options.shrinkage;
+    let mut sum_a = vec![0.0; folds * a_count];
+    let mut n_a = vec![0.0; folds * a_count];
+    let mut sum_c = vec![0.0; folds * cells];
+    let mut n_c = vec![0.0; folds * cells];
+    for (((&e, &k), &x), &y) in errors.iter().zip(fold_of).zip(a).zip(b) {
+        sum_a[k * a_count + x] += e;
+        n_a[k * a_count + x] += 1.0;
+        sum_c[k * cells + x * b_count + y] += e;
+        n_c[k * cells + x * b_count + y] += 1.0;
+    }
+    let total =
+        |v: &[f64], width: usize, i: usize| -> f64 { (0..folds).map(|k| v[k * width + i]).sum() };
+    let tot_sa: Vec<f64> = (0..a_count).map(|i| total(&sum_a, a_count, i)).collect();
+    let tot_na: Vec<f64> = (0..a_count).map(|i| total(&n_a, a_count, i)).collect();
+    let tot_sc: Vec<f64> = (0..cells).map(|i| total(&sum_c, cells, i)).collect();
+    let tot_nc: Vec<f64> = (0..cells).map(|i| total(&n_c, cells, i)).collect();
+    let grand_sum: f64 = tot_sa.iter().sum();
+    let grand_count: f64 = tot_na.iter().sum();
+    let shrunk = |s: f64, c: f64, prior: f64| {
+        if c + lambda > 0.0 {
+            prior + (s - c * prior) / (c + lambda)
+        } else {
+            prior
+        }
+    };
+    let mut prediction = vec![0.0; folds * cells];
+    let mut fold_mean = vec![0.0; folds];
+    for k in 0..folds {
+        let fs: f64 = sum_a[k * a_count..(k + 1) * a_count].iter().sum();
+        let fc: f64 = n_a[k * a_count..(k + 1) * a_count].iter().sum();
+        let m = if grand_count - fc > 0.0 {
+            (grand_sum - fs) / (grand_count - fc)
+        } else {
+            0.0
+        };
+        fold_mean[k] = m;
+        for x in 0..a_count {
+            let pa = shrunk(
+                tot_sa[x] - sum_a[k * a_count + x],
+                tot_na[x] - n_a[k * a_count + x],
+                m,
+            );
+            for y in 0..b_count {
+                let i = x * b_count + y;
+                prediction[k * cells + i] = shrunk(
+                    tot_sc[i] - sum_c[k * cells + i],
+                    tot_nc[i] - n_c[k * cells + i],
+                    pa,
+                );
+            }
+        }
+    }
+    let (mut sse, mut sst) = (0.0, 0.0);
+    for (((&e, &k), &x), &y) in errors.iter().zip(fold_of).zip(a).zip(b) {
+        sse += (e - prediction[k * cells + x * b_count + y]).powi(2);
         sst += (e - fold_mean[k]).powi(2);
     }
     if sst > 0.0 { 1.0 - sse / sst } else { 0.0 }

@@ -610,6 +610,11 @@ impl Comparer<'_> {
         let wind_mid = wind.velocity_at_m_s(mid_z);
         let wind_src = wind.velocity_at_m_s(state.position_m.z.max(0.0));
         let horizontal = Vector3::new(v.x, v.y, 0.0);
+        let headwind = if horizontal.norm() > 1e-6 {
+            -wind_src.dot(&(horizontal / horizontal.norm()))
+        } else {
+            f64::NAN
+        };
         let crosswind = if horizontal.norm() > 1e-6 {
             let track = horizontal / horizontal.norm();
             // Right of the track (x east, y north, z up): track x up.
@@ -646,6 +651,7 @@ impl Comparer<'_> {
                 Variable::WindSpeed => wind.speed_m_s,
                 Variable::WindAlongPath => wind_mid.dot(&e),
                 Variable::Crosswind => crosswind,
+                Variable::Headwind => headwind,
                 Variable::Distance => r,
                 Variable::ElevationAngle => {
                     if r > 0.0 {

@@ -122,6 +122,7 @@ pub fn standard_columns() -> Vec<VariableColumn> {
         c(WindSpeed, "m/s"),
         c(WindAlongPath, "m/s"),
         c(Crosswind, "m/s"),
+        c(Headwind, "m/s"),
         c(Distance, "m"),
         c(ElevationAngle, "deg"),
         c(Theta3, "deg"),

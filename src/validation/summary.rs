@@ -9,7 +9,7 @@
 //! before/after of a second effect list.
 
 use super::ValidationError;
-use super::attribution::{Attribution, AttributionOptions, CurvePoint, attribute};
+use super::attribution::{Attribution, AttributionOptions, CurvePoint, PairAttribution, attribute};
 use super::compare::Comparison;
 use super::loo::{LooResult, SkippedFlyover};
 use super::residuals::{
@@ -130,6 +130,14 @@ pub struct AttributionEntry {
     pub effects: Vec<String>,
     /// The report's sentence (which effects, or that none acts through it).
     pub note: String,
+    /// Finer categorical variables this one is a function of (e.g. `["microphone"]`).
+    pub nested_in: Vec<String>,
+    /// When the parsimony rule ranked a coarser variable nested in this one before it: that
+    /// variable (this one is its refinement); `null` otherwise.
+    pub refinement_of: Option<String>,
+    /// What the variable explains beyond the top one (joint cells minus the top alone);
+    /// `null` for the top variable.
+    pub conditional_fraction: Option<f64>,
     /// Residual curve: mean error per bin or group.
     pub curve: Vec<CurvePoint>,
 }
@@ -159,6 +167,8 @@ pub struct Summary {
     pub attribution_statistic: String,
     /// The ranking, best first.
     pub attribution: Vec<AttributionEntry>,
+    /// The best interaction (joint cells) of the top variable of `attribution`.
+    pub attribution_top_pair: Option<PairAttribution>,
     /// The ranking at every other grain with at least two flyovers.
     pub attribution_by_grain: Vec<GrainAttribution>,
     /// The before/after of `--versus`, if asked.
@@ -187,6 +197,9 @@ pub fn entries(a: &Attribution) -> Vec<AttributionEntry> {
             significant: v.significant,
             effects: v.effects.clone(),
             note: v.note.clone(),
+            nested_in: v.nested_in.clone(),
+            refinement_of: v.refinement_of.clone(),
+            conditional_fraction: v.conditional_fraction,
             curve: v.curve.clone(),
         })
         .collect()
@@ -346,6 +359,7 @@ pub fn summarise(
         attribution_grain: primary,
         attribution_statistic: primary_attribution.statistic.clone(),
         attribution: entries(&primary_attribution),
+        attribution_top_pair: primary_attribution.top_pair.clone(),
         attribution_by_grain: by_grain,
         comparison: None,
     })

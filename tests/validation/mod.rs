@@ -4,6 +4,7 @@
 
 mod attribution;
 mod cli;
+mod diagnosis_rules;
 mod loo;
 mod report;
 mod synthetic;
