@@ -83,10 +83,16 @@ fn validate_writes_summary_and_report_and_diagnose_reads_them() {
     assert_eq!(s["flyovers_validated"], 2);
     let a = s["attribution"].as_array().unwrap();
     // Every variable but the band, which the LA grain does not have.
-    assert_eq!(a.len(), 28);
+    assert_eq!(a.len(), 29);
     assert!(a.iter().all(|e| e["variable"] != "band"));
+    // Best first; the only inversions are the parsimony rule's (a finer variable after the
+    // coarser one nested in it, marked as its refinement).
     for w in a.windows(2) {
-        assert!(w[0]["explained_fraction"].as_f64() >= w[1]["explained_fraction"].as_f64());
+        assert!(
+            w[0]["explained_fraction"].as_f64() >= w[1]["explained_fraction"].as_f64()
+                || !w[1]["refinement_of"].is_null()
+                || !w[0]["nested_in"].as_array().unwrap().is_empty()
+        );
     }
     // SEL per (flyover, microphone): 2 flyovers x 29 microphones.
     assert_eq!(s["statistics"][0]["grain"], "sel");
