@@ -432,6 +432,7 @@ pub fn assemble(
     parts: &[FlightHemispheres],
     exclude: &[String],
 ) -> Result<Database, IngestError> {
+    let (_, normalisation) = assembled_keys(options, parts, exclude)?;
     let mut flights = Vec::new();
     let mut hemispheres = Vec::new();
     for part in parts.iter().filter(|p| !exclude.contains(&p.record.id)) {
@@ -442,15 +443,6 @@ pub fn assemble(
             h
         }));
     }
-    if hemispheres.is_empty() {
-        return Err(IngestError::Empty {
-            min_samples: options.min_samples,
-            min_bands: options.min_bands,
-        });
-    }
-    let keys: Vec<[f64; 3]> = hemispheres.iter().map(|h| h.keys).collect();
-    let normalisation = KeyNormalisation::from_keys(&keys)
-        .map_err(|e| IngestError::Normalisation(e.to_string()))?;
     let mut excluded: Vec<String> = options.exclude.clone();
     excluded.extend(exclude.iter().cloned());
     Ok(Database {
@@ -470,6 +462,30 @@ pub fn assemble(
         flights,
         hemispheres,
     })
+}
+
+/// The keys of the hemispheres [`assemble`] gathers from `parts` without `exclude` (in
+/// database order) and their normalisation, with the same errors, without copying a
+/// sample: what leave-one-out needs of a fold's database besides its predictor.
+pub fn assembled_keys(
+    options: &IngestOptions,
+    parts: &[FlightHemispheres],
+    exclude: &[String],
+) -> Result<(Vec<[f64; 3]>, KeyNormalisation), IngestError> {
+    let keys: Vec<[f64; 3]> = parts
+        .iter()
+        .filter(|p| !exclude.contains(&p.record.id))
+        .flat_map(|p| p.hemispheres.iter().map(|h| h.keys))
+        .collect();
+    if keys.is_empty() {
+        return Err(IngestError::Empty {
+            min_samples: options.min_samples,
+            min_bands: options.min_bands,
+        });
+    }
+    let normalisation = KeyNormalisation::from_keys(&keys)
+        .map_err(|e| IngestError::Normalisation(e.to_string()))?;
+    Ok((keys, normalisation))
 }
 
 /// Ingests a campaign into a database (all flyovers except `options.exclude`), returning

@@ -60,6 +60,7 @@ use crate::propagation::{PathGeometry, Propagator};
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// A receiver: membrane position, height above its own ground plane, ground.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -166,8 +167,6 @@ struct PreparedHemisphere {
     levels_db: Vec<f64>,
     /// `ln D_s` per sample.
     ln_doppler: Vec<f64>,
-    /// The database hemispheres merged here (bit-identical keys).
-    members: Vec<usize>,
 }
 
 /// The prediction core of one database (module documentation).
@@ -178,7 +177,10 @@ pub struct Predictor {
     a_weighting_db: Vec<f64>,
     remap_grid: RemapGrid,
     key_index: KeyIndex,
-    hemispheres: Vec<PreparedHemisphere>,
+    /// One per emission condition; shared with the [`PredictorParts`] it was built from.
+    hemispheres: Vec<Arc<PreparedHemisphere>>,
+    /// The database hemispheres merged into each condition (bit-identical keys).
+    members: Vec<Vec<usize>>,
     effects: EffectList,
     helicopter: crate::flight::helicopter::Helicopter,
 }
@@ -201,88 +203,34 @@ struct Scratch {
 }
 
 impl Predictor {
-    /// Builds the key index and one directivity index per hemisphere (once per database).
+    /// Builds the key index and one directivity index per emission condition (once per
+    /// database).
     pub fn new(db: &Database) -> Result<Predictor, FootprintError> {
         if db.hemispheres.is_empty() {
             return Err(FootprintError::EmptyDatabase);
         }
-        // Hemispheres with bit-identical keys (a flight test repeating a condition, or a
-        // steady flyover whose instants trim alike) are one emission condition: their
-        // samples are merged into one directivity index, so that a direction is
-        // interpolated among all measured directions of that condition instead of the
-        // condition's hemispheres being averaged in dB (THEORY.md section 8 §1).
-        let mut groups: Vec<([f64; 3], Vec<usize>)> = Vec::new();
-        let mut by_bits: std::collections::HashMap<[u64; 3], usize> =
-            std::collections::HashMap::new();
-        for (h, hemi) in db.hemispheres.iter().enumerate() {
-            let bits = hemi.keys.map(f64::to_bits);
-            match by_bits.get(&bits) {
-                Some(&g) => groups[g].1.push(h),
-                None => {
-                    by_bits.insert(bits, groups.len());
-                    groups.push((hemi.keys, vec![h]));
-                }
-            }
-        }
-        let keys: Vec<[f64; 3]> = groups.iter().map(|g| g.0).collect();
-        let key_index = KeyIndex::build(&keys)?;
-        let n = db.bands.len();
-        let hemispheres = groups
+        let conditions = emission_conditions(db.hemispheres.iter().map(|h| h.keys).enumerate());
+        let key_index = KeyIndex::build(&conditions.iter().map(|c| c.0).collect::<Vec<_>>())?;
+        let hemispheres = conditions
             .iter()
-            .map(|(_, members)| {
-                let samples: Vec<&crate::database::DirectivitySample> = members
-                    .iter()
-                    .flat_map(|&h| db.hemispheres[h].samples.iter())
-                    .collect();
-                let h = members[0];
-                let points: Vec<[f64; 2]> = samples
-                    .iter()
-                    .map(|s| {
-                        crate::geometry::frames::Directivity {
-                            theta3_deg: s.theta3_deg as f64,
-                            phi3_deg: s.phi3_deg as f64,
-                        }
-                        .plane_point()
-                    })
-                    .collect();
-                let index = DirectivityIndex::build(&points).map_err(|source| {
-                    FootprintError::DirectivityIndex {
-                        hemisphere: h,
-                        source,
-                    }
-                })?;
-                let mut levels_db = Vec::with_capacity(samples.len() * n);
-                for s in &samples {
-                    if s.levels_db.len() != n {
-                        return Err(FootprintError::Input(format!(
-                            "hemisphere {h}: a sample has {} levels for {n} bands",
-                            s.levels_db.len()
-                        )));
-                    }
-                    levels_db.extend(s.levels_db.iter().map(|&l| {
-                        let l = l as f64;
-                        if l.is_finite() { l } else { f64::NAN }
-                    }));
-                }
-                let ln_doppler = samples
-                    .iter()
-                    .map(|s| {
-                        let d = s.doppler_factor as f64;
-                        if d.is_finite() && d > 0.0 {
-                            d.ln()
-                        } else {
-                            0.0
-                        }
-                    })
-                    .collect();
-                Ok(PreparedHemisphere {
-                    index,
-                    levels_db,
-                    ln_doppler,
-                    members: members.clone(),
-                })
-            })
+            .map(|(_, members)| prepare_condition(db, members, members[0]).map(Arc::new))
             .collect::<Result<Vec<_>, FootprintError>>()?;
+        Predictor::assemble(
+            db,
+            key_index,
+            hemispheres,
+            conditions.into_iter().map(|c| c.1).collect(),
+        )
+    }
+
+    /// The predictor from its built indices; the effect list is rebuilt from the
+    /// database's (last, as [`Predictor::new`] always did, so the first error is the same).
+    fn assemble(
+        db: &Database,
+        key_index: KeyIndex,
+        hemispheres: Vec<Arc<PreparedHemisphere>>,
+        members: Vec<Vec<usize>>,
+    ) -> Result<Predictor, FootprintError> {
         let names: Vec<String> = db.effects.iter().map(|e| e.name.clone()).collect();
         let effects = if names.is_empty() {
             EffectList::parse("none")?
@@ -298,6 +246,7 @@ impl Predictor {
             bands: db.bands.clone(),
             key_index,
             hemispheres,
+            members,
             effects,
             helicopter: db.helicopter.clone(),
         })
@@ -311,9 +260,7 @@ impl Predictor {
     /// The database hemispheres (indices into `Database::hemispheres`) merged into emission
     /// condition `condition` (empty for an index out of range).
     pub fn condition_hemispheres(&self, condition: usize) -> &[usize] {
-        self.hemispheres
-            .get(condition)
-            .map_or(&[], |h| h.members.as_slice())
+        self.members.get(condition).map_or(&[], Vec::as_slice)
     }
 
     /// The database's band grid.
@@ -797,6 +744,210 @@ impl Predictor {
         }
         let ln_d = if ln_w > 0.0 { ln_d_sum / ln_w } else { 0.0 };
         (ln_d, outside, distance)
+    }
+}
+
+/// Groups hemispheres `(index, keys)` with bit-identical keys into emission conditions, in
+/// order of first appearance: `(keys, member indices)`. A flight test repeating a condition,
+/// or a steady flyover whose instants trim alike, gives one condition whose samples are
+/// merged into one directivity index, so that a direction is interpolated among all the
+/// measured directions of that condition instead of the condition's hemispheres being
+/// averaged in dB (THEORY.md section 8 §1).
+fn emission_conditions(
+    hemispheres: impl Iterator<Item = (usize, [f64; 3])>,
+) -> Vec<([f64; 3], Vec<usize>)> {
+    let mut groups: Vec<([f64; 3], Vec<usize>)> = Vec::new();
+    let mut by_bits: std::collections::HashMap<[u64; 3], usize> = std::collections::HashMap::new();
+    for (h, keys) in hemispheres {
+        match by_bits.entry(keys.map(f64::to_bits)) {
+            std::collections::hash_map::Entry::Occupied(g) => groups[*g.get()].1.push(h),
+            std::collections::hash_map::Entry::Vacant(v) => {
+                v.insert(groups.len());
+                groups.push((keys, vec![h]));
+            }
+        }
+    }
+    groups
+}
+
+/// The directivity index, `f64` levels and `ln D_s` of the condition made of the database
+/// hemispheres `members` (their samples in member order); errors name hemisphere `label`.
+fn prepare_condition(
+    db: &Database,
+    members: &[usize],
+    label: usize,
+) -> Result<PreparedHemisphere, FootprintError> {
+    let n = db.bands.len();
+    let samples: Vec<&crate::database::DirectivitySample> = members
+        .iter()
+        .flat_map(|&h| db.hemispheres[h].samples.iter())
+        .collect();
+    let points: Vec<[f64; 2]> = samples
+        .iter()
+        .map(|s| {
+            crate::geometry::frames::Directivity {
+                theta3_deg: s.theta3_deg as f64,
+                phi3_deg: s.phi3_deg as f64,
+            }
+            .plane_point()
+        })
+        .collect();
+    let index =
+        DirectivityIndex::build(&points).map_err(|source| FootprintError::DirectivityIndex {
+            hemisphere: label,
+            source,
+        })?;
+    let mut levels_db = Vec::with_capacity(samples.len() * n);
+    for s in &samples {
+        if s.levels_db.len() != n {
+            return Err(FootprintError::Input(format!(
+                "hemisphere {label}: a sample has {} levels for {n} bands",
+                s.levels_db.len()
+            )));
+        }
+        levels_db.extend(s.levels_db.iter().map(|&l| {
+            let l = l as f64;
+            if l.is_finite() { l } else { f64::NAN }
+        }));
+    }
+    let ln_doppler = samples
+        .iter()
+        .map(|s| {
+            let d = s.doppler_factor as f64;
+            if d.is_finite() && d > 0.0 {
+                d.ln()
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    Ok(PreparedHemisphere {
+        index,
+        levels_db,
+        ln_doppler,
+    })
+}
+
+/// The emission conditions of one database prepared once, from which the predictor of
+/// that database without some of its flights is built without re-triangulating the
+/// directions (leave-one-out: one fold per held-out flyover).
+///
+/// [`PredictorParts::without_flights`] returns, bit for bit, the predictor that
+/// [`Predictor::new`] builds on the database with those flights' hemispheres removed: the
+/// conditions left are taken in the order of their first remaining hemisphere (the order
+/// `Predictor::new` meets them in), a condition that lost none of its hemispheres reuses
+/// its prepared directivity index, one that lost some (bit-identical keys from several
+/// flights) is rebuilt from the samples left, and the key index is built over the keys
+/// left (its normalisation depends on them). What a fold then costs is the key index.
+///
+/// ```
+/// # use hemiprint::footprint::predictor::{Predictor, PredictorParts};
+/// # fn fold(db: hemiprint::database::Database) -> Result<(), hemiprint::footprint::FootprintError> {
+/// let parts = PredictorParts::new(db);
+/// let without_first = parts.without_flights(&[0])?;
+/// # Ok(()) }
+/// ```
+#[derive(Debug)]
+pub struct PredictorParts {
+    database: Database,
+    conditions: Vec<PartCondition>,
+}
+
+/// One emission condition of the whole database.
+#[derive(Debug)]
+struct PartCondition {
+    keys: [f64; 3],
+    /// Indices into the whole database's hemispheres.
+    members: Vec<usize>,
+    /// `None` when preparing it failed: a fold holding it rebuilds it, so that the fold
+    /// reports the error `Predictor::new` would.
+    prepared: Option<Arc<PreparedHemisphere>>,
+}
+
+impl PredictorParts {
+    /// Prepares every emission condition of `database` (directivity indices, levels;
+    /// parallel over conditions, deterministic). Never fails: a condition that cannot be
+    /// prepared makes the predictors of the folds holding it fail instead.
+    pub fn new(database: Database) -> PredictorParts {
+        let groups = emission_conditions(database.hemispheres.iter().map(|h| h.keys).enumerate());
+        let conditions = groups
+            .into_par_iter()
+            .map(|(keys, members)| {
+                let prepared = prepare_condition(&database, &members, members[0])
+                    .ok()
+                    .map(Arc::new);
+                PartCondition {
+                    keys,
+                    members,
+                    prepared,
+                }
+            })
+            .collect();
+        PredictorParts {
+            database,
+            conditions,
+        }
+    }
+
+    /// The whole database.
+    pub fn database(&self) -> &Database {
+        &self.database
+    }
+
+    /// The predictor of the database without the hemispheres of `flights` (indices into
+    /// `database().flights`), identical to [`Predictor::new`] on that database; its
+    /// [`Predictor::condition_hemispheres`] index the hemispheres left, in order.
+    pub fn without_flights(&self, flights: &[u32]) -> Result<Predictor, FootprintError> {
+        let db = &self.database;
+        // Index of each hemisphere left in the reduced database (None: removed).
+        let mut left = 0usize;
+        let reduced: Vec<Option<usize>> = db
+            .hemispheres
+            .iter()
+            .map(|h| {
+                (!flights.contains(&h.flight)).then(|| {
+                    left += 1;
+                    left - 1
+                })
+            })
+            .collect();
+        if left == 0 {
+            return Err(FootprintError::EmptyDatabase);
+        }
+        // (first hemisphere left, condition, members left as whole-database indices).
+        let mut present: Vec<(usize, usize, Vec<usize>)> = self
+            .conditions
+            .iter()
+            .enumerate()
+            .filter_map(|(c, cond)| {
+                let members: Vec<usize> = cond
+                    .members
+                    .iter()
+                    .copied()
+                    .filter(|&h| reduced[h].is_some())
+                    .collect();
+                let first = *members.first()?;
+                Some((first, c, members))
+            })
+            .collect();
+        present.sort_unstable_by_key(|p| p.0);
+        let keys: Vec<[f64; 3]> = present.iter().map(|p| self.conditions[p.1].keys).collect();
+        let key_index = KeyIndex::build(&keys)?;
+        let hemispheres = present
+            .iter()
+            .map(|(first, c, members)| {
+                let cond = &self.conditions[*c];
+                match &cond.prepared {
+                    Some(p) if members.len() == cond.members.len() => Ok(Arc::clone(p)),
+                    _ => prepare_condition(db, members, reduced[*first].unwrap_or(0)).map(Arc::new),
+                }
+            })
+            .collect::<Result<Vec<_>, FootprintError>>()?;
+        let members = present
+            .into_iter()
+            .map(|(_, _, m)| m.into_iter().filter_map(|h| reduced[h]).collect())
+            .collect();
+        Predictor::assemble(db, key_index, hemispheres, members)
     }
 }
 

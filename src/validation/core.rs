@@ -1,14 +1,25 @@
 //! The footprint prediction core as the leave-one-out runner's [`FlyoverPredictor`]: the
 //! same [`Predictor`] and the same runtime path as footprints, with band levels kept and
 //! the exact (not tabulated) ground effect.
+//!
+//! A leave-one-out run prepares the emission conditions of the whole campaign once
+//! ([`PredictorParts`]: one directivity triangulation per condition) and builds each fold's
+//! predictor from them ([`PredictorParts::without_flights`]: the key index over the keys
+//! left, and the conditions shared with the held-out flyover rebuilt without its samples).
+//! That predictor is bit-identical to [`Predictor::new`] on the fold's assembled database,
+//! so the residuals are those of rebuilding everything per fold, at the cost of one key
+//! index per fold (THEORY.md section 11, "Cost").
 
 use super::loo::{
-    FlyoverPredictor, FlyoverRequest, InstantSupport, PredictedFlyover, ReceivedHistory,
+    FlyoverPredictor, FlyoverRequest, FoldPredictor, Folds, InstantSupport, PredictedFlyover,
+    ReceivedHistory,
 };
 use crate::database::Database;
-use crate::footprint::predictor::{PredictOptions, Predictor, Receiver};
+use crate::database::ingest::assemble;
+use crate::footprint::predictor::{PredictOptions, Predictor, PredictorParts, Receiver};
 
-/// The footprint predictor, built afresh for each leave-one-out database.
+/// The footprint predictor: per fold, the predictor of the database without the held-out
+/// flyover.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct FootprintCore;
 
@@ -19,42 +30,87 @@ impl FlyoverPredictor for FootprintCore {
         request: &FlyoverRequest,
     ) -> Result<PredictedFlyover, String> {
         let predictor = Predictor::new(database).map_err(|e| e.to_string())?;
-        let receivers: Vec<Receiver> = request
-            .campaign
-            .microphones
-            .iter()
-            .map(Receiver::from_microphone)
-            .collect();
-        let options = PredictOptions {
-            band_levels: true,
-            tabulated_ground: false,
-        };
-        let p = predictor
-            .predict_keyed(
-                request.instants,
-                request.flight.mass_kg,
-                &request.flight.atmosphere,
-                &request.flight.wind,
-                &receivers,
-                &options,
-            )
-            .map_err(|e| e.to_string())?;
-        Ok(PredictedFlyover {
-            instants: p
-                .instants
-                .iter()
-                .map(|k| InstantSupport {
-                    outside_hull: k.outside_hull,
-                })
-                .collect(),
-            microphones: p
-                .receivers
-                .into_iter()
-                .map(|r| ReceivedHistory {
-                    reception_s: r.reception_s,
-                    levels_db: r.levels_db,
-                })
-                .collect(),
-        })
+        predict_with(&predictor, request)
     }
+
+    fn prepare<'a>(&'a self, folds: Folds<'a>) -> Box<dyn FoldPredictor + 'a> {
+        let whole = assemble(
+            folds.campaign,
+            folds.effects,
+            folds.options,
+            folds.parts,
+            &[],
+        )
+        .map(PredictorParts::new)
+        .map_err(|e| format!("database without it: {e}"));
+        Box::new(SharedParts { whole })
+    }
+}
+
+/// The emission conditions of the whole campaign, shared by every fold.
+struct SharedParts {
+    /// `Err` when the whole campaign assembles into no database (then no fold does).
+    whole: Result<PredictorParts, String>,
+}
+
+impl FoldPredictor for SharedParts {
+    fn predict_held_out(&self, request: &FlyoverRequest) -> Result<PredictedFlyover, String> {
+        let parts = self.whole.as_ref().map_err(Clone::clone)?;
+        let held_out: Vec<u32> = parts
+            .database()
+            .flights
+            .iter()
+            .enumerate()
+            .filter(|(_, f)| f.id == request.flight.id)
+            .map(|(i, _)| i as u32)
+            .collect();
+        let predictor = parts
+            .without_flights(&held_out)
+            .map_err(|e| e.to_string())?;
+        predict_with(&predictor, request)
+    }
+}
+
+/// Predicts the request's flyover at every campaign microphone with `predictor`.
+fn predict_with(
+    predictor: &Predictor,
+    request: &FlyoverRequest,
+) -> Result<PredictedFlyover, String> {
+    let receivers: Vec<Receiver> = request
+        .campaign
+        .microphones
+        .iter()
+        .map(Receiver::from_microphone)
+        .collect();
+    let options = PredictOptions {
+        band_levels: true,
+        tabulated_ground: false,
+    };
+    let p = predictor
+        .predict_keyed(
+            request.instants,
+            request.flight.mass_kg,
+            &request.flight.atmosphere,
+            &request.flight.wind,
+            &receivers,
+            &options,
+        )
+        .map_err(|e| e.to_string())?;
+    Ok(PredictedFlyover {
+        instants: p
+            .instants
+            .iter()
+            .map(|k| InstantSupport {
+                outside_hull: k.outside_hull,
+            })
+            .collect(),
+        microphones: p
+            .receivers
+            .into_iter()
+            .map(|r| ReceivedHistory {
+                reception_s: r.reception_s,
+                levels_db: r.levels_db,
+            })
+            .collect(),
+    })
 }

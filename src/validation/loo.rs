@@ -49,7 +49,9 @@ use crate::acoustics::levels::{db_from_energy, energy_from_db};
 use crate::acoustics::weighting::band_a_weighting_db;
 use crate::campaign::model::{Campaign, Flight};
 use crate::database::Database;
-use crate::database::ingest::{FlightHemispheres, IngestOptions, assemble, ingest_flights};
+use crate::database::ingest::{
+    FlightHemispheres, IngestOptions, assemble, assembled_keys, ingest_flights,
+};
 use crate::effects::{EffectList, KeyContext, KeyedInstant, Variable};
 use crate::flight::state::FlightState;
 use crate::flight::trajectory::Trajectory;
@@ -108,6 +110,64 @@ pub trait FlyoverPredictor: Sync {
         database: &Database,
         request: &FlyoverRequest,
     ) -> Result<PredictedFlyover, String>;
+
+    /// Prepares the work every fold of one run shares (called once per run, before the
+    /// folds). The default shares nothing: each fold's database is assembled
+    /// ([`Folds::database_without`]) and handed to [`FlyoverPredictor::predict_flyover`].
+    /// A core overrides it when it can build a fold's predictor from shared parts (the
+    /// footprint core: [`crate::footprint::predictor::PredictorParts`]); its results must
+    /// be those of `predict_flyover` on the fold's database.
+    fn prepare<'a>(&'a self, folds: Folds<'a>) -> Box<dyn FoldPredictor + 'a> {
+        Box::new(AssembledFolds { core: self, folds })
+    }
+}
+
+/// The ingested campaign a leave-one-out run folds over: one fold per held-out flyover,
+/// whose database is every other part.
+#[derive(Debug, Clone, Copy)]
+pub struct Folds<'a> {
+    /// The campaign.
+    pub campaign: &'a Campaign,
+    /// The effect list the parts were ingested with.
+    pub effects: &'a EffectList,
+    /// The ingest options (`exclude` empty).
+    pub options: &'a IngestOptions,
+    /// Every flyover's hemispheres, in campaign order.
+    pub parts: &'a [FlightHemispheres],
+}
+
+impl Folds<'_> {
+    /// The database without flyover `id` ([`assemble`]: no re-reading, no re-ingest).
+    pub fn database_without(&self, id: &str) -> Result<Database, String> {
+        assemble(
+            self.campaign,
+            self.effects,
+            self.options,
+            self.parts,
+            &[id.to_string()],
+        )
+        .map_err(|e| format!("database without it: {e}"))
+    }
+}
+
+/// The prediction core of one run, prepared by [`FlyoverPredictor::prepare`].
+pub trait FoldPredictor: Sync {
+    /// Predicts `request.flight` at every campaign microphone from the database without
+    /// it.
+    fn predict_held_out(&self, request: &FlyoverRequest) -> Result<PredictedFlyover, String>;
+}
+
+/// The default fold predictor: the fold's database assembled for each flyover.
+struct AssembledFolds<'a, P: ?Sized> {
+    core: &'a P,
+    folds: Folds<'a>,
+}
+
+impl<P: FlyoverPredictor + ?Sized> FoldPredictor for AssembledFolds<'_, P> {
+    fn predict_held_out(&self, request: &FlyoverRequest) -> Result<PredictedFlyover, String> {
+        let db = self.folds.database_without(&request.flight.id)?;
+        self.core.predict_flyover(&db, request)
+    }
 }
 
 /// Options of a leave-one-out run.
@@ -189,11 +249,26 @@ pub fn run_loo_on_parts(
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
         .progress_chars("=> "),
     );
+    let folds = Folds {
+        campaign,
+        effects,
+        options: &options.ingest,
+        parts,
+    };
+    let fold_predictor = predictor.prepare(folds);
     let per_flight: Vec<Result<Vec<ResidualSample>, String>> = chosen
         .par_iter()
         .enumerate()
         .map(|(k, (_, flight))| {
-            let r = validate_flyover(campaign, effects, predictor, options, parts, flight, k);
+            let r = validate_flyover(
+                campaign,
+                effects,
+                &*fold_predictor,
+                options,
+                parts,
+                flight,
+                k,
+            );
             bar.inc(1);
             r
         })
@@ -301,15 +376,15 @@ struct KeySupport {
 }
 
 impl KeySupport {
-    fn new(db: &Database) -> KeySupport {
-        let mut keys: Vec<[f64; 3]> = db
-            .hemispheres
+    /// The support of a database's hemisphere keys and their normalisation.
+    fn new(keys: &[[f64; 3]], normalisation: KeyNormalisation) -> KeySupport {
+        let mut keys: Vec<[f64; 3]> = keys
             .iter()
-            .map(|h| db.normalisation.normalised_key(h.keys))
+            .map(|&k| normalisation.normalised_key(k))
             .collect();
         keys.sort_by(|a, b| a[0].total_cmp(&b[0]));
         KeySupport {
-            normalisation: db.normalisation,
+            normalisation,
             keys,
         }
     }
@@ -343,20 +418,15 @@ impl KeySupport {
 fn validate_flyover(
     campaign: &Campaign,
     effects: &EffectList,
-    predictor: &dyn FlyoverPredictor,
+    predictor: &dyn FoldPredictor,
     options: &LooOptions,
     parts: &[FlightHemispheres],
     flight: &Flight,
     flyover_index: usize,
 ) -> Result<Vec<ResidualSample>, String> {
-    let db = assemble(
-        campaign,
-        effects,
-        &options.ingest,
-        parts,
-        std::slice::from_ref(&flight.id),
-    )
-    .map_err(|e| format!("database without it: {e}"))?;
+    let (fold_keys, normalisation) =
+        assembled_keys(&options.ingest, parts, std::slice::from_ref(&flight.id))
+            .map_err(|e| format!("database without it: {e}"))?;
     let trajectory = Trajectory::from_track(&flight.track).map_err(|e| format!("track: {e}"))?;
     let times = trajectory.emission_times(options.ingest.emission_step_s);
     if times.len() < 2 {
@@ -376,7 +446,7 @@ fn validate_flyover(
         instants: &instants,
         states: &states,
     };
-    let predicted = predictor.predict_flyover(&db, &request)?;
+    let predicted = predictor.predict_held_out(&request)?;
     if predicted.microphones.len() != campaign.microphones.len() {
         return Err(format!(
             "the predictor returned {} microphones for {}",
@@ -397,7 +467,7 @@ fn validate_flyover(
             instants.len()
         ));
     }
-    let support = KeySupport::new(&db);
+    let support = KeySupport::new(&fold_keys, normalisation);
     let key_distance: Vec<f64> = instants
         .iter()
         .map(|i| {
@@ -425,6 +495,7 @@ fn validate_flyover(
         a_weights: band_a_weighting_db(&campaign.bands),
         grounds: ground_labels(campaign),
         flyover: flyover_index as u32,
+        variables: standard_columns().iter().map(|c| c.variable).collect(),
     };
     let mut samples = Vec::new();
     for (m, history) in predicted.microphones.iter().enumerate() {
@@ -462,6 +533,9 @@ struct Comparer<'a> {
     a_weights: Vec<f64>,
     grounds: Vec<String>,
     flyover: u32,
+    /// The variable of each column ([`standard_columns`], listed once: building the
+    /// columns allocates, and a flyover has ~10^5 samples).
+    variables: Vec<Variable>,
 }
 
 impl Comparer<'_> {
@@ -489,6 +563,7 @@ impl Comparer<'_> {
         };
         let span = (t_last - t_first).max(f64::MIN_POSITIVE);
         let background = self.campaign.background_db;
+        let band_column = self.column(Variable::Band);
         let mut la_frames: Vec<LaFrame> = Vec::new();
         for &(t, row) in &frames {
             let Some((i, fraction)) = bracket(&history.reception_s, t) else {
@@ -517,7 +592,7 @@ impl Comparer<'_> {
                 ep += energy_from_db(lp + self.a_weights[b]);
                 any = true;
                 let mut v = values.clone();
-                if let Some(c) = self.column(Variable::Band) {
+                if let Some(c) = band_column {
                     v[c] = b as f64;
                 }
                 out.push(ResidualSample {
@@ -584,7 +659,7 @@ impl Comparer<'_> {
     }
 
     fn column(&self, v: Variable) -> Option<usize> {
-        standard_columns().iter().position(|c| c.variable == v)
+        self.variables.iter().position(|&c| c == v)
     }
 
     /// The candidate variables of instant `i` seen from microphone `m` (module docs).
@@ -625,9 +700,9 @@ impl Comparer<'_> {
             .iter()
             .position(|g| *g == mic.ground.label())
             .map_or(f64::NAN, |g| g as f64);
-        standard_columns()
+        self.variables
             .iter()
-            .map(|col| match col.variable {
+            .map(|variable| match variable {
                 Variable::AlphaTpp => instant.keys.alpha_tpp_deg,
                 Variable::ThrustCoefficient => instant.keys.thrust_coefficient,
                 Variable::AdvanceRatio => instant.keys.advance_ratio,
