@@ -4,6 +4,7 @@
 
 mod attribution;
 mod cli;
+mod folds;
 mod loo;
 mod report;
 mod synthetic;
