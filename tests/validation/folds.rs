@@ -121,7 +121,14 @@ fn a_fold_from_shared_parts_is_predictor_new_on_the_fold_database_bit_for_bit() 
         "only {mixed} conditions shared by two flyovers"
     );
     for (f, flight) in whole.flights.iter().enumerate() {
-        let fold: Database = assemble(c, &effects, &options, &parts, &[flight.id.clone()]).unwrap();
+        let fold: Database = assemble(
+            c,
+            &effects,
+            &options,
+            &parts,
+            std::slice::from_ref(&flight.id),
+        )
+        .unwrap();
         let reference = Predictor::new(&fold).unwrap();
         let from_parts = shared.without_flights(&[f as u32]).unwrap();
         assert_eq!(from_parts.condition_count(), reference.condition_count());
