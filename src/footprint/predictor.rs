@@ -6,7 +6,12 @@
 //! repeated condition; the instants of a steady flyover often trim alike) form one
 //! *emission condition*: their samples share one directivity index, so a direction is
 //! interpolated among all measured directions of the condition rather than the
-//! condition's hemispheres being averaged in dB. [`Predictor::predict`] then takes the
+//! condition's hemispheres being averaged in dB. Leave-one-out builds one predictor per
+//! held-out flyover: [`PredictorParts`] prepares every condition of the whole database
+//! once, and [`PredictorParts::without_flights`] gives, bit for bit, the predictor
+//! `Predictor::new` would build on the database without those flights, at the cost of its
+//! key index (and of the conditions the held-out flights shared with others).
+//! [`Predictor::predict`] then takes the
 //! emission instants of a flight (its [`FlightState`]s), trims each into keys with the same
 //! [`trim`] and the same trim options as ingest, and for every receiver computes the
 //! reception time and the received band levels of every instant:

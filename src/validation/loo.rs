@@ -2,11 +2,16 @@
 //! what it measured.
 //!
 //! [`run_loo`] ingests the campaign once per effect list ([`ingest_flights`], one part per
-//! flyover), then for each validated flyover, in parallel (rayon; results in campaign
-//! order, bit-identical for any thread count):
+//! flyover: every back-propagation is done once), lets the prediction core prepare what
+//! all folds share ([`FlyoverPredictor::prepare`]; the footprint core builds the
+//! directivity indices of the whole campaign once, [`super::core`]), then for each
+//! validated flyover, in parallel (rayon; results in campaign order, bit-identical for any
+//! thread count):
 //!
-//! 1. assembles the database without it ([`assemble`] with `exclude = [id]`: no re-reading,
-//!    no re-ingest);
+//! 1. takes the database without it: its keys and their normalisation
+//!    ([`assembled_keys`]) for the support variables, and its predictor from the core
+//!    (by default the database assembled with `exclude = [id]`, [`assemble`]; no
+//!    re-reading, no re-ingest);
 //! 2. builds its trajectory from its measured track ([`Trajectory::from_track`]), takes the
 //!    emission instants every `emission_step_s` and derives their keys with the same effect
 //!    list ([`EffectList::derive_keys`], as ingest did);

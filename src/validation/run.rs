@@ -79,21 +79,32 @@ pub fn validate_with(
         .as_ref()
         .map(|l| run_loo(campaign, l, predictor, &options.loo))
         .transpose()?;
-    let mut summary = summarise(
-        &a,
-        &campaign.name,
-        options.attribution_grain,
-        &options.attribution,
-    )?;
-    if let Some(b) = &b {
-        summary.comparison = Some(compare(
-            &a,
-            b,
-            options.attribution_grain,
-            options.top,
-            &options.attribution,
-        )?);
-    }
+    // The summary and the before/after are independent (both serial): side by side.
+    let (summary, comparison) = rayon::join(
+        || {
+            summarise(
+                &a,
+                &campaign.name,
+                options.attribution_grain,
+                &options.attribution,
+            )
+        },
+        || {
+            b.as_ref()
+                .map(|b| {
+                    compare(
+                        &a,
+                        b,
+                        options.attribution_grain,
+                        options.top,
+                        &options.attribution,
+                    )
+                })
+                .transpose()
+        },
+    );
+    let mut summary = summary?;
+    summary.comparison = comparison?;
     let write_err = |path: &Path, e: String| ValidationError::Write {
         path: path.to_path_buf(),
         message: e,
