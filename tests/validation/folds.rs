@@ -219,3 +219,49 @@ fn summary_json_is_the_same_at_one_and_two_threads() {
     assert!(one.len() > 10_000);
     assert!(one == two, "summary.json differs between 1 and 2 threads");
 }
+
+#[test]
+fn versus_puts_the_before_after_of_both_lists_in_the_summary() {
+    let c = read_campaign(&util::data("foreign-campaign"))
+        .unwrap()
+        .campaign;
+    let loo = LooOptions {
+        flights: vec!["S001".into(), "S003".into(), "S005".into()],
+        ..LooOptions::default()
+    };
+    let options = ValidateOptions {
+        effects: "seed,-ground-reflection".into(),
+        versus: Some("seed".into()),
+        loo: loo.clone(),
+        ..ValidateOptions::default()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let outcome = validate(&c, dir.path(), &options).unwrap();
+    let a = run_loo(
+        &c,
+        &EffectList::parse("seed,-ground-reflection").unwrap(),
+        &FootprintCore,
+        &loo,
+    )
+    .unwrap();
+    let b = run_loo(&c, &EffectList::seed(), &FootprintCore, &loo).unwrap();
+    let expected = hemiprint::validation::compare::compare(
+        &a,
+        &b,
+        options.attribution_grain,
+        options.top,
+        &options.attribution,
+    )
+    .unwrap();
+    let got = outcome.summary.comparison.expect("a before/after");
+    assert_eq!(got.common_flyovers, 3);
+    assert!(got.after_effects.contains(&"ground-reflection".to_string()));
+    assert!(
+        !got.before_effects
+            .contains(&"ground-reflection".to_string())
+    );
+    assert_eq!(
+        serde_json::to_string(&got).unwrap(),
+        serde_json::to_string(&expected).unwrap()
+    );
+}
