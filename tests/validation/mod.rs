@@ -5,6 +5,7 @@
 mod attribution;
 mod cli;
 mod diagnosis_rules;
+mod folds;
 mod loo;
 mod report;
 mod synthetic;
