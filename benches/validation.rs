@@ -42,6 +42,22 @@ fn load_average() -> String {
         .unwrap_or_else(|_| "?".into())
 }
 
+/// CPU seconds `(this process, its waited-for children)` from `/proc/self/stat` (user +
+/// system; clock ticks of 1/100 s, Linux's `USER_HZ`).
+fn cpu_seconds() -> (f64, f64) {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let fields: Vec<f64> = stat
+        .rsplit_once(')')
+        .map(|(_, rest)| {
+            rest.split_whitespace()
+                .map(|f| f.parse().unwrap_or(0.0))
+                .collect()
+        })
+        .unwrap_or_default();
+    let tick = |i: usize| fields.get(i).copied().unwrap_or(f64::NAN) / 100.0;
+    (tick(11) + tick(12), tick(13) + tick(14))
+}
+
 fn commit() -> String {
     Command::new("git")
         .args(["rev-parse", "--short", "HEAD"])
@@ -102,6 +118,7 @@ fn main() {
     let mut walls = Vec::new();
     for run in 0..runs {
         let before = load_average();
+        let cpu_before = cpu_seconds().1;
         let t = Instant::now();
         let o = Command::new(env!("CARGO_BIN_EXE_hemiprint"))
             .arg("validate")
@@ -120,8 +137,9 @@ fn main() {
         let report = out.path().join(format!("run{run}/report.html"));
         assert!(report.exists(), "no report.html");
         println!(
-            "end to end, run {run}: {} (load average {before} -> {})",
+            "end to end, run {run}: {} wall, {:.1} s CPU (load average {before} -> {})",
             seconds(wall),
+            cpu_seconds().1 - cpu_before,
             load_average()
         );
         walls.push(wall);
@@ -138,18 +156,17 @@ fn main() {
 
     // Phases.
     let load = load_average();
+    let mut cpu = vec![cpu_seconds().0];
     let t = Instant::now();
     let campaign = read_campaign(&dir).expect("campaign").campaign;
     let read = t.elapsed();
+    cpu.push(cpu_seconds().0);
     let effects = EffectList::seed();
     let ingest = IngestOptions::default();
     let t = Instant::now();
     let parts = ingest_flights(&campaign, &effects, &ingest).expect("ingest");
     let ingested = t.elapsed();
-    let t = Instant::now();
-    let whole = assemble(&campaign, &effects, &ingest, &parts, &[]).expect("assemble");
-    let shared = PredictorParts::new(whole);
-    let prepared = t.elapsed();
+    cpu.push(cpu_seconds().0);
     let t = Instant::now();
     let loo = run_loo_on_parts(
         &campaign,
@@ -160,6 +177,7 @@ fn main() {
     )
     .expect("leave-one-out");
     let folds = t.elapsed();
+    cpu.push(cpu_seconds().0);
     let t = Instant::now();
     let summary = summarise(
         &loo,
@@ -169,27 +187,40 @@ fn main() {
     )
     .expect("summary");
     let summarised = t.elapsed();
+    cpu.push(cpu_seconds().0);
     let t = Instant::now();
     let report_dir = out.path().join("phases");
     std::fs::create_dir_all(&report_dir).expect("report folder");
     hemiprint::report::validation::write_validation_report(&report_dir, &summary, &loo, None)
         .expect("report");
     let reported = t.elapsed();
+    cpu.push(cpu_seconds().0);
     let total = read + ingested + folds + summarised + reported;
     let share = |d: Duration| 100.0 * d.as_secs_f64() / total.as_secs_f64();
     println!("phases (load average {load} -> {}):", load_average());
-    for (name, d) in [
+    for (k, (name, d)) in [
         ("read campaign", read),
         ("ingest (back-propagation, once)", ingested),
         ("folds (parts, key index, prediction, comparison)", folds),
         ("summary (statistics, attribution)", summarised),
         ("report (figures, HTML)", reported),
-    ] {
-        println!("  {name:<50} {:>9}  {:>5.1} %", seconds(d), share(d));
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        println!(
+            "  {name:<50} {:>9} wall {:>5.1} %, {:>6.1} s CPU",
+            seconds(d),
+            share(d),
+            cpu[k + 1] - cpu[k]
+        );
     }
+    let t = Instant::now();
+    let whole = assemble(&campaign, &effects, &ingest, &parts, &[]).expect("assemble");
+    let shared = PredictorParts::new(whole);
     println!(
-        "  (of the folds: whole database assembled and its directivity indices built {})",
-        seconds(prepared)
+        "  (of the folds: whole database assembled and its directivity indices built once, {})",
+        seconds(t.elapsed())
     );
 
     // The folds' CPU split, one thread: key index vs prediction.
