@@ -308,6 +308,14 @@ pub fn run_loo_on_parts(
         variables: columns(campaign),
         samples: Vec::new(),
     };
+    // One allocation for the whole table (10^7 samples on the default campaign): growing
+    // it by doubling copied it several times over.
+    table.samples.reserve_exact(
+        per_flight
+            .iter()
+            .map(|r| r.as_ref().map_or(0, Vec::len))
+            .sum(),
+    );
     let mut skipped = Vec::new();
     for ((_, flight), r) in chosen.iter().zip(per_flight) {
         match r {
