@@ -7,7 +7,7 @@ use hemiprint::flight::helicopter::Helicopter;
 use hemiprint::source::emission::{
     HelicopterSources, SourceOptions, emission_band_levels, quasi_steady_flight_state,
 };
-use hemiprint::source::frame_d::StateHistory;
+use hemiprint::source::frame_d::{StateHistory, StateSample};
 use nalgebra::Vector3;
 use std::hint::black_box;
 
@@ -36,6 +36,7 @@ fn bench(c: &mut Criterion) {
     let hist = StateHistory::steady(state).unwrap();
     let grid = BandGrid::standard_50_to_10k();
     let dirs = directions(40);
+    let one = directions(1);
     let mut group = c.benchmark_group("emission_instant_40_directions");
     group.sample_size(10);
     for (name, spr, bvi) in [
@@ -63,6 +64,52 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    // One direction: the per-instant (direction-independent) cost plus one direction.
+    let options = SourceOptions::default();
+    group.bench_function("1024_bvi_1_direction", |b| {
+        b.iter(|| {
+            emission_band_levels(
+                &sources,
+                &hist,
+                0.0,
+                black_box(&one),
+                150.0,
+                &grid,
+                &options,
+            )
+            .unwrap()
+        })
+    });
+    // A pitch-up history (the FRAME-D dynamic wake, as the generator's manoeuvres use).
+    let pitch_up = StateHistory::new(
+        (0..=40)
+            .map(|k| {
+                let t = -2.0 + 0.05 * k as f64;
+                let mut s = state;
+                s.tpp_pitch_rate_rad_s = (20f64.to_radians() * (1.0 + t)).max(0.0);
+                s.thrust_n *= 1.0 + 0.1 * (1.0 + t).max(0.0);
+                StateSample {
+                    time_s: t,
+                    state: s,
+                }
+            })
+            .collect(),
+    )
+    .unwrap();
+    group.bench_function("1024_bvi_dynamic_wake_1_direction", |b| {
+        b.iter(|| {
+            emission_band_levels(
+                &sources,
+                &pitch_up,
+                0.0,
+                black_box(&one),
+                150.0,
+                &grid,
+                &options,
+            )
+            .unwrap()
+        })
+    });
     group.finish();
 }
 

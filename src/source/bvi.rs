@@ -98,15 +98,9 @@ pub fn bvi_load_table(inputs: &BviInputs, samples: usize) -> LoadTable {
     if step == 0 {
         return table;
     }
-    // Filament points on the sample grid of release azimuth, in metres.
-    let fine: Vec<Vec<Vector3<f64>>> = (0..samples)
-        .map(|a| {
-            let psi = TAU * a as f64 / samples as f64;
-            (0..=wake.ages)
-                .map(|m| wake.position_r(psi, m) * rad)
-                .collect()
-        })
-        .collect();
+    // Filament points on the sample grid of release azimuth, in metres, age-major
+    // (`fine[m][a]`): the segment loop below walks the release azimuth at fixed age.
+    let fine = wake.positions_on_grid_m(samples, rad);
     let gamma: Vec<f64> = (0..samples)
         .map(|a| {
             let psi = TAU * a as f64 / samples as f64;
@@ -128,39 +122,50 @@ pub fn bvi_load_table(inputs: &BviInputs, samples: usize) -> LoadTable {
     let mut upwash = vec![vec![0.0; samples]; ne];
     let mut u_t = vec![vec![0.0; samples]; ne];
     let mut normals = vec![vec![Vector3::zeros(); samples]; ne];
-    for b in 0..samples {
+    // Blade-element points and the blade direction at every azimuth.
+    let mut pts = vec![vec![Vector3::zeros(); ne]; samples];
+    let mut blade_dir = Vec::with_capacity(samples);
+    for (b, row) in pts.iter_mut().enumerate() {
         let psi = TAU * b as f64 / samples as f64;
         let (sp, cp) = psi.sin_cos();
-        let pts: Vec<Vector3<f64>> = inputs
-            .elements
-            .iter()
-            .enumerate()
-            .map(|(i, e)| {
-                let kin = element_kinematics(inputs.motion, e.radius_m, psi);
-                let v = inputs.hub_velocity_a_m_s + kin.d1 * omega;
-                u_t[i][b] = v.dot(&kin.tangent_unit);
-                normals[i][b] = kin.normal_unit;
-                let z = inputs.motion.height_above_tpp_r(e.radius_m / rad, psi) * rad;
-                Vector3::new(e.radius_m * cp, e.radius_m * sp, z)
-            })
-            .collect();
-        for (j, &off) in offsets.iter().enumerate() {
-            for m in 0..wake.ages {
-                let age_mid = (m as f64 + 0.5) * wake.age_step_rad;
-                let fade = if j == 0 {
-                    smoothstep((age_mid - PI / 4.0) / (PI / 4.0))
-                } else {
-                    1.0
-                };
-                if fade <= 0.0 {
-                    continue;
+        blade_dir.push((sp, cp));
+        for (i, e) in inputs.elements.iter().enumerate() {
+            let kin = element_kinematics(inputs.motion, e.radius_m, psi);
+            let v = inputs.hub_velocity_a_m_s + kin.d1 * omega;
+            u_t[i][b] = v.dot(&kin.tangent_unit);
+            normals[i][b] = kin.normal_unit;
+            let z = inputs.motion.height_above_tpp_r(e.radius_m / rad, psi) * rad;
+            row[i] = Vector3::new(e.radius_m * cp, e.radius_m * sp, z);
+        }
+    }
+    // Each (element, azimuth) sums its segments in (blade, age) order, whatever the loop
+    // nesting; the azimuth is innermost so that the filament rows are read in sequence.
+    for (j, &off) in offsets.iter().enumerate() {
+        for m in 0..wake.ages {
+            let age_mid = (m as f64 + 0.5) * wake.age_step_rad;
+            let fade = if j == 0 {
+                smoothstep((age_mid - PI / 4.0) / (PI / 4.0))
+            } else {
+                1.0
+            };
+            if fade <= 0.0 {
+                continue;
+            }
+            let rc = core[m];
+            // Release azimuth index (b + off − q) mod N.
+            let (qa, qb) = ((m * step) % samples, ((m + 1) * step) % samples);
+            let wrap = |b: usize, q: usize| {
+                let mut x = b + off + samples - q; // in (0, 3N) for b, off, q < N
+                while x >= samples {
+                    x -= samples;
                 }
-                let wrap = |q: usize| {
-                    ((b + off) as isize - q as isize).rem_euclid(samples as isize) as usize
-                };
-                let (ia, ib) = (wrap(m * step), wrap((m + 1) * step));
-                let pa = fine[ia][m];
-                let pb = fine[ib][m + 1];
+                x
+            };
+            let (row_a, row_b) = (&fine[m], &fine[m + 1]);
+            for (b, &(sp, cp)) in blade_dir.iter().enumerate() {
+                let (ia, ib) = (wrap(b, qa), wrap(b, qb));
+                let pa = row_a[ia];
+                let pb = row_b[ib];
                 // Reject segments far from the blade line.
                 let (xa, ea) = (pa.x * cp + pa.y * sp, -pa.x * sp + pa.y * cp);
                 let (xb, eb) = (pb.x * cp + pb.y * sp, -pb.x * sp + pb.y * cp);
@@ -171,11 +176,10 @@ pub fn bvi_load_table(inputs: &BviInputs, samples: usize) -> LoadTable {
                     continue;
                 }
                 let g = gamma[ia] * fade;
-                let rc = core[m];
                 let seg = pb - pa;
                 let l2 = seg.norm_squared();
                 let (smin, smax) = (xa.min(xb) - lim, xa.max(xb) + lim);
-                for (i, x) in pts.iter().enumerate() {
+                for (i, x) in pts[b].iter().enumerate() {
                     let ri = inputs.elements[i].radius_m;
                     if ri < smin || ri > smax {
                         continue;
@@ -239,6 +243,231 @@ fn smoothstep(t: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::flight::helicopter::Helicopter;
+    use crate::source::blade_motion::blade_elements;
+    use crate::source::frame_d::{StateHistory, StateSample};
+    use crate::source::rotor::RotorOperatingState;
+    use nalgebra::Matrix3;
+
+    /// The straightforward formulation (azimuth-major loops, filament points through
+    /// `WakeGrid::position_r`), kept to check that the loop reordering of
+    /// [`bvi_load_table`] changes no bit.
+    fn reference_bvi_load_table(inputs: &BviInputs, samples: usize) -> LoadTable {
+        let rotor = inputs.rotor;
+        let rad = rotor.radius_m;
+        let omega = rotor.rotor_speed_rad_s;
+        let wake = inputs.wake;
+        let ne = inputs.elements.len();
+        let mut table = LoadTable::zeros(ne, samples);
+        let step = (wake.age_step_rad / TAU * samples as f64).round() as usize;
+        if step == 0 {
+            return table;
+        }
+        // Filament points on the sample grid of release azimuth, in metres.
+        let fine: Vec<Vec<Vector3<f64>>> = (0..samples)
+            .map(|a| {
+                let psi = TAU * a as f64 / samples as f64;
+                (0..=wake.ages)
+                    .map(|m| wake.position_r(psi, m) * rad)
+                    .collect()
+            })
+            .collect();
+        let gamma: Vec<f64> = (0..samples)
+            .map(|a| {
+                let psi = TAU * a as f64 / samples as f64;
+                vortex_circulation_m2_s(inputs.params, rotor, inputs.thrust_coefficient, psi)
+            })
+            .collect();
+        let core: Vec<f64> = (0..wake.ages)
+            .map(|m| core_radius_r(inputs.params, (m as f64 + 0.5) * wake.age_step_rad) * rad)
+            .collect();
+        let offsets: Vec<usize> = rotor
+            .blade_azimuth_offsets_rad
+            .iter()
+            .map(|d| ((d.rem_euclid(TAU) / TAU) * samples as f64).round() as usize % samples)
+            .collect();
+        let hw = TAPER_WIDTH_CHORDS * rotor.chord_m;
+        let lim = 2.0 * hw;
+        let r_in = rotor.root_cutout_fraction * rad - lim;
+        let r_out = rad + lim;
+        let mut upwash = vec![vec![0.0; samples]; ne];
+        let mut u_t = vec![vec![0.0; samples]; ne];
+        let mut normals = vec![vec![Vector3::zeros(); samples]; ne];
+        for b in 0..samples {
+            let psi = TAU * b as f64 / samples as f64;
+            let (sp, cp) = psi.sin_cos();
+            let pts: Vec<Vector3<f64>> = inputs
+                .elements
+                .iter()
+                .enumerate()
+                .map(|(i, e)| {
+                    let kin = element_kinematics(inputs.motion, e.radius_m, psi);
+                    let v = inputs.hub_velocity_a_m_s + kin.d1 * omega;
+                    u_t[i][b] = v.dot(&kin.tangent_unit);
+                    normals[i][b] = kin.normal_unit;
+                    let z = inputs.motion.height_above_tpp_r(e.radius_m / rad, psi) * rad;
+                    Vector3::new(e.radius_m * cp, e.radius_m * sp, z)
+                })
+                .collect();
+            for (j, &off) in offsets.iter().enumerate() {
+                for m in 0..wake.ages {
+                    let age_mid = (m as f64 + 0.5) * wake.age_step_rad;
+                    let fade = if j == 0 {
+                        smoothstep((age_mid - PI / 4.0) / (PI / 4.0))
+                    } else {
+                        1.0
+                    };
+                    if fade <= 0.0 {
+                        continue;
+                    }
+                    let wrap = |q: usize| {
+                        ((b + off) as isize - q as isize).rem_euclid(samples as isize) as usize
+                    };
+                    let (ia, ib) = (wrap(m * step), wrap((m + 1) * step));
+                    let pa = fine[ia][m];
+                    let pb = fine[ib][m + 1];
+                    // Reject segments far from the blade line.
+                    let (xa, ea) = (pa.x * cp + pa.y * sp, -pa.x * sp + pa.y * cp);
+                    let (xb, eb) = (pb.x * cp + pb.y * sp, -pb.x * sp + pb.y * cp);
+                    if (ea > lim && eb > lim) || (ea < -lim && eb < -lim) {
+                        continue;
+                    }
+                    if (xa < r_in && xb < r_in) || (xa > r_out && xb > r_out) {
+                        continue;
+                    }
+                    let g = gamma[ia] * fade;
+                    let rc = core[m];
+                    let seg = pb - pa;
+                    let l2 = seg.norm_squared();
+                    let (smin, smax) = (xa.min(xb) - lim, xa.max(xb) + lim);
+                    for (i, x) in pts.iter().enumerate() {
+                        let ri = inputs.elements[i].radius_m;
+                        if ri < smin || ri > smax {
+                            continue;
+                        }
+                        let r1 = x - pa;
+                        let t = if l2 > 0.0 {
+                            (r1.dot(&seg) / l2).clamp(0.0, 1.0)
+                        } else {
+                            0.0
+                        };
+                        let dist = (r1 - seg * t).norm();
+                        if dist > lim {
+                            continue;
+                        }
+                        let taper = (-(dist / hw).powi(2)).exp();
+                        upwash[i][b] += taper * segment_upwash_m_s(x, &pa, &pb, g, rc);
+                    }
+                }
+            }
+        }
+        let (a1, b1, a2, b2) = INDICIAL_COEFFICIENTS;
+        let dt = TAU / omega / samples as f64;
+        let tip_speed = rotor.tip_speed_m_s();
+        for (i, e) in inputs.elements.iter().enumerate() {
+            let alpha = |k: usize| {
+                let u = u_t[i][k];
+                if u > 0.1 * tip_speed {
+                    upwash[i][k] / u
+                } else {
+                    0.0
+                }
+            };
+            let (mut x, mut y) = (0.0, 0.0);
+            let mut prev = alpha(samples - 1);
+            for pass in 0..2 {
+                for k in 0..samples {
+                    let a = alpha(k);
+                    let ds = 2.0 * u_t[i][k].max(0.0) * dt / e.chord_m;
+                    let da = a - prev;
+                    x = x * (-b1 * ds).exp() + a1 * da * (-b1 * ds / 2.0).exp();
+                    y = y * (-b2 * ds).exp() + a2 * da * (-b2 * ds / 2.0).exp();
+                    prev = a;
+                    if pass == 1 {
+                        let ae = a - x - y;
+                        let u = u_t[i][k].max(0.0);
+                        let dl = 0.5 * inputs.density_kg_m3 * u * u * e.chord_m * TAU * ae;
+                        table.force_n[i][k] = -normals[i][k] * (dl * e.span_m);
+                    }
+                }
+            }
+        }
+        table
+    }
+
+    #[test]
+    fn reordered_loops_give_identical_loads() {
+        let rotor = RotorGeometry::main_rotor(&Helicopter::ec135_like());
+        let base = RotorOperatingState::with_glauert_inflow(
+            &rotor, 26000.0, 35.0, 0.06, 0.0, 1.225, 340.0,
+        );
+        // A descent with a pitch-up, so that vortices pass the blades at small distance.
+        let hist = StateHistory::new(
+            (0..=20)
+                .map(|k| {
+                    let t = -2.0 + 0.1 * k as f64;
+                    let mut s = base;
+                    s.tpp_pitch_rate_rad_s = (15f64.to_radians() * (1.0 + t)).max(0.0);
+                    StateSample {
+                        time_s: t,
+                        state: s,
+                    }
+                })
+                .collect(),
+        )
+        .unwrap();
+        let params = WakeParameters::default();
+        let samples = 256;
+        let wake = WakeGrid::dynamic(
+            &rotor,
+            &hist,
+            &params,
+            &Matrix3::identity(),
+            0.0,
+            32,
+            TAU / 32.0,
+            64,
+        );
+        let elements = blade_elements(
+            rotor.radius_m,
+            rotor.root_cutout_fraction,
+            rotor.chord_m,
+            0.12,
+            0.08,
+            12,
+        );
+        let motion = BladeMotion {
+            coning_rad: 0.04,
+            beta_1c_rad: 0.0,
+            beta_1s_rad: 0.0,
+        };
+        let state = hist.state_at(0.0);
+        let inputs = BviInputs {
+            rotor: &rotor,
+            elements: &elements,
+            motion: &motion,
+            hub_velocity_a_m_s: Vector3::new(
+                -state.advance_ratio * rotor.tip_speed_m_s(),
+                0.0,
+                2.0,
+            ),
+            density_kg_m3: 1.225,
+            thrust_coefficient: state.thrust_coefficient(&rotor),
+            params: &params,
+            wake: &wake,
+        };
+        let fast = bvi_load_table(&inputs, samples);
+        let reference = reference_bvi_load_table(&inputs, samples);
+        assert_eq!(fast, reference);
+        // Not a vacuous comparison: some element sees a BVI load.
+        let peak = fast
+            .force_n
+            .iter()
+            .flatten()
+            .map(|f| f.norm())
+            .fold(0.0, f64::max);
+        assert!(peak > 1.0, "peak BVI load {peak} N");
+    }
 
     #[test]
     fn long_segment_is_a_line_vortex_with_vatistas_core() {

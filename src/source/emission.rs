@@ -40,15 +40,13 @@ use super::blade_motion::{BladeElement, BladeMotion, blade_elements};
 use super::broadband::broadband_band_levels_db;
 use super::bvi::{BviInputs, bvi_load_table};
 use super::farassat_1a::{
-    BladeSignals, KinematicsTable, RadiationInputs, blade_signals, kinematics_table,
+    BladeSignals, CompactRadiator, KinematicsTable, RadiationInputs, kinematics_table,
 };
 use super::frame_d::{StateHistory, WakeGrid};
 use super::rotor::{
     RotorFrame, RotorGeometry, RotorOperatingState, coning_angle_rad, glauert_inflow_ratio,
 };
-use super::spectrum::{
-    band_mean_square_pa2, harmonic_coefficients_pair, level_db, mean_square_pa2, rotor_coefficients,
-};
+use super::spectrum::{harmonic_coefficients_pair, level_db, mean_square_pa2};
 use super::tail_rotor::TailRotor;
 use crate::acoustics::bands::BandGrid;
 use crate::constants::STANDARD_GRAVITY_M_S2;
@@ -288,41 +286,101 @@ fn prepare_rotor(
     }
 }
 
+impl PreparedRotor {
+    /// Everything the per-direction radiation needs that does not depend on the direction:
+    /// the [`CompactRadiator`] tables (kinematics, loads, BVI loads and their derivatives)
+    /// and the harmonic-to-band map with the blade-sum weights.
+    fn radiation(&self, density: f64, c: f64, grid: &BandGrid) -> Option<Radiation> {
+        let inputs = RadiationInputs {
+            elements: &self.elements,
+            kinematics: &self.kinematics,
+            loads: &self.loads,
+            bvi_loads: self.bvi.as_ref(),
+            rotor_speed_rad_s: self.rotor_speed_rad_s,
+            hub_velocity_a_m_s: self.frame.hub_velocity_a_m_s,
+            speed_of_sound_m_s: c,
+            density_kg_m3: density,
+        };
+        let radiator = CompactRadiator::new(&inputs)?;
+        let harmonics = radiator.samples() / 2 + 1;
+        let shaft_hz = self.rotor_speed_rad_s / TAU;
+        let edges: Vec<(f64, f64)> = grid
+            .bands()
+            .iter()
+            .map(|b| (b.lower_edge_hz(), b.upper_edge_hz()))
+            .collect();
+        // Harmonic n of the rotor is blade 0's times Σ_k e^{i n δ_k} (rotor_coefficients);
+        // its mean square is 2|c_n|² |Σ_k e^{i n δ_k}|² (band_mean_square_pa2).
+        let harmonic_bands = (1..harmonics)
+            .filter_map(|n| {
+                let f = n as f64 * shaft_hz;
+                let band = edges.iter().position(|&(lo, hi)| f >= lo && f < hi)?;
+                let s: num_complex::Complex64 = self
+                    .blade_offsets_rad
+                    .iter()
+                    .map(|d| num_complex::Complex64::from_polar(1.0, n as f64 * d))
+                    .sum();
+                Some((n, band, 2.0 * s.norm_sqr()))
+            })
+            .collect();
+        Some(Radiation {
+            radiator,
+            harmonic_bands,
+            bands: grid.len(),
+        })
+    }
+}
+
+/// The direction-independent part of a rotor's radiation (see [`PreparedRotor::radiation`]).
+struct Radiation {
+    radiator: CompactRadiator,
+    /// `(harmonic n, band index, 2 |Σ_k e^{i n δ_k}|²)` of every harmonic inside the grid.
+    harmonic_bands: Vec<(usize, usize, f64)>,
+    bands: usize,
+}
+
+impl Radiation {
+    /// Band mean squares of harmonic coefficients of blade 0, Pa².
+    fn band_ms(&self, blade0: &[num_complex::Complex64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.bands];
+        for &(n, band, weight) in &self.harmonic_bands {
+            out[band] += weight * blade0[n].norm_sqr();
+        }
+        out
+    }
+}
+
 /// Band mean squares of a prepared rotor at the observer `x0_body` (relative to the main hub,
-/// in H), Pa²: thickness, loading, BVI, and the coherent sum of the three.
+/// in H), Pa²: thickness, loading, BVI, and the coherent sum of the three (with
+/// `components == false` only the sum; the others are empty). `None` if near sonic.
 fn rotor_band_ms(
     p: &PreparedRotor,
+    r: &Radiation,
     x0_body: &Vector3<f64>,
-    density: f64,
-    c: f64,
-    grid: &BandGrid,
+    components: bool,
 ) -> Option<[Vec<f64>; 4]> {
     let x0_a = p.frame.body_to_a(&(x0_body - p.hub_position_body_m));
-    let inputs = RadiationInputs {
-        elements: &p.elements,
-        kinematics: &p.kinematics,
-        loads: &p.loads,
-        bvi_loads: p.bvi.as_ref(),
-        rotor_speed_rad_s: p.rotor_speed_rad_s,
-        hub_velocity_a_m_s: p.frame.hub_velocity_a_m_s,
-        speed_of_sound_m_s: c,
-        density_kg_m3: density,
-    };
     let BladeSignals {
         thickness_pa,
         loading_pa,
         bvi_pa,
-    } = blade_signals(&inputs, &x0_a)?;
+    } = r.radiator.signals(&x0_a)?;
     let total: Vec<f64> = (0..thickness_pa.len())
         .map(|j| thickness_pa[j] + loading_pa[j] + bvi_pa[j])
         .collect();
-    let (ct, cl) = harmonic_coefficients_pair(&thickness_pa, &loading_pa);
-    let (cb, ctot) = harmonic_coefficients_pair(&bvi_pa, &total);
-    let shaft_hz = p.rotor_speed_rad_s / TAU;
-    let bands = |c: &[num_complex::Complex64]| {
-        band_mean_square_pa2(&rotor_coefficients(c, &p.blade_offsets_rad), shaft_hz, grid)
-    };
-    Some([bands(&ct), bands(&cl), bands(&cb), bands(&ctot)])
+    if components {
+        let (ct, cl) = harmonic_coefficients_pair(&thickness_pa, &loading_pa);
+        let (cb, ctot) = harmonic_coefficients_pair(&bvi_pa, &total);
+        Some([
+            r.band_ms(&ct),
+            r.band_ms(&cl),
+            r.band_ms(&cb),
+            r.band_ms(&ctot),
+        ])
+    } else {
+        let (ctot, _) = harmonic_coefficients_pair(&total, &bvi_pa);
+        Some([vec![], vec![], vec![], r.band_ms(&ctot)])
+    }
 }
 
 /// Band levels of the whole helicopter towards each direction of `directions_body` (H frame,
@@ -472,6 +530,16 @@ pub fn emission_band_levels(
     let r_eval = distance_m.max(options.min_evaluation_distance_radii * main.radius_m);
     let spread = (r_eval / distance_m).powi(2);
     let broadband = broadband_band_levels_db(main, ct, distance_m, grid);
+    let invalid = SourceError::InvalidParameter {
+        name: "samples_per_revolution",
+        value: n as f64,
+        expected: "load and kinematics tables of the same shape",
+    };
+    let main_radiation = prepared.radiation(rho, c, grid).ok_or(invalid.clone())?;
+    let tail_radiation = match &tail {
+        Some(tp) => Some(tp.radiation(rho, c, grid).ok_or(invalid)?),
+        None => None,
+    };
     let per_direction: Vec<Result<[Vec<f64>; 6], SourceError>> = directions_body
         .par_iter()
         .enumerate()
@@ -482,10 +550,13 @@ pub fn emission_band_levels(
                 direction_index: idx,
             };
             let [t, l, b, coherent] =
-                rotor_band_ms(&prepared, &x0, rho, c, grid).ok_or(near.clone())?;
-            let tail_ms = match &tail {
-                Some(tp) => rotor_band_ms(tp, &x0, rho, c, grid).ok_or(near)?[3].clone(),
-                None => vec![0.0; grid.len()],
+                rotor_band_ms(&prepared, &main_radiation, &x0, true).ok_or(near.clone())?;
+            let tail_ms = match (&tail, &tail_radiation) {
+                (Some(tp), Some(tr)) => {
+                    let [_, _, _, total] = rotor_band_ms(tp, tr, &x0, false).ok_or(near)?;
+                    total
+                }
+                _ => vec![0.0; grid.len()],
             };
             let to_db = |ms: &[f64]| {
                 ms.iter()
@@ -567,5 +638,149 @@ pub fn quasi_steady_flight_state(
         tpp_roll_rate_rad_s: 0.0,
         tpp_normal_body: n,
         sideslip_rad: 0.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::source::farassat_1a::blade_signals;
+    use crate::source::spectrum::{band_mean_square_pa2, rotor_coefficients};
+
+    /// The straightforward formulation of [`rotor_band_ms`]: [`blade_signals`], both FFT
+    /// pairs, rotor coefficients and the band search per harmonic.
+    fn reference_rotor_band_ms(
+        p: &PreparedRotor,
+        x0_body: &Vector3<f64>,
+        density: f64,
+        c: f64,
+        grid: &BandGrid,
+    ) -> Option<[Vec<f64>; 4]> {
+        let x0_a = p.frame.body_to_a(&(x0_body - p.hub_position_body_m));
+        let inputs = RadiationInputs {
+            elements: &p.elements,
+            kinematics: &p.kinematics,
+            loads: &p.loads,
+            bvi_loads: p.bvi.as_ref(),
+            rotor_speed_rad_s: p.rotor_speed_rad_s,
+            hub_velocity_a_m_s: p.frame.hub_velocity_a_m_s,
+            speed_of_sound_m_s: c,
+            density_kg_m3: density,
+        };
+        let s = blade_signals(&inputs, &x0_a)?;
+        let total: Vec<f64> = (0..s.thickness_pa.len())
+            .map(|j| s.thickness_pa[j] + s.loading_pa[j] + s.bvi_pa[j])
+            .collect();
+        let (ct, cl) = harmonic_coefficients_pair(&s.thickness_pa, &s.loading_pa);
+        let (cb, ctot) = harmonic_coefficients_pair(&s.bvi_pa, &total);
+        let shaft_hz = p.rotor_speed_rad_s / TAU;
+        let bands = |c: &[num_complex::Complex64]| {
+            band_mean_square_pa2(&rotor_coefficients(c, &p.blade_offsets_rad), shaft_hz, grid)
+        };
+        Some([bands(&ct), bands(&cl), bands(&cb), bands(&ctot)])
+    }
+
+    #[test]
+    fn optimised_rotor_bands_equal_the_reference_formulation() {
+        // A 6° descent at 35 m/s (strong BVI): main rotor with the steady wake's BVI loads,
+        // and the tail rotor, towards directions all around, at 51 m.
+        let sources = HelicopterSources::of(&Helicopter::ec135_like());
+        let main = &sources.main_rotor;
+        let (rho, c) = (1.225, 340.3);
+        let state =
+            quasi_steady_flight_state(main, 2700.0, 35.0, (-6f64).to_radians(), 1.1, rho, c);
+        let v_body = state.air_velocity_body_m_s(main);
+        let ct = state.thrust_coefficient(main);
+        let motion = BladeMotion {
+            coning_rad: coning_angle_rad(main, ct),
+            beta_1c_rad: 0.0,
+            beta_1s_rad: 0.0,
+        };
+        let options = SourceOptions::default();
+        let n = options.samples_per_revolution;
+        let mut rotor = prepare_rotor(
+            main,
+            &state.tpp_normal_body,
+            &v_body,
+            state.thrust_n,
+            state.induced_inflow_ratio(),
+            motion,
+            rho,
+            c,
+            options.radial_stations,
+            n,
+        );
+        let wake = WakeGrid::steady(
+            &options.wake,
+            &WakeDrivers::of_state(main, &state),
+            options.wake_release_samples,
+            TAU / options.wake_age_samples_per_revolution as f64,
+            128,
+        );
+        rotor.bvi = Some(bvi_load_table(
+            &BviInputs {
+                rotor: main,
+                elements: &rotor.elements,
+                motion: &motion,
+                hub_velocity_a_m_s: rotor.frame.hub_velocity_a_m_s,
+                density_kg_m3: rho,
+                thrust_coefficient: ct,
+                params: &options.wake,
+                wake: &wake,
+            },
+            n,
+        ));
+        let tr = sources.tail_rotor.as_ref().unwrap();
+        let tail = prepare_rotor(
+            &tr.geometry,
+            &TailRotor::thrust_direction_body(main.counter_clockwise_about_thrust),
+            &v_body,
+            tr.thrust_n(rotor.torque_n_m),
+            0.02,
+            BladeMotion::default(),
+            rho,
+            c,
+            options.tail_radial_stations,
+            options.tail_samples_per_revolution,
+        );
+        let grid = BandGrid::standard_50_to_10k();
+        let main_r = rotor.radiation(rho, c, &grid).unwrap();
+        let tail_r = tail.radiation(rho, c, &grid).unwrap();
+        let mut compared = 0;
+        for k in 0..24 {
+            let theta = (5.0 + 7.0 * k as f64).to_radians();
+            let phi = (k as f64 * 137.5).to_radians();
+            let dir = Vector3::new(
+                theta.sin() * phi.cos(),
+                theta.sin() * phi.sin(),
+                theta.cos(),
+            );
+            let x0 = dir * 51.0 - v_body * (51.0 / c);
+            let fast = rotor_band_ms(&rotor, &main_r, &x0, true).unwrap();
+            let reference = reference_rotor_band_ms(&rotor, &x0, rho, c, &grid).unwrap();
+            let fast_tail = rotor_band_ms(&tail, &tail_r, &x0, false).unwrap();
+            let reference_tail = reference_rotor_band_ms(&tail, &x0, rho, c, &grid).unwrap();
+            let pairs = fast
+                .iter()
+                .zip(&reference)
+                .chain([(&fast_tail[3], &reference_tail[3])]);
+            // Bands within 100 dB of the spectrum's loudest agree to 1e-6 dB; quieter ones
+            // (harmonics cancelled by the blade sum, rounding noise) to 1e-10 of its energy.
+            for (a, b) in pairs {
+                let loudest = b.iter().fold(0.0, |m: f64, v| m.max(*v));
+                for (x, y) in a.iter().zip(b) {
+                    let (lx, ly) = (level_db(*x), level_db(*y));
+                    if ly > level_db(loudest) - 100.0 {
+                        assert!((lx - ly).abs() < 1e-6, "{lx} vs {ly} dB at direction {k}");
+                        compared += 1;
+                    } else {
+                        assert!((x - y).abs() <= 1e-10 * loudest, "{x} vs {y} Pa² ({k})");
+                    }
+                }
+            }
+        }
+        // Of the 24 x 5 x 24 band levels, the tones up to N/2 harmonics (3.4 kHz main,
+        // 15 kHz tail): about half are compared at 1e-6 dB.
+        assert!(compared > 1200, "{compared}");
     }
 }

@@ -346,9 +346,468 @@ fn resample_periodic_add(
     }
 }
 
+/// Observer-independent tables of one blade, laid out for the per-observer loop: the fast
+/// formulation of [`blade_signals`] used by the emission computation.
+///
+/// [`blade_signals`] is the straightforward transcription of the equations above; it is
+/// kept as the reference. This evaluates the same expressions, rearranged so that each
+/// (element, sample) costs one square root and one division:
+///
+/// - everything that does not depend on the observer is tabulated once per emission instant
+///   in structure-of-arrays form: `s`, `M`, `Ṁ`, `M̈`, `M²`, `M·Ṁ`, the loads `l`, their
+///   source-time derivatives `l̇ = Ω dl/dψ` (periodic central differences, as
+///   [`LoadTable::derivative_n_per_rad`]) and `l_M = l·M`;
+/// - the radiation distance is `r = c Δ` (the retarded-time equation itself) instead of
+///   `|d + V Δ|`, and `1/r`, `1/(1 − M_r)` come from the single reciprocal `1/(r (1 − M_r))`;
+/// - the loading term is evaluated as `p_L = q [(1 + N/(c (1 − M_r))) l_r − l_M + (r/c) l̇_r]`,
+///   `q = 1/(4π r² (1 − M_r)²)`, `N = r Ṁ_r + c (M_r − M²)`: [`loading_coefficients`]
+///   dotted with `l` and `l̇`;
+/// - the 4-point Lagrange resampling onto the observer-time grid reads padded copies of the
+///   periodic arrays (no modular index arithmetic) and uses four divisions per output
+///   sample instead of twelve.
+///
+/// The results equal [`blade_signals`] to rounding (relative differences of order 1e-13;
+/// tested in this module and, as band levels, in `emission`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompactRadiator {
+    elements: usize,
+    samples: usize,
+    period_s: f64,
+    speed_of_sound_m_s: f64,
+    hub_velocity_m_s: [f64; 3],
+    /// `c² − |V|²`, m²/s².
+    a_m2_s2: f64,
+    /// `ρ V_i / 4π` per element, kg.
+    thickness_factor_kg: Vec<f64>,
+    position_m: [Vec<f64>; 3],
+    mach: [Vec<f64>; 3],
+    mach_dot: [Vec<f64>; 3],
+    mach_ddot: [Vec<f64>; 3],
+    mach_squared: Vec<f64>,
+    mach_dot_mach: Vec<f64>,
+    loads: LoadColumns,
+    bvi: Option<LoadColumns>,
+}
+
+/// Loads of one blade in structure-of-arrays form, index `i N + k`.
+#[derive(Debug, Clone, PartialEq)]
+struct LoadColumns {
+    force_n: [Vec<f64>; 3],
+    /// `l̇ = Ω dl/dψ`, N/s.
+    force_dot_n_s: [Vec<f64>; 3],
+    /// `l·M`, N.
+    force_dot_mach_n: Vec<f64>,
+}
+
+fn columns(rows: &[Vec<Vector3<f64>>], component: usize) -> Vec<f64> {
+    rows.iter()
+        .flat_map(|row| row.iter().map(move |v| v[component]))
+        .collect()
+}
+
+impl LoadColumns {
+    fn new(table: &LoadTable, mach: &[Vec<Vector3<f64>>], om: f64) -> LoadColumns {
+        let derivative: Vec<Vec<Vector3<f64>>> = (0..table.force_n.len())
+            .map(|i| {
+                (0..table.samples)
+                    .map(|k| table.derivative_n_per_rad(i, k) * om)
+                    .collect()
+            })
+            .collect();
+        let lm = table
+            .force_n
+            .iter()
+            .zip(mach)
+            .flat_map(|(f, m)| f.iter().zip(m).map(|(f, m)| f.dot(m)))
+            .collect();
+        LoadColumns {
+            force_n: [0, 1, 2].map(|c| columns(&table.force_n, c)),
+            force_dot_n_s: [0, 1, 2].map(|c| columns(&derivative, c)),
+            force_dot_mach_n: lm,
+        }
+    }
+}
+
+/// Per-element work arrays of [`CompactRadiator::signals`], padded for the resampling:
+/// slot `p` holds sample `p − 1` (slot 0 the last sample one period earlier, slots `N + 1`
+/// and `N + 2` the first two one period later).
+struct PaddedSamples {
+    times_s: Vec<f64>,
+    values: [Vec<f64>; 3],
+}
+
+impl CompactRadiator {
+    /// Tabulates `inputs` (element count and sampling of the kinematics table; the load
+    /// tables must have the same shape). `None` if the shapes differ or there are fewer
+    /// than four samples.
+    pub fn new(inputs: &RadiationInputs) -> Option<CompactRadiator> {
+        let kin = inputs.kinematics;
+        let n = kin.samples;
+        let e = inputs.elements.len();
+        let shape_ok = |t: &LoadTable| {
+            t.samples == n && t.force_n.len() == e && t.force_n.iter().all(|r| r.len() == n)
+        };
+        if n < 4
+            || kin.position_m.len() != e
+            || kin.position_m.iter().any(|r| r.len() != n)
+            || !shape_ok(inputs.loads)
+            || !inputs.bvi_loads.is_none_or(shape_ok)
+        {
+            return None;
+        }
+        let c = inputs.speed_of_sound_m_s;
+        let v = inputs.hub_velocity_a_m_s;
+        let om = inputs.rotor_speed_rad_s;
+        let pairs = |f: fn(&Vector3<f64>, &Vector3<f64>) -> f64,
+                     a: &[Vec<Vector3<f64>>],
+                     b: &[Vec<Vector3<f64>>]| {
+            a.iter()
+                .zip(b)
+                .flat_map(|(x, y)| x.iter().zip(y).map(move |(p, q)| f(p, q)))
+                .collect::<Vec<f64>>()
+        };
+        Some(CompactRadiator {
+            elements: e,
+            samples: n,
+            period_s: TAU / om,
+            speed_of_sound_m_s: c,
+            hub_velocity_m_s: [v.x, v.y, v.z],
+            a_m2_s2: c * c - v.norm_squared(),
+            thickness_factor_kg: inputs
+                .elements
+                .iter()
+                .map(|el| inputs.density_kg_m3 * el.volume_m3 / (4.0 * PI))
+                .collect(),
+            position_m: [0, 1, 2].map(|i| columns(&kin.position_m, i)),
+            mach: [0, 1, 2].map(|i| columns(&kin.mach, i)),
+            mach_dot: [0, 1, 2].map(|i| columns(&kin.mach_dot, i)),
+            mach_ddot: [0, 1, 2].map(|i| columns(&kin.mach_ddot, i)),
+            mach_squared: pairs(|a, b| a.dot(b), &kin.mach, &kin.mach),
+            mach_dot_mach: pairs(|a, b| a.dot(b), &kin.mach, &kin.mach_dot),
+            loads: LoadColumns::new(inputs.loads, &kin.mach, om),
+            bvi: inputs.bvi_loads.map(|b| LoadColumns::new(b, &kin.mach, om)),
+        })
+    }
+
+    /// Samples per revolution.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// The same as [`blade_signals`] with the inputs this was built from: the pressure
+    /// histories of blade 0 at the observer `x0_a` moving with the hub. `None` if the hub
+    /// is supersonic or a sample has `1 − M_r ≤ 0.02`.
+    pub fn signals(&self, x0_a: &Vector3<f64>) -> Option<BladeSignals> {
+        let n = self.samples;
+        if self.a_m2_s2 <= 0.0 {
+            return None;
+        }
+        let t_ref = x0_a.norm() / self.speed_of_sound_m_s;
+        let mut out = BladeSignals {
+            thickness_pa: vec![0.0; n],
+            loading_pa: vec![0.0; n],
+            bvi_pa: vec![0.0; n],
+        };
+        let mut work = PaddedSamples {
+            times_s: vec![0.0; n + 3],
+            values: [vec![0.0; n + 3], vec![0.0; n + 3], vec![0.0; n + 3]],
+        };
+        for i in 0..self.elements {
+            let near_sonic = match &self.bvi {
+                Some(b) => self.element_pass::<true>(i, x0_a, b, &mut work),
+                None => self.element_pass::<false>(i, x0_a, &self.loads, &mut work),
+            };
+            if near_sonic {
+                return None;
+            }
+            let signals = if self.bvi.is_some() { 3 } else { 2 };
+            work.pad(n, self.period_s, signals);
+            work.resample_add(n, self.period_s, t_ref, &mut out, signals);
+        }
+        Some(out)
+    }
+
+    /// Observer times and pressures of element `i` into slots `1..=N` of `work`
+    /// (thickness, loading and, with `BVI`, the loading of `bvi`). Returns whether a sample
+    /// is near sonic (`1 − M_r ≤ 0.02`).
+    fn element_pass<const BVI: bool>(
+        &self,
+        i: usize,
+        x0_a: &Vector3<f64>,
+        bvi: &LoadColumns,
+        work: &mut PaddedSamples,
+    ) -> bool {
+        let n = self.samples;
+        let a = self.a_m2_s2;
+        let inv_a = 1.0 / a;
+        let c = self.speed_of_sound_m_s;
+        let inv_c = 1.0 / c;
+        let inv_4pi = 1.0 / (4.0 * PI);
+        let dt = self.period_s / n as f64;
+        let [vx, vy, vz] = self.hub_velocity_m_s;
+        let (ox, oy, oz) = (x0_a.x, x0_a.y, x0_a.z);
+        let tf = self.thickness_factor_kg[i];
+        let span = i * n..(i + 1) * n;
+        let [px, py, pz] = self.position_m.each_ref().map(|v| &v[span.clone()]);
+        let [mx, my, mz] = self.mach.each_ref().map(|v| &v[span.clone()]);
+        let [mdx, mdy, mdz] = self.mach_dot.each_ref().map(|v| &v[span.clone()]);
+        let [mddx, mddy, mddz] = self.mach_ddot.each_ref().map(|v| &v[span.clone()]);
+        let m2s = &self.mach_squared[span.clone()];
+        let mmds = &self.mach_dot_mach[span.clone()];
+        let [fx, fy, fz] = self.loads.force_n.each_ref().map(|v| &v[span.clone()]);
+        let [gx, gy, gz] = self
+            .loads
+            .force_dot_n_s
+            .each_ref()
+            .map(|v| &v[span.clone()]);
+        let lm = &self.loads.force_dot_mach_n[span.clone()];
+        let [bx, by, bz] = bvi.force_n.each_ref().map(|v| &v[span.clone()]);
+        let [hx, hy, hz] = bvi.force_dot_n_s.each_ref().map(|v| &v[span.clone()]);
+        let blm = &bvi.force_dot_mach_n[span];
+        let PaddedSamples { times_s, values } = work;
+        let [vp, vl, vb] = values;
+        let (vt, vp, vl, vb) = (
+            &mut times_s[1..=n],
+            &mut vp[1..=n],
+            &mut vl[1..=n],
+            &mut vb[1..=n],
+        );
+        let mut near_sonic = false;
+        for k in 0..n {
+            let (dx, dy, dz) = (ox - px[k], oy - py[k], oz - pz[k]);
+            let dv = dx * vx + dy * vy + dz * vz;
+            let dd = dx * dx + dy * dy + dz * dz;
+            // Retarded time (comoving_emission_delay_s) and r = |d + V Δ| = c Δ.
+            let delay = (dv + (dv * dv + a * dd).sqrt()) * inv_a;
+            let (rx, ry, rz) = (dx + vx * delay, dy + vy * delay, dz + vz * delay);
+            let r = c * delay;
+            let rm = rx * mx[k] + ry * my[k] + rz * mz[k];
+            let om_r = r - rm; // r (1 − M_r)
+            near_sonic |= om_r <= 0.02 * r;
+            let inv = 1.0 / (r * om_r);
+            let ir = om_r * inv; // 1/r
+            let iom = r * r * inv; // 1/(1 − M_r)
+            let mr = rm * ir;
+            let mdr = (rx * mdx[k] + ry * mdy[k] + rz * mdz[k]) * ir;
+            let mddr = (rx * mddx[k] + ry * mddy[k] + rz * mddz[k]) * ir;
+            let m2 = m2s[k];
+            // Thickness (thickness_pressure_pa).
+            let nn = r * mdr + c * (mr - m2);
+            let excess = c * (mr * mr - m2) * ir;
+            let dn = r * mddr - 3.0 * c * mmds[k] + c * mdr + c * excess;
+            let dmr = mdr + excess;
+            let bracket = dn + 3.0 * nn * dmr * iom + 2.0 * c * nn * mr * ir;
+            let ir2 = ir * ir;
+            let iom2 = iom * iom;
+            vt[k] = k as f64 * dt + delay;
+            vp[k] = tf * bracket * ir2 * iom2 * iom2;
+            // Loading (loading_coefficients · (l, l̇)).
+            let q = ir2 * iom2 * inv_4pi;
+            let radial = 1.0 + nn * iom * inv_c;
+            let along = r * inv_c;
+            let lr = (rx * fx[k] + ry * fy[k] + rz * fz[k]) * ir;
+            let ldr = (rx * gx[k] + ry * gy[k] + rz * gz[k]) * ir;
+            vl[k] = q * (radial * lr - lm[k] + along * ldr);
+            if BVI {
+                let br = (rx * bx[k] + ry * by[k] + rz * bz[k]) * ir;
+                let bdr = (rx * hx[k] + ry * hy[k] + rz * hz[k]) * ir;
+                vb[k] = q * (radial * br - blm[k] + along * bdr);
+            }
+        }
+        near_sonic
+    }
+}
+
+impl PaddedSamples {
+    /// Fills the padding slots from the periodic samples in slots `1..=N`.
+    fn pad(&mut self, n: usize, period: f64, signals: usize) {
+        let t = &mut self.times_s;
+        t[0] = t[n] - period;
+        t[n + 1] = t[1] + period;
+        t[n + 2] = t[2] + period;
+        for v in self.values.iter_mut().take(signals) {
+            v[0] = v[n];
+            v[n + 1] = v[1];
+            v[n + 2] = v[2];
+        }
+    }
+
+    /// Adds the padded signals onto the uniform grid `t_ref + j period/N` of `out` by
+    /// 4-point Lagrange interpolation: the same as `resample_periodic_add` (node `k` of the
+    /// extended sequence is slot `k + 1`; one period of targets starting at the first one
+    /// not before sample 0 only needs nodes `−1..=N + 1`).
+    fn resample_add(
+        &self,
+        n: usize,
+        period: f64,
+        t_ref: f64,
+        out: &mut BladeSignals,
+        signals: usize,
+    ) {
+        let dt = period / n as f64;
+        let ts = &self.times_s;
+        let t0 = ts[1];
+        let j_start = ((t0 - t_ref) / dt).ceil() as isize;
+        let mut jj = j_start.rem_euclid(n as isize) as usize;
+        // Slot of node k is k + 1; the bracket is nodes k-1..=k+2, slots k..=k+3.
+        let mut k = 0usize;
+        let outs: [&mut Vec<f64>; 3] =
+            [&mut out.thickness_pa, &mut out.loading_pa, &mut out.bvi_pa];
+        let [o0, o1, o2] = outs;
+        let [v0, v1, v2] = &self.values;
+        for m in 0..n as isize {
+            let target = t_ref + (j_start + m) as f64 * dt;
+            while k + 1 < n && ts[k + 2] <= target {
+                k += 1;
+            }
+            let (a0, a1, a2, a3) = (ts[k], ts[k + 1], ts[k + 2], ts[k + 3]);
+            let (d0, d1, d2, d3) = (target - a0, target - a1, target - a2, target - a3);
+            let w0 = d1 * d2 * d3 / ((a0 - a1) * (a0 - a2) * (a0 - a3));
+            let w1 = d0 * d2 * d3 / ((a1 - a0) * (a1 - a2) * (a1 - a3));
+            let w2 = d0 * d1 * d3 / ((a2 - a0) * (a2 - a1) * (a2 - a3));
+            let w3 = d0 * d1 * d2 / ((a3 - a0) * (a3 - a1) * (a3 - a2));
+            let blend = |v: &[f64]| w0 * v[k] + w1 * v[k + 1] + w2 * v[k + 2] + w3 * v[k + 3];
+            o0[jj] += blend(v0);
+            o1[jj] += blend(v1);
+            if signals > 2 {
+                o2[jj] += blend(v2);
+            }
+            jj += 1;
+            if jj == n {
+                jj = 0;
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::source::blade_loads::{LoadInputs, steady_load_table};
+    use crate::source::blade_motion::blade_elements;
+
+    /// A 12-station blade in forward flight with coning and flapping, its steady loads and
+    /// an impulsive BVI-like load (a 3° wide pulse on the advancing side).
+    fn forward_flight_blade(
+        tip_mach: f64,
+        flight_m_s: f64,
+    ) -> (
+        Vec<BladeElement>,
+        KinematicsTable,
+        LoadTable,
+        LoadTable,
+        f64,
+        Vector3<f64>,
+    ) {
+        let (c, radius, n) = (340.0, 5.1, 1024);
+        let om = tip_mach * c / radius;
+        let el = blade_elements(radius, 0.2, 0.3, 0.12, 0.08, 12);
+        let motion = BladeMotion {
+            coning_rad: 0.05,
+            beta_1c_rad: 0.02,
+            beta_1s_rad: -0.01,
+        };
+        let v = Vector3::new(-flight_m_s, 0.0, 3.0);
+        let kin = kinematics_table(&el, &motion, om, &v, c, n);
+        let loads = steady_load_table(
+            &LoadInputs {
+                rotor_speed_rad_s: om,
+                radius_m: radius,
+                blades: 4,
+                thrust_n: 26000.0,
+                induced_inflow_ratio: 0.01,
+                hub_velocity_a_m_s: v,
+                density_kg_m3: 1.2,
+                profile_drag_coefficient: 0.01,
+            },
+            &el,
+            &motion,
+            n,
+        );
+        let mut bvi = LoadTable::zeros(el.len(), n);
+        for (i, row) in bvi.force_n.iter_mut().enumerate() {
+            for (k, f) in row.iter_mut().enumerate() {
+                let psi = TAU * k as f64 / n as f64;
+                let x = (psi - 1.2 - 0.05 * i as f64) / 3f64.to_radians();
+                *f = Vector3::new(0.0, 0.1, -1.0) * (300.0 * (-x * x).exp());
+            }
+        }
+        (el, kin, loads, bvi, om, v)
+    }
+
+    fn max_abs(x: &[f64]) -> f64 {
+        x.iter().fold(0.0, |m, v| m.max(v.abs()))
+    }
+
+    #[test]
+    fn compact_radiator_equals_the_reference_formulation() {
+        let (el, kin, loads, bvi, om, v) = forward_flight_blade(0.62, 70.0);
+        for with_bvi in [true, false] {
+            let inputs = RadiationInputs {
+                elements: &el,
+                kinematics: &kin,
+                loads: &loads,
+                bvi_loads: with_bvi.then_some(&bvi),
+                rotor_speed_rad_s: om,
+                hub_velocity_a_m_s: v,
+                speed_of_sound_m_s: 340.0,
+                density_kg_m3: 1.2,
+            };
+            let fast = CompactRadiator::new(&inputs).unwrap();
+            // Below, ahead-below, in plane to the advancing side, behind-above; near and far.
+            let dirs = [
+                Vector3::new(0.0, 0.0, -1.0),
+                Vector3::new(-0.8, 0.1, -0.6),
+                Vector3::new(0.05, 1.0, -0.02),
+                Vector3::new(0.7, -0.3, 0.6),
+            ];
+            for d in dirs {
+                for r in [12.0, 51.0, 500.0] {
+                    let x0 = d.normalize() * r;
+                    let reference = blade_signals(&inputs, &x0).unwrap();
+                    let got = fast.signals(&x0).unwrap();
+                    for (a, b) in [
+                        (&got.thickness_pa, &reference.thickness_pa),
+                        (&got.loading_pa, &reference.loading_pa),
+                        (&got.bvi_pa, &reference.bvi_pa),
+                    ] {
+                        let scale = max_abs(b);
+                        let diff: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).collect();
+                        assert!(
+                            max_abs(&diff) <= 1e-10 * scale,
+                            "{d:?} at {r} m: {} vs {scale}",
+                            max_abs(&diff)
+                        );
+                    }
+                    assert!(max_abs(&got.loading_pa) > 0.0 && max_abs(&got.thickness_pa) > 0.0);
+                    assert_eq!(with_bvi, max_abs(&got.bvi_pa) > 0.0);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn compact_radiator_refuses_near_sonic_samples_like_the_reference() {
+        // Tip Mach 0.75 plus 90 m/s: the advancing tip approaches Mach 1 towards an observer
+        // ahead in the rotor plane.
+        let (el, kin, loads, _, om, v) = forward_flight_blade(0.75, 90.0);
+        let inputs = RadiationInputs {
+            elements: &el,
+            kinematics: &kin,
+            loads: &loads,
+            bvi_loads: None,
+            rotor_speed_rad_s: om,
+            hub_velocity_a_m_s: v,
+            speed_of_sound_m_s: 340.0,
+            density_kg_m3: 1.2,
+        };
+        let fast = CompactRadiator::new(&inputs).unwrap();
+        let ahead = Vector3::new(-100.0, 0.0, 0.0);
+        assert!(blade_signals(&inputs, &ahead).is_none());
+        assert!(fast.signals(&ahead).is_none());
+        let below = Vector3::new(0.0, 0.0, -100.0);
+        assert!(blade_signals(&inputs, &below).is_some() && fast.signals(&below).is_some());
+    }
 
     /// Source on a circle of radius a at angular speed w, plus translation u: position,
     /// velocity, acceleration, jerk at time τ.

@@ -165,6 +165,99 @@ fn integrate_element(
     x
 }
 
+/// The per-step quantities of [`integrate_element`] that do not depend on the element:
+/// for driver `q` (the `q`-th most recent age step) the Drees coefficients of
+/// [`WakeDrivers::induced_inflow`] with the wake skew evaluated once, and the contraction
+/// term `(1−D) λ_1 e^{−λ_1 φ_j}` at every step mid-age `φ_j = (j + ½) h` it can be used at.
+/// [`DriverSteps::integrate_all`] performs the same operations in the same order as
+/// [`integrate_element`] (identical results, tested); it only avoids re-evaluating the
+/// `atan2` and the exponential for every element.
+struct DriverSteps<'a> {
+    drivers: &'a [WakeDrivers],
+    /// `(p_x κ_x, p_y κ_y)` per driver.
+    inflow: Vec<(f64, f64)>,
+    /// `contraction[q][j]`, defined for `q + j < drivers.len()`.
+    contraction: Vec<Vec<f64>>,
+    h: f64,
+}
+
+impl<'a> DriverSteps<'a> {
+    fn new(params: &WakeParameters, drivers: &'a [WakeDrivers], h: f64) -> DriverSteps<'a> {
+        let n = drivers.len();
+        let inflow = drivers
+            .iter()
+            .map(|w| {
+                (
+                    params.longitudinal_scale * w.kappa_x(params),
+                    params.lateral_scale * w.kappa_y(),
+                )
+            })
+            .collect();
+        let contraction = drivers
+            .iter()
+            .enumerate()
+            .map(|(q, w)| {
+                let lam1 = w.contraction_rate();
+                (0..n - q)
+                    .map(|j| {
+                        let mid_age = (j as f64 + 0.5) * h;
+                        (1.0 - params.contraction_d) * lam1 * (-lam1 * mid_age).exp()
+                    })
+                    .collect()
+            })
+            .collect();
+        DriverSteps {
+            drivers,
+            inflow,
+            contraction,
+            h,
+        }
+    }
+
+    /// `integrate_element(params, a_to_body, ψ, h, &drivers[..m])` for every release
+    /// azimuth `ψ` of `psi_v_rad` (the elements are independent; stepping them together
+    /// hides the latency of each one's dependency chain).
+    fn integrate_all(
+        &self,
+        params: &WakeParameters,
+        a_to_body: &Matrix3<f64>,
+        psi_v_rad: &[f64],
+        m: usize,
+    ) -> Vec<Vector3<f64>> {
+        let h = self.h;
+        let rr = params.release_radius_fraction;
+        let x0: Vec<Vector3<f64>> = psi_v_rad
+            .iter()
+            .map(|p| {
+                let (s, c) = p.sin_cos();
+                Vector3::new(rr * c, rr * s, 0.0)
+            })
+            .collect();
+        let mut x = x0.clone();
+        let n_a = a_to_body.column(2).into_owned();
+        for j in 0..m {
+            let q = m - 1 - j;
+            let w = &self.drivers[q];
+            let contraction = self.contraction[q][j];
+            let (lx, ly) = self.inflow[q];
+            for (x, x0) in x.iter_mut().zip(&x0) {
+                let inplane_rate =
+                    Vector3::new(w.mu_x - contraction * x0.x, -contraction * x0.y, 0.0);
+                let x_mid = *x + inplane_rate * (0.5 * h);
+                let x_body = a_to_body * x_mid;
+                let rot_up = -(w.tpp_rate_body_per_rad.cross(&x_body)).dot(&n_a);
+                let induced = w.lambda_0
+                    * (params.mean_inflow_scale
+                        + lx * (x_mid.x - x_mid.y.abs().powi(3))
+                        + ly * x_mid.y);
+                let z_rate = rot_up + w.mu_z - induced;
+                *x += Vector3::new(inplane_rate.x, inplane_rate.y, z_rate) * h;
+            }
+        }
+        x
+    }
+}
+
 /// Tip-vortex positions at one instant on a grid of release azimuths and ages, for every
 /// shedding blade (the wake of identical blades is one function of `(ψ_v, φ)`).
 #[derive(Debug, Clone, PartialEq)]
@@ -228,20 +321,54 @@ impl WakeGrid {
                 WakeDrivers::of_state(rotor, &history.state_at(t))
             })
             .collect();
-        let position_r = (0..release_samples)
-            .map(|a| {
-                let psi = TAU * a as f64 / release_samples as f64;
-                (0..=ages)
-                    .map(|m| integrate_element(params, a_to_body, psi, age_step_rad, &drivers[..m]))
-                    .collect()
-            })
+        let steps = DriverSteps::new(params, &drivers, age_step_rad);
+        let psi: Vec<f64> = (0..release_samples)
+            .map(|a| TAU * a as f64 / release_samples as f64)
             .collect();
+        let mut position_r = vec![Vec::with_capacity(ages + 1); release_samples];
+        for m in 0..=ages {
+            for (row, x) in position_r
+                .iter_mut()
+                .zip(steps.integrate_all(params, a_to_body, &psi, m))
+            {
+                row.push(x);
+            }
+        }
         WakeGrid {
             release_samples,
             age_step_rad,
             ages,
             position_r,
         }
+    }
+
+    /// [`WakeGrid::position_r`] at the release azimuths `2πa/samples`, `a < samples`, for
+    /// every age index `m ≤ ages`, times `scale` (e.g. the radius, for metres), age-major:
+    /// `[m][a]`. The same arithmetic as `position_r` (identical values), with the azimuth
+    /// interpolation set up once per azimuth.
+    pub fn positions_on_grid_m(&self, samples: usize, scale: f64) -> Vec<Vec<Vector3<f64>>> {
+        let n = self.release_samples;
+        let mut out = vec![vec![Vector3::zeros(); samples]; self.ages + 1];
+        for a in 0..samples {
+            let psi_v_rad = TAU * a as f64 / samples as f64;
+            let u = psi_v_rad.rem_euclid(TAU) / TAU * n as f64;
+            let i = u.floor() as isize;
+            let t = u - i as f64;
+            let rows = [i - 1, i, i + 1, i + 2]
+                .map(|k| &self.position_r[k.rem_euclid(n as isize) as usize]);
+            let t2 = t * t;
+            let t3 = t2 * t;
+            for (m, column) in out.iter_mut().enumerate() {
+                let (p0, p1, p2, p3) = (rows[0][m], rows[1][m], rows[2][m], rows[3][m]);
+                let p = (p1 * 2.0
+                    + (p2 - p0) * t
+                    + (p0 * 2.0 - p1 * 5.0 + p2 * 4.0 - p3) * t2
+                    + (p1 * 3.0 - p0 - p2 * 3.0 + p3) * t3)
+                    * 0.5;
+                column[a] = p * scale;
+            }
+        }
+        out
     }
 
     /// Position of the element released at `psi_v_rad` with age index `m`, periodic
@@ -267,6 +394,72 @@ impl WakeGrid {
 mod tests {
     use super::*;
     use crate::flight::helicopter::Helicopter;
+
+    /// A pitch-up history: pitch rate ramping to 20 deg/s with a 10 % thrust rise.
+    fn pitch_up(rotor: &RotorGeometry) -> StateHistory {
+        let base =
+            RotorOperatingState::with_glauert_inflow(rotor, 26000.0, 50.0, 0.02, 0.0, 1.225, 340.0);
+        StateHistory::new(
+            (0..=30)
+                .map(|k| {
+                    let t = -2.0 + 0.07 * k as f64;
+                    let mut s = base;
+                    s.tpp_pitch_rate_rad_s = (20f64.to_radians() * (1.0 + t)).max(0.0);
+                    s.tpp_roll_rate_rad_s = -0.3 * s.tpp_pitch_rate_rad_s;
+                    s.thrust_n *= 1.0 + 0.1 * (1.0 + t).max(0.0);
+                    StateSample {
+                        time_s: t,
+                        state: s,
+                    }
+                })
+                .collect(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn tabulated_dynamic_grid_equals_the_element_integration() {
+        // The grid's per-driver tables must not change a single bit against integrating
+        // each element on its own (integrate_element, the transcription of Eq. 13).
+        let rotor = RotorGeometry::main_rotor(&Helicopter::ec135_like());
+        let hist = pitch_up(&rotor);
+        let p = WakeParameters::default();
+        let a_to_body = *nalgebra::Rotation3::from_euler_angles(0.05, -0.1, 0.0).matrix();
+        let (time, release, step, ages) = (0.1, 16, TAU / 32.0, 48);
+        let grid = WakeGrid::dynamic(&rotor, &hist, &p, &a_to_body, time, release, step, ages);
+        let omega = rotor.rotor_speed_rad_s;
+        let drivers: Vec<WakeDrivers> = (0..ages)
+            .map(|q| {
+                let t = time - (q as f64 + 0.5) * step / omega;
+                WakeDrivers::of_state(&rotor, &hist.state_at(t))
+            })
+            .collect();
+        for a in 0..release {
+            let psi = TAU * a as f64 / release as f64;
+            for m in 0..=ages {
+                let x = integrate_element(&p, &a_to_body, psi, step, &drivers[..m]);
+                assert_eq!(grid.position_r[a][m], x, "a {a} m {m}");
+            }
+        }
+        // The rotation and the thrust change moved the old elements.
+        let steady = integrate_element(&p, &a_to_body, 0.0, step, &vec![drivers[0]; ages]);
+        assert!((grid.position_r[0][ages] - steady).norm() > 1e-3);
+    }
+
+    #[test]
+    fn grid_positions_equal_position_r() {
+        let rotor = RotorGeometry::main_rotor(&Helicopter::ec135_like());
+        let hist = pitch_up(&rotor);
+        let p = WakeParameters::default();
+        let grid = WakeGrid::dynamic(&rotor, &hist, &p, &Matrix3::identity(), 0.0, 16, 0.2, 20);
+        let fine = grid.positions_on_grid_m(64, 5.1);
+        for (m, row) in fine.iter().enumerate() {
+            for (a, x) in row.iter().enumerate() {
+                let psi = TAU * a as f64 / 64.0;
+                assert_eq!(*x, grid.position_r(psi, m) * 5.1);
+            }
+        }
+    }
 
     #[test]
     fn constant_history_reproduces_the_closed_form() {
