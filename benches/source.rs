@@ -5,7 +5,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::flight::helicopter::Helicopter;
 use hemiprint::source::emission::{
-    HelicopterSources, SourceOptions, emission_band_levels, quasi_steady_flight_state,
+    HelicopterSources, SourceOptions, emission_band_levels, emission_total_band_levels,
+    quasi_steady_flight_state,
 };
 use hemiprint::source::frame_d::{StateHistory, StateSample};
 use nalgebra::Vector3;
@@ -66,6 +67,21 @@ fn bench(c: &mut Criterion) {
     }
     // One direction: the per-instant (direction-independent) cost plus one direction.
     let options = SourceOptions::default();
+    // The totals alone (what the virtual flight test calls).
+    group.bench_function("1024_bvi_totals", |b| {
+        b.iter(|| {
+            emission_total_band_levels(
+                &sources,
+                &hist,
+                0.0,
+                black_box(&dirs),
+                150.0,
+                &grid,
+                &options,
+            )
+            .unwrap()
+        })
+    });
     group.bench_function("1024_bvi_1_direction", |b| {
         b.iter(|| {
             emission_band_levels(

@@ -290,7 +290,9 @@ impl PreparedRotor {
     /// Everything the per-direction radiation needs that does not depend on the direction:
     /// the [`CompactRadiator`] tables (kinematics, loads, BVI loads and their derivatives)
     /// and the harmonic-to-band map with the blade-sum weights.
-    fn radiation(&self, density: f64, c: f64, grid: &BandGrid) -> Option<Radiation> {
+    /// With `summed`, the BVI loads are merged into the steady ones
+    /// ([`CompactRadiator::new_summed`]): for the total alone.
+    fn radiation(&self, density: f64, c: f64, grid: &BandGrid, summed: bool) -> Option<Radiation> {
         let inputs = RadiationInputs {
             elements: &self.elements,
             kinematics: &self.kinematics,
@@ -301,7 +303,11 @@ impl PreparedRotor {
             speed_of_sound_m_s: c,
             density_kg_m3: density,
         };
-        let radiator = CompactRadiator::new(&inputs)?;
+        let radiator = if summed {
+            CompactRadiator::new_summed(&inputs)?
+        } else {
+            CompactRadiator::new(&inputs)?
+        };
         let harmonics = radiator.samples() / 2 + 1;
         let shaft_hz = self.rotor_speed_rad_s / TAU;
         let edges: Vec<(f64, f64)> = grid
@@ -360,15 +366,15 @@ fn rotor_band_ms(
     components: bool,
 ) -> Option<[Vec<f64>; 4]> {
     let x0_a = p.frame.body_to_a(&(x0_body - p.hub_position_body_m));
-    let BladeSignals {
-        thickness_pa,
-        loading_pa,
-        bvi_pa,
-    } = r.radiator.signals(&x0_a)?;
-    let total: Vec<f64> = (0..thickness_pa.len())
-        .map(|j| thickness_pa[j] + loading_pa[j] + bvi_pa[j])
-        .collect();
     if components {
+        let BladeSignals {
+            thickness_pa,
+            loading_pa,
+            bvi_pa,
+        } = r.radiator.signals(&x0_a)?;
+        let total: Vec<f64> = (0..thickness_pa.len())
+            .map(|j| thickness_pa[j] + loading_pa[j] + bvi_pa[j])
+            .collect();
         let (ct, cl) = harmonic_coefficients_pair(&thickness_pa, &loading_pa);
         let (cb, ctot) = harmonic_coefficients_pair(&bvi_pa, &total);
         Some([
@@ -378,7 +384,8 @@ fn rotor_band_ms(
             r.band_ms(&ctot),
         ])
     } else {
-        let (ctot, _) = harmonic_coefficients_pair(&total, &bvi_pa);
+        let total = r.radiator.total_pa(&x0_a)?;
+        let (ctot, _) = harmonic_coefficients_pair(&total, &vec![0.0; total.len()]);
         Some([vec![], vec![], vec![], r.band_ms(&ctot)])
     }
 }
@@ -394,6 +401,78 @@ pub fn emission_band_levels(
     distance_m: f64,
     grid: &BandGrid,
     options: &SourceOptions,
+) -> Result<EmissionSpectra, SourceError> {
+    emission_levels(
+        sources,
+        history,
+        time_s,
+        directions_body,
+        distance_m,
+        grid,
+        options,
+        true,
+    )
+}
+
+/// The total and tail-rotor band levels of the whole helicopter (`[direction][band]`, dB re
+/// 20 µPa), as in [`EmissionSpectra`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EmissionTotals {
+    /// Tail-rotor harmonics (thickness + loading).
+    pub tail_rotor_db: Vec<Vec<f64>>,
+    /// Everything (see [`EmissionSpectra::total_db`]).
+    pub total_db: Vec<Vec<f64>>,
+    /// Main-rotor torque of the blade loads, N m.
+    pub main_rotor_torque_n_m: f64,
+    /// Tail-rotor thrust used, N.
+    pub tail_rotor_thrust_n: f64,
+}
+
+/// [`emission_band_levels`] without the breakdown by source: the total and the tail rotor
+/// only, which is what the virtual flight test needs. Each direction costs less: the main
+/// rotor's thickness, loading and BVI pressures are summed per sample and resampled as one
+/// signal ([`CompactRadiator::total_pa`], with the BVI loads merged into the steady ones),
+/// and one FFT replaces two. Equal to [`emission_band_levels`]'s `total_db` and
+/// `tail_rotor_db` to rounding (tested to 1e-6 dB).
+pub fn emission_total_band_levels(
+    sources: &HelicopterSources,
+    history: &StateHistory,
+    time_s: f64,
+    directions_body: &[Vector3<f64>],
+    distance_m: f64,
+    grid: &BandGrid,
+    options: &SourceOptions,
+) -> Result<EmissionTotals, SourceError> {
+    let s = emission_levels(
+        sources,
+        history,
+        time_s,
+        directions_body,
+        distance_m,
+        grid,
+        options,
+        false,
+    )?;
+    Ok(EmissionTotals {
+        tail_rotor_db: s.tail_rotor_db,
+        total_db: s.total_db,
+        main_rotor_torque_n_m: s.main_rotor_torque_n_m,
+        tail_rotor_thrust_n: s.tail_rotor_thrust_n,
+    })
+}
+
+/// [`emission_band_levels`]; with `components == false` the thickness, loading, BVI and
+/// broadband lists hold empty spectra.
+#[allow(clippy::too_many_arguments)]
+fn emission_levels(
+    sources: &HelicopterSources,
+    history: &StateHistory,
+    time_s: f64,
+    directions_body: &[Vector3<f64>],
+    distance_m: f64,
+    grid: &BandGrid,
+    options: &SourceOptions,
+    components: bool,
 ) -> Result<EmissionSpectra, SourceError> {
     options.validate()?;
     let main = &sources.main_rotor;
@@ -535,9 +614,11 @@ pub fn emission_band_levels(
         value: n as f64,
         expected: "load and kinematics tables of the same shape",
     };
-    let main_radiation = prepared.radiation(rho, c, grid).ok_or(invalid.clone())?;
+    let main_radiation = prepared
+        .radiation(rho, c, grid, !components)
+        .ok_or(invalid.clone())?;
     let tail_radiation = match &tail {
-        Some(tp) => Some(tp.radiation(rho, c, grid).ok_or(invalid)?),
+        Some(tp) => Some(tp.radiation(rho, c, grid, true).ok_or(invalid)?),
         None => None,
     };
     let per_direction: Vec<Result<[Vec<f64>; 6], SourceError>> = directions_body
@@ -550,7 +631,7 @@ pub fn emission_band_levels(
                 direction_index: idx,
             };
             let [t, l, b, coherent] =
-                rotor_band_ms(&prepared, &main_radiation, &x0, true).ok_or(near.clone())?;
+                rotor_band_ms(&prepared, &main_radiation, &x0, components).ok_or(near.clone())?;
             let tail_ms = match (&tail, &tail_radiation) {
                 (Some(tp), Some(tr)) => {
                     let [_, _, _, total] = rotor_band_ms(tp, tr, &x0, false).ok_or(near)?;
@@ -564,6 +645,11 @@ pub fn emission_band_levels(
                     .collect::<Vec<f64>>()
             };
             let tail_db = to_db(&tail_ms);
+            let broadband_db = if components {
+                broadband.clone()
+            } else {
+                vec![]
+            };
             let total: Vec<f64> = (0..grid.len())
                 .map(|k| {
                     level_db(
@@ -575,7 +661,7 @@ pub fn emission_band_levels(
                 to_db(&t),
                 to_db(&l),
                 to_db(&b),
-                broadband.clone(),
+                broadband_db,
                 tail_db,
                 total,
             ])
@@ -744,8 +830,8 @@ mod tests {
             options.tail_samples_per_revolution,
         );
         let grid = BandGrid::standard_50_to_10k();
-        let main_r = rotor.radiation(rho, c, &grid).unwrap();
-        let tail_r = tail.radiation(rho, c, &grid).unwrap();
+        let main_r = rotor.radiation(rho, c, &grid, false).unwrap();
+        let tail_r = tail.radiation(rho, c, &grid, true).unwrap();
         let mut compared = 0;
         for k in 0..24 {
             let theta = (5.0 + 7.0 * k as f64).to_radians();
@@ -782,5 +868,73 @@ mod tests {
         // Of the 24 x 5 x 24 band levels, the tones up to N/2 harmonics (3.4 kHz main,
         // 15 kHz tail): about half are compared at 1e-6 dB.
         assert!(compared > 1200, "{compared}");
+    }
+
+    #[test]
+    fn totals_equal_the_total_of_the_breakdown() {
+        // A 6° descent (BVI) steady and with a pitch-up history (dynamic wake), 30 directions.
+        let sources = HelicopterSources::of(&Helicopter::ec135_like());
+        let grid = BandGrid::standard_50_to_10k();
+        let options = SourceOptions::default();
+        let dirs: Vec<Vector3<f64>> = (0..30)
+            .map(|k| {
+                let theta = (3.0 + 5.5 * k as f64).to_radians();
+                let phi = (k as f64 * 137.5).to_radians();
+                Vector3::new(
+                    theta.sin() * phi.cos(),
+                    theta.sin() * phi.sin(),
+                    theta.cos(),
+                )
+            })
+            .collect();
+        let base = quasi_steady_flight_state(
+            &sources.main_rotor,
+            2700.0,
+            35.0,
+            (-6f64).to_radians(),
+            1.1,
+            1.225,
+            340.3,
+        );
+        let pitch_up = StateHistory::new(
+            (0..=20)
+                .map(|k| {
+                    let t = -2.0 + 0.1 * k as f64;
+                    let mut s = base;
+                    s.tpp_pitch_rate_rad_s = (15f64.to_radians() * (1.0 + t)).max(0.0);
+                    crate::source::frame_d::StateSample {
+                        time_s: t,
+                        state: s,
+                    }
+                })
+                .collect(),
+        )
+        .unwrap();
+        for history in [StateHistory::steady(base).unwrap(), pitch_up] {
+            let full =
+                emission_band_levels(&sources, &history, 0.0, &dirs, 1.0, &grid, &options).unwrap();
+            let totals =
+                emission_total_band_levels(&sources, &history, 0.0, &dirs, 1.0, &grid, &options)
+                    .unwrap();
+            assert_eq!(totals.main_rotor_torque_n_m, full.main_rotor_torque_n_m);
+            for (a, b) in [
+                (&totals.total_db, &full.total_db),
+                (&totals.tail_rotor_db, &full.tail_rotor_db),
+            ] {
+                for (x, y) in a.iter().flatten().zip(b.iter().flatten()) {
+                    // Empty bands sit at the floor in both.
+                    assert!((x - y).abs() < 1e-6, "{x} vs {y} dB");
+                }
+            }
+            // BVI is in the totals: the descent is far above the steady loading somewhere.
+            let bvi_excess = full
+                .total_db
+                .iter()
+                .flatten()
+                .zip(full.loading_db.iter().flatten())
+                .map(|(t, l)| t - l)
+                .fold(f64::MIN, f64::max);
+            assert!(bvi_excess > 10.0, "{bvi_excess}");
+        }
     }
 }

@@ -489,6 +489,25 @@ impl CompactRadiator {
         })
     }
 
+    /// As [`CompactRadiator::new`], with the BVI load increment added to the steady loads
+    /// (the loading term is linear in `l` and `l̇`): for [`CompactRadiator::total_pa`], which
+    /// then evaluates one loading term per sample instead of two. Its
+    /// [`CompactRadiator::signals`] carries the BVI part inside `loading_pa`.
+    pub fn new_summed(inputs: &RadiationInputs) -> Option<CompactRadiator> {
+        let mut r = CompactRadiator::new(inputs)?;
+        if let Some(b) = r.bvi.take() {
+            let add = |to: &mut Vec<f64>, from: &Vec<f64>| {
+                to.iter_mut().zip(from).for_each(|(x, y)| *x += y)
+            };
+            for c in 0..3 {
+                add(&mut r.loads.force_n[c], &b.force_n[c]);
+                add(&mut r.loads.force_dot_n_s[c], &b.force_dot_n_s[c]);
+            }
+            add(&mut r.loads.force_dot_mach_n, &b.force_dot_mach_n);
+        }
+        Some(r)
+    }
+
     /// Samples per revolution.
     pub fn samples(&self) -> usize {
         self.samples
@@ -499,38 +518,66 @@ impl CompactRadiator {
     /// is supersonic or a sample has `1 − M_r ≤ 0.02`.
     pub fn signals(&self, x0_a: &Vector3<f64>) -> Option<BladeSignals> {
         let n = self.samples;
-        if self.a_m2_s2 <= 0.0 {
-            return None;
-        }
-        let t_ref = x0_a.norm() / self.speed_of_sound_m_s;
         let mut out = BladeSignals {
             thickness_pa: vec![0.0; n],
             loading_pa: vec![0.0; n],
             bvi_pa: vec![0.0; n],
         };
+        let BladeSignals {
+            thickness_pa,
+            loading_pa,
+            bvi_pa,
+        } = &mut out;
+        let ok = match &self.bvi {
+            Some(b) => self.radiate::<true, false, 3>(x0_a, b, [thickness_pa, loading_pa, bvi_pa]),
+            None => self.radiate::<false, false, 2>(x0_a, &self.loads, [thickness_pa, loading_pa]),
+        };
+        ok.then_some(out)
+    }
+
+    /// The sum `p_T + p_L (+ p_BVI)` of [`CompactRadiator::signals`], Pa, computed as one
+    /// signal (one resampling per element instead of three; equal to the sum of the three
+    /// to rounding, the resampling being linear).
+    pub fn total_pa(&self, x0_a: &Vector3<f64>) -> Option<Vec<f64>> {
+        let mut total = vec![0.0; self.samples];
+        let ok = match &self.bvi {
+            Some(b) => self.radiate::<true, true, 1>(x0_a, b, [&mut total]),
+            None => self.radiate::<false, true, 1>(x0_a, &self.loads, [&mut total]),
+        };
+        ok.then_some(total)
+    }
+
+    /// Runs [`CompactRadiator::element_pass`] and the resampling for every element into
+    /// `outs`; false if the hub is supersonic or a sample near sonic.
+    fn radiate<const BVI: bool, const SUM: bool, const S: usize>(
+        &self,
+        x0_a: &Vector3<f64>,
+        bvi: &LoadColumns,
+        mut outs: [&mut [f64]; S],
+    ) -> bool {
+        let n = self.samples;
+        if self.a_m2_s2 <= 0.0 {
+            return false;
+        }
+        let t_ref = x0_a.norm() / self.speed_of_sound_m_s;
         let mut work = PaddedSamples {
             times_s: vec![0.0; n + 3],
             values: [vec![0.0; n + 3], vec![0.0; n + 3], vec![0.0; n + 3]],
         };
         for i in 0..self.elements {
-            let near_sonic = match &self.bvi {
-                Some(b) => self.element_pass::<true>(i, x0_a, b, &mut work),
-                None => self.element_pass::<false>(i, x0_a, &self.loads, &mut work),
-            };
-            if near_sonic {
-                return None;
+            if self.element_pass::<BVI, SUM>(i, x0_a, bvi, &mut work) {
+                return false;
             }
-            let signals = if self.bvi.is_some() { 3 } else { 2 };
-            work.pad(n, self.period_s, signals);
-            work.resample_add(n, self.period_s, t_ref, &mut out, signals);
+            work.pad(n, self.period_s, S);
+            work.resample_add(n, self.period_s, t_ref, outs.each_mut().map(|o| &mut **o));
         }
-        Some(out)
+        true
     }
 
     /// Observer times and pressures of element `i` into slots `1..=N` of `work`
-    /// (thickness, loading and, with `BVI`, the loading of `bvi`). Returns whether a sample
-    /// is near sonic (`1 − M_r ≤ 0.02`).
-    fn element_pass<const BVI: bool>(
+    /// (thickness, loading and, with `BVI`, the loading of `bvi`; with `SUM` their sum
+    /// alone, in the first slot). Returns whether a sample is near sonic (`1 − M_r ≤ 0.02`).
+    fn element_pass<const BVI: bool, const SUM: bool>(
         &self,
         i: usize,
         x0_a: &Vector3<f64>,
@@ -600,18 +647,29 @@ impl CompactRadiator {
             let ir2 = ir * ir;
             let iom2 = iom * iom;
             vt[k] = k as f64 * dt + delay;
-            vp[k] = tf * bracket * ir2 * iom2 * iom2;
+            let pt = tf * bracket * ir2 * iom2 * iom2;
             // Loading (loading_coefficients · (l, l̇)).
             let q = ir2 * iom2 * inv_4pi;
             let radial = 1.0 + nn * iom * inv_c;
             let along = r * inv_c;
             let lr = (rx * fx[k] + ry * fy[k] + rz * fz[k]) * ir;
             let ldr = (rx * gx[k] + ry * gy[k] + rz * gz[k]) * ir;
-            vl[k] = q * (radial * lr - lm[k] + along * ldr);
-            if BVI {
+            let pl = q * (radial * lr - lm[k] + along * ldr);
+            let pb = if BVI {
                 let br = (rx * bx[k] + ry * by[k] + rz * bz[k]) * ir;
                 let bdr = (rx * hx[k] + ry * hy[k] + rz * hz[k]) * ir;
-                vb[k] = q * (radial * br - blm[k] + along * bdr);
+                q * (radial * br - blm[k] + along * bdr)
+            } else {
+                0.0
+            };
+            if SUM {
+                vp[k] = pt + pl + pb;
+            } else {
+                vp[k] = pt;
+                vl[k] = pl;
+                if BVI {
+                    vb[k] = pb;
+                }
             }
         }
         near_sonic
@@ -632,17 +690,16 @@ impl PaddedSamples {
         }
     }
 
-    /// Adds the padded signals onto the uniform grid `t_ref + j period/N` of `out` by
-    /// 4-point Lagrange interpolation: the same as `resample_periodic_add` (node `k` of the
-    /// extended sequence is slot `k + 1`; one period of targets starting at the first one
-    /// not before sample 0 only needs nodes `−1..=N + 1`).
-    fn resample_add(
+    /// Adds the first `S` padded signals onto the uniform grid `t_ref + j period/N` of
+    /// `outs` by 4-point Lagrange interpolation: the same as `resample_periodic_add` (node `k`
+    /// of the extended sequence is slot `k + 1`; one period of targets starting at the first
+    /// one not before sample 0 only needs nodes `−1..=N + 1`).
+    fn resample_add<const S: usize>(
         &self,
         n: usize,
         period: f64,
         t_ref: f64,
-        out: &mut BladeSignals,
-        signals: usize,
+        mut outs: [&mut [f64]; S],
     ) {
         let dt = period / n as f64;
         let ts = &self.times_s;
@@ -651,10 +708,6 @@ impl PaddedSamples {
         let mut jj = j_start.rem_euclid(n as isize) as usize;
         // Slot of node k is k + 1; the bracket is nodes k-1..=k+2, slots k..=k+3.
         let mut k = 0usize;
-        let outs: [&mut Vec<f64>; 3] =
-            [&mut out.thickness_pa, &mut out.loading_pa, &mut out.bvi_pa];
-        let [o0, o1, o2] = outs;
-        let [v0, v1, v2] = &self.values;
         for m in 0..n as isize {
             let target = t_ref + (j_start + m) as f64 * dt;
             while k + 1 < n && ts[k + 2] <= target {
@@ -662,15 +715,21 @@ impl PaddedSamples {
             }
             let (a0, a1, a2, a3) = (ts[k], ts[k + 1], ts[k + 2], ts[k + 3]);
             let (d0, d1, d2, d3) = (target - a0, target - a1, target - a2, target - a3);
-            let w0 = d1 * d2 * d3 / ((a0 - a1) * (a0 - a2) * (a0 - a3));
-            let w1 = d0 * d2 * d3 / ((a1 - a0) * (a1 - a2) * (a1 - a3));
-            let w2 = d0 * d1 * d3 / ((a2 - a0) * (a2 - a1) * (a2 - a3));
-            let w3 = d0 * d1 * d2 / ((a3 - a0) * (a3 - a1) * (a3 - a2));
-            let blend = |v: &[f64]| w0 * v[k] + w1 * v[k + 1] + w2 * v[k + 2] + w3 * v[k + 3];
-            o0[jj] += blend(v0);
-            o1[jj] += blend(v1);
-            if signals > 2 {
-                o2[jj] += blend(v2);
+            // Lagrange denominators D_a = Π_{b≠a} (t_a − t_b), inverted with one division.
+            let (e01, e02, e03) = (a0 - a1, a0 - a2, a0 - a3);
+            let (e12, e13, e23) = (a1 - a2, a1 - a3, a2 - a3);
+            let dd0 = e01 * e02 * e03;
+            let dd1 = -e01 * e12 * e13;
+            let dd2 = e02 * e12 * e23;
+            let dd3 = -e03 * e13 * e23;
+            let (p01, p23) = (dd0 * dd1, dd2 * dd3);
+            let inv = 1.0 / (p01 * p23);
+            let w0 = d1 * d2 * d3 * (dd1 * p23 * inv);
+            let w1 = d0 * d2 * d3 * (dd0 * p23 * inv);
+            let w2 = d0 * d1 * d3 * (dd3 * p01 * inv);
+            let w3 = d0 * d1 * d2 * (dd2 * p01 * inv);
+            for (o, v) in outs.iter_mut().zip(&self.values) {
+                o[jj] += w0 * v[k] + w1 * v[k + 1] + w2 * v[k + 2] + w3 * v[k + 3];
             }
             jj += 1;
             if jj == n {

@@ -23,7 +23,7 @@
 use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::geometry::frames::{Directivity, directivity_of_body_vector};
 use hemiprint::source::SourceError;
-use hemiprint::source::emission::{HelicopterSources, SourceOptions, emission_band_levels};
+use hemiprint::source::emission::{HelicopterSources, SourceOptions, emission_total_band_levels};
 use hemiprint::source::frame_d::StateHistory;
 use hemiprint::source::rotor::RotorOperatingState;
 use nalgebra::Vector3;
@@ -207,7 +207,7 @@ impl EmissionField {
                 let zero = (vec![0.0; grid.len()], vec![0.0; grid.len()]);
                 values = keys.into_iter().map(|k| (k, zero.clone())).collect();
             } else if !dirs.is_empty() {
-                let out = emission_band_levels(
+                let out = emission_total_band_levels(
                     sources,
                     history,
                     times_s[node],
