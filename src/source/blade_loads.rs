@@ -23,7 +23,7 @@
 //! uniform, stall and compressibility are ignored, and the collective and cyclic pitch are not
 //! solved for (the circulation is prescribed instead).
 
-use super::blade_motion::{BladeElement, BladeMotion, element_kinematics};
+use super::blade_motion::{BladeElement, BladeMotion, unit_radius_kinematics};
 use nalgebra::Vector3;
 use std::f64::consts::TAU;
 
@@ -107,9 +107,10 @@ pub fn steady_load_table(
     let mut psi_data = Vec::with_capacity(samples);
     for (k, arm) in moment_arm.iter_mut().enumerate() {
         let psi = TAU * k as f64 / samples as f64;
+        let unit = unit_radius_kinematics(motion, psi);
         let kin: Vec<_> = elements
             .iter()
-            .map(|e| element_kinematics(motion, e.radius_m, psi))
+            .map(|e| unit.at_radius(e.radius_m))
             .collect();
         *arm = elements
             .iter()
@@ -174,10 +175,12 @@ pub fn rotor_torque_n_m(
 ) -> f64 {
     let n = table.samples;
     let mut q = 0.0;
+    let units: Vec<_> = (0..n)
+        .map(|k| unit_radius_kinematics(motion, TAU * k as f64 / n as f64))
+        .collect();
     for (i, e) in elements.iter().enumerate() {
-        for k in 0..n {
-            let psi = TAU * k as f64 / n as f64;
-            let kin = element_kinematics(motion, e.radius_m, psi);
+        for (k, unit) in units.iter().enumerate() {
+            let kin = unit.at_radius(e.radius_m);
             let arm = kin.position_m.x.hypot(kin.position_m.y);
             q += arm * table.force_n[i][k].dot(&kin.tangent_unit);
         }

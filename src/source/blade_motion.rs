@@ -75,6 +75,13 @@ pub struct ElementKinematics {
 /// Kinematics of the element at radius `radius_m`, azimuth `psi_rad` (analytic derivatives
 /// of `s = r [cos β u + sin β k]`, `u = (cos ψ, sin ψ, 0)`).
 pub fn element_kinematics(motion: &BladeMotion, radius_m: f64, psi_rad: f64) -> ElementKinematics {
+    unit_radius_kinematics(motion, psi_rad).at_radius(radius_m)
+}
+
+/// The bracket of [`element_kinematics`] at azimuth `psi_rad`, before the scaling by the
+/// radius (the blade is rigid in flap, so `s` and its derivatives are the radius times the
+/// same vectors): computed once per azimuth and shared by all elements.
+pub fn unit_radius_kinematics(motion: &BladeMotion, psi_rad: f64) -> ElementKinematics {
     let [b, b1, b2, b3] = motion.flap_angle_and_derivatives_rad(psi_rad);
     let (sb, cb) = b.sin_cos();
     let (sp, cp) = psi_rad.sin_cos();
@@ -88,20 +95,29 @@ pub fn element_kinematics(motion: &BladeMotion, radius_m: f64, psi_rad: f64) -> 
     let s2 = -sb * b1 * b1 + cb * b2;
     let c3 = sb * b1.powi(3) - 3.0 * cb * b1 * b2 - sb * b3;
     let s3 = -cb * b1.powi(3) - 3.0 * sb * b1 * b2 + cb * b3;
-    let r = radius_m;
     // u'' = -u, u''' = -u'.
-    let position_m = (u * cb + k * sb) * r;
-    let d1 = (u * c1 + up * cb + k * s1) * r;
-    let d2 = (u * c2 + up * (2.0 * c1) - u * cb + k * s2) * r;
-    let d3 = (u * c3 + up * (3.0 * c2) - u * (3.0 * c1) - up * cb + k * s3) * r;
     ElementKinematics {
-        position_m,
-        d1,
-        d2,
-        d3,
+        position_m: u * cb + k * sb,
+        d1: u * c1 + up * cb + k * s1,
+        d2: u * c2 + up * (2.0 * c1) - u * cb + k * s2,
+        d3: u * c3 + up * (3.0 * c2) - u * (3.0 * c1) - up * cb + k * s3,
         span_unit: u * cb + k * sb,
         normal_unit: -u * sb + k * cb,
         tangent_unit: up,
+    }
+}
+
+impl ElementKinematics {
+    /// These kinematics (of [`unit_radius_kinematics`]) for the element at `radius_m`:
+    /// position and derivatives times the radius, unit vectors unchanged.
+    pub fn at_radius(&self, radius_m: f64) -> ElementKinematics {
+        ElementKinematics {
+            position_m: self.position_m * radius_m,
+            d1: self.d1 * radius_m,
+            d2: self.d2 * radius_m,
+            d3: self.d3 * radius_m,
+            ..*self
+        }
     }
 }
 

@@ -25,7 +25,7 @@
 
 use super::beddoes_wake::{WakeParameters, core_radius_r, vortex_circulation_m2_s};
 use super::blade_loads::LoadTable;
-use super::blade_motion::{BladeElement, BladeMotion, element_kinematics};
+use super::blade_motion::{BladeElement, BladeMotion, unit_radius_kinematics};
 use super::frame_d::WakeGrid;
 use super::rotor::RotorGeometry;
 use nalgebra::Vector3;
@@ -129,8 +129,9 @@ pub fn bvi_load_table(inputs: &BviInputs, samples: usize) -> LoadTable {
         let psi = TAU * b as f64 / samples as f64;
         let (sp, cp) = psi.sin_cos();
         blade_dir.push((sp, cp));
+        let unit = unit_radius_kinematics(inputs.motion, psi);
         for (i, e) in inputs.elements.iter().enumerate() {
-            let kin = element_kinematics(inputs.motion, e.radius_m, psi);
+            let kin = unit.at_radius(e.radius_m);
             let v = inputs.hub_velocity_a_m_s + kin.d1 * omega;
             u_t[i][b] = v.dot(&kin.tangent_unit);
             normals[i][b] = kin.normal_unit;
@@ -245,6 +246,7 @@ mod tests {
     use super::*;
     use crate::flight::helicopter::Helicopter;
     use crate::source::blade_motion::blade_elements;
+    use crate::source::blade_motion::element_kinematics;
     use crate::source::frame_d::{StateHistory, StateSample};
     use crate::source::rotor::RotorOperatingState;
     use nalgebra::Matrix3;

@@ -43,7 +43,7 @@
 //! the pressures are interpolated (4-point Lagrange) onto a uniform observer-time grid.
 
 use super::blade_loads::LoadTable;
-use super::blade_motion::{BladeElement, BladeMotion, element_kinematics};
+use super::blade_motion::{BladeElement, BladeMotion, unit_radius_kinematics};
 use nalgebra::Vector3;
 use std::f64::consts::{PI, TAU};
 
@@ -177,14 +177,16 @@ pub fn kinematics_table(
         mach_dot: Vec::with_capacity(elements.len()),
         mach_ddot: Vec::with_capacity(elements.len()),
     };
+    let units: Vec<_> = (0..samples)
+        .map(|k| unit_radius_kinematics(motion, TAU * k as f64 / samples as f64))
+        .collect();
     for e in elements {
         let mut p = Vec::with_capacity(samples);
         let mut m = Vec::with_capacity(samples);
         let mut md = Vec::with_capacity(samples);
         let mut mdd = Vec::with_capacity(samples);
-        for k in 0..samples {
-            let psi = TAU * k as f64 / samples as f64;
-            let q = element_kinematics(motion, e.radius_m, psi);
+        for unit in &units {
+            let q = unit.at_radius(e.radius_m);
             p.push(q.position_m);
             m.push((hub_velocity_a_m_s + q.d1 * om) / c);
             md.push(q.d2 * (om * om / c));
@@ -434,6 +436,8 @@ impl LoadColumns {
 struct PaddedSamples {
     times_s: Vec<f64>,
     values: [Vec<f64>; 3],
+    /// Scratch of the resampling: `(bracket start slot, target time)` per output.
+    brackets: Vec<(usize, f64)>,
 }
 
 impl CompactRadiator {
@@ -563,6 +567,7 @@ impl CompactRadiator {
         let mut work = PaddedSamples {
             times_s: vec![0.0; n + 3],
             values: [vec![0.0; n + 3], vec![0.0; n + 3], vec![0.0; n + 3]],
+            brackets: Vec::with_capacity(n),
         };
         for i in 0..self.elements {
             if self.element_pass::<BVI, SUM>(i, x0_a, bvi, &mut work) {
@@ -611,7 +616,9 @@ impl CompactRadiator {
         let [bx, by, bz] = bvi.force_n.each_ref().map(|v| &v[span.clone()]);
         let [hx, hy, hz] = bvi.force_dot_n_s.each_ref().map(|v| &v[span.clone()]);
         let blm = &bvi.force_dot_mach_n[span];
-        let PaddedSamples { times_s, values } = work;
+        let PaddedSamples {
+            times_s, values, ..
+        } = work;
         let [vp, vl, vb] = values;
         let (vt, vp, vl, vb) = (
             &mut times_s[1..=n],
@@ -695,7 +702,7 @@ impl PaddedSamples {
     /// of the extended sequence is slot `k + 1`; one period of targets starting at the first
     /// one not before sample 0 only needs nodes `−1..=N + 1`).
     fn resample_add<const S: usize>(
-        &self,
+        &mut self,
         n: usize,
         period: f64,
         t_ref: f64,
@@ -706,13 +713,20 @@ impl PaddedSamples {
         let t0 = ts[1];
         let j_start = ((t0 - t_ref) / dt).ceil() as isize;
         let mut jj = j_start.rem_euclid(n as isize) as usize;
-        // Slot of node k is k + 1; the bracket is nodes k-1..=k+2, slots k..=k+3.
+        // Slot of node k is k + 1; the bracket is nodes k-1..=k+2, slots k..=k+3. The
+        // bracket search (branchy, a loop-carried index) runs first on its own, so that the
+        // arithmetic below has no dependency between outputs.
+        let mut brackets = std::mem::take(&mut self.brackets);
+        brackets.clear();
         let mut k = 0usize;
         for m in 0..n as isize {
             let target = t_ref + (j_start + m) as f64 * dt;
             while k + 1 < n && ts[k + 2] <= target {
                 k += 1;
             }
+            brackets.push((k, target));
+        }
+        for &(k, target) in &brackets {
             let (a0, a1, a2, a3) = (ts[k], ts[k + 1], ts[k + 2], ts[k + 3]);
             let (d0, d1, d2, d3) = (target - a0, target - a1, target - a2, target - a3);
             // Lagrange denominators D_a = Π_{b≠a} (t_a − t_b), inverted with one division.
@@ -736,6 +750,7 @@ impl PaddedSamples {
                 jj = 0;
             }
         }
+        self.brackets = brackets;
     }
 }
 
