@@ -267,13 +267,14 @@ pub fn error_statistics(errors_db: &[f64]) -> ErrorStatistics {
     let finite = errors_db.iter().copied().filter(|e| e.is_finite());
     let mean = finite.clone().sum::<f64>() / n as f64;
     let rms = (finite.map(|e| e * e).sum::<f64>() / n as f64).sqrt();
-    abs.sort_by(f64::total_cmp);
     let rank = ((0.95 * n as f64).ceil() as usize).clamp(1, n);
+    // The rank-th smallest |error|: the same value a full sort would put there.
+    let (_, p95, _) = abs.select_nth_unstable_by(rank - 1, f64::total_cmp);
     ErrorStatistics {
         count: n,
         mean_db: mean,
         rms_db: rms,
-        p95_abs_db: abs[rank - 1],
+        p95_abs_db: *p95,
     }
 }
 
@@ -302,29 +303,55 @@ pub fn grouped_statistics(
     grain: Grain,
     grouping: Grouping,
 ) -> Vec<(String, ErrorStatistics)> {
-    let mut groups: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    // The group's name of every index of the grouping's domain (flyovers, microphones or
+    // bands: small), so that the per-sample loop only looks an index up; names shared by
+    // several indices (a flight type, a ground) are one group.
+    let names: Vec<Option<String>> = match grouping {
+        Grouping::Overall => vec![Some("all".to_string())],
+        Grouping::Flyover => table.flyovers.iter().map(|f| Some(f.id.clone())).collect(),
+        Grouping::FlightType => table
+            .flyovers
+            .iter()
+            .map(|f| Some(f.flight_type.clone()))
+            .collect(),
+        Grouping::Microphone => table
+            .microphones
+            .iter()
+            .map(|m| Some(m.id.clone()))
+            .collect(),
+        Grouping::Ground => table
+            .microphones
+            .iter()
+            .map(|m| Some(m.ground.clone()))
+            .collect(),
+        Grouping::Band => table.bands.iter().map(|b| Some(b.clone())).collect(),
+    };
+    let mut group_of_name: BTreeMap<String, usize> = BTreeMap::new();
+    let group_of_index: Vec<Option<usize>> = names
+        .iter()
+        .map(|name| {
+            name.as_ref().map(|n| {
+                let next = group_of_name.len();
+                *group_of_name.entry(n.clone()).or_insert(next)
+            })
+        })
+        .collect();
+    let mut errors: Vec<Vec<f64>> = vec![Vec::new(); group_of_name.len()];
     for s in table.grain(grain) {
-        let name = match grouping {
-            Grouping::Overall => Some("all".to_string()),
-            Grouping::Flyover => table.flyovers.get(s.flyover as usize).map(|f| f.id.clone()),
-            Grouping::FlightType => table
-                .flyovers
-                .get(s.flyover as usize)
-                .map(|f| f.flight_type.clone()),
-            Grouping::Microphone => table.microphones.get(s.mic as usize).map(|m| m.id.clone()),
-            Grouping::Ground => table
-                .microphones
-                .get(s.mic as usize)
-                .map(|m| m.ground.clone()),
-            Grouping::Band => s.band.and_then(|b| table.bands.get(b as usize)).cloned(),
+        let index = match grouping {
+            Grouping::Overall => Some(0),
+            Grouping::Flyover | Grouping::FlightType => Some(s.flyover as usize),
+            Grouping::Microphone | Grouping::Ground => Some(s.mic as usize),
+            Grouping::Band => s.band.map(|b| b as usize),
         };
-        if let Some(name) = name {
-            groups.entry(name).or_default().push(s.error_db());
+        if let Some(g) = index.and_then(|i| group_of_index.get(i).copied().flatten()) {
+            errors[g].push(s.error_db());
         }
     }
-    groups
+    group_of_name
         .into_iter()
-        .map(|(k, v)| (k, error_statistics(&v)))
+        .filter(|(_, g)| !errors[*g].is_empty())
+        .map(|(name, g)| (name, error_statistics(&errors[g])))
         .collect()
 }
 
