@@ -4,19 +4,23 @@
 //!
 //! The database is ingested from the foreign test campaign (level flyovers only: every
 //! approach key lies outside its hull and is projected onto the hull, three conditions per
-//! instant instead of four). The measured iteration is `Predictor::predict_map` with the
-//! per-receiver metrics (LA(t), LAmax, SEL, SEL 10 dB-down, OASPL, coverage), the ground
-//! tabulated as in the footprint job; EPNL is not included (see the README).
+//! instant instead of four). The measured iteration is `footprint::carpet::predict_carpet`
+//! with its default options (the footprint job's default kernel: the tabulated carpet
+//! kernel) and the per-receiver metrics (LA(t), LAmax, SEL, SEL 10 dB-down, OASPL,
+//! coverage); EPNL is not included (see the README).
 //!
-//! `HEMIPRINT_BENCH_NX` shrinks the carpet (nx = ny) for a quick look.
+//! `HEMIPRINT_BENCH_NX` shrinks the carpet (nx = ny) for a quick look,
+//! `HEMIPRINT_BENCH_STEP_S` changes the emission step (same 3-minute approach),
+//! `HEMIPRINT_BENCH_EXACT=1` times the exact per-path predictor instead,
+//! `HEMIPRINT_BENCH_ONCE=1` times one run only.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use hemiprint::campaign::reader::read_campaign;
 use hemiprint::database::ingest::{IngestOptions, ingest};
-use hemiprint::effects::EffectList;
+use hemiprint::effects::{EffectList, KeyContext};
 use hemiprint::flight::procedure::Procedure;
-use hemiprint::footprint::metrics::receiver_metrics;
-use hemiprint::footprint::predictor::{PredictOptions, Predictor, Receiver};
+use hemiprint::footprint::carpet::{CarpetOptions, predict_carpet};
+use hemiprint::footprint::predictor::{Predictor, Receiver};
 use std::path::{Path, PathBuf};
 
 fn procedure(nx: usize) -> Procedure {
@@ -82,11 +86,14 @@ fn bench(c: &mut Criterion) {
             .unwrap()
             .campaign;
     let (db, _) = ingest(&campaign, &EffectList::seed(), &IngestOptions::default()).unwrap();
+    let step: f64 = std::env::var("HEMIPRINT_BENCH_STEP_S")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0.5);
     let p = procedure(nx);
     let trajectory = p.trajectory().unwrap();
-    let mut times = trajectory.emission_times(0.5);
-    times.truncate(361);
-    let states: Vec<_> = times.iter().map(|&t| trajectory.state_at(t)).collect();
+    let mut times = trajectory.emission_times(step);
+    times.truncate((180.0 / step).round() as usize + 1);
     let receivers: Vec<Receiver> = p
         .carpet
         .receivers()
@@ -94,32 +101,42 @@ fn bench(c: &mut Criterion) {
         .map(Receiver::from_microphone)
         .collect();
     let predictor = Predictor::new(&db).unwrap();
-    let options = PredictOptions {
-        band_levels: false,
-        tabulated_ground: true,
+    let context = KeyContext {
+        helicopter: &db.helicopter,
+        mass_kg: p.mass_kg,
+        atmosphere: &p.atmosphere,
+        wind: &p.wind,
+    };
+    let keyed = predictor
+        .effects()
+        .derive_keys(&context, &trajectory, &times);
+    let options = CarpetOptions {
+        exact: std::env::var("HEMIPRINT_BENCH_EXACT").is_ok(),
+        ..CarpetOptions::default()
     };
     eprintln!(
         "approach-40k: {} instants ({:.1} s of flight), {} receivers, {} bands",
-        states.len(),
+        keyed.len(),
         trajectory.duration_s(),
         receivers.len(),
         db.bands.len()
     );
     let run = || {
-        let mut instants = Vec::new();
-        let keys = predictor.instant_keys(&states, p.mass_kg, &p.atmosphere, &p.wind);
-        predictor
-            .predict_map(
-                &states,
-                p.mass_kg,
-                &p.atmosphere,
-                &p.wind,
-                &receivers,
-                &options,
-                &mut instants,
-                |_, r| receiver_metrics(&keys, &r).sel_db,
-            )
-            .unwrap()
+        predict_carpet(
+            &predictor,
+            &keyed,
+            p.mass_kg,
+            &p.atmosphere,
+            &p.wind,
+            &receivers,
+            &options,
+            &|_| {},
+        )
+        .unwrap()
+        .points
+        .iter()
+        .map(|q| q.metrics.sel_db)
+        .collect::<Vec<f64>>()
     };
     let t0 = std::time::Instant::now();
     let sel = run();

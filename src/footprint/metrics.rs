@@ -129,3 +129,239 @@ pub fn receiver_metrics(instants: &[InstantKey], p: &ReceiverPrediction) -> Rece
         epnl_db: f64::NAN,
     }
 }
+
+/// One receiver's history in energy units, as the tabulated carpet kernel keeps it
+/// ([`receiver_metrics_from_energies`]); every slice has one entry per emission instant.
+#[derive(Debug, Clone, Copy)]
+pub struct EnergyHistory<'a> {
+    /// Reception time `t_r = τ + T` of each instant, s.
+    pub reception_s: &'a [f64],
+    /// A-weighted energy `10^{LA/10}` of each instant (NaN when no band has data).
+    pub la_energy: &'a [f64],
+    /// Unweighted energy `10^{OASPL/10}` of each instant (NaN when no band has data).
+    pub oaspl_energy: &'a [f64],
+    /// The direction fell outside a contributing hemisphere's coverage.
+    pub direction_outside: &'a [bool],
+    /// Largest directivity-plane projection distance, deg.
+    pub direction_distance_deg: &'a [f64],
+}
+
+/// Energy `10^{L/10}` back to level `10 lg E` (NaN stays NaN).
+fn level_of(e: f64) -> f64 {
+    if e.is_nan() {
+        f64::NAN
+    } else {
+        crate::acoustics::levels::db_from_energy(e)
+    }
+}
+
+/// [`receiver_metrics`] from a history kept in energy units: the same definitions (LAmax
+/// over the strictly increasing reception times; SEL as [`sel_db`], the energy trapezoid
+/// between the first and the last own reception time; the 10 dB-down SEL as
+/// [`sel_10db_down_db`], its crossing times interpolated linearly in dB; the coverage
+/// shares with the trapezoid weights [`sel_weights_s`]), without converting every instant
+/// to dB and back: only the maxima and the two crossing samples take a logarithm. Equal to
+/// [`receiver_metrics`] of the same history in dB up to rounding (unit test);
+/// `epnl_db` is left NaN.
+pub fn receiver_metrics_from_energies(
+    instants: &[InstantKey],
+    h: &EnergyHistory<'_>,
+) -> ReceiverMetrics {
+    let keep = increasing_samples(h.reception_s);
+    let t: Vec<f64> = keep.iter().map(|&i| h.reception_s[i]).collect();
+    let e: Vec<f64> = keep.iter().map(|&i| h.la_energy[i]).collect();
+    // LAmax: the first largest finite energy.
+    let mut k_max = None;
+    for (k, &x) in e.iter().enumerate() {
+        if !x.is_nan() && k_max.is_none_or(|m: usize| x > e[m]) {
+            k_max = Some(k);
+        }
+    }
+    let oaspl_max = keep
+        .iter()
+        .map(|&i| h.oaspl_energy[i])
+        .filter(|x| !x.is_nan())
+        .fold(f64::NAN, f64::max);
+    // SEL: trapezoid in energy, segments with a missing end skipped.
+    let segment = |a: usize, b: usize| 0.5 * (t[b] - t[a]) * (e[a] + e[b]);
+    let mut total = 0.0;
+    let mut any = false;
+    for k in 1..e.len() {
+        if !(e[k - 1].is_nan() || e[k].is_nan()) {
+            any = true;
+            total += segment(k - 1, k);
+        }
+    }
+    let sel = if any { level_of(total) } else { f64::NAN };
+    // 10 dB-down: from the first sample at or above LAmax − 10 dB to the last one.
+    let sel10 = match k_max {
+        None => f64::NAN,
+        Some(m) => {
+            let lmax = level_of(e[m]);
+            let threshold = lmax - 10.0;
+            let above = |x: f64| !x.is_nan() && level_of(x) >= threshold;
+            let first = e.iter().position(|&x| above(x));
+            let last = e.iter().rposition(|&x| above(x));
+            match (first, last) {
+                (Some(first), Some(last)) => {
+                    let e_th = energy_from_db(threshold);
+                    let crossing = |i: usize, j: usize| -> Option<f64> {
+                        if e[i].is_nan() {
+                            return None;
+                        }
+                        let (li, lj) = (level_of(e[i]), level_of(e[j]));
+                        let s = (threshold - li) / (lj - li);
+                        Some(t[i] + s * (t[j] - t[i]))
+                    };
+                    let mut x = 0.0;
+                    if first > 0
+                        && let Some(tc) = crossing(first - 1, first)
+                    {
+                        x += 0.5 * (t[first] - tc) * (e_th + e[first]);
+                    }
+                    if last + 1 < e.len()
+                        && let Some(tc) = crossing(last + 1, last)
+                    {
+                        x += 0.5 * (tc - t[last]) * (e[last] + e_th);
+                    }
+                    for k in first + 1..=last {
+                        if !(e[k - 1].is_nan() || e[k].is_nan()) {
+                            x += segment(k - 1, k);
+                        }
+                    }
+                    level_of(x)
+                }
+                _ => f64::NAN,
+            }
+        }
+    };
+    // Coverage shares.
+    let w = sel_weights_s(&t);
+    let (mut exposure, mut hull, mut dir) = (0.0, 0.0, 0.0);
+    let (mut max_key, mut max_dir) = (0.0f64, 0.0f64);
+    for (k, &i) in keep.iter().enumerate() {
+        if !e[k].is_finite() {
+            continue;
+        }
+        let x = e[k] * w[k];
+        exposure += x;
+        if instants[i].outside_hull {
+            hull += x;
+        }
+        if h.direction_outside[i] {
+            dir += x;
+        }
+        if x > 0.0 {
+            max_key = max_key.max(instants[i].projection_distance);
+            max_dir = max_dir.max(h.direction_distance_deg[i]);
+        }
+    }
+    let frac = |x: f64| if exposure > 0.0 { x / exposure } else { 0.0 };
+    ReceiverMetrics {
+        lamax_db: k_max.map_or(f64::NAN, |m| level_of(e[m])),
+        sel_db: sel,
+        sel_10db_down_db: sel10,
+        oaspl_max_db: level_of(oaspl_max),
+        t_lamax_s: k_max.map_or(f64::NAN, |m| t[m]),
+        outside_hull_fraction: frac(hull),
+        outside_direction_fraction: frac(dir),
+        max_key_distance: max_key,
+        max_direction_distance_deg: max_dir,
+        epnl_db: f64::NAN,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn key(outside: bool, d: f64) -> InstantKey {
+        InstantKey {
+            t_s: 0.0,
+            keys: [0.0; 3],
+            weights: vec![],
+            outside_hull: outside,
+            projection_distance: d,
+        }
+    }
+
+    /// The energy form gives the dB form's metrics on a history with a rise, a dip below
+    /// the 10 dB-down threshold, a missing sample and flagged instants.
+    #[test]
+    fn energy_metrics_equal_the_db_metrics() {
+        let la = [
+            60.0,
+            64.0,
+            71.5,
+            f64::NAN,
+            80.0,
+            83.0,
+            69.0,
+            75.0,
+            77.0,
+            66.0,
+            58.0,
+        ];
+        let m = la.len();
+        let t: Vec<f64> = (0..m)
+            .map(|i| 3.0 + 0.5 * i as f64 + 0.01 * (i * i) as f64)
+            .collect();
+        let oaspl: Vec<f64> = la.iter().map(|l| l + 7.0).collect();
+        let outside: Vec<bool> = (0..m).map(|i| i % 3 == 0).collect();
+        let dist: Vec<f64> = (0..m)
+            .map(|i| if i % 3 == 0 { i as f64 } else { 0.0 })
+            .collect();
+        let keys: Vec<InstantKey> = (0..m).map(|i| key(i == 5, 0.1 * i as f64)).collect();
+        let p = ReceiverPrediction {
+            reception_s: t.clone(),
+            la_db: la.to_vec(),
+            oaspl_db: oaspl.clone(),
+            levels_db: vec![],
+            direction_outside: outside.clone(),
+            direction_distance_deg: dist.clone(),
+            doppler_factor: vec![1.0; m],
+        };
+        let reference = receiver_metrics(&keys, &p);
+        let e = |l: &f64| {
+            if l.is_nan() {
+                f64::NAN
+            } else {
+                energy_from_db(*l)
+            }
+        };
+        let la_e: Vec<f64> = la.iter().map(e).collect();
+        let oa_e: Vec<f64> = oaspl.iter().map(e).collect();
+        let got = receiver_metrics_from_energies(
+            &keys,
+            &EnergyHistory {
+                reception_s: &t,
+                la_energy: &la_e,
+                oaspl_energy: &oa_e,
+                direction_outside: &outside,
+                direction_distance_deg: &dist,
+            },
+        );
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
+        assert!(close(got.lamax_db, 83.0), "{got:?}");
+        assert!(close(got.lamax_db, reference.lamax_db));
+        assert!(close(got.sel_db, reference.sel_db));
+        assert!(close(got.sel_10db_down_db, reference.sel_10db_down_db));
+        assert!(got.sel_10db_down_db < got.sel_db - 0.1);
+        assert!(close(got.oaspl_max_db, reference.oaspl_max_db));
+        assert_eq!(got.t_lamax_s, reference.t_lamax_s);
+        assert!(close(
+            got.outside_hull_fraction,
+            reference.outside_hull_fraction
+        ));
+        assert!(close(
+            got.outside_direction_fraction,
+            reference.outside_direction_fraction
+        ));
+        assert!(got.outside_hull_fraction > 0.1);
+        assert_eq!(got.max_key_distance, reference.max_key_distance);
+        assert_eq!(
+            got.max_direction_distance_deg,
+            reference.max_direction_distance_deg
+        );
+    }
+}

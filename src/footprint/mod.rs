@@ -28,6 +28,7 @@
 //! References: DLR seed paper (noise emission spheres, interpolation and propagation); ICAO
 //! Annex 16 Vol. I (2017), Appendix 2; THEORY.md section 8.
 
+pub mod carpet;
 pub mod epnl;
 pub mod job;
 pub mod metrics;

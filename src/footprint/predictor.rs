@@ -191,8 +191,9 @@ struct PreparedInstant {
     ground_to_body: Matrix3<f64>,
 }
 
-/// Scratch buffers of one receiver's loop.
-struct Scratch {
+/// Scratch buffers of one receiver's loop (also the scratch of the crate-internal
+/// [`Predictor::blend_direction`]).
+pub(crate) struct Scratch {
     direction: DirectionWeights,
     hemi_db: Vec<f64>,
     sum_w: Vec<f64>,
@@ -301,6 +302,43 @@ impl Predictor {
             effects,
             helicopter: db.helicopter.clone(),
         })
+    }
+
+    /// Scratch buffers for [`Predictor::blend_direction`] (crate-internal, for the
+    /// tabulated carpet kernel).
+    pub(crate) fn blend_scratch(&self) -> Scratch {
+        let n = self.bands.len();
+        Scratch {
+            direction: DirectionWeights::default(),
+            hemi_db: vec![0.0; n],
+            sum_w: vec![0.0; n],
+            sum_wl: vec![0.0; n],
+            blended: vec![0.0; n],
+        }
+    }
+
+    /// The nested dB blend of the emission in plane direction `p` for key weights
+    /// `key_weights` (the hot loop's own rule, module documentation): the blended band
+    /// levels (NaN = no data), `ln D̄`, the outside flag and the largest projection distance
+    /// (deg). Crate-internal, for the tabulated carpet kernel.
+    pub(crate) fn blend_direction<'s>(
+        &self,
+        key_weights: &[(usize, f64)],
+        p: [f64; 2],
+        scratch: &'s mut Scratch,
+    ) -> (&'s [f64], f64, bool, f64) {
+        let (ln_d, outside, distance) = self.blend(key_weights, p, scratch);
+        (&scratch.blended, ln_d, outside, distance)
+    }
+
+    /// The padded band grid of the Doppler re-mapping (crate-internal).
+    pub(crate) fn remap_grid(&self) -> &RemapGrid {
+        &self.remap_grid
+    }
+
+    /// A-weighting of each band as an energy factor `10^{A_b/10}` (crate-internal).
+    pub(crate) fn a_weighting_energy(&self) -> &[f64] {
+        &self.a_weighting_db
     }
 
     /// Number of emission conditions (distinct keys) of the database.
@@ -849,7 +887,8 @@ fn table_range(instants: &[PreparedInstant], receivers: &[Receiver]) -> ((f64, f
     ((r_min, r_max.max(r_min * 1.1)), cos_min.max(1e-6))
 }
 
-fn check_inputs(
+/// Checks the inputs of a prediction (mass, states, receivers); crate-internal.
+pub(crate) fn check_inputs(
     states: &[FlightState],
     mass_kg: f64,
     receivers: &[Receiver],

@@ -284,6 +284,53 @@ impl FastTerms {
         }
     }
 
+    /// The list holds `ground-reflection` (a receiver without a class then gets no data).
+    pub(crate) fn has_ground(&self) -> bool {
+        !self.grounds.is_empty()
+    }
+
+    /// The list holds `spherical-spreading`.
+    pub(crate) fn has_spreading(&self) -> bool {
+        self.spreading
+    }
+
+    /// The list holds `doppler`.
+    pub(crate) fn has_doppler(&self) -> bool {
+        self.doppler
+    }
+
+    /// Band-averaged ground effect (dB) of receiver class `class` for a source
+    /// `source_height_m` above the receiver's ground at horizontal distance
+    /// `horizontal_distance_m`: the class's table where it covers the point, the exact model
+    /// otherwise, into `out`; `false` (and `out` untouched) without such a class. The term
+    /// [`FastTerms::path`] adds.
+    pub(crate) fn ground_db(
+        &self,
+        class: Option<usize>,
+        source_height_m: f64,
+        receiver_height_m: f64,
+        horizontal_distance_m: f64,
+        out: &mut [f64],
+    ) -> bool {
+        match class.and_then(|c| self.grounds.get(c)) {
+            Some(gc) => {
+                let tabulated = gc.table.as_ref().is_some_and(|t| {
+                    t.spectrum_db(source_height_m.max(0.0), horizontal_distance_m, out)
+                });
+                if !tabulated {
+                    let geometry = GroundGeometry {
+                        source_height_m: source_height_m.max(0.0),
+                        receiver_height_m: receiver_height_m.max(0.0),
+                        horizontal_distance_m,
+                    };
+                    gc.model.spectrum_db(&geometry, out);
+                }
+                true
+            }
+            None => false,
+        }
+    }
+
     /// The ray and per-band level terms of a path from `source` (velocity `velocity`) to
     /// `observer` (membrane `receiver_height_m` above its ground, receiver class `class`),
     /// with `alpha` the path's mean absorption coefficients; level terms into `level_db`.
@@ -325,24 +372,7 @@ impl FastTerms {
             let horizontal = d[0].hypot(d[1]);
             let mut g = [0.0f64; 64];
             let g = &mut g[..self.bands.min(64)];
-            let done = match class.and_then(|c| self.grounds.get(c)) {
-                Some(gc) => {
-                    let tabulated = gc
-                        .table
-                        .as_ref()
-                        .is_some_and(|t| t.spectrum_db(source_height.max(0.0), horizontal, g));
-                    if !tabulated {
-                        let geometry = GroundGeometry {
-                            source_height_m: source_height.max(0.0),
-                            receiver_height_m: receiver_height_m.max(0.0),
-                            horizontal_distance_m: horizontal,
-                        };
-                        gc.model.spectrum_db(&geometry, g);
-                    }
-                    true
-                }
-                None => false,
-            };
+            let done = self.ground_db(class, source_height, receiver_height_m, horizontal, g);
             if done && self.bands <= 64 {
                 for (l, x) in level_db.iter_mut().zip(g.iter()) {
                     *l += x;
@@ -416,6 +446,46 @@ impl RemapGrid {
     }
 }
 
+impl RemapGrid {
+    /// Bands padded below the grid before a re-mapping.
+    pub(crate) fn padding_below(&self) -> usize {
+        self.below
+    }
+
+    /// Bands padded above the grid.
+    pub(crate) fn padding_above(&self) -> usize {
+        self.above
+    }
+
+    /// Bandwidths of the padded grid, Hz.
+    pub(crate) fn padded_widths_hz(&self) -> &[f64] {
+        &self.widths
+    }
+
+    /// Edge ratio `q` of a geometric contiguous padded grid (the two-tap case).
+    pub(crate) fn geometric_ratio(&self) -> Option<f64> {
+        self.geometric_ratio
+    }
+}
+
+/// The two-tap parameters `(k, a)` of a re-mapping by `factor` on a geometric grid of edge
+/// ratio `q`: `q^k <= factor < q^{k+1}` and the share `a` of a band that stays in the
+/// lower of its two target bands ([`overlap_remap`]).
+pub(crate) fn two_tap(q: f64, factor: f64) -> (i64, f64) {
+    let k = (factor.ln() / q.ln()).floor();
+    let qk = q.powf(k);
+    // Guard against rounding at a band ratio: keep q^k <= r < q^{k+1}.
+    let (k, qk) = if qk > factor {
+        (k - 1.0, qk / q)
+    } else if qk * q <= factor {
+        (k + 1.0, qk * q)
+    } else {
+        (k, qk)
+    };
+    let a = ((qk * q - factor) / (factor * (q - 1.0))).clamp(0.0, 1.0);
+    (k as i64, a)
+}
+
 /// Scratch buffers of [`remap_levels_db_into`].
 #[derive(Debug, Clone, Default)]
 pub struct RemapScratch {
@@ -442,18 +512,7 @@ fn overlap_remap(
     out.clear();
     out.resize(edges.len(), 0.0);
     if let Some(q) = geometric_ratio {
-        let k = (factor.ln() / q.ln()).floor();
-        let qk = q.powf(k);
-        // Guard against rounding at a band ratio: keep q^k <= r < q^{k+1}.
-        let (k, qk) = if qk > factor {
-            (k - 1.0, qk / q)
-        } else if qk * q <= factor {
-            (k + 1.0, qk * q)
-        } else {
-            (k, qk)
-        };
-        let a = ((qk * q - factor) / (factor * (q - 1.0))).clamp(0.0, 1.0);
-        let k = k as i64;
+        let (k, a) = two_tap(q, factor);
         let n = edges.len() as i64;
         for (i, &e) in input.iter().enumerate() {
             let lower = i as i64 + k;

@@ -7,6 +7,7 @@
 //! against file-format rules (ESRI header, GeoJSON that parses, nothing written on error).
 
 mod analytic;
+mod carpet;
 mod determinism;
 mod epnl;
 mod outputs;
