@@ -49,6 +49,10 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// The exact per-path predictor instead of the tabulated carpet kernel (slow;
+        /// docs/footprint.md).
+        #[arg(long)]
+        exact: bool,
     },
     /// Leave-one-out validation: predict every flyover of a campaign from a database built
     /// without it, compare with its measurements, attribute the residuals; writes
@@ -111,10 +115,12 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             out,
             db,
             quiet,
+            exact,
         } => {
             let options = hemiprint::footprint::job::FootprintOptions {
                 database: db,
                 quiet,
+                exact,
             };
             let outcome = hemiprint::footprint::job::run_footprint(&procedure, &out, &options)?;
             let s = &outcome.summary;

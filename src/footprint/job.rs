@@ -1,20 +1,29 @@
 //! The footprint job: `hemiprint footprint PROCEDURE --out DIR [--db FILE.hemi] [--quiet]`.
 //!
 //! Reads the procedure and the database, flies the procedure's trajectory, predicts every
-//! carpet point with [`Predictor`], computes the metrics, and writes (docs/footprint.md):
+//! carpet point with the tabulated carpet kernel ([`super::carpet`]; `--exact`: the exact
+//! per-path [`Predictor`]), computes the metrics, and writes (docs/footprint.md):
 //! `footprint.csv`, one ESRI ASCII grid per metric (`<metric>.asc`), `sel_contours.geojson`
 //! (SEL every 5 dB), `sel_map.png` and `lamax_map.png`, and `summary.json` naming the
-//! database, its effects, the procedure and the program version. Grid outputs need a grid
-//! carpet; a microphone carpet gets the CSV and the summary.
+//! database, its effects, the procedure, the kernel and the program version; on request
+//! (`[outputs]`) `time_histories.csv` (LA(t) of every point) and `spectra_at_lamax.csv`
+//! (band levels at LAmax). EPNL needs every instant's band spectrum and is computed on
+//! request (`epnl = true`; the default for a microphone carpet, not for a grid), with the
+//! exact per-path predictor. Grid outputs need a grid carpet; a microphone carpet gets the
+//! CSVs and the summary.
 //!
 //! Nothing is written on error: every output is computed and drawn into a staging folder
 //! inside `DIR`, and moved into place only when all succeeded.
 
 use super::FootprintError;
-use super::epnl::{epnl_band_positions, epnl_from_history};
-use super::metrics::{ReceiverMetrics, receiver_metrics};
-use super::outputs::{GridGeometry, Metric, esri_ascii_grid, footprint_csv, geojson_contours};
-use super::predictor::{InstantKey, PredictOptions, Predictor, Receiver};
+use super::carpet::{CarpetOptions, CarpetPoint, Kernel, predict_carpet};
+use super::epnl::epnl_band_positions;
+use super::metrics::ReceiverMetrics;
+use super::outputs::{
+    GridGeometry, Metric, esri_ascii_grid, footprint_csv, geojson_contours, spectra_csv,
+    time_histories_csv,
+};
+use super::predictor::{InstantKey, Predictor, Receiver};
 use crate::database::Database;
 use crate::database::file::{DatabaseFileError, read_database};
 use crate::effects::KeyContext;
@@ -42,6 +51,8 @@ pub struct FootprintOptions {
     pub database: PathBuf,
     /// No progress bar.
     pub quiet: bool,
+    /// The exact per-path predictor instead of the tabulated carpet kernel.
+    pub exact: bool,
 }
 
 impl Default for FootprintOptions {
@@ -49,8 +60,21 @@ impl Default for FootprintOptions {
         FootprintOptions {
             database: PathBuf::from(DEFAULT_DATABASE),
             quiet: false,
+            exact: false,
         }
     }
+}
+
+/// Whether EPNL is computed: the procedure's `[outputs] epnl` flag, by default on for a
+/// microphone carpet and off for a grid (EPNL needs every instant's band spectrum, which
+/// only the exact per-path predictor keeps).
+pub fn epnl_requested(procedure: &Procedure) -> bool {
+    procedure
+        .outputs
+        .extra
+        .get("epnl")
+        .copied()
+        .unwrap_or(matches!(procedure.carpet, Carpet::Microphones { .. }))
 }
 
 /// Why the job fails (nothing is written).
@@ -133,8 +157,11 @@ pub struct FootprintSummary {
     pub max_sel_db: f64,
     /// Largest LAmax, dB(A).
     pub max_lamax_db: f64,
-    /// Largest EPNL, EPNdB (NaN/null when the band grid lacks the 24 EPNL bands).
+    /// Largest EPNL, EPNdB (null when not requested or the band grid lacks the 24 EPNL
+    /// bands).
     pub max_epnl_db: Option<f64>,
+    /// The kernel that computed the carpet: `tabulated` or `exact`.
+    pub kernel: String,
     /// Extrapolation statistics.
     pub coverage: CoverageSummary,
     /// Human-readable warnings.
@@ -163,13 +190,21 @@ pub struct Footprint {
     pub metrics: Vec<ReceiverMetrics>,
     /// The ground track (x, y) at the emission instants.
     pub track: Vec<(f64, f64)>,
+    /// Per-receiver LA(t) and spectra at LAmax, carpet order (empty vectors unless the
+    /// procedure asks for `time_histories` / `spectra`).
+    pub points: Vec<CarpetPoint>,
+    /// The kernel that computed the carpet.
+    pub kernel: Kernel,
 }
 
-/// Computes the footprint of `procedure` on `db` (metrics per carpet point, EPNL when the
-/// band grid has the 24 EPNL bands); `progress` is ticked once per receiver.
+/// Computes the footprint of `procedure` on `db` (metrics per carpet point; EPNL when
+/// [`epnl_requested`] and the band grid has the 24 EPNL bands; LA(t) and spectra at LAmax
+/// when the procedure's outputs ask for them) with the tabulated carpet kernel, or the exact
+/// per-path predictor when `exact`; `progress` is ticked once per receiver.
 pub fn compute_footprint(
     procedure: &Procedure,
     db: &Database,
+    exact: bool,
     progress: &indicatif::ProgressBar,
 ) -> Result<Footprint, FootprintJobError> {
     let trajectory = procedure.trajectory()?;
@@ -187,56 +222,43 @@ pub fn compute_footprint(
         &trajectory,
         &trajectory.emission_times(procedure.emission_step_s),
     );
-    let states: Vec<_> = keyed.iter().map(|k| k.state).collect();
     let receivers: Vec<Receiver> = procedure
         .carpet
         .receivers()
         .iter()
         .map(Receiver::from_microphone)
         .collect();
-    let positions = epnl_band_positions(&db.bands);
-    let options = PredictOptions {
-        band_levels: positions.is_some(),
-        tabulated_ground: true,
+    let options = CarpetOptions {
+        exact,
+        time_histories: procedure.outputs.time_histories,
+        spectra: procedure.outputs.spectra,
+        epnl_positions: if epnl_requested(procedure) {
+            epnl_band_positions(&db.bands)
+        } else {
+            None
+        },
+        ..CarpetOptions::default()
     };
-    let n = db.bands.len();
-    let mut instants = Vec::new();
-    // The instants' keys are needed inside the reducer: locate them once up front (the
-    // same call predict_map_keyed makes, deterministic).
-    let keys = predictor.locate_keys(&keyed);
-    let metrics = predictor.predict_map_keyed(
+    let carpet = predict_carpet(
+        &predictor,
         &keyed,
         procedure.mass_kg,
         &procedure.atmosphere,
         &procedure.wind,
         &receivers,
         &options,
-        &mut instants,
-        |_, p| {
-            let mut m = receiver_metrics(&keys, &p);
-            if let Some(pos) = &positions {
-                let keep = super::metrics::increasing_samples(&p.reception_s);
-                let t: Vec<f64> = keep.iter().map(|&i| p.reception_s[i]).collect();
-                let mut levels = Vec::with_capacity(keep.len() * n);
-                for &i in &keep {
-                    levels.extend_from_slice(&p.levels_db[i * n..(i + 1) * n]);
-                }
-                if let Some(e) = epnl_from_history(&t, &levels, n, pos) {
-                    m.epnl_db = e.epnl_db;
-                }
-            }
-            progress.inc(1);
-            m
-        },
+        &|k| progress.inc(k),
     )?;
-    let track = states
+    let track = keyed
         .iter()
-        .map(|s| (s.position_m.x, s.position_m.y))
+        .map(|k| (k.state.position_m.x, k.state.position_m.y))
         .collect();
     Ok(Footprint {
-        instants,
-        metrics,
+        instants: carpet.instants,
+        metrics: carpet.points.iter().map(|p| p.metrics).collect(),
         track,
+        points: carpet.points,
+        kernel: carpet.kernel,
     })
 }
 
@@ -273,7 +295,7 @@ pub fn run_footprint(
         }
         bar
     };
-    let fp = compute_footprint(&procedure, &db, &progress)?;
+    let fp = compute_footprint(&procedure, &db, options.exact, &progress)?;
     progress.finish_and_clear();
 
     // Every output into a staging folder, then moved into place.
@@ -409,6 +431,10 @@ pub fn footprint_summary(
         max_sel_db: max(&|m| m.sel_db),
         max_lamax_db: max(&|m| m.lamax_db),
         max_epnl_db: epnl.is_finite().then_some(epnl),
+        kernel: match fp.kernel {
+            Kernel::Tabulated => "tabulated".into(),
+            Kernel::Exact => "exact".into(),
+        },
         coverage: CoverageSummary {
             instants_outside_hull: outside.len(),
             max_key_distance: max_key,
@@ -439,14 +465,34 @@ fn write_outputs(
         Ok::<(), FootprintJobError>(())
     };
     let outputs = &procedure.outputs;
+    let ids: Vec<(String, f64, f64)> = receivers
+        .iter()
+        .map(|m| (m.id.clone(), m.x_m, m.y_m))
+        .collect();
     if outputs.footprint_csv {
-        let ids: Vec<(String, f64, f64)> = receivers
-            .iter()
-            .map(|m| (m.id.clone(), m.x_m, m.y_m))
-            .collect();
         put(
             "footprint.csv",
             footprint_csv(&ids, &fp.metrics).as_bytes(),
+            &mut names,
+        )?;
+    }
+    if outputs.time_histories {
+        let histories: Vec<(&[f64], &[f64])> = fp
+            .points
+            .iter()
+            .map(|p| (p.reception_s.as_slice(), p.la_db.as_slice()))
+            .collect();
+        put(
+            "time_histories.csv",
+            time_histories_csv(&ids, &histories).as_bytes(),
+            &mut names,
+        )?;
+    }
+    if outputs.spectra {
+        let spectra: Vec<&[f64]> = fp.points.iter().map(|p| p.spectrum_db.as_slice()).collect();
+        put(
+            "spectra_at_lamax.csv",
+            spectra_csv(&ids, &db.bands, &fp.metrics, &spectra).as_bytes(),
             &mut names,
         )?;
     }

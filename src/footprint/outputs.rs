@@ -5,6 +5,12 @@
 //!   `xllcenter`, `yllcenter`, `cellsize`, `NODATA_value`) then rows from north to south, as
 //!   GIS software reads it. Needs a grid carpet with equal x and y spacing; otherwise
 //!   `xllcorner`/`yllcorner` with `dx`/`dy` (the GDAL extension) are written.
+//! - **Time histories** (`time_histories.csv`, on request): one row per (carpet point,
+//!   emission instant): id, reception time, LA at that time; a point's rows in increasing
+//!   reception time.
+//! - **Spectra** (`spectra_at_lamax.csv`, on request): one row per carpet point: id, x, y,
+//!   reception time and level of LAmax, then the received band levels (unweighted, dB) at
+//!   that instant, one column per band named as in FORMAT.md `levels.csv` (`L` and the nominal label).
 //! - **GeoJSON** (`sel_contours.geojson`): a FeatureCollection of MultiPolygons, one per
 //!   SEL threshold (every 5 dB), property `level_db`, from the `contour` crate (marching
 //!   squares, linear smoothing) with origin and step set so that coordinates are metres in
@@ -120,6 +126,50 @@ pub fn footprint_csv(receivers: &[(String, f64, f64)], metrics: &[ReceiverMetric
             num(m.max_key_distance, 4),
             num(m.max_direction_distance_deg, 2)
         );
+    }
+    s
+}
+
+/// The time-history CSV (module documentation): for each receiver `(id, x, y)` its
+/// reception times `times_s` and levels `la_db` (equal lengths; an empty level is NaN).
+pub fn time_histories_csv(
+    receivers: &[(String, f64, f64)],
+    histories: &[(&[f64], &[f64])],
+) -> String {
+    let mut s = String::from("id,t_reception_s,la_db\n");
+    for ((id, _, _), (t, la)) in receivers.iter().zip(histories) {
+        for (t, l) in t.iter().zip(la.iter()) {
+            let _ = writeln!(s, "{id},{t:.3},{}", num(*l, 2));
+        }
+    }
+    s
+}
+
+/// The spectra CSV (module documentation): for each receiver `(id, x, y)` its metrics
+/// (`t_lamax_s`, `lamax_db`) and its received band levels at LAmax on `bands`.
+pub fn spectra_csv(
+    receivers: &[(String, f64, f64)],
+    bands: &crate::acoustics::bands::BandGrid,
+    metrics: &[ReceiverMetrics],
+    spectra_db: &[&[f64]],
+) -> String {
+    let mut s = String::from("id,x_m,y_m,t_lamax_s,lamax_db");
+    for b in bands.bands() {
+        s.push(',');
+        s.push_str(&b.column_name());
+    }
+    s.push('\n');
+    for (((id, x, y), m), spectrum) in receivers.iter().zip(metrics).zip(spectra_db) {
+        let _ = write!(
+            s,
+            "{id},{x:.3},{y:.3},{},{}",
+            num(m.t_lamax_s, 3),
+            num(m.lamax_db, 2)
+        );
+        for &l in spectrum.iter() {
+            let _ = write!(s, ",{}", num(l, 2));
+        }
+        s.push('\n');
     }
     s
 }

@@ -202,3 +202,211 @@ fn carpet_accuracy_study() {
         );
     }
 }
+
+/// `count` instants of the analytic level flight every `step_s`, with their times.
+fn timed_states(count: usize, step_s: f64) -> Vec<hemiprint::flight::state::FlightState> {
+    (0..count)
+        .map(|i| {
+            let t = i as f64 * step_s;
+            let mut s = super::analytic::state(t);
+            s.t_s = t;
+            s
+        })
+        .collect()
+}
+
+/// Quasi-steady keyed instants of `states` (the trim ingest uses, no wind).
+fn quasi_steady(
+    db: &hemiprint::database::Database,
+    states: &[hemiprint::flight::state::FlightState],
+) -> Vec<KeyedInstant> {
+    states
+        .iter()
+        .map(|s| {
+            let t = hemiprint::flight::trim::trim(
+                &db.helicopter,
+                2500.0,
+                &hemiprint::atmosphere::Atmosphere::default(),
+                None,
+                s,
+            );
+            KeyedInstant {
+                state: *s,
+                trim: t,
+                keys: t.keys,
+            }
+        })
+        .collect()
+}
+
+/// The tabulated kernel against the exact per-path predictor (ground tabulated in both, as
+/// the job has it) for the example approach on the shipped default database, 2 s emission
+/// step, 9 x 5 carpet points over the example's carpet. Bounds from the release-mode study
+/// above (0.5 s step, 31 x 15 points, 2° grid: SEL worst 0.10 dB, mean 0.0014 dB; LAmax
+/// worst 0.09 dB; interior-direction LA worst 0.25 dB, RMS 0.03 dB) with a margin.
+#[test]
+fn tabulated_carpet_matches_the_exact_predictor_on_the_default_database() {
+    let c = compare(
+        2.0,
+        9,
+        5,
+        hemiprint::footprint::carpet::DEFAULT_GRID_STEP_DEG,
+    );
+    eprintln!(
+        "{} interior paths: LA worst {:.3} rms {:.4}; {} paths: worst {:.3} rms {:.4}; SEL worst {:.3} mean {:.4}; LAmax worst {:.3} mean {:.4}",
+        c.paths,
+        c.worst_la_db,
+        c.rms_la_db,
+        c.all_paths,
+        c.all_worst_la_db,
+        c.all_rms_la_db,
+        c.worst_sel_db,
+        c.mean_sel_db,
+        c.worst_lamax_db,
+        c.mean_lamax_db
+    );
+    assert!(c.all_paths > 3000);
+    assert!(c.worst_sel_db <= 0.2, "SEL worst {}", c.worst_sel_db);
+    assert!(c.mean_sel_db <= 0.02, "SEL mean {}", c.mean_sel_db);
+    assert!(c.worst_lamax_db <= 0.2, "LAmax worst {}", c.worst_lamax_db);
+    assert!(c.all_rms_la_db <= 0.1, "LA rms {}", c.all_rms_la_db);
+}
+
+/// A database whose emission is the same in every direction and at every key, propagated
+/// with spreading and absorption only: every received band is the closed form
+/// `L0 − 20 lg r − ᾱ_b r` (ᾱ_b the ISO 9613-1 coefficient averaged over the ray's heights,
+/// `AbsorptionTable::mean_alpha`), LA its A-weighted sum, and the reception time `τ + r/c`.
+#[test]
+fn constant_emission_gives_the_closed_form_free_field_level() {
+    use hemiprint::acoustics::weighting::band_a_weighting_db;
+    use hemiprint::atmosphere::{Atmosphere, Wind};
+    use hemiprint::effects::atmospheric_absorption::AbsorptionTable;
+    let mut db = super::analytic::synthetic_database("spherical-spreading,atmospheric-absorption");
+    let l0 = |b: usize| 95.0 - 0.5 * b as f64;
+    for h in &mut db.hemispheres {
+        for s in &mut h.samples {
+            for (b, l) in s.levels_db.iter_mut().enumerate() {
+                *l = l0(b) as f32;
+            }
+        }
+    }
+    let predictor = Predictor::new(&db).unwrap();
+    let states = timed_states(9, 2.0);
+    let keyed = quasi_steady(&db, &states);
+    let receivers: Vec<Receiver> = [(0.0, 0.0), (350.0, -420.0), (-900.0, 1300.0)]
+        .iter()
+        .map(|&(x, y)| Receiver {
+            position_m: [x, y, 1.2],
+            height_m: 1.2,
+            flow_resistivity_kpa_s_m2: 200.0,
+        })
+        .collect();
+    let c = predict_carpet(
+        &predictor,
+        &keyed,
+        2500.0,
+        &Atmosphere::default(),
+        &Wind::default(),
+        &receivers,
+        &CarpetOptions {
+            time_histories: true,
+            ..CarpetOptions::default()
+        },
+        &|_| {},
+    )
+    .unwrap();
+    assert_eq!(c.kernel, Kernel::Tabulated);
+    let atmosphere = Atmosphere::default();
+    let absorption = AbsorptionTable::new(&db.bands, &atmosphere);
+    let a = band_a_weighting_db(&db.bands);
+    for (r, point) in receivers.iter().zip(&c.points) {
+        assert_eq!(point.la_db.len(), states.len());
+        for (i, s) in states.iter().enumerate() {
+            let d = nalgebra::Vector3::from(r.position_m) - s.position_m;
+            let dist = d.norm();
+            let energy: f64 = (0..db.bands.len())
+                .map(|b| {
+                    let alpha = absorption.mean_alpha(b, 1.2, s.position_m.z);
+                    10f64.powf((l0(b) - 20.0 * dist.log10() - alpha * dist + a[b]) / 10.0)
+                })
+                .sum();
+            let want = 10.0 * energy.log10();
+            let got = point.la_db[i];
+            assert!(
+                (got - want).abs() < 0.005,
+                "{r:?} instant {i}: {got} vs {want}"
+            );
+            let c_path = atmosphere.speed_of_sound_m_s_at(0.5 * (s.position_m.z + 1.2));
+            assert!((point.reception_s[i] - (s.t_s + dist / c_path)).abs() < 1e-4);
+        }
+        let lamax = point.la_db.iter().copied().fold(f64::NAN, f64::max);
+        assert!((point.metrics.lamax_db - lamax).abs() < 1e-9);
+        assert_eq!(point.metrics.outside_direction_fraction, 0.0);
+    }
+}
+
+/// Bit-identical carpets (metrics, LA(t), spectra) on rayon pools of 1 and 2 threads.
+#[test]
+fn tabulated_carpet_is_bit_identical_on_one_and_two_threads() {
+    use hemiprint::atmosphere::{Atmosphere, Wind};
+    let db = super::analytic::synthetic_database("seed");
+    let predictor = Predictor::new(&db).unwrap();
+    let states = timed_states(20, 0.5);
+    let keyed = quasi_steady(&db, &states);
+    // More receivers than one chunk, two ground classes.
+    let receivers: Vec<Receiver> = (0..700)
+        .map(|i| Receiver {
+            position_m: [-600.0 + 2.0 * i as f64, 37.0 * (i % 11) as f64 - 200.0, 1.2],
+            height_m: 1.2,
+            flow_resistivity_kpa_s_m2: if i % 3 == 0 { 200_000.0 } else { 200.0 },
+        })
+        .collect();
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                predict_carpet(
+                    &predictor,
+                    &keyed,
+                    2500.0,
+                    &Atmosphere::default(),
+                    &Wind::default(),
+                    &receivers,
+                    &CarpetOptions {
+                        time_histories: true,
+                        spectra: true,
+                        ..CarpetOptions::default()
+                    },
+                    &|_| {},
+                )
+                .unwrap()
+            })
+    };
+    let bits = |c: &CarpetPrediction| -> Vec<u64> {
+        let mut out = Vec::new();
+        for p in &c.points {
+            let m = &p.metrics;
+            for x in [
+                m.lamax_db,
+                m.sel_db,
+                m.sel_10db_down_db,
+                m.oaspl_max_db,
+                m.t_lamax_s,
+                m.outside_direction_fraction,
+                m.max_direction_distance_deg,
+            ] {
+                out.push(x.to_bits());
+            }
+            out.extend(p.reception_s.iter().map(|x| x.to_bits()));
+            out.extend(p.la_db.iter().map(|x| x.to_bits()));
+            out.extend(p.spectrum_db.iter().map(|x| x.to_bits()));
+        }
+        out
+    };
+    let one = run(1);
+    assert_eq!(one.kernel, Kernel::Tabulated);
+    assert!(one.points.iter().all(|p| p.metrics.sel_db.is_finite()));
+    assert_eq!(bits(&one), bits(&run(2)));
+}

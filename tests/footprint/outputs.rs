@@ -325,3 +325,118 @@ fn contours_of_a_linear_field_lie_on_its_level_lines() {
         assert!((x - 50.0).abs() < 1e-6, "{x}");
     }
 }
+
+/// On request the job writes LA(t) of every point and its band spectrum at LAmax; the
+/// largest written LA(t) of a point is its LAmax column, and the A-weighted energy sum of
+/// its written spectrum is its LAmax (both to the files' 0.01 dB rounding).
+#[test]
+fn time_histories_and_spectra_are_written_and_agree_with_lamax() {
+    use hemiprint::acoustics::bands::{Band, BandGrid};
+    use hemiprint::acoustics::weighting::band_a_weighting_db;
+    use std::collections::BTreeMap;
+    let tmp = tempfile::tempdir().unwrap();
+    let procedure = setup(tmp.path());
+    let text = std::fs::read_to_string(&procedure).unwrap()
+        + "\n[outputs]\nmaps_png = false\ngeojson = false\nascii_grid = false\ntime_histories = true\nspectra = true\n";
+    std::fs::write(&procedure, text).unwrap();
+    let db = database(tmp.path());
+    let out = tmp.path().join("out");
+    let run = util::hemiprint(
+        tmp.path(),
+        &[
+            "footprint",
+            procedure.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--db",
+            db.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["kernel"], "tabulated");
+    let files: Vec<&str> = summary["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap())
+        .collect();
+    assert!(files.contains(&"time_histories.csv") && files.contains(&"spectra_at_lamax.csv"));
+    let table = |name: &str| -> (Vec<String>, Vec<Vec<String>>) {
+        let text = std::fs::read_to_string(out.join(name)).unwrap();
+        let mut lines = text.lines();
+        let header = lines.next().unwrap().split(',').map(String::from).collect();
+        let rows = lines
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect();
+        (header, rows)
+    };
+    let (fh, footprint) = table("footprint.csv");
+    let lamax_col = fh.iter().position(|h| h == "lamax_db").unwrap();
+    let lamax: BTreeMap<String, f64> = footprint
+        .iter()
+        .map(|r| (r[0].clone(), r[lamax_col].parse().unwrap()))
+        .collect();
+    assert_eq!(lamax.len(), 99);
+    // LA(t): every point, times increasing, maximum = LAmax.
+    let (th, histories) = table("time_histories.csv");
+    assert_eq!(th, ["id", "t_reception_s", "la_db"]);
+    let mut by_id: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+    for r in &histories {
+        by_id
+            .entry(r[0].clone())
+            .or_default()
+            .push((r[1].parse().unwrap(), r[2].parse().unwrap_or(f64::NAN)));
+    }
+    assert_eq!(by_id.len(), 99);
+    for (id, h) in &by_id {
+        assert!(h.len() > 50, "{id}: {} samples", h.len());
+        assert!(
+            h.windows(2).all(|w| w[1].0 > w[0].0),
+            "{id}: times not increasing"
+        );
+        let max = h.iter().map(|x| x.1).fold(f64::NAN, f64::max);
+        assert!(
+            (max - lamax[id]).abs() <= 0.011,
+            "{id}: {max} vs {}",
+            lamax[id]
+        );
+    }
+    // Spectra at LAmax: LAmax again, and the A-weighted sum of the bands.
+    let (sh, spectra) = table("spectra_at_lamax.csv");
+    let bands: Vec<Band> = sh[5..]
+        .iter()
+        .map(|c| {
+            let grid = BandGrid::standard_50_to_10k();
+            *grid
+                .bands()
+                .iter()
+                .find(|b| b.column_name() == *c)
+                .unwrap_or_else(|| panic!("band column {c}"))
+        })
+        .collect();
+    assert_eq!(bands.len(), 24);
+    let a = band_a_weighting_db(&BandGrid::standard_50_to_10k());
+    assert_eq!(spectra.len(), 99);
+    for r in &spectra {
+        let l: f64 = r[4].parse().unwrap();
+        assert!((l - lamax[&r[0]]).abs() <= 0.011);
+        let e: f64 = r[5..]
+            .iter()
+            .zip(&a)
+            .filter_map(|(v, a)| v.parse::<f64>().ok().map(|v| 10f64.powf((v + a) / 10.0)))
+            .sum();
+        let la = 10.0 * e.log10();
+        assert!(
+            (la - l).abs() < 0.02,
+            "{}: spectrum sums to {la}, LAmax {l}",
+            r[0]
+        );
+    }
+}
