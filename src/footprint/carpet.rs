@@ -611,8 +611,16 @@ fn remap_fast(
                 .map(|(l, &w)| if l.is_nan() { w as f32 } else { 0.0 }),
         );
     }
-    let (k, a) = two_tap(q, factor);
-    let a = a as f32;
+    // Within a band of no shift (|lg factor| < 0.1 for one-third octaves) the two taps
+    // follow without logarithms: q^0 = 1 <= factor < q, or q^-1 <= factor < 1.
+    let (k, a) = if (1.0..q).contains(&factor) {
+        (0, (q - factor) / (factor * (q - 1.0)))
+    } else if (1.0 / q..1.0).contains(&factor) {
+        (-1, (1.0 - factor) / (factor * (q - 1.0)))
+    } else {
+        two_tap(q, factor)
+    };
+    let a = a.clamp(0.0, 1.0) as f32;
     let widths = grid.padded_widths_hz();
     for (band, o) in out.iter_mut().enumerate().take(n) {
         let j = below + band;
@@ -786,12 +794,8 @@ fn instant_tables(
                     }
                 }
             }
-            for b in 0..n {
-                blended[b] = if sum_w[b] > 0.0 {
-                    sum_wl[b] / sum_w[b]
-                } else {
-                    f64::NAN
-                };
+            for ((x, &sw), &swl) in blended.iter_mut().zip(&sum_w).zip(&sum_wl) {
+                *x = if sw > 0.0 { swl / sw } else { f64::NAN };
             }
             let ln_d = if ln_w > 0.0 { ln_d_sum / ln_w } else { 0.0 };
             let e = body_to_ground * directions.at(i, j);
