@@ -410,3 +410,56 @@ fn tabulated_carpet_is_bit_identical_on_one_and_two_threads() {
     assert!(one.points.iter().all(|p| p.metrics.sel_db.is_finite()));
     assert_eq!(bits(&one), bits(&run(2)));
 }
+
+/// An effect list beyond the seed effects (here `wind-refraction`, whose rays bend and whose
+/// terms depend on azimuth) is not tabulated: the carpet falls back to the exact per-path
+/// predictor, says so, and gives its metrics.
+#[test]
+fn effects_beyond_the_seed_set_fall_back_to_the_exact_predictor() {
+    use hemiprint::atmosphere::{Atmosphere, Wind};
+    use hemiprint::footprint::metrics::receiver_metrics;
+    let db = super::analytic::synthetic_database("spherical-spreading,wind-refraction");
+    let predictor = Predictor::new(&db).unwrap();
+    let states = timed_states(6, 1.0);
+    let keyed = quasi_steady(&db, &states);
+    let receivers: Vec<Receiver> = [(0.0, 0.0), (300.0, -250.0)]
+        .iter()
+        .map(|&(x, y)| Receiver {
+            position_m: [x, y, 1.2],
+            height_m: 1.2,
+            flow_resistivity_kpa_s_m2: 200.0,
+        })
+        .collect();
+    let (atmosphere, wind) = (Atmosphere::default(), Wind::default());
+    let c = predict_carpet(
+        &predictor,
+        &keyed,
+        2500.0,
+        &atmosphere,
+        &wind,
+        &receivers,
+        &CarpetOptions::default(),
+        &|_| {},
+    )
+    .unwrap();
+    assert_eq!(c.kernel, Kernel::Exact);
+    let exact = predictor
+        .predict_keyed(
+            &keyed,
+            2500.0,
+            &atmosphere,
+            &wind,
+            &receivers,
+            &PredictOptions {
+                band_levels: false,
+                tabulated_ground: true,
+            },
+        )
+        .unwrap();
+    for (p, e) in c.points.iter().zip(&exact.receivers) {
+        let m = receiver_metrics(&exact.instants, e);
+        assert!(m.sel_db.is_finite());
+        assert_eq!(p.metrics.sel_db.to_bits(), m.sel_db.to_bits());
+        assert_eq!(p.metrics.lamax_db.to_bits(), m.lamax_db.to_bits());
+    }
+}
