@@ -5,6 +5,7 @@ use anyhow::Context;
 use clap::Args;
 use hemiprint::campaign::reader::read_campaign;
 use hemiprint::database::ingest::IngestOptions;
+use hemiprint::footprint::predictor::ConditionPooling;
 use hemiprint::validation::loo::LooOptions;
 use hemiprint::validation::residuals::Grain;
 use hemiprint::validation::run::{ValidateOptions, validate};
@@ -35,9 +36,36 @@ pub struct ValidateArgs {
     /// Grain of the attribution ranking: sel, lamax, la or band.
     #[arg(long, default_value = "la")]
     pub attribution_grain: String,
+    /// Cell sizes pooling the database's hemispheres into emission conditions, in physical
+    /// key units `ALPHA_DEG,CT,MU` (THEORY.md section 8 §1), or `0` for bit-identical keys
+    /// only.
+    #[arg(long, default_value = "1,2e-4,0.01")]
+    pub pool_cell: String,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// Parses `--pool-cell`: `0`, or three comma-separated cell sizes.
+pub fn pool_cell(text: &str) -> anyhow::Result<ConditionPooling> {
+    let sizes: Vec<f64> = text
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("--pool-cell {text}: expected numbers"))?;
+    let pooling = match sizes[..] {
+        [0.0] => ConditionPooling::NONE,
+        [alpha_deg, thrust_coefficient, advance_ratio] => ConditionPooling {
+            alpha_deg,
+            thrust_coefficient,
+            advance_ratio,
+        },
+        _ => anyhow::bail!("--pool-cell {text}: expected 0 or ALPHA_DEG,CT,MU"),
+    };
+    pooling
+        .check()
+        .with_context(|| format!("--pool-cell {text}"))?;
+    Ok(pooling)
 }
 
 /// Arguments of `hemiprint diagnose`.
@@ -75,6 +103,7 @@ pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
             progress: !args.quiet,
         },
         attribution_grain: grain(&args.attribution_grain)?,
+        pooling: pool_cell(&args.pool_cell)?,
         ..ValidateOptions::default()
     };
     let outcome = validate(&read.campaign, &args.out, &options)?;

@@ -2,11 +2,14 @@
 //!
 //! [`Predictor::new`] builds, once per database, the 3-D key index over the hemispheres'
 //! keys and one 2-D directivity index per hemisphere, converts the stored `f32` spectra to
-//! `f64`, and rebuilds the database's effect list. Hemispheres with bit-identical keys (a
-//! repeated condition; the instants of a steady flyover often trim alike) form one
-//! *emission condition*: their samples share one directivity index, so a direction is
-//! interpolated among all measured directions of the condition rather than the
-//! condition's hemispheres being averaged in dB. Leave-one-out builds one predictor per
+//! `f64`, and rebuilds the database's effect list. Hemispheres whose keys fall in the same
+//! cell of a grid in physical key units ([`ConditionPooling`]: by default α_TPP 1°,
+//! C_T 2·10⁻⁴, μ 0.01; bit-identical keys always) form one *emission condition*: its key is
+//! the mean of its members' keys and its samples share one directivity index, so a
+//! direction is interpolated among all measured directions of the condition (the ~40
+//! directions of one instant become the directions of a whole steady pass) rather than
+//! the condition's hemispheres being averaged in dB. The cost is key resolution below the
+//! cell size (THEORY.md section 8 §1). Leave-one-out builds one predictor per
 //! held-out flyover: [`PredictorParts`] prepares every condition of the whole database
 //! once, and [`PredictorParts::without_flights`] gives, bit for bit, the predictor
 //! `Predictor::new` would build on the database without those flights, at the cost of its
@@ -124,8 +127,8 @@ pub struct InstantKey {
     /// Keys (α_TPP in degrees, C_T, μ) from the trim.
     pub keys: [f64; 3],
     /// `(condition index, weight)` of the key (up to 4; 3 when projected): indices into the
-    /// predictor's emission conditions, each one or more database hemispheres with
-    /// bit-identical keys ([`Predictor::condition_hemispheres`]).
+    /// predictor's emission conditions, each one or more database hemispheres whose keys
+    /// share a pooling cell ([`Predictor::condition_hemispheres`], [`ConditionPooling`]).
     pub weights: Vec<(usize, f64)>,
     /// The key lies outside the database's hull.
     pub outside_hull: bool,
@@ -184,8 +187,12 @@ pub struct Predictor {
     key_index: KeyIndex,
     /// One per emission condition; shared with the [`PredictorParts`] it was built from.
     hemispheres: Vec<Arc<PreparedHemisphere>>,
-    /// The database hemispheres merged into each condition (bit-identical keys).
+    /// The database hemispheres merged into each condition (one pooling cell).
     members: Vec<Vec<usize>>,
+    /// The key of each condition (mean of its members' keys).
+    keys: Vec<[f64; 3]>,
+    /// The pooling the conditions were formed with.
+    pooling: ConditionPooling,
     effects: EffectList,
     helicopter: crate::flight::helicopter::Helicopter,
 }
@@ -209,32 +216,43 @@ struct Scratch {
 
 impl Predictor {
     /// Builds the key index and one directivity index per emission condition (once per
-    /// database).
+    /// database), with the default [`ConditionPooling`].
     pub fn new(db: &Database) -> Result<Predictor, FootprintError> {
+        Predictor::with_pooling(db, ConditionPooling::default())
+    }
+
+    /// As [`Predictor::new`] with the emission conditions formed by `pooling`
+    /// ([`ConditionPooling::NONE`]: bit-identical keys only).
+    pub fn with_pooling(
+        db: &Database,
+        pooling: ConditionPooling,
+    ) -> Result<Predictor, FootprintError> {
+        pooling.check()?;
         if db.hemispheres.is_empty() {
             return Err(FootprintError::EmptyDatabase);
         }
-        let conditions = emission_conditions(db.hemispheres.iter().map(|h| h.keys).enumerate());
-        let key_index = KeyIndex::build(&conditions.iter().map(|c| c.0).collect::<Vec<_>>())?;
+        let conditions =
+            emission_conditions(db.hemispheres.iter().map(|h| h.keys).enumerate(), &pooling);
+        let keys: Vec<[f64; 3]> = conditions
+            .iter()
+            .map(|members| condition_key(members.iter().map(|&h| db.hemispheres[h].keys)))
+            .collect();
+        let key_index = KeyIndex::build(&keys)?;
         let hemispheres = conditions
             .iter()
-            .map(|(_, members)| prepare_condition(db, members, members[0]).map(Arc::new))
+            .map(|members| prepare_condition(db, members, members[0]).map(Arc::new))
             .collect::<Result<Vec<_>, FootprintError>>()?;
-        Predictor::assemble(
-            db,
-            key_index,
-            hemispheres,
-            conditions.into_iter().map(|c| c.1).collect(),
-        )
+        Predictor::assemble(db, (key_index, keys), hemispheres, conditions, pooling)
     }
 
     /// The predictor from its built indices; the effect list is rebuilt from the
     /// database's (last, as [`Predictor::new`] always did, so the first error is the same).
     fn assemble(
         db: &Database,
-        key_index: KeyIndex,
+        (key_index, keys): (KeyIndex, Vec<[f64; 3]>),
         hemispheres: Vec<Arc<PreparedHemisphere>>,
         members: Vec<Vec<usize>>,
+        pooling: ConditionPooling,
     ) -> Result<Predictor, FootprintError> {
         let names: Vec<String> = db.effects.iter().map(|e| e.name.clone()).collect();
         let effects = if names.is_empty() {
@@ -252,14 +270,27 @@ impl Predictor {
             key_index,
             hemispheres,
             members,
+            keys,
+            pooling,
             effects,
             helicopter: db.helicopter.clone(),
         })
     }
 
-    /// Number of emission conditions (distinct keys) of the database.
+    /// Number of emission conditions (occupied pooling cells) of the database.
     pub fn condition_count(&self) -> usize {
         self.hemispheres.len()
+    }
+
+    /// The key `(α_TPP in degrees, C_T, μ)` of emission condition `condition`: the mean of
+    /// its members' keys (`None` out of range).
+    pub fn condition_key(&self, condition: usize) -> Option<[f64; 3]> {
+        self.keys.get(condition).copied()
+    }
+
+    /// The pooling the emission conditions were formed with.
+    pub fn pooling(&self) -> ConditionPooling {
+        self.pooling
     }
 
     /// The database hemispheres (indices into `Database::hemispheres`) merged into emission
@@ -752,27 +783,123 @@ impl Predictor {
     }
 }
 
-/// Groups hemispheres `(index, keys)` with bit-identical keys into emission conditions, in
-/// order of first appearance: `(keys, member indices)`. A flight test repeating a condition,
-/// or a steady flyover whose instants trim alike, gives one condition whose samples are
-/// merged into one directivity index, so that a direction is interpolated among all the
-/// measured directions of that condition instead of the condition's hemispheres being
-/// averaged in dB (THEORY.md section 8 §1).
+/// Cell sizes, in physical key units, of the grid that pools database hemispheres into
+/// emission conditions (module documentation; THEORY.md section 8 §1).
+///
+/// Hemispheres whose keys `(α_TPP, C_T, μ)` fall in the same cell `⌊α/Δα⌋, ⌊C_T/ΔC_T⌋,
+/// ⌊μ/Δμ⌋` form one condition whose key is the mean of its members' keys; a size of 0 on an
+/// axis pools only bit-identical values of that key, so [`ConditionPooling::NONE`] pools
+/// only bit-identical keys. The cells are fixed in physical units (not in the key index's
+/// normalised units) so that they do not move when a leave-one-out fold drops a flyover.
+///
+/// ```
+/// use hemiprint::footprint::predictor::ConditionPooling;
+/// let p = ConditionPooling::default();
+/// assert_eq!(p.alpha_deg, 1.0);
+/// assert!(ConditionPooling::NONE.check().is_ok());
+/// assert!(ConditionPooling { alpha_deg: -1.0, ..p }.check().is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ConditionPooling {
+    /// Cell size on α_TPP, degrees (0: bit-identical values only).
+    pub alpha_deg: f64,
+    /// Cell size on C_T, dimensionless (0: bit-identical values only).
+    pub thrust_coefficient: f64,
+    /// Cell size on μ, dimensionless (0: bit-identical values only).
+    pub advance_ratio: f64,
+}
+
+impl ConditionPooling {
+    /// Bit-identical keys only (the predictor before pooling).
+    pub const NONE: ConditionPooling = ConditionPooling {
+        alpha_deg: 0.0,
+        thrust_coefficient: 0.0,
+        advance_ratio: 0.0,
+    };
+
+    /// The default, chosen by measurement on virtual campaigns (THEORY.md section 8 §1):
+    /// α_TPP 1°, C_T 2·10⁻⁴, μ 0.01.
+    pub const DEFAULT: ConditionPooling = ConditionPooling {
+        alpha_deg: 1.0,
+        thrust_coefficient: 2e-4,
+        advance_ratio: 0.01,
+    };
+
+    /// Errors unless every cell size is finite and non-negative.
+    pub fn check(&self) -> Result<(), FootprintError> {
+        let sizes = [self.alpha_deg, self.thrust_coefficient, self.advance_ratio];
+        if sizes.iter().all(|x| x.is_finite() && *x >= 0.0) {
+            Ok(())
+        } else {
+            Err(FootprintError::Input(format!(
+                "condition pooling cells {sizes:?}: expected finite sizes >= 0"
+            )))
+        }
+    }
+
+    /// The cell of `keys`: per axis `(true, ⌊x/Δ⌋)` when the size is positive and the
+    /// quotient representable, `(false, bits of x)` otherwise (bit-identical values).
+    fn cell(&self, keys: [f64; 3]) -> [(bool, u64); 3] {
+        let sizes = [self.alpha_deg, self.thrust_coefficient, self.advance_ratio];
+        let mut out = [(false, 0u64); 3];
+        for a in 0..3 {
+            let q = (keys[a] / sizes[a]).floor();
+            out[a] = if sizes[a] > 0.0 && q.is_finite() && q.abs() < 9.0e15 {
+                (true, (q as i64) as u64)
+            } else {
+                (false, keys[a].to_bits())
+            };
+        }
+        out
+    }
+}
+
+impl Default for ConditionPooling {
+    fn default() -> Self {
+        ConditionPooling::DEFAULT
+    }
+}
+
+/// Groups hemispheres `(index, keys)` into emission conditions, one per occupied pooling
+/// cell ([`ConditionPooling`]), in order of first appearance; the members of each in input
+/// order. A flight test repeating a condition, or a steady flyover whose instants trim
+/// alike, gives one condition whose samples are merged into one directivity index, so that
+/// a direction is interpolated among all the measured directions of that condition instead
+/// of the condition's hemispheres being averaged in dB (THEORY.md section 8 §1).
 fn emission_conditions(
     hemispheres: impl Iterator<Item = (usize, [f64; 3])>,
-) -> Vec<([f64; 3], Vec<usize>)> {
-    let mut groups: Vec<([f64; 3], Vec<usize>)> = Vec::new();
-    let mut by_bits: std::collections::HashMap<[u64; 3], usize> = std::collections::HashMap::new();
+    pooling: &ConditionPooling,
+) -> Vec<Vec<usize>> {
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut by_cell: std::collections::HashMap<[(bool, u64); 3], usize> =
+        std::collections::HashMap::new();
     for (h, keys) in hemispheres {
-        match by_bits.entry(keys.map(f64::to_bits)) {
-            std::collections::hash_map::Entry::Occupied(g) => groups[*g.get()].1.push(h),
+        match by_cell.entry(pooling.cell(keys)) {
+            std::collections::hash_map::Entry::Occupied(g) => groups[*g.get()].push(h),
             std::collections::hash_map::Entry::Vacant(v) => {
                 v.insert(groups.len());
-                groups.push((keys, vec![h]));
+                groups.push(vec![h]);
             }
         }
     }
     groups
+}
+
+/// Key of an emission condition: the mean of its members' keys, in member order, as
+/// `k₀ + Σ (k_i − k₀) / n` so that bit-identical members give exactly their key.
+fn condition_key(mut members: impl Iterator<Item = [f64; 3]>) -> [f64; 3] {
+    let Some(first) = members.next() else {
+        return [f64::NAN; 3];
+    };
+    let mut sum = [0.0; 3];
+    let mut n = 1.0;
+    for k in members {
+        for a in 0..3 {
+            sum[a] += k[a] - first[a];
+        }
+        n += 1.0;
+    }
+    [0, 1, 2].map(|a| first[a] + sum[a] / n)
 }
 
 /// The directivity index, `f64` levels and `ln D_s` of the condition made of the database
@@ -841,9 +968,11 @@ fn prepare_condition(
 /// [`Predictor::new`] builds on the database with those flights' hemispheres removed: the
 /// conditions left are taken in the order of their first remaining hemisphere (the order
 /// `Predictor::new` meets them in), a condition that lost none of its hemispheres reuses
-/// its prepared directivity index, one that lost some (bit-identical keys from several
-/// flights) is rebuilt from the samples left, and the key index is built over the keys
-/// left (its normalisation depends on them). What a fold then costs is the key index.
+/// its prepared directivity index, one that lost some (keys of several flights in one
+/// pooling cell) is rebuilt from the samples left with the mean key of the members left,
+/// and the key index is built over the keys left (its normalisation depends on them). The
+/// pooling cells are fixed in physical key units, so a fold's conditions are exactly the
+/// conditions `Predictor::with_pooling` forms on the fold's database. What a fold then costs is the key index.
 ///
 /// ```
 /// # use hemiprint::footprint::predictor::{Predictor, PredictorParts};
@@ -855,13 +984,14 @@ fn prepare_condition(
 #[derive(Debug)]
 pub struct PredictorParts {
     database: Database,
-    conditions: Vec<PartCondition>,
+    pooling: ConditionPooling,
+    /// `Err` when the pooling is invalid (every fold then reports it).
+    conditions: Result<Vec<PartCondition>, String>,
 }
 
 /// One emission condition of the whole database.
 #[derive(Debug)]
 struct PartCondition {
-    keys: [f64; 3],
     /// Indices into the whole database's hemispheres.
     members: Vec<usize>,
     /// `None` when preparing it failed: a fold holding it rebuilds it, so that the fold
@@ -874,22 +1004,30 @@ impl PredictorParts {
     /// parallel over conditions, deterministic). Never fails: a condition that cannot be
     /// prepared makes the predictors of the folds holding it fail instead.
     pub fn new(database: Database) -> PredictorParts {
-        let groups = emission_conditions(database.hemispheres.iter().map(|h| h.keys).enumerate());
-        let conditions = groups
+        PredictorParts::with_pooling(database, ConditionPooling::default())
+    }
+
+    /// As [`PredictorParts::new`] with the emission conditions formed by `pooling`: the
+    /// folds are then [`Predictor::with_pooling`] on the fold's database (an invalid
+    /// pooling makes every fold fail with its error).
+    pub fn with_pooling(database: Database, pooling: ConditionPooling) -> PredictorParts {
+        let conditions = pooling.check().map_err(|e| e.to_string()).map(|()| {
+            emission_conditions(
+                database.hemispheres.iter().map(|h| h.keys).enumerate(),
+                &pooling,
+            )
             .into_par_iter()
-            .map(|(keys, members)| {
+            .map(|members| {
                 let prepared = prepare_condition(&database, &members, members[0])
                     .ok()
                     .map(Arc::new);
-                PartCondition {
-                    keys,
-                    members,
-                    prepared,
-                }
+                PartCondition { members, prepared }
             })
-            .collect();
+            .collect()
+        });
         PredictorParts {
             database,
+            pooling,
             conditions,
         }
     }
@@ -904,6 +1042,10 @@ impl PredictorParts {
     /// [`Predictor::condition_hemispheres`] index the hemispheres left, in order.
     pub fn without_flights(&self, flights: &[u32]) -> Result<Predictor, FootprintError> {
         let db = &self.database;
+        let conditions = self
+            .conditions
+            .as_ref()
+            .map_err(|e| FootprintError::Input(e.clone()))?;
         // Index of each hemisphere left in the reduced database (None: removed).
         let mut left = 0usize;
         let reduced: Vec<Option<usize>> = db
@@ -920,8 +1062,7 @@ impl PredictorParts {
             return Err(FootprintError::EmptyDatabase);
         }
         // (first hemisphere left, condition, members left as whole-database indices).
-        let mut present: Vec<(usize, usize, Vec<usize>)> = self
-            .conditions
+        let mut present: Vec<(usize, usize, Vec<usize>)> = conditions
             .iter()
             .enumerate()
             .filter_map(|(c, cond)| {
@@ -936,12 +1077,16 @@ impl PredictorParts {
             })
             .collect();
         present.sort_unstable_by_key(|p| p.0);
-        let keys: Vec<[f64; 3]> = present.iter().map(|p| self.conditions[p.1].keys).collect();
+        // The key of a condition that lost members is the mean of those left.
+        let keys: Vec<[f64; 3]> = present
+            .iter()
+            .map(|p| condition_key(p.2.iter().map(|&h| db.hemispheres[h].keys)))
+            .collect();
         let key_index = KeyIndex::build(&keys)?;
         let hemispheres = present
             .iter()
             .map(|(first, c, members)| {
-                let cond = &self.conditions[*c];
+                let cond = &conditions[*c];
                 match &cond.prepared {
                     Some(p) if members.len() == cond.members.len() => Ok(Arc::clone(p)),
                     _ => prepare_condition(db, members, reduced[*first].unwrap_or(0)).map(Arc::new),
@@ -952,7 +1097,7 @@ impl PredictorParts {
             .into_iter()
             .map(|(_, _, m)| m.into_iter().filter_map(|h| reduced[h]).collect())
             .collect();
-        Predictor::assemble(db, key_index, hemispheres, members)
+        Predictor::assemble(db, (key_index, keys), hemispheres, members, self.pooling)
     }
 }
 

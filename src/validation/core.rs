@@ -16,10 +16,12 @@ use super::loo::{
 };
 use crate::database::Database;
 use crate::database::ingest::assemble;
-use crate::footprint::predictor::{PredictOptions, Predictor, PredictorParts, Receiver};
+use crate::footprint::predictor::{
+    ConditionPooling, PredictOptions, Predictor, PredictorParts, Receiver,
+};
 
 /// The footprint predictor: per fold, the predictor of the database without the held-out
-/// flyover.
+/// flyover, its emission conditions pooled with the default [`ConditionPooling`].
 #[derive(Debug, Clone, Copy, Default)]
 pub struct FootprintCore;
 
@@ -29,22 +31,47 @@ impl FlyoverPredictor for FootprintCore {
         database: &Database,
         request: &FlyoverRequest,
     ) -> Result<PredictedFlyover, String> {
-        let predictor = Predictor::new(database).map_err(|e| e.to_string())?;
+        PooledCore::default().predict_flyover(database, request)
+    }
+
+    fn prepare<'a>(&'a self, folds: Folds<'a>) -> Box<dyn FoldPredictor + 'a> {
+        prepare_pooled(ConditionPooling::default(), folds)
+    }
+}
+
+/// The footprint predictor with an explicit pooling of the database's hemispheres into
+/// emission conditions ([`Predictor::with_pooling`]); `PooledCore::default()` is
+/// [`FootprintCore`].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PooledCore(pub ConditionPooling);
+
+impl FlyoverPredictor for PooledCore {
+    fn predict_flyover(
+        &self,
+        database: &Database,
+        request: &FlyoverRequest,
+    ) -> Result<PredictedFlyover, String> {
+        let predictor = Predictor::with_pooling(database, self.0).map_err(|e| e.to_string())?;
         predict_with(&predictor, request)
     }
 
     fn prepare<'a>(&'a self, folds: Folds<'a>) -> Box<dyn FoldPredictor + 'a> {
-        let whole = assemble(
-            folds.campaign,
-            folds.effects,
-            folds.options,
-            folds.parts,
-            &[],
-        )
-        .map(PredictorParts::new)
-        .map_err(|e| format!("database without it: {e}"));
-        Box::new(SharedParts { whole })
+        prepare_pooled(self.0, folds)
     }
+}
+
+/// The shared parts of one run: the whole campaign's conditions under `pooling`.
+fn prepare_pooled<'a>(pooling: ConditionPooling, folds: Folds<'a>) -> Box<dyn FoldPredictor + 'a> {
+    let whole = assemble(
+        folds.campaign,
+        folds.effects,
+        folds.options,
+        folds.parts,
+        &[],
+    )
+    .map(|db| PredictorParts::with_pooling(db, pooling))
+    .map_err(|e| format!("database without it: {e}"));
+    Box::new(SharedParts { whole })
 }
 
 /// The emission conditions of the whole campaign, shared by every fold.

@@ -4,12 +4,13 @@
 use super::ValidationError;
 use super::attribution::AttributionOptions;
 use super::compare::compare;
-use super::core::FootprintCore;
+use super::core::PooledCore;
 use super::loo::{FlyoverPredictor, LooOptions, LooResult, run_loo};
 use super::residuals::Grain;
 use super::summary::{Summary, summarise};
 use crate::campaign::Campaign;
 use crate::effects::EffectList;
+use crate::footprint::predictor::ConditionPooling;
 use std::path::{Path, PathBuf};
 
 /// Options of a validation job.
@@ -27,6 +28,8 @@ pub struct ValidateOptions {
     pub attribution: AttributionOptions,
     /// Top variables tabulated before/after.
     pub top: usize,
+    /// Pooling of the database's hemispheres into emission conditions (`--pool-cell`).
+    pub pooling: ConditionPooling,
 }
 
 impl Default for ValidateOptions {
@@ -38,6 +41,7 @@ impl Default for ValidateOptions {
             attribution_grain: Grain::La,
             attribution: AttributionOptions::default(),
             top: 5,
+            pooling: ConditionPooling::default(),
         }
     }
 }
@@ -51,14 +55,15 @@ pub struct ValidateOutcome {
     pub files: Vec<PathBuf>,
 }
 
-/// Validates `campaign` with the footprint prediction core and writes the outputs into
+/// Validates `campaign` with the footprint prediction core (its conditions pooled with
+/// `options.pooling`) and writes the outputs into
 /// `out` (created if missing). Nothing is written when the validation itself fails.
 pub fn validate(
     campaign: &Campaign,
     out: &Path,
     options: &ValidateOptions,
 ) -> Result<ValidateOutcome, ValidationError> {
-    validate_with(campaign, out, options, &FootprintCore)
+    validate_with(campaign, out, options, &PooledCore(options.pooling))
 }
 
 /// As [`validate`], with any prediction core.

@@ -13,7 +13,7 @@ use hemiprint::database::ingest::{IngestOptions, assemble, ingest_flights};
 use hemiprint::effects::EffectList;
 use hemiprint::flight::trajectory::Trajectory;
 use hemiprint::footprint::predictor::{
-    PredictOptions, Prediction, Predictor, PredictorParts, Receiver,
+    ConditionPooling, PredictOptions, Prediction, Predictor, PredictorParts, Receiver,
 };
 use hemiprint::validation::core::FootprintCore;
 use hemiprint::validation::loo::{
@@ -98,6 +98,17 @@ fn predict_held_out(c: &Campaign, effects: &EffectList, p: &Predictor, id: &str)
     .unwrap()
 }
 
+/// Poolings checked: none (bit-identical keys), the default, and a coarse one.
+const POOLINGS: [ConditionPooling; 3] = [
+    ConditionPooling::NONE,
+    ConditionPooling::DEFAULT,
+    ConditionPooling {
+        alpha_deg: 2.0,
+        thrust_coefficient: 4e-4,
+        advance_ratio: 0.02,
+    },
+];
+
 #[test]
 fn a_fold_from_shared_parts_is_predictor_new_on_the_fold_database_bit_for_bit() {
     let c = campaign_with_a_repeat();
@@ -105,10 +116,41 @@ fn a_fold_from_shared_parts_is_predictor_new_on_the_fold_database_bit_for_bit() 
     let options = IngestOptions::default();
     let parts = ingest_flights(c, &effects, &options).unwrap();
     let whole = assemble(c, &effects, &options, &parts, &[]).unwrap();
-    let shared = PredictorParts::new(whole.clone());
+    // The default pooling is what Predictor::new and PredictorParts::new use.
+    let by_new = bits(&predict_held_out(
+        c,
+        &effects,
+        &Predictor::new(&whole).unwrap(),
+        "S001",
+    ));
+    let by_default = Predictor::with_pooling(&whole, ConditionPooling::DEFAULT).unwrap();
+    assert!(by_new == bits(&predict_held_out(c, &effects, &by_default, "S001")));
+    let from_new_parts = PredictorParts::new(whole.clone())
+        .without_flights(&[])
+        .unwrap();
+    assert!(by_new == bits(&predict_held_out(c, &effects, &from_new_parts, "S001")));
+    // (The coarse pooling is left to the conditions test: each pooling costs a full
+    // set of folds in a debug build.)
+    for pooling in &POOLINGS[..2] {
+        let pooling = *pooling;
+        folds_are_bit_identical(c, &effects, &options, &parts, &whole, pooling);
+    }
+}
+
+/// The check of one pooling: every fold from shared parts is `Predictor::with_pooling` on
+/// the fold's database, bit for bit.
+fn folds_are_bit_identical(
+    c: &Campaign,
+    effects: &EffectList,
+    options: &IngestOptions,
+    parts: &[hemiprint::database::ingest::FlightHemispheres],
+    whole: &Database,
+    pooling: ConditionPooling,
+) {
+    let shared = PredictorParts::with_pooling(whole.clone(), pooling);
     // The repeat makes conditions with hemispheres of two flyovers: those a fold without
     // either one must rebuild.
-    let full = Predictor::new(&whole).unwrap();
+    let full = Predictor::with_pooling(whole, pooling).unwrap();
     let mixed = (0..full.condition_count())
         .filter(|&k| {
             let m = full.condition_hemispheres(k);
@@ -116,20 +158,21 @@ fn a_fold_from_shared_parts_is_predictor_new_on_the_fold_database_bit_for_bit() 
                 .any(|&h| whole.hemispheres[h].flight != whole.hemispheres[m[0]].flight)
         })
         .count();
+    // Without pooling only the repeat's bit-identical keys are shared (one condition per
+    // instant); pooled, a steady flyover's instants fall in few cells.
+    let least = if pooling == ConditionPooling::NONE {
+        10
+    } else {
+        1
+    };
     assert!(
-        mixed >= 10,
-        "only {mixed} conditions shared by two flyovers"
+        mixed >= least,
+        "{pooling:?}: only {mixed} conditions shared by two flyovers"
     );
     for (f, flight) in whole.flights.iter().enumerate() {
-        let fold: Database = assemble(
-            c,
-            &effects,
-            &options,
-            &parts,
-            std::slice::from_ref(&flight.id),
-        )
-        .unwrap();
-        let reference = Predictor::new(&fold).unwrap();
+        let fold: Database =
+            assemble(c, effects, options, parts, std::slice::from_ref(&flight.id)).unwrap();
+        let reference = Predictor::with_pooling(&fold, pooling).unwrap();
         let from_parts = shared.without_flights(&[f as u32]).unwrap();
         assert_eq!(from_parts.condition_count(), reference.condition_count());
         for k in 0..reference.condition_count() {
@@ -139,9 +182,15 @@ fn a_fold_from_shared_parts_is_predictor_new_on_the_fold_database_bit_for_bit() 
                 "fold without {}: condition {k}",
                 flight.id
             );
+            assert_eq!(
+                from_parts.condition_key(k).map(|k| k.map(f64::to_bits)),
+                reference.condition_key(k).map(|k| k.map(f64::to_bits)),
+                "fold without {}: key of condition {k}",
+                flight.id
+            );
         }
-        let a = bits(&predict_held_out(c, &effects, &reference, &flight.id));
-        let b = bits(&predict_held_out(c, &effects, &from_parts, &flight.id));
+        let a = bits(&predict_held_out(c, effects, &reference, &flight.id));
+        let b = bits(&predict_held_out(c, effects, &from_parts, &flight.id));
         assert!(a.len() > 1000);
         assert!(a == b, "fold without {}: predictions differ", flight.id);
     }
@@ -149,8 +198,8 @@ fn a_fold_from_shared_parts_is_predictor_new_on_the_fold_database_bit_for_bit() 
     // the empty database's error.
     let all = shared.without_flights(&[]).unwrap();
     assert_eq!(
-        bits(&predict_held_out(c, &effects, &all, "S001")),
-        bits(&predict_held_out(c, &effects, &full, "S001"))
+        bits(&predict_held_out(c, effects, &all, "S001")),
+        bits(&predict_held_out(c, effects, &full, "S001"))
     );
     let every: Vec<u32> = (0..whole.flights.len() as u32).collect();
     assert!(matches!(
@@ -264,4 +313,113 @@ fn versus_puts_the_before_after_of_both_lists_in_the_summary() {
         serde_json::to_string(&got).unwrap(),
         serde_json::to_string(&expected).unwrap()
     );
+}
+
+/// The conditions of each pooling: every hemisphere in exactly one condition; members of a
+/// condition in one cell of the grid (bit-identical keys with no pooling), hemispheres in
+/// one cell in one condition; the key the members' mean; the repeated flyover's
+/// bit-identical keys pooled whatever the cells; coarser cells give fewer conditions.
+#[test]
+fn conditions_are_the_occupied_cells_of_the_pooling_grid_keyed_by_their_mean() {
+    let c = campaign_with_a_repeat();
+    let effects = EffectList::seed();
+    let options = IngestOptions::default();
+    let parts = ingest_flights(c, &effects, &options).unwrap();
+    let whole = assemble(c, &effects, &options, &parts, &[]).unwrap();
+    let mut counts = Vec::new();
+    for pooling in POOLINGS {
+        let p = Predictor::with_pooling(&whole, pooling).unwrap();
+        assert_eq!(p.pooling(), pooling);
+        let sizes = [
+            pooling.alpha_deg,
+            pooling.thrust_coefficient,
+            pooling.advance_ratio,
+        ];
+        // The cell of a key, written out independently of the predictor.
+        let cell = |k: [f64; 3]| -> [u64; 3] {
+            [0, 1, 2].map(|a| {
+                if sizes[a] > 0.0 {
+                    (k[a] / sizes[a]).floor() as i64 as u64
+                } else {
+                    k[a].to_bits()
+                }
+            })
+        };
+        let mut seen = vec![0usize; whole.hemispheres.len()];
+        let mut cells = std::collections::HashSet::new();
+        for k in 0..p.condition_count() {
+            let m = p.condition_hemispheres(k);
+            assert!(!m.is_empty());
+            let first = cell(whole.hemispheres[m[0]].keys);
+            assert!(cells.insert(first), "two conditions in one cell");
+            let mut mean = [0.0; 3];
+            for &h in m {
+                seen[h] += 1;
+                assert_eq!(cell(whole.hemispheres[h].keys), first);
+                for (x, k) in mean.iter_mut().zip(whole.hemispheres[h].keys) {
+                    *x += k / m.len() as f64;
+                }
+            }
+            let key = p.condition_key(k).unwrap();
+            for a in 0..3 {
+                assert!(
+                    (key[a] - mean[a]).abs() <= 1e-12 * mean[a].abs().max(1e-6),
+                    "condition {k} axis {a}: key {} vs mean {}",
+                    key[a],
+                    mean[a]
+                );
+                if sizes[a] > 0.0 {
+                    let lo = first[a] as i64 as f64 * sizes[a];
+                    assert!(
+                        key[a] >= lo - 1e-9 * sizes[a] && key[a] <= lo + sizes[a] * (1.0 + 1e-9)
+                    );
+                }
+            }
+            if pooling == ConditionPooling::NONE {
+                assert!(
+                    m.iter()
+                        .all(|&h| whole.hemispheres[h].keys == whole.hemispheres[m[0]].keys)
+                );
+                assert_eq!(key, whole.hemispheres[m[0]].keys);
+            }
+        }
+        assert!(
+            seen.iter().all(|&n| n == 1),
+            "a hemisphere not in exactly one condition"
+        );
+        // The repeat S002R trims into S002's keys bit for bit: its hemispheres always
+        // share S002's conditions.
+        let s2 = whole.flights.iter().position(|f| f.id == "S002").unwrap() as u32;
+        let s2r = whole.flights.iter().position(|f| f.id == "S002R").unwrap() as u32;
+        for k in 0..p.condition_count() {
+            let flights: Vec<u32> = p
+                .condition_hemispheres(k)
+                .iter()
+                .map(|&h| whole.hemispheres[h].flight)
+                .collect();
+            assert_eq!(
+                flights.contains(&s2),
+                flights.contains(&s2r),
+                "condition {k}"
+            );
+        }
+        counts.push(p.condition_count());
+    }
+    assert!(
+        counts[0] > counts[1] && counts[1] > counts[2],
+        "condition counts {counts:?}"
+    );
+    // An invalid pooling is an error, not a panic.
+    for bad in [-1.0, f64::NAN, f64::INFINITY] {
+        let pooling = ConditionPooling {
+            alpha_deg: bad,
+            ..ConditionPooling::DEFAULT
+        };
+        assert!(Predictor::with_pooling(&whole, pooling).is_err());
+        assert!(
+            PredictorParts::with_pooling(whole.clone(), pooling)
+                .without_flights(&[0])
+                .is_err()
+        );
+    }
 }
