@@ -207,3 +207,34 @@ pub fn run_diagnose(args: &DiagnoseArgs) -> anyhow::Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pool_cell_parses_none_three_sizes_and_rejects_the_rest() {
+        assert_eq!(pool_cell("0").unwrap(), ConditionPooling::NONE);
+        assert_eq!(pool_cell("1,2e-4,0.01").unwrap(), ConditionPooling::DEFAULT);
+        assert_eq!(
+            pool_cell("0.5, 0, 0.02").unwrap(),
+            ConditionPooling {
+                alpha_deg: 0.5,
+                thrust_coefficient: 0.0,
+                advance_ratio: 0.02
+            }
+        );
+        for bad in [
+            "",
+            "1",
+            "1,2",
+            "1,2,3,4",
+            "x,1,1",
+            "-1,2e-4,0.01",
+            "inf,0,0",
+            "NaN,0,0",
+        ] {
+            assert!(pool_cell(bad).is_err(), "{bad:?} accepted");
+        }
+    }
+}
