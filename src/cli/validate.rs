@@ -41,12 +41,17 @@ pub struct ValidateArgs {
     /// only.
     #[arg(long, default_value = "1,2e-4,0.01")]
     pub pool_cell: String,
+    /// Scope of the pooling: `flight` (the instants of one flyover; bit-identical keys of
+    /// different flyovers still pool) or `campaign` (across flyovers).
+    #[arg(long, default_value = "flight")]
+    pub pool_scope: String,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
 }
 
-/// Parses `--pool-cell`: `0`, or three comma-separated cell sizes.
+/// Parses `--pool-cell`: `0`, or three comma-separated cell sizes (pooling across flyovers;
+/// the caller sets the scope).
 pub fn pool_cell(text: &str) -> anyhow::Result<ConditionPooling> {
     let sizes: Vec<f64> = text
         .split(',')
@@ -59,6 +64,7 @@ pub fn pool_cell(text: &str) -> anyhow::Result<ConditionPooling> {
             alpha_deg,
             thrust_coefficient,
             advance_ratio,
+            per_flight: false,
         },
         _ => anyhow::bail!("--pool-cell {text}: expected 0 or ALPHA_DEG,CT,MU"),
     };
@@ -103,7 +109,14 @@ pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
             progress: !args.quiet,
         },
         attribution_grain: grain(&args.attribution_grain)?,
-        pooling: pool_cell(&args.pool_cell)?,
+        pooling: ConditionPooling {
+            per_flight: match args.pool_scope.as_str() {
+                "flight" => true,
+                "campaign" => false,
+                other => anyhow::bail!("--pool-scope {other}: expected flight or campaign"),
+            },
+            ..pool_cell(&args.pool_cell)?
+        },
         ..ValidateOptions::default()
     };
     let outcome = validate(&read.campaign, &args.out, &options)?;
@@ -215,13 +228,20 @@ mod tests {
     #[test]
     fn pool_cell_parses_none_three_sizes_and_rejects_the_rest() {
         assert_eq!(pool_cell("0").unwrap(), ConditionPooling::NONE);
-        assert_eq!(pool_cell("1,2e-4,0.01").unwrap(), ConditionPooling::DEFAULT);
+        assert_eq!(
+            pool_cell("1,2e-4,0.01").unwrap(),
+            ConditionPooling {
+                per_flight: false,
+                ..ConditionPooling::DEFAULT
+            }
+        );
         assert_eq!(
             pool_cell("0.5, 0, 0.02").unwrap(),
             ConditionPooling {
                 alpha_deg: 0.5,
                 thrust_coefficient: 0.0,
-                advance_ratio: 0.02
+                advance_ratio: 0.02,
+                per_flight: false,
             }
         );
         for bad in [

@@ -2,9 +2,10 @@
 //!
 //! [`Predictor::new`] builds, once per database, the 3-D key index over the hemispheres'
 //! keys and one 2-D directivity index per hemisphere, converts the stored `f32` spectra to
-//! `f64`, and rebuilds the database's effect list. Hemispheres whose keys fall in the same
-//! cell of a grid in physical key units ([`ConditionPooling`]: by default α_TPP 1°,
-//! C_T 2·10⁻⁴, μ 0.01; bit-identical keys always) form one *emission condition*: its key is
+//! `f64`, and rebuilds the database's effect list. Hemispheres of one flyover whose keys
+//! fall in the same cell of a grid in physical key units ([`ConditionPooling`]: by default
+//! α_TPP 1°, C_T 2·10⁻⁴, μ 0.01), and hemispheres with bit-identical keys whatever their
+//! flyover, form one *emission condition*: its key is
 //! the mean of its members' keys and its samples share one directivity index, so a
 //! direction is interpolated among all measured directions of the condition (the ~40
 //! directions of one instant become the directions of a whole steady pass) rather than
@@ -232,7 +233,7 @@ impl Predictor {
             return Err(FootprintError::EmptyDatabase);
         }
         let conditions =
-            emission_conditions(db.hemispheres.iter().map(|h| h.keys).enumerate(), &pooling);
+            emission_conditions(db.hemispheres.iter().map(|h| (h.keys, h.flight)), &pooling);
         let keys: Vec<[f64; 3]> = conditions
             .iter()
             .map(|members| condition_key(members.iter().map(|&h| db.hemispheres[h].keys)))
@@ -787,15 +788,17 @@ impl Predictor {
 /// emission conditions (module documentation; THEORY.md section 8 §1).
 ///
 /// Hemispheres whose keys `(α_TPP, C_T, μ)` fall in the same cell `⌊α/Δα⌋, ⌊C_T/ΔC_T⌋,
-/// ⌊μ/Δμ⌋` form one condition whose key is the mean of its members' keys; a size of 0 on an
-/// axis pools only bit-identical values of that key, so [`ConditionPooling::NONE`] pools
-/// only bit-identical keys. The cells are fixed in physical units (not in the key index's
+/// ⌊μ/Δμ⌋` (of the same flyover, with [`ConditionPooling::per_flight`]) form one condition
+/// whose key is the mean of its members' keys; hemispheres with bit-identical keys always
+/// pool; a size of 0 on an axis pools only bit-identical values of that key, so
+/// [`ConditionPooling::NONE`] pools only bit-identical keys. The cells are fixed in physical units (not in the key index's
 /// normalised units) so that they do not move when a leave-one-out fold drops a flyover.
 ///
 /// ```
 /// use hemiprint::footprint::predictor::ConditionPooling;
 /// let p = ConditionPooling::default();
 /// assert_eq!(p.alpha_deg, 1.0);
+/// assert!(p.per_flight);
 /// assert!(ConditionPooling::NONE.check().is_ok());
 /// assert!(ConditionPooling { alpha_deg: -1.0, ..p }.check().is_err());
 /// ```
@@ -807,6 +810,10 @@ pub struct ConditionPooling {
     pub thrust_coefficient: f64,
     /// Cell size on μ, dimensionless (0: bit-identical values only).
     pub advance_ratio: f64,
+    /// Pool only the instants of one flyover (the seed's "several instants … during a
+    /// flyover"); hemispheres of different flyovers still pool when their keys are
+    /// bit-identical (a repeated flyover).
+    pub per_flight: bool,
 }
 
 impl ConditionPooling {
@@ -815,14 +822,16 @@ impl ConditionPooling {
         alpha_deg: 0.0,
         thrust_coefficient: 0.0,
         advance_ratio: 0.0,
+        per_flight: false,
     };
 
     /// The default, chosen by measurement on virtual campaigns (THEORY.md section 8 §1):
-    /// α_TPP 1°, C_T 2·10⁻⁴, μ 0.01.
+    /// α_TPP 1°, C_T 2·10⁻⁴, μ 0.01, within each flyover.
     pub const DEFAULT: ConditionPooling = ConditionPooling {
         alpha_deg: 1.0,
         thrust_coefficient: 2e-4,
         advance_ratio: 0.01,
+        per_flight: true,
     };
 
     /// Errors unless every cell size is finite and non-negative.
@@ -860,29 +869,66 @@ impl Default for ConditionPooling {
     }
 }
 
-/// Groups hemispheres `(index, keys)` into emission conditions, one per occupied pooling
-/// cell ([`ConditionPooling`]), in order of first appearance; the members of each in input
-/// order. A flight test repeating a condition, or a steady flyover whose instants trim
+/// Groups hemispheres `(keys, flight)` (indexed by their position) into emission
+/// conditions: one per occupied pooling cell (per flyover with
+/// [`ConditionPooling::per_flight`]), cells sharing a bit-identical key joined; conditions
+/// in order of their first member, members in index order. A flight test repeating a condition, or a steady flyover whose instants trim
 /// alike, gives one condition whose samples are merged into one directivity index, so that
 /// a direction is interpolated among all the measured directions of that condition instead
 /// of the condition's hemispheres being averaged in dB (THEORY.md section 8 §1).
 fn emission_conditions(
-    hemispheres: impl Iterator<Item = (usize, [f64; 3])>,
+    hemispheres: impl Iterator<Item = ([f64; 3], u32)>,
     pooling: &ConditionPooling,
 ) -> Vec<Vec<usize>> {
-    let mut groups: Vec<Vec<usize>> = Vec::new();
-    let mut by_cell: std::collections::HashMap<[(bool, u64); 3], usize> =
-        std::collections::HashMap::new();
-    for (h, keys) in hemispheres {
-        match by_cell.entry(pooling.cell(keys)) {
-            std::collections::hash_map::Entry::Occupied(g) => groups[*g.get()].push(h),
+    use std::collections::HashMap;
+    // Groups by (cell, flight if per flight), then bit-identical keys of different groups
+    // joined (union-find, the root the group met first), so that they always pool.
+    let mut parent: Vec<usize> = Vec::new();
+    let mut members: Vec<Vec<usize>> = Vec::new();
+    let mut by_cell: HashMap<([(bool, u64); 3], u32), usize> = HashMap::new();
+    let mut by_bits: HashMap<[u64; 3], usize> = HashMap::new();
+    fn root(parent: &mut [usize], mut g: usize) -> usize {
+        while parent[g] != g {
+            parent[g] = parent[parent[g]];
+            g = parent[g];
+        }
+        g
+    }
+    for (h, (keys, flight)) in hemispheres.enumerate() {
+        let f = if pooling.per_flight { flight } else { u32::MAX };
+        let g = *by_cell.entry((pooling.cell(keys), f)).or_insert_with(|| {
+            parent.push(members.len());
+            members.push(Vec::new());
+            members.len() - 1
+        });
+        members[g].push(h);
+        match by_bits.entry(keys.map(f64::to_bits)) {
+            std::collections::hash_map::Entry::Occupied(o) => {
+                let (a, b) = (root(&mut parent, *o.get()), root(&mut parent, g));
+                let (lo, hi) = (a.min(b), a.max(b));
+                parent[hi] = lo;
+            }
             std::collections::hash_map::Entry::Vacant(v) => {
-                v.insert(groups.len());
-                groups.push(vec![h]);
+                v.insert(g);
             }
         }
     }
-    groups
+    // Groups are created in order of their first member, so a root precedes the groups
+    // joined to it; members merged in index order.
+    let mut out: Vec<Vec<usize>> = Vec::new();
+    let mut slot: Vec<Option<usize>> = vec![None; members.len()];
+    for (g, group) in members.iter().enumerate() {
+        let r = root(&mut parent, g);
+        let k = *slot[r].get_or_insert_with(|| {
+            out.push(Vec::new());
+            out.len() - 1
+        });
+        out[k].extend_from_slice(group);
+    }
+    for m in &mut out {
+        m.sort_unstable();
+    }
+    out
 }
 
 /// Key of an emission condition: the mean of its members' keys, in member order, as
@@ -966,13 +1012,14 @@ fn prepare_condition(
 ///
 /// [`PredictorParts::without_flights`] returns, bit for bit, the predictor that
 /// [`Predictor::new`] builds on the database with those flights' hemispheres removed: the
-/// conditions left are taken in the order of their first remaining hemisphere (the order
-/// `Predictor::new` meets them in), a condition that lost none of its hemispheres reuses
-/// its prepared directivity index, one that lost some (keys of several flights in one
-/// pooling cell) is rebuilt from the samples left with the mean key of the members left,
-/// and the key index is built over the keys left (its normalisation depends on them). The
-/// pooling cells are fixed in physical key units, so a fold's conditions are exactly the
-/// conditions `Predictor::with_pooling` forms on the fold's database. What a fold then costs is the key index.
+/// hemispheres left are grouped afresh with the same pooling (the cells are fixed in
+/// physical key units, so only a join of bit-identical keys through a removed hemisphere
+/// can differ), the conditions taken in the order of their first hemisphere, a condition
+/// whose members are exactly those of a whole-database condition reuses its prepared
+/// directivity index, any other is rebuilt from its samples with the mean key of its
+/// members, and the key index is built over the keys left (its normalisation depends on
+/// them). What a fold then costs is the key index and the conditions it shared with the
+/// held-out flights (none when pooling within flyovers, unless a key is bit-identical).
 ///
 /// ```
 /// # use hemiprint::footprint::predictor::{Predictor, PredictorParts};
@@ -1013,7 +1060,7 @@ impl PredictorParts {
     pub fn with_pooling(database: Database, pooling: ConditionPooling) -> PredictorParts {
         let conditions = pooling.check().map_err(|e| e.to_string()).map(|()| {
             emission_conditions(
-                database.hemispheres.iter().map(|h| h.keys).enumerate(),
+                database.hemispheres.iter().map(|h| (h.keys, h.flight)),
                 &pooling,
             )
             .into_par_iter()
@@ -1061,41 +1108,48 @@ impl PredictorParts {
         if left == 0 {
             return Err(FootprintError::EmptyDatabase);
         }
-        // (first hemisphere left, condition, members left as whole-database indices).
-        let mut present: Vec<(usize, usize, Vec<usize>)> = conditions
+        // The conditions of the hemispheres left, grouped afresh (a join of bit-identical
+        // keys may have gone with the held-out flights), as whole-database indices; a
+        // condition whose members are all left reuses its prepared directivity.
+        let whole_of: Vec<usize> = (0..db.hemispheres.len())
+            .filter(|&h| reduced[h].is_some())
+            .collect();
+        let present: Vec<Vec<usize>> = emission_conditions(
+            whole_of
+                .iter()
+                .map(|&h| (db.hemispheres[h].keys, db.hemispheres[h].flight)),
+            &self.pooling,
+        )
+        .into_iter()
+        .map(|m| m.into_iter().map(|i| whole_of[i]).collect())
+        .collect();
+        let by_first: std::collections::HashMap<usize, usize> = conditions
             .iter()
             .enumerate()
-            .filter_map(|(c, cond)| {
-                let members: Vec<usize> = cond
-                    .members
-                    .iter()
-                    .copied()
-                    .filter(|&h| reduced[h].is_some())
-                    .collect();
-                let first = *members.first()?;
-                Some((first, c, members))
-            })
+            .map(|(c, cond)| (cond.members[0], c))
             .collect();
-        present.sort_unstable_by_key(|p| p.0);
-        // The key of a condition that lost members is the mean of those left.
         let keys: Vec<[f64; 3]> = present
             .iter()
-            .map(|p| condition_key(p.2.iter().map(|&h| db.hemispheres[h].keys)))
+            .map(|m| condition_key(m.iter().map(|&h| db.hemispheres[h].keys)))
             .collect();
         let key_index = KeyIndex::build(&keys)?;
         let hemispheres = present
             .iter()
-            .map(|(first, c, members)| {
-                let cond = &conditions[*c];
-                match &cond.prepared {
-                    Some(p) if members.len() == cond.members.len() => Ok(Arc::clone(p)),
-                    _ => prepare_condition(db, members, reduced[*first].unwrap_or(0)).map(Arc::new),
+            .map(|members| {
+                let whole = by_first.get(&members[0]).map(|&c| &conditions[c]);
+                match whole {
+                    Some(PartCondition {
+                        members: m,
+                        prepared: Some(p),
+                    }) if m == members => Ok(Arc::clone(p)),
+                    _ => prepare_condition(db, members, reduced[members[0]].unwrap_or(0))
+                        .map(Arc::new),
                 }
             })
             .collect::<Result<Vec<_>, FootprintError>>()?;
         let members = present
             .into_iter()
-            .map(|(_, _, m)| m.into_iter().filter_map(|h| reduced[h]).collect())
+            .map(|m| m.into_iter().filter_map(|h| reduced[h]).collect())
             .collect();
         Predictor::assemble(db, (key_index, keys), hemispheres, members, self.pooling)
     }

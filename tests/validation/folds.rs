@@ -98,14 +98,20 @@ fn predict_held_out(c: &Campaign, effects: &EffectList, p: &Predictor, id: &str)
     .unwrap()
 }
 
-/// Poolings checked: none (bit-identical keys), the default, and a coarse one.
-const POOLINGS: [ConditionPooling; 3] = [
+/// Poolings checked: none (bit-identical keys), the default (per flyover), a coarse one
+/// across flyovers, and the default's cells across flyovers.
+const POOLINGS: [ConditionPooling; 4] = [
     ConditionPooling::NONE,
     ConditionPooling::DEFAULT,
     ConditionPooling {
         alpha_deg: 2.0,
         thrust_coefficient: 4e-4,
         advance_ratio: 0.02,
+        per_flight: false,
+    },
+    ConditionPooling {
+        per_flight: false,
+        ..ConditionPooling::DEFAULT
     },
 ];
 
@@ -131,8 +137,7 @@ fn a_fold_from_shared_parts_is_predictor_new_on_the_fold_database_bit_for_bit() 
     assert!(by_new == bits(&predict_held_out(c, &effects, &from_new_parts, "S001")));
     // (The coarse pooling is left to the conditions test: each pooling costs a full
     // set of folds in a debug build.)
-    for pooling in &POOLINGS[..2] {
-        let pooling = *pooling;
+    for pooling in [POOLINGS[0], POOLINGS[1], POOLINGS[3]] {
         folds_are_bit_identical(c, &effects, &options, &parts, &whole, pooling);
     }
 }
@@ -345,16 +350,29 @@ fn conditions_are_the_occupied_cells_of_the_pooling_grid_keyed_by_their_mean() {
                 }
             })
         };
+        // A cell, per flyover when pooling per flyover, belongs to one condition.
+        let tag = |h: usize| {
+            let f = if pooling.per_flight {
+                whole.hemispheres[h].flight
+            } else {
+                u32::MAX
+            };
+            (cell(whole.hemispheres[h].keys), f)
+        };
         let mut seen = vec![0usize; whole.hemispheres.len()];
-        let mut cells = std::collections::HashSet::new();
+        let mut owner = std::collections::HashMap::new();
         for k in 0..p.condition_count() {
             let m = p.condition_hemispheres(k);
             assert!(!m.is_empty());
             let first = cell(whole.hemispheres[m[0]].keys);
-            assert!(cells.insert(first), "two conditions in one cell");
             let mut mean = [0.0; 3];
             for &h in m {
                 seen[h] += 1;
+                assert_eq!(
+                    *owner.entry(tag(h)).or_insert(k),
+                    k,
+                    "two conditions in one cell"
+                );
                 assert_eq!(cell(whole.hemispheres[h].keys), first);
                 for (x, k) in mean.iter_mut().zip(whole.hemispheres[h].keys) {
                     *x += k / m.len() as f64;
@@ -374,6 +392,23 @@ fn conditions_are_the_occupied_cells_of_the_pooling_grid_keyed_by_their_mean() {
                         key[a] >= lo - 1e-9 * sizes[a] && key[a] <= lo + sizes[a] * (1.0 + 1e-9)
                     );
                 }
+            }
+            if pooling.per_flight {
+                // One flyover's instants, or the repeat's with their bit-identical twins.
+                let mut flights: Vec<&str> = m
+                    .iter()
+                    .map(|&h| {
+                        whole.flights[whole.hemispheres[h].flight as usize]
+                            .id
+                            .as_str()
+                    })
+                    .collect();
+                flights.sort_unstable();
+                flights.dedup();
+                assert!(
+                    flights.len() == 1 || flights == ["S002", "S002R"],
+                    "condition {k} pools {flights:?}"
+                );
             }
             if pooling == ConditionPooling::NONE {
                 assert!(
@@ -406,7 +441,7 @@ fn conditions_are_the_occupied_cells_of_the_pooling_grid_keyed_by_their_mean() {
         counts.push(p.condition_count());
     }
     assert!(
-        counts[0] > counts[1] && counts[1] > counts[2],
+        counts[0] > counts[1] && counts[1] >= counts[3] && counts[3] > counts[2],
         "condition counts {counts:?}"
     );
     // An invalid pooling is an error, not a panic.

@@ -110,9 +110,7 @@ const CASES: [Case; 9] = [
         pooling: ConditionPooling::DEFAULT,
     },
     // The wind-trim campaign without pooling (bit-identical keys only), where the headwind
-    // ranks first; pooled, the head- and tailwind passes of one condition, which the model
-    // without wind-trim keys alike, share one directivity and the residual turns
-    // directional (see the pooled case's test).
+    // ranks first; pooled, the residual turns directional (see the pooled case's test).
     Case {
         name: "wind-trim",
         model: "seed,-wind-trim",
@@ -283,8 +281,8 @@ fn clean_campaign_has_a_small_error_and_no_dominant_variable() {
 /// Stricter reading of "no variable explains a significant share": none passes the
 /// permutation-significance test.
 #[test]
-#[ignore = "not met with pooling: SEL grain airspeed (EF 0.211), acceleration (0.162), \
-            doppler-factor (0.147), key-distance (0.094) significant (THEORY.md section 11)"]
+#[ignore = "not met with pooling: SEL grain doppler-factor (EF 0.040) and key-distance \
+            (0.025) significant (THEORY.md section 11)"]
 fn clean_campaign_has_no_significant_variable() {
     let (_, o) = case("clean");
     let sig: Vec<_> = o
@@ -304,7 +302,7 @@ fn hidden_ground_reflection_is_found_through_the_ground() {
     assert_names(o, "ground-reflection");
 }
 
-/// Met with condition pooling: SEL rms 3.29 -> 1.27 dB, ratio 0.39 (without pooling
+/// Met with condition pooling: SEL rms 3.16 -> 1.31 dB, ratio 0.41 (without pooling
 /// 4.37 -> 3.34 dB, 0.76).
 #[test]
 fn adding_ground_reflection_halves_the_sel_error() {
@@ -319,12 +317,13 @@ fn hidden_wind_trim_is_found_through_the_headwind_without_pooling() {
     assert_names(o, "wind-trim");
 }
 
-/// With the default pooling the ranking is lost: the model without wind-trim keys the
-/// head- and tailwind passes of a condition alike, pooling merges their directions into one
-/// condition, and the missing key effect shows as a directional pattern along the path.
+/// With the default pooling the ranking is lost: pooled, each condition holds the
+/// directions of a whole pass, and the missing key effect shows as a directional pattern
+/// along the path (front and rear emission, up- and downwind microphones) rather than as a
+/// per-flyover offset.
 #[test]
-#[ignore = "not met with pooling (met without): SEL grain top is wind-along-path (EF 0.070, \
-            names wind-refraction); headwind not in the top 5; same at 0.5x and 2x cells"]
+#[ignore = "not met with pooling (met without): SEL grain top is wind-along-path (EF 0.083, \
+            names wind-refraction), headwind third (0.041)"]
 fn hidden_wind_trim_is_found_through_the_headwind() {
     let (_, o) = case("wind-trim");
     assert_top(o, &[Variable::Headwind]);
@@ -332,7 +331,7 @@ fn hidden_wind_trim_is_found_through_the_headwind() {
 }
 
 #[test]
-#[ignore = "not met: SEL rms 4.47 -> 2.55 dB, ratio 0.57 with pooling (4.64 -> 2.76, 0.60 \
+#[ignore = "not met: SEL rms 4.57 -> 2.51 dB, ratio 0.55 with pooling (4.64 -> 2.76, 0.60 \
             without)"]
 fn adding_wind_trim_halves_the_sel_error() {
     assert_ratio("wind-trim", 0.5);
@@ -356,7 +355,7 @@ fn hidden_absorption_is_found_through_an_absorption_variable() {
 }
 
 #[test]
-#[ignore = "not met: SEL rms 0.81 -> 0.53 dB, ratio 0.66 with pooling (1.99 -> 1.78, 0.89 \
+#[ignore = "not met: SEL rms 0.82 -> 0.53 dB, ratio 0.65 with pooling (1.99 -> 1.78, 0.89 \
             without)"]
 fn adding_absorption_halves_the_sel_error() {
     assert_ratio("absorption", 0.5);
@@ -375,8 +374,8 @@ fn mic_calibration_points_at_the_microphone_with_no_catalog_effect() {
 }
 
 #[test]
-#[ignore = "not met with pooling: LA grain top is microphone (EF 0.311), wind-along-path \
-            second (0.272); sideslip not in the top 5"]
+#[ignore = "not met with pooling: LA grain top is microphone (EF 0.321), wind-along-path \
+            second (0.287); sideslip not in the top 5"]
 fn sideslip_points_at_the_sideslip_with_no_catalog_effect() {
     let (_, o) = case("sideslip");
     assert_top(o, &[Variable::Sideslip]);
@@ -401,8 +400,8 @@ fn manoeuvring(r: &LooResult) -> impl Fn(&str) -> bool + '_ {
 }
 
 #[test]
-#[ignore = "not met with pooling: LA grain top is flight-path-angle (EF 0.033); pitch rate \
-            not in the top 5"]
+#[ignore = "not met with pooling: LA grain top is flight-path-angle (EF 0.053), airspeed \
+            (0.052); pitch rate not in the top 5"]
 fn strong_manoeuvres_rank_pitch_rate_first() {
     let (_, o) = case("transient-wake");
     assert_top(o, &[Variable::PitchRate]);
@@ -410,7 +409,8 @@ fn strong_manoeuvres_rank_pitch_rate_first() {
 }
 
 #[test]
-#[ignore = "not met: manoeuvre SEL rms 2.81 -> 2.80 dB with pooling (2.87 -> 2.89 without)"]
+#[ignore = "not met: manoeuvre SEL rms 3.16 -> 2.80 dB, ratio 0.89 with pooling (2.87 -> \
+            2.89 without)"]
 fn adding_transient_wake_halves_the_manoeuvre_error_and_spares_the_others() {
     let (_, o) = case("transient-wake");
     let b = o.added.as_ref().unwrap();
@@ -426,8 +426,8 @@ fn adding_transient_wake_halves_the_manoeuvre_error_and_spares_the_others() {
 }
 
 #[test]
-#[ignore = "not met with pooling: LA grain top is theta3 (EF 0.179), wind-along-path \
-            second (0.145)"]
+#[ignore = "not met with pooling: LA grain top is theta3 (EF 0.196), wind-along-path \
+            second (0.138)"]
 fn strong_sheared_wind_ranks_the_wind_along_the_path_first() {
     let (_, o) = case("wind-refraction");
     assert_top(o, &[Variable::WindAlongPath]);
@@ -435,8 +435,8 @@ fn strong_sheared_wind_ranks_the_wind_along_the_path_first() {
 }
 
 #[test]
-#[ignore = "not met: SEL rms 5.46 -> 5.65 dB, ratio 1.04 with pooling (6.20 -> 6.51 without; \
-            the truth declares shadow early, THEORY.md section 11)"]
+#[ignore = "not met: SEL rms 5.32 -> 5.38 dB, ratio 1.01 with pooling (6.20 -> 6.51 without; \
+            model and truth disagree at the upwind shadow boundary, THEORY.md section 11)"]
 fn adding_wind_refraction_halves_the_sel_error_and_spares_no_flyover() {
     let (_, o) = case("wind-refraction");
     let b = o.added.as_ref().unwrap();
