@@ -5,6 +5,7 @@ use anyhow::Context;
 use clap::Args;
 use hemiprint::campaign::reader::read_campaign;
 use hemiprint::database::ingest::IngestOptions;
+use hemiprint::footprint::predictor::ConditionPooling;
 use hemiprint::validation::loo::LooOptions;
 use hemiprint::validation::residuals::Grain;
 use hemiprint::validation::run::{ValidateOptions, validate};
@@ -35,9 +36,42 @@ pub struct ValidateArgs {
     /// Grain of the attribution ranking: sel, lamax, la or band.
     #[arg(long, default_value = "la")]
     pub attribution_grain: String,
+    /// Cell sizes pooling the database's hemispheres into emission conditions, in physical
+    /// key units `ALPHA_DEG,CT,MU` (THEORY.md section 8 §1), or `0` for bit-identical keys
+    /// only.
+    #[arg(long, default_value = "1,2e-4,0.01")]
+    pub pool_cell: String,
+    /// Scope of the pooling: `flight` (the instants of one flyover; bit-identical keys of
+    /// different flyovers still pool) or `campaign` (across flyovers).
+    #[arg(long, default_value = "flight")]
+    pub pool_scope: String,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// Parses `--pool-cell`: `0`, or three comma-separated cell sizes (pooling across flyovers;
+/// the caller sets the scope).
+pub fn pool_cell(text: &str) -> anyhow::Result<ConditionPooling> {
+    let sizes: Vec<f64> = text
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("--pool-cell {text}: expected numbers"))?;
+    let pooling = match sizes[..] {
+        [0.0] => ConditionPooling::NONE,
+        [alpha_deg, thrust_coefficient, advance_ratio] => ConditionPooling {
+            alpha_deg,
+            thrust_coefficient,
+            advance_ratio,
+            per_flight: false,
+        },
+        _ => anyhow::bail!("--pool-cell {text}: expected 0 or ALPHA_DEG,CT,MU"),
+    };
+    pooling
+        .check()
+        .with_context(|| format!("--pool-cell {text}"))?;
+    Ok(pooling)
 }
 
 /// Arguments of `hemiprint diagnose`.
@@ -75,6 +109,14 @@ pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
             progress: !args.quiet,
         },
         attribution_grain: grain(&args.attribution_grain)?,
+        pooling: ConditionPooling {
+            per_flight: match args.pool_scope.as_str() {
+                "flight" => true,
+                "campaign" => false,
+                other => anyhow::bail!("--pool-scope {other}: expected flight or campaign"),
+            },
+            ..pool_cell(&args.pool_cell)?
+        },
         ..ValidateOptions::default()
     };
     let outcome = validate(&read.campaign, &args.out, &options)?;
@@ -177,4 +219,42 @@ pub fn run_diagnose(args: &DiagnoseArgs) -> anyhow::Result<()> {
         println!("no variable explains a significant share of the residual variance");
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pool_cell_parses_none_three_sizes_and_rejects_the_rest() {
+        assert_eq!(pool_cell("0").unwrap(), ConditionPooling::NONE);
+        assert_eq!(
+            pool_cell("1,2e-4,0.01").unwrap(),
+            ConditionPooling {
+                per_flight: false,
+                ..ConditionPooling::DEFAULT
+            }
+        );
+        assert_eq!(
+            pool_cell("0.5, 0, 0.02").unwrap(),
+            ConditionPooling {
+                alpha_deg: 0.5,
+                thrust_coefficient: 0.0,
+                advance_ratio: 0.02,
+                per_flight: false,
+            }
+        );
+        for bad in [
+            "",
+            "1",
+            "1,2",
+            "1,2,3,4",
+            "x,1,1",
+            "-1,2e-4,0.01",
+            "inf,0,0",
+            "NaN,0,0",
+        ] {
+            assert!(pool_cell(bad).is_err(), "{bad:?} accepted");
+        }
+    }
 }
