@@ -1339,23 +1339,13 @@ fn ground_table_range(
         h0 = h0.min(c.1);
         h1 = h1.max(c.1);
     }
-    let (mut r_min, mut r_max, mut cos_min) = (f64::INFINITY, 0.0f64, 1.0f64);
-    for s in states {
-        let p = s.position_m;
-        let dx = (p.x - bbox[0][0]).abs().max((p.x - bbox[0][1]).abs());
-        let dy = (p.y - bbox[1][0]).abs().max((p.y - bbox[1][1]).abs());
-        let d_max = dx.hypot(dy);
-        let sum_lo = (p.z - g1).max(0.0) + h0;
-        let sum_hi = (p.z - g0).max(0.0) + h1;
-        let r_hi = d_max.hypot(sum_hi);
-        r_min = r_min.min(sum_lo.max(1e-2));
-        r_max = r_max.max(r_hi);
-        cos_min = cos_min.min(sum_lo / r_hi.max(1e-9));
-    }
-    if !r_min.is_finite() {
-        return ((1.0, 10.0), 0.1);
-    }
-    ((r_min, r_max.max(r_min * 1.1)), cos_min.max(1e-6))
+    super::tabulated::image_path_range(
+        states.iter().map(|s| s.position_m),
+        (bbox[0][0], bbox[0][1]),
+        (bbox[1][0], bbox[1][1]),
+        (g0, g1),
+        (h0, h1),
+    )
 }
 
 /// The carpet through the exact per-path predictor (the ground tabulated as in the job).

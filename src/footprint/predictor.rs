@@ -1223,23 +1223,13 @@ fn table_range(instants: &[PreparedInstant], receivers: &[Receiver]) -> ((f64, f
         h0 = h0.min(r.height_m);
         h1 = h1.max(r.height_m);
     }
-    let (mut r_min, mut r_max, mut cos_min) = (f64::INFINITY, 0.0f64, 1.0f64);
-    for inst in instants {
-        let p = inst.position_m;
-        let dx = (p.x - x0).abs().max((p.x - x1).abs());
-        let dy = (p.y - y0).abs().max((p.y - y1).abs());
-        let d_max = dx.hypot(dy);
-        let sum_lo = (p.z - g1).max(0.0) + h0;
-        let sum_hi = (p.z - g0).max(0.0) + h1;
-        let r_hi = d_max.hypot(sum_hi);
-        r_min = r_min.min(sum_lo.max(1e-2));
-        r_max = r_max.max(r_hi);
-        cos_min = cos_min.min(sum_lo / r_hi.max(1e-9));
-    }
-    if !r_min.is_finite() {
-        return ((1.0, 10.0), 0.1);
-    }
-    ((r_min, r_max.max(r_min * 1.1)), cos_min.max(1e-6))
+    super::tabulated::image_path_range(
+        instants.iter().map(|inst| inst.position_m),
+        (x0, x1),
+        (y0, y1),
+        (g0, g1),
+        (h0, h1),
+    )
 }
 
 /// Checks the inputs of a prediction (mass, states, receivers); crate-internal.

@@ -666,3 +666,33 @@ pub fn remap_energies_into(
         };
     }
 }
+
+/// Image-path lengths `R2` (min, max) and the smallest incidence cosine `cos θ` the paths
+/// from `sources` (hub positions, m) to receivers inside the box `x_m` × `y_m` can take,
+/// with ground elevations in `ground_m` and receiver heights in `height_m` (all ranges
+/// `(lo, hi)`): the range over which a ground table must be built (THEORY.md section 8 §4,
+/// `R2 = √(d² + (h_s + h_r)²)`, `cos θ = (h_s + h_r)/R2`). Bounds, not exact extremes.
+pub(crate) fn image_path_range(
+    sources: impl Iterator<Item = nalgebra::Vector3<f64>>,
+    x_m: (f64, f64),
+    y_m: (f64, f64),
+    ground_m: (f64, f64),
+    height_m: (f64, f64),
+) -> ((f64, f64), f64) {
+    let (mut r_min, mut r_max, mut cos_min) = (f64::INFINITY, 0.0f64, 1.0f64);
+    for p in sources {
+        let dx = (p.x - x_m.0).abs().max((p.x - x_m.1).abs());
+        let dy = (p.y - y_m.0).abs().max((p.y - y_m.1).abs());
+        let d_max = dx.hypot(dy);
+        let sum_lo = (p.z - ground_m.1).max(0.0) + height_m.0;
+        let sum_hi = (p.z - ground_m.0).max(0.0) + height_m.1;
+        let r_hi = d_max.hypot(sum_hi);
+        r_min = r_min.min(sum_lo.max(1e-2));
+        r_max = r_max.max(r_hi);
+        cos_min = cos_min.min(sum_lo / r_hi.max(1e-9));
+    }
+    if !r_min.is_finite() {
+        return ((1.0, 10.0), 0.1);
+    }
+    ((r_min, r_max.max(r_min * 1.1)), cos_min.max(1e-6))
+}
