@@ -129,6 +129,32 @@ pub fn shadow_attenuation_db(
     shadow_rate_coefficient(frequency_hz, speed_of_sound_m_s) * depth
 }
 
+/// Spreading loss re 1 m, dB, of a receiver in the shadow at slant distance
+/// `slant_distance_m` (straight source-receiver distance `R`), continued from the limiting
+/// ray of spreading `edge_spreading_db` and straight distance `edge_slant_distance_m`:
+///
+/// `L = max(L_edge + 20 log10(R / R_edge), 20 log10 R)`.
+///
+/// The first term continues the limiting ray's ray tube spherically (THEORY.md section 10
+/// §5); the second is the free-field spherical spreading of the straight ray. Near the
+/// grazing limit the limiting ray's tube can be narrower than a sphere's (its `L_edge` up to
+/// 7.4 dB below `20 log10 R_edge` upwind of a 150 m source in the sheared wind of the
+/// wind-refraction test campaign), a ray-theory result that loses its meaning in the
+/// shadow, where the field is diffracted: the shadow never inherits a gain over the straight
+/// ray. With the shadow attenuation added, a shadow level is therefore at most the straight
+/// ray's free-field level and at most the limiting ray's continued level, and is
+/// non-increasing with range. Departure: a step down at the boundary by the limiting ray's
+/// gain over spherical (continuity across the boundary is given up for this bound).
+pub fn shadow_spreading_loss_db(
+    edge_spreading_db: f64,
+    edge_slant_distance_m: f64,
+    slant_distance_m: f64,
+) -> f64 {
+    let r = slant_distance_m.max(1e-3);
+    let continued = edge_spreading_db + 20.0 * (r / edge_slant_distance_m.max(1e-3)).log10();
+    continued.max(20.0 * r.log10())
+}
+
 /// `20 log10(e) (√3/2) |a1'| k^{1/3}`, dB per m^{1/3} of shadow depth
 /// `Δ (2 R²)^{-1/3}` (see [`shadow_attenuation_db`]); the cap is applied by the caller.
 fn shadow_rate_coefficient(frequency_hz: f64, speed_of_sound_m_s: f64) -> f64 {
@@ -575,7 +601,7 @@ fn build_node(profile: &Profile, atmosphere: &Atmosphere, z_s: f64, z_r: f64) ->
             let edge_r = a.range_m.hypot(dz);
             let t = a.travel_time_s + distance / c_r;
             let l = a.path_length_m + distance;
-            let spreading_db = edge.spreading_db + 20.0 * (big_r / edge_r.max(1e-3)).log10();
+            let spreading_db = shadow_spreading_loss_db(edge.spreading_db, edge_r, big_r);
             Entry {
                 time_ratio: t * c_ref / big_r,
                 length_ratio: l / big_r,
@@ -619,14 +645,21 @@ impl PreparedPropagation for PreparedRefraction {
         let distance = path.distance_m();
         ray.path_length_m = e.length_ratio * distance;
         ray.travel_time_s *= e.time_ratio;
-        ray.spreading_loss_db += e.spreading_excess_db;
+        // In the shadow never less spreading than the straight ray (the shadow nodes hold
+        // that; blending with lit nodes at the boundary must not bring the gain back).
+        let shadow = e.shadow > 0.5;
+        ray.spreading_loss_db += if shadow {
+            e.spreading_excess_db.max(0.0)
+        } else {
+            e.spreading_excess_db
+        };
         ray.ground_grazing_angle_rad += e.grazing_offset_rad;
         if r > 1e-9 {
             let elevation = (path.observer_m.z - path.source_m.z).atan2(r) + e.launch_offset_rad;
             let (s, c) = elevation.sin_cos();
             ray.launch_direction = [nx * c, ny * c, s];
         }
-        ray.shadow = e.shadow > 0.5;
+        ray.shadow = shadow;
         if e.shadow_depth > 0.0 {
             for (term, k) in band_terms_db.iter_mut().zip(&self.band_coefficients) {
                 *term = -(k * e.shadow_depth).min(SHADOW_CAP_DB);

@@ -22,11 +22,14 @@
 //! bisection) and comes back down: two legs of the same integrals. Because the right-hand
 //! sides depend on `z` only, integrating this ODE system (RK4 or any other scheme) is a
 //! quadrature; it is done with 3-point Gauss-Legendre on [`HEIGHT_STEPS`] sub-intervals,
-//! after the substitution `z = z_t − u²` on legs that start at a turning point (which
-//! removes the `1/√(z_t − z)` singularity of `1/s_z`). The eigenray joining a source and a
-//! microphone is found by shooting: Newton's method on the launch elevation and azimuth of
-//! the wave normal for the landing point, with a finite-difference Jacobian, started from the
-//! straight ray (or from the previous instant's eigenray).
+//! after the substitution `z = z_b + H (3t² − 2t³)` on every leg, which removes the
+//! `1/√|z − z_t|` singularity of `1/s_z` at a turning point at either end (the apex, or the
+//! bottom of a ray grazing the receiver height at the shadow boundary). The eigenray joining
+//! a source and a microphone is found by shooting: Newton's method on the launch elevation
+//! and azimuth of the wave normal for the landing point, with a finite-difference Jacobian,
+//! started from the straight ray (or from the previous instant's eigenray), and kept on
+//! landing rays by bracketing: a step whose ray does not land is halved, and a start that
+//! does not land is replaced by bisection towards a steep launch (see [`eigenray`]).
 //!
 //! **Spreading** follows the ray tube: rays launched in a solid angle `dΩ = cos ε dε dχ` of
 //! wave-normal directions around the eigenray (elevation ε, azimuth χ) land on a horizontal
@@ -36,7 +39,8 @@
 //! invariant's O(M) impedance and flux corrections of a moving medium are neglected.
 //!
 //! **Shadow**: when no ray reaches the microphone (every ray turns up before the ground,
-//! upwind at long range), [`eigenray`] returns `None`; the simulation then uses the
+//! upwind at long range: the bracket closes on the limiting ray short of the microphone),
+//! [`eigenray`] returns `None`; the simulation then uses the
 //! straight ray with a fixed [`SHADOW_LOSS_DB`] (a crude rule, stated as such).
 
 use hemiprint::atmosphere::{Atmosphere, Wind};
@@ -124,35 +128,25 @@ const GAUSS3: [(f64, f64); 3] = [
     (0.887_298_334_620_741_7, 5.0 / 18.0),
 ];
 
-/// Integrates the rates of one monotonic leg from `z_top` down to `z_bottom`; with
-/// `apex` the leg starts at a turning point, where `1/s_z` has an inverse-square-root
-/// singularity, removed by the substitution `z = z_top − u²`.
-fn leg(
-    medium: &Medium,
-    s_h: &Vector2<f64>,
-    z_top: f64,
-    z_bottom: f64,
-    apex: bool,
-) -> Option<[f64; 4]> {
+/// Integrates the rates of one monotonic leg from `z_top` down to `z_bottom`. Either end
+/// may be a turning point (the apex of an upward launch, or the bottom of a ray grazing the
+/// receiver height near the shadow boundary), where `1/s_z` has an inverse-square-root
+/// singularity; the substitution `z = z_bottom + H (3t² − 2t³)`, `dz = 6H t(1 − t) dt`
+/// (`H = z_top − z_bottom`), whose derivative vanishes linearly at both ends, removes it at
+/// both ends and leaves smooth integrands smooth.
+fn leg(medium: &Medium, s_h: &Vector2<f64>, z_top: f64, z_bottom: f64) -> Option<[f64; 4]> {
     let mut acc = [0.0f64; 4];
-    if z_top - z_bottom <= 0.0 {
+    let span = z_top - z_bottom;
+    if span <= 0.0 {
         return Some(acc);
     }
     let n = HEIGHT_STEPS;
-    let span = if apex {
-        (z_top - z_bottom).sqrt()
-    } else {
-        z_top - z_bottom
-    };
-    let h = span / n as f64;
+    let h = 1.0 / n as f64;
     for k in 0..n {
         for (x, w) in GAUSS3 {
-            let u = (k as f64 + x) * h;
-            let (z, jac) = if apex {
-                (z_top - u * u, 2.0 * u)
-            } else {
-                (z_top - u, 1.0)
-            };
+            let t = (k as f64 + x) * h;
+            let z = z_bottom + span * t * t * (3.0 - 2.0 * t);
+            let jac = 6.0 * span * t * (1.0 - t);
             let r = descent_rates(medium, s_h, z)?;
             for j in 0..4 {
                 acc[j] += w * h * jac * r[j];
@@ -215,11 +209,11 @@ pub fn integrate_ray(
     }
     let s_h = launch_slowness(medium, elevation_rad, azimuth_rad, z_source_m);
     let acc = if elevation_rad < 0.0 {
-        leg(medium, &s_h, z_source_m, z_receiver_m, false)?
+        leg(medium, &s_h, z_source_m, z_receiver_m)?
     } else {
         let zt = turning_height_m(medium, &s_h, z_source_m)?;
-        let up = leg(medium, &s_h, zt, z_source_m, true)?;
-        let down = leg(medium, &s_h, zt, z_receiver_m, true)?;
+        let up = leg(medium, &s_h, zt, z_source_m)?;
+        let down = leg(medium, &s_h, zt, z_receiver_m)?;
         [
             up[0] + down[0],
             up[1] + down[1],
@@ -271,10 +265,30 @@ pub fn straight_guess(source_m: &Vector3<f64>, receiver_m: &Vector3<f64>) -> Vec
     Vector2::new(d.z.atan2(d.x.hypot(d.y)), d.y.atan2(d.x))
 }
 
+/// Newton steps of the eigenray search.
+pub const MAX_NEWTON_STEPS: usize = 100;
+/// Landing tolerance of the eigenray search, m.
+pub const LANDING_TOLERANCE_M: f64 = 0.01;
+/// Width of a launch-angle bracket (one landing, one non-landing ray) below which the
+/// bracket counts as resolved, rad: the search then sits on the limiting ray.
+pub const BRACKET_TOLERANCE_RAD: f64 = 1e-11;
+
 /// Shoots for the eigenray from `source_m` to `receiver_m`, starting from `guess`
 /// (launch elevation, azimuth): Newton's method with a finite-difference Jacobian on the
-/// landing point; `None` in a shadow (no ray reaches the receiver) or without convergence
-/// (miss above 0.01 m after 16 steps).
+/// landing point, kept on landing rays by bracketing.
+///
+/// - If the guess does not land, the launch elevation is bisected between it and a steep
+///   downward launch (which lands) to the landing side of the boundary, which becomes the
+///   start.
+/// - A Newton step whose ray does not land is halved until it does: the current (landing)
+///   ray and the trial (non-landing) one bracket the boundary, so the search can walk up to
+///   the limiting ray (grazing the receiver height) however steep `r(ε)` is there.
+/// - The finite differences of the Jacobian are taken backwards when the forward ray does
+///   not land.
+///
+/// `None` in a shadow: the step towards the receiver had to be halved below
+/// [`BRACKET_TOLERANCE_RAD`] without landing (the limiting ray falls short of the receiver),
+/// or no launch lands at all, or no convergence within [`MAX_NEWTON_STEPS`].
 pub fn eigenray(
     medium: &Medium,
     source_m: &Vector3<f64>,
@@ -283,19 +297,47 @@ pub fn eigenray(
 ) -> Option<Eigenray> {
     let target = Vector2::new(receiver_m.x - source_m.x, receiver_m.y - source_m.y);
     let (zs, zr) = (source_m.z, receiver_m.z);
-    let mut p = guess;
     let dp = 1e-6;
     let shoot = |q: &Vector2<f64>| integrate_ray(medium, q.x, q.y, zs, zr);
-    for _ in 0..16 {
-        let r0 = shoot(&p)?;
+    let clamp = |mut q: Vector2<f64>| {
+        q.x = q.x.clamp(-1.5, 1.2);
+        q
+    };
+    let mut p = clamp(guess);
+    let mut r0 = match shoot(&p) {
+        Some(r) => r,
+        None => {
+            // Bracket the boundary between a steep (landing) launch and the guess.
+            let mut lo = Vector2::new(-1.5, p.y);
+            let mut r_lo = shoot(&lo)?;
+            let mut hi = p;
+            while (hi.x - lo.x).abs() > BRACKET_TOLERANCE_RAD {
+                let mid = 0.5 * (lo + hi);
+                match shoot(&mid) {
+                    Some(r) => {
+                        lo = mid;
+                        r_lo = r;
+                    }
+                    None => hi = mid,
+                }
+            }
+            p = lo;
+            r_lo
+        }
+    };
+    for _ in 0..MAX_NEWTON_STEPS {
         let miss = target - r0.displacement_m;
-        let rx = shoot(&(p + Vector2::new(dp, 0.0)))?;
-        let ry = shoot(&(p + Vector2::new(0.0, dp)))?;
+        let column = |e: Vector2<f64>| -> Option<Vector2<f64>> {
+            match shoot(&(p + e * dp)) {
+                Some(r) => Some((r.displacement_m - r0.displacement_m) / dp),
+                None => shoot(&(p - e * dp)).map(|r| (r0.displacement_m - r.displacement_m) / dp),
+            }
+        };
         let j = nalgebra::Matrix2::from_columns(&[
-            (rx.displacement_m - r0.displacement_m) / dp,
-            (ry.displacement_m - r0.displacement_m) / dp,
+            column(Vector2::new(1.0, 0.0))?,
+            column(Vector2::new(0.0, 1.0))?,
         ]);
-        if miss.norm() < 0.01 {
+        if miss.norm() < LANDING_TOLERANCE_M {
             // Ray tube: dΩ = cos ε dε dχ of wave normals, landing area |det J| dε dχ.
             let d_omega = p.x.cos();
             let area_perp = j.determinant().abs() * r0.arrival_direction.z.abs();
@@ -320,8 +362,18 @@ pub fn eigenray(
         if step.norm() > limit {
             step *= limit / step.norm();
         }
-        p += step;
-        p.x = p.x.clamp(-1.5, 1.2);
+        // Halve the step until its ray lands (bracket: p lands, p + step does not).
+        let landed = loop {
+            let q = clamp(p + step);
+            if let Some(r) = shoot(&q) {
+                break Some((q, r));
+            }
+            step *= 0.5;
+            if step.norm() < BRACKET_TOLERANCE_RAD {
+                break None;
+            }
+        };
+        (p, r0) = landed?;
     }
     None
 }
@@ -356,6 +408,67 @@ mod tests {
         assert!((r.travel_time_s - d / c).abs() < 1e-6);
         assert!((r.spreading_loss_db - 20.0 * d.log10()).abs() < 1e-3);
         assert!((r.launch_wave_normal - (rcv - src) / d).norm() < 1e-6);
+    }
+
+    /// Range of the limiting ray (grazing the receiver height) in still air with a
+    /// constant lapse rate: `c² = γ R T(z)` is linear in `z` (`dc²/dz = γ R dT/dz = m`), and
+    /// Snell's law `p = cos ε / c` gives `x = ∫ p c dz / √(1 − p²c²) = F(p c)/(m p²)`
+    /// between the two heights, `F(u) = asin u − u √(1 − u²)`; the limiting ray has
+    /// `p = 1/c_r`, hence `x_lim = c_r² (π/2 − F(c_s/c_r)) / |m|`.
+    fn limiting_range_m(m: &Medium, zs: f64, zr: f64) -> f64 {
+        let (cs, cr) = (m.sound_speed_m_s(zs), m.sound_speed_m_s(zr));
+        let slope = hemiprint::constants::HEAT_CAPACITY_RATIO_AIR
+            * hemiprint::constants::GAS_CONSTANT_DRY_AIR_J_KG_K
+            * m.atmosphere.temperature_lapse_k_per_m;
+        let f = |u: f64| u.asin() - u * (1.0 - u * u).sqrt();
+        cr * cr * (std::f64::consts::FRAC_PI_2 - f(cs / cr)) / slope.abs()
+    }
+
+    #[test]
+    fn eigenrays_are_found_up_to_the_limiting_ray_and_none_beyond() {
+        let m = still(-0.0065);
+        let (zs, zr) = (150.0, 1.2);
+        let x_lim = limiting_range_m(&m, zs, zr);
+        assert!(x_lim > 4000.0 && x_lim < 6000.0, "{x_lim}");
+        let src = Vector3::new(0.0, 0.0, zs);
+        let at = |x: f64| Vector3::new(-x * 0.6, -x * 0.8, zr);
+        // Guesses that land (straight ray) and that do not (launched upwards: in upward
+        // refraction it never comes down), from 1 km to 1 m short of the limiting ray.
+        for x in [1000.0, 3000.0, x_lim - 50.0, x_lim - 5.0, x_lim - 1.0] {
+            let rcv = at(x);
+            for guess in [straight_guess(&src, &rcv), Vector2::new(0.2, 0.0)] {
+                let r = eigenray(&m, &src, &rcv, guess)
+                    .unwrap_or_else(|| panic!("no eigenray {:.1} m short", x_lim - x));
+                let miss = (r.launch_wave_normal.xy().normalize() - rcv.xy().normalize()).norm();
+                assert!(
+                    miss < 2.0 * LANDING_TOLERANCE_M / x,
+                    "azimuth off by {miss}"
+                );
+                assert!(r.spreading_loss_db.is_finite());
+            }
+        }
+        // Snell invariant of the last one: that of the limiting ray, cos ε_lim = c_s/c_r.
+        let rcv = at(x_lim - 1.0);
+        let r = eigenray(&m, &src, &rcv, straight_guess(&src, &rcv)).unwrap();
+        let cos_lim = m.sound_speed_m_s(zs) / m.sound_speed_m_s(zr);
+        assert!(
+            (r.launch_rad.x.cos() / cos_lim - 1.0).abs() < 1e-5,
+            "{} vs {}",
+            r.launch_rad.x.cos(),
+            cos_lim
+        );
+        assert!(r.launch_rad.x < 0.0);
+        // Beyond it: shadow, whatever the guess.
+        for x in [x_lim + 1.0, x_lim + 10.0, 2.0 * x_lim] {
+            let rcv = at(x);
+            for guess in [straight_guess(&src, &rcv), Vector2::new(0.2, 0.0)] {
+                assert!(
+                    eigenray(&m, &src, &rcv, guess).is_none(),
+                    "eigenray {:.1} m beyond the limiting ray",
+                    x - x_lim
+                );
+            }
+        }
     }
 
     #[test]
