@@ -426,8 +426,8 @@ fn adding_transient_wake_halves_the_manoeuvre_error_and_spares_the_others() {
 }
 
 #[test]
-#[ignore = "not met with pooling: LA grain top is theta3 (EF 0.196), wind-along-path \
-            second (0.138)"]
+#[ignore = "not met with pooling: LA grain top is theta3 (EF 0.209), wind-along-path \
+            second (0.129; before the shadow-boundary fixes 0.196, 0.138)"]
 fn strong_sheared_wind_ranks_the_wind_along_the_path_first() {
     let (_, o) = case("wind-refraction");
     assert_top(o, &[Variable::WindAlongPath]);
@@ -435,8 +435,9 @@ fn strong_sheared_wind_ranks_the_wind_along_the_path_first() {
 }
 
 #[test]
-#[ignore = "not met: SEL rms 5.32 -> 5.38 dB, ratio 1.01 with pooling (6.20 -> 6.51 without; \
-            model and truth disagree at the upwind shadow boundary, THEORY.md section 11)"]
+#[ignore = "not met: SEL rms 5.29 -> 5.31 dB, ratio 1.00 with pooling, after the fixes of \
+            the truth's eigenray search and the model's shadow rule (before: 5.32 -> 5.38, \
+            1.01; LA rms 7.88 -> 6.46 dB, ratio 0.82, was 8.01 -> 9.32), THEORY.md section 11"]
 fn adding_wind_refraction_halves_the_sel_error_and_spares_no_flyover() {
     let (_, o) = case("wind-refraction");
     let b = o.added.as_ref().unwrap();
