@@ -437,7 +437,11 @@ fn strong_sheared_wind_ranks_the_wind_along_the_path_first() {
 #[test]
 #[ignore = "not met: SEL rms 5.29 -> 5.31 dB, ratio 1.00 with pooling, after the fixes of \
             the truth's eigenray search and the model's shadow rule (before: 5.32 -> 5.38, \
-            1.01; LA rms 7.88 -> 6.46 dB, ratio 0.82, was 8.01 -> 9.32), THEORY.md section 11"]
+            1.01; LA rms 7.88 -> 6.46 dB, ratio 0.82, was 8.01 -> 9.32). The shadow boundaries \
+            now agree (150 m source upwind: truth 477 m, model 482 m) and the lit levels within \
+            ~1 dB short of 470 m; what is left is the shadow rule: the truth's flat 20 dB \
+            against the model's attenuation growing from 0 dB at the boundary to the 20 dB \
+            cap ~200 m beyond it (THEORY.md section 10 section 5)"]
 fn adding_wind_refraction_halves_the_sel_error_and_spares_no_flyover() {
     let (_, o) = case("wind-refraction");
     let b = o.added.as_ref().unwrap();
