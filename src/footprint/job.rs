@@ -23,7 +23,7 @@ use super::outputs::{
     GridGeometry, Metric, esri_ascii_grid, footprint_csv, geojson_contours, spectra_csv,
     time_histories_csv,
 };
-use super::predictor::{InstantKey, Predictor, Receiver};
+use super::predictor::{ConditionPooling, InstantKey, Predictor, Receiver};
 use crate::database::Database;
 use crate::database::file::{DatabaseFileError, read_database};
 use crate::effects::KeyContext;
@@ -162,6 +162,11 @@ pub struct FootprintSummary {
     pub max_epnl_db: Option<f64>,
     /// The kernel that computed the carpet: `tabulated` or `exact`.
     pub kernel: String,
+    /// How the database's hemispheres were pooled into emission conditions (cell sizes in
+    /// α_TPP deg, C_T, μ; within each flyover or across flyovers; THEORY.md section 8 §1).
+    pub condition_pooling: ConditionPooling,
+    /// Number of emission conditions (the key index's points).
+    pub emission_conditions: usize,
     /// Extrapolation statistics.
     pub coverage: CoverageSummary,
     /// Human-readable warnings.
@@ -195,6 +200,10 @@ pub struct Footprint {
     pub points: Vec<CarpetPoint>,
     /// The kernel that computed the carpet.
     pub kernel: Kernel,
+    /// The pooling of the database's hemispheres into emission conditions.
+    pub pooling: ConditionPooling,
+    /// Number of emission conditions the key index was built on.
+    pub emission_conditions: usize,
 }
 
 /// Computes the footprint of `procedure` on `db` (metrics per carpet point; EPNL when
@@ -259,6 +268,8 @@ pub fn compute_footprint(
         track,
         points: carpet.points,
         kernel: carpet.kernel,
+        pooling: predictor.pooling(),
+        emission_conditions: predictor.condition_count(),
     })
 }
 
@@ -435,6 +446,8 @@ pub fn footprint_summary(
             Kernel::Tabulated => "tabulated".into(),
             Kernel::Exact => "exact".into(),
         },
+        condition_pooling: fp.pooling,
+        emission_conditions: fp.emission_conditions,
         coverage: CoverageSummary {
             instants_outside_hull: outside.len(),
             max_key_distance: max_key,

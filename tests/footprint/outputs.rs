@@ -193,6 +193,12 @@ fn footprint_writes_every_output_and_they_parse() {
         ]
     );
     assert_eq!(s["receivers"], 99);
+    // The pooling of hemispheres into emission conditions is recorded: the default cells,
+    // and at least one and at most as many conditions as hemispheres.
+    assert_eq!(s["condition_pooling"]["alpha_deg"], 1.0);
+    assert_eq!(s["condition_pooling"]["per_flight"], true);
+    let conditions = s["emission_conditions"].as_u64().unwrap();
+    assert!(conditions >= 1 && conditions <= s["database_hemispheres"].as_u64().unwrap());
     // CSV: header + 99 rows, SEL matches the grid's value at the same point.
     let csv = std::fs::read_to_string(out.join("footprint.csv")).unwrap();
     let mut it = csv.lines();
