@@ -110,6 +110,7 @@ pub fn validate_with(
     );
     let mut summary = summary?;
     summary.comparison = comparison?;
+    summary.condition_pooling = Some(options.pooling);
     let write_err = |path: &Path, e: String| ValidationError::Write {
         path: path.to_path_buf(),
         message: e,

@@ -173,6 +173,11 @@ pub struct Summary {
     pub attribution_by_grain: Vec<GrainAttribution>,
     /// The before/after of `--versus`, if asked.
     pub comparison: Option<Comparison>,
+    /// The pooling of hemispheres into emission conditions the run's prediction core was
+    /// given (`validate --pool-cell`, `--pool-scope`; THEORY.md section 8 §1); absent in
+    /// summaries written before it was recorded.
+    #[serde(default)]
+    pub condition_pooling: Option<crate::footprint::predictor::ConditionPooling>,
 }
 
 /// The ranking of one grain.
@@ -362,5 +367,6 @@ pub fn summarise(
         attribution_top_pair: primary_attribution.top_pair.clone(),
         attribution_by_grain: by_grain,
         comparison: None,
+        condition_pooling: None,
     })
 }

@@ -81,6 +81,10 @@ fn validate_writes_summary_and_report_and_diagnose_reads_them() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["schema"], "hemiprint-validation/1");
     assert_eq!(s["flyovers_validated"], 2);
+    // The default pooling of the run is recorded (1 deg, 2e-4, 0.01, within each flyover).
+    assert_eq!(s["condition_pooling"]["alpha_deg"], 1.0);
+    assert_eq!(s["condition_pooling"]["advance_ratio"], 0.01);
+    assert_eq!(s["condition_pooling"]["per_flight"], true);
     let a = s["attribution"].as_array().unwrap();
     // Every variable but the band, which the LA grain does not have.
     assert_eq!(a.len(), 29);
