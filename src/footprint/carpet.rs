@@ -80,6 +80,7 @@ use crate::acoustics::spreading::spherical_spreading_db;
 use crate::atmosphere::{Atmosphere, Wind};
 use crate::effects::KeyedInstant;
 use crate::geometry::frames::Directivity;
+use crate::propagation::padded_levels_db;
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
@@ -575,24 +576,8 @@ fn remap_fast(
         return true;
     }
     let (below, above) = (grid.padding_below(), grid.padding_above());
-    let slope = |a: f64, b: f64| {
-        let s = b - a;
-        if s.is_finite() {
-            s.clamp(-6.0, 6.0)
-        } else {
-            0.0
-        }
-    };
-    let low = slope(levels_db[1], levels_db[0]);
-    let high = slope(levels_db[n - 2], levels_db[n - 1]);
-    s.padded.extend(
-        (0..below)
-            .rev()
-            .map(|k| (levels_db[0] + low * (k + 1) as f64) as f32),
-    );
-    s.padded.extend(levels_db.iter().map(|&l| l as f32));
     s.padded
-        .extend((0..above).map(|k| (levels_db[n - 1] + high * (k + 1) as f64) as f32));
+        .extend(padded_levels_db(levels_db, below, above).map(|l| l as f32));
     s.energies.clear();
     s.energies.resize(s.padded.len(), 0.0);
     energies_f32(&s.padded, &mut s.energies);

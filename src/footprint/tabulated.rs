@@ -27,6 +27,7 @@ use crate::acoustics::spreading::spherical_spreading_db;
 use crate::atmosphere::Atmosphere;
 use crate::effects::EffectList;
 use crate::effects::atmospheric_absorption::AbsorptionTable;
+use crate::propagation::padded_levels_db;
 use rayon::prelude::*;
 
 /// Effects [`FastTerms`] reproduces.
@@ -583,33 +584,9 @@ pub fn remap_energies_into(
         out[..n].iter_mut().for_each(|o| *o = f64::NAN);
         return;
     }
-    let slope = |a: f64, b: f64| {
-        let s = b - a;
-        if s.is_finite() {
-            s.clamp(-6.0, 6.0)
-        } else {
-            0.0
-        }
-    };
-    let low = if n > 1 {
-        slope(levels_db[1], levels_db[0])
-    } else {
-        0.0
-    };
-    let high = if n > 1 {
-        slope(levels_db[n - 2], levels_db[n - 1])
-    } else {
-        0.0
-    };
     s.padded.clear();
-    s.padded.extend(
-        (0..grid.below)
-            .rev()
-            .map(|k| levels_db[0] + low * (k + 1) as f64),
-    );
-    s.padded.extend_from_slice(levels_db);
     s.padded
-        .extend((0..grid.above).map(|k| levels_db[n - 1] + high * (k + 1) as f64));
+        .extend(padded_levels_db(levels_db, grid.below, grid.above));
     s.energies.clear();
     s.energies.extend(
         s.padded

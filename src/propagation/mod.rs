@@ -328,6 +328,46 @@ pub fn doppler_padded_grid(bands: &BandGrid) -> (BandGrid, i32, i32) {
     (grid, below, above)
 }
 
+/// The Doppler re-mapping's padded spectrum: `below` bands under the first band and
+/// `above` bands over the last, their levels extrapolated linearly in dB from the two edge
+/// bands (slope `L_edge − L_inner` limited to ±6 dB per band; flat when a neighbour is
+/// missing or the spectrum has one band), around `levels_db` itself. The padding rule of
+/// [`remap_levels_db`] (THEORY.md section 3.4), shared by the prediction's fast re-mappings.
+/// Empty for an empty spectrum.
+pub(crate) fn padded_levels_db(
+    levels_db: &[f64],
+    below: usize,
+    above: usize,
+) -> impl Iterator<Item = f64> + '_ {
+    let n = levels_db.len();
+    let slope = |inner: f64, edge: f64| {
+        let s = edge - inner;
+        if s.is_finite() {
+            s.clamp(-6.0, 6.0)
+        } else {
+            0.0
+        }
+    };
+    let (low, high) = if n > 1 {
+        (
+            slope(levels_db[1], levels_db[0]),
+            slope(levels_db[n - 2], levels_db[n - 1]),
+        )
+    } else {
+        (0.0, 0.0)
+    };
+    let (first, last) = match (levels_db.first(), levels_db.last()) {
+        (Some(&f), Some(&l)) => (f, l),
+        _ => (f64::NAN, f64::NAN),
+    };
+    let (below, above) = if n == 0 { (0, 0) } else { (below, above) };
+    (0..below)
+        .rev()
+        .map(move |k| first + low * (k + 1) as f64)
+        .chain(levels_db.iter().copied())
+        .chain((0..above).map(move |k| last + high * (k + 1) as f64))
+}
+
 /// Re-maps band levels in dB by the frequency factor `factor` with the energy-preserving
 /// band re-mapping ([`remap_band_energies`]).
 ///
@@ -341,35 +381,12 @@ pub fn remap_levels_db(levels_db: &[f64], bands: &BandGrid, factor: f64) -> Vec<
         return levels_db.to_vec();
     }
     let (grid, below, above) = doppler_padded_grid(bands);
-    // Linear extrapolation in dB of the two edge bands (slope limited to ±6 dB per band;
-    // flat when a neighbour is missing or the grid has one band).
-    let n = levels_db.len();
-    let slope = |a: f64, b: f64| {
-        let s = b - a;
-        if s.is_finite() {
-            s.clamp(-6.0, 6.0)
-        } else {
-            0.0
-        }
-    };
-    let low_slope = if n > 1 {
-        slope(levels_db[1], levels_db[0])
-    } else {
-        0.0
-    };
-    let high_slope = if n > 1 {
-        slope(levels_db[n - 2], levels_db[n - 1])
-    } else {
-        0.0
-    };
     let mut padded = Vec::with_capacity(grid.len());
-    padded.extend(
-        (0..below)
-            .rev()
-            .map(|k| levels_db[0] + low_slope * (k + 1) as f64),
-    );
-    padded.extend_from_slice(levels_db);
-    padded.extend((0..above).map(|k| levels_db[n - 1] + high_slope * (k + 1) as f64));
+    padded.extend(padded_levels_db(
+        levels_db,
+        below.max(0) as usize,
+        above.max(0) as usize,
+    ));
     let energies: Vec<f64> = padded
         .iter()
         .map(|&l| if l.is_nan() { 0.0 } else { energy_from_db(l) })
