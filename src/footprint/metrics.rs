@@ -94,39 +94,84 @@ pub fn receiver_metrics(instants: &[InstantKey], p: &ReceiverPrediction) -> Rece
         .map(|&i| p.oaspl_db[i])
         .filter(|l| !l.is_nan())
         .fold(f64::NAN, f64::max);
-    let w = sel_weights_s(&t);
-    let (mut total, mut hull, mut dir) = (0.0, 0.0, 0.0);
-    let (mut max_key, mut max_dir) = (0.0f64, 0.0f64);
-    for (k, &i) in keep.iter().enumerate() {
-        let l = la[k];
-        if !l.is_finite() {
-            continue;
-        }
-        let e = energy_from_db(l) * w[k];
-        total += e;
-        if instants[i].outside_hull {
-            hull += e;
-        }
-        if p.direction_outside[i] {
-            dir += e;
-        }
-        if e > 0.0 {
-            max_key = max_key.max(instants[i].projection_distance);
-            max_dir = max_dir.max(p.direction_distance_deg[i]);
-        }
-    }
-    let frac = |x: f64| if total > 0.0 { x / total } else { 0.0 };
+    let energies: Vec<f64> = la
+        .iter()
+        .map(|&l| {
+            if l.is_finite() {
+                energy_from_db(l)
+            } else {
+                f64::NAN
+            }
+        })
+        .collect();
+    let c = coverage(
+        instants,
+        &keep,
+        &energies,
+        &t,
+        p.direction_outside.as_slice(),
+        p.direction_distance_deg.as_slice(),
+    );
     ReceiverMetrics {
         lamax_db: lamax,
         sel_db: sel_db(&t, &la),
         sel_10db_down_db: sel_10db_down_db(&t, &la),
         oaspl_max_db: oaspl_max,
         t_lamax_s: t_lamax,
+        outside_hull_fraction: c.outside_hull_fraction,
+        outside_direction_fraction: c.outside_direction_fraction,
+        max_key_distance: c.max_key_distance,
+        max_direction_distance_deg: c.max_direction_distance_deg,
+        epnl_db: f64::NAN,
+    }
+}
+
+/// The coverage shares of one receiver (module documentation: instant `k` carries the
+/// exposure `E_k w_k` with the trapezoid weights [`sel_weights_s`] of the kept reception
+/// times `t_s`): the flagged instants' fractions of the exposure and the largest projection
+/// distances among the instants that carry energy. `energies[k]` is the A-weighted energy
+/// of kept sample `k` (non-finite: skipped); `keep[k]` its instant.
+struct Coverage {
+    outside_hull_fraction: f64,
+    outside_direction_fraction: f64,
+    max_key_distance: f64,
+    max_direction_distance_deg: f64,
+}
+
+fn coverage(
+    instants: &[InstantKey],
+    keep: &[usize],
+    energies: &[f64],
+    t_s: &[f64],
+    direction_outside: &[bool],
+    direction_distance_deg: &[f64],
+) -> Coverage {
+    let w = sel_weights_s(t_s);
+    let (mut exposure, mut hull, mut dir) = (0.0, 0.0, 0.0);
+    let (mut max_key, mut max_dir) = (0.0f64, 0.0f64);
+    for (k, &i) in keep.iter().enumerate() {
+        if !energies[k].is_finite() {
+            continue;
+        }
+        let x = energies[k] * w[k];
+        exposure += x;
+        if instants[i].outside_hull {
+            hull += x;
+        }
+        if direction_outside[i] {
+            dir += x;
+        }
+        if x > 0.0 {
+            max_key = max_key.max(instants[i].projection_distance);
+            max_dir = max_dir.max(direction_distance_deg[i]);
+        }
+    }
+    let frac = |x: f64| if exposure > 0.0 { x / exposure } else { 0.0 };
+    Coverage {
         outside_hull_fraction: frac(hull),
         outside_direction_fraction: frac(dir),
         max_key_distance: max_key,
         max_direction_distance_deg: max_dir,
-        epnl_db: f64::NAN,
     }
 }
 
@@ -235,38 +280,24 @@ pub fn receiver_metrics_from_energies(
             }
         }
     };
-    // Coverage shares.
-    let w = sel_weights_s(&t);
-    let (mut exposure, mut hull, mut dir) = (0.0, 0.0, 0.0);
-    let (mut max_key, mut max_dir) = (0.0f64, 0.0f64);
-    for (k, &i) in keep.iter().enumerate() {
-        if !e[k].is_finite() {
-            continue;
-        }
-        let x = e[k] * w[k];
-        exposure += x;
-        if instants[i].outside_hull {
-            hull += x;
-        }
-        if h.direction_outside[i] {
-            dir += x;
-        }
-        if x > 0.0 {
-            max_key = max_key.max(instants[i].projection_distance);
-            max_dir = max_dir.max(h.direction_distance_deg[i]);
-        }
-    }
-    let frac = |x: f64| if exposure > 0.0 { x / exposure } else { 0.0 };
+    let c = coverage(
+        instants,
+        &keep,
+        &e,
+        &t,
+        h.direction_outside,
+        h.direction_distance_deg,
+    );
     ReceiverMetrics {
         lamax_db: k_max.map_or(f64::NAN, |m| level_of(e[m])),
         sel_db: sel,
         sel_10db_down_db: sel10,
         oaspl_max_db: level_of(oaspl_max),
         t_lamax_s: k_max.map_or(f64::NAN, |m| t[m]),
-        outside_hull_fraction: frac(hull),
-        outside_direction_fraction: frac(dir),
-        max_key_distance: max_key,
-        max_direction_distance_deg: max_dir,
+        outside_hull_fraction: c.outside_hull_fraction,
+        outside_direction_fraction: c.outside_direction_fraction,
+        max_key_distance: c.max_key_distance,
+        max_direction_distance_deg: c.max_direction_distance_deg,
         epnl_db: f64::NAN,
     }
 }
