@@ -10,8 +10,8 @@
 //! Inputs are plain numbers; the caller computes them.
 
 use crate::report::style::{
-    FIGURE_SIZE_PX, FONT_FAMILY, HIGHLIGHT_COLOR, SECONDARY_COLOR, SERIES_COLOR, padded_range,
-    register_fonts,
+    FIGURE_SIZE_PX, FONT_FAMILY, HIGHLIGHT_COLOR, SECONDARY_COLOR, SERIES_COLOR, draw_legend,
+    padded_range, register_fonts,
 };
 use crate::report::{ReportError, fail};
 use plotters::prelude::*;
@@ -110,15 +110,7 @@ pub fn trajectory_figure(
     )
     .label("control points")
     .legend(|(x, y)| Circle::new((x + 10, y), 6, HIGHLIGHT_COLOR.filled()));
-    tryd!(
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font((FONT_FAMILY, 16))
-            .draw(),
-        f
-    );
+    tryd!(draw_legend(&mut chart, 16, None), f);
     let v = padded_range(
         path.iter()
             .chain(control_points)
@@ -296,15 +288,7 @@ pub fn vrs_figure(
             );
         }
     }
-    tryd!(
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font((FONT_FAMILY, 16))
-            .draw(),
-        f
-    );
+    tryd!(draw_legend(&mut chart, 16, None), f);
     tryd!(root.present(), f);
     Ok(())
 }

@@ -4,7 +4,7 @@
 //! Inputs are plain numbers; [`crate::footprint::job`] computes them.
 
 use crate::report::ReportError;
-use crate::report::style::{FONT_FAMILY, HIGHLIGHT_COLOR, register_fonts};
+use crate::report::style::{FONT_FAMILY, HIGHLIGHT_COLOR, draw_legend, register_fonts};
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 use std::path::Path;
@@ -122,13 +122,7 @@ pub fn footprint_map(file: &Path, map: &FootprintMap) -> Result<(), ReportError>
         .map_err(|e| fail(e.to_string()))?
         .label("microphones")
         .legend(|(x, y)| TriangleMarker::new((x + 10, y), 7, HIGHLIGHT_COLOR.filled()));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font((FONT_FAMILY, 16))
-        .draw()
+    draw_legend(&mut chart, 16, Some(SeriesLabelPosition::UpperLeft))
         .map_err(|e| fail(e.to_string()))?;
     // Colour bar.
     let mut cb = ChartBuilder::on(&bar)

@@ -4,7 +4,11 @@
 //! needs a registered font: [`register_fonts`] registers DejaVu Sans (the `dejavu` crate's
 //! embedded TTF) as the `sans-serif` family, once per process.
 
-use plotters::style::{FontStyle, RGBColor};
+use plotters::chart::{ChartContext, SeriesLabelPosition};
+use plotters::coord::CoordTranslate;
+use plotters::drawing::DrawingAreaErrorKind;
+use plotters::prelude::{BLACK, DrawingBackend, WHITE};
+use plotters::style::{Color, FontStyle, RGBColor};
 use std::sync::Once;
 
 /// The font family every figure uses.
@@ -57,4 +61,27 @@ pub fn padded_range(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
         return (lo - pad, hi + pad);
     }
     (lo - 0.05 * span, hi + 0.05 * span)
+}
+
+/// Draws the series legend of `chart` in the house style: a white box at 80 % opacity with
+/// a black border, labels in [`FONT_FAMILY`] at `font_px`; at `position`, or plotters'
+/// default place when `None`.
+pub fn draw_legend<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    font_px: u32,
+    position: Option<SeriesLabelPosition>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate,
+{
+    let mut labels = chart.configure_series_labels();
+    if let Some(p) = position {
+        labels.position(p);
+    }
+    labels
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font((FONT_FAMILY, font_px))
+        .draw()
 }

@@ -18,8 +18,8 @@
 use crate::report::ReportError;
 use crate::report::html::{HtmlFigure, HtmlTable, write_html};
 use crate::report::style::{
-    FIGURE_SIZE_PX, FONT_FAMILY, HIGHLIGHT_COLOR, SECONDARY_COLOR, SERIES_COLOR, padded_range,
-    register_fonts,
+    FIGURE_SIZE_PX, FONT_FAMILY, HIGHLIGHT_COLOR, SECONDARY_COLOR, SERIES_COLOR, draw_legend,
+    padded_range, register_fonts,
 };
 use crate::validation::attribution::CurvePoint;
 use crate::validation::loo::LooResult;
@@ -126,15 +126,7 @@ pub fn la_time_figure(file: &Path, title: &str, series: &[LaSeries]) -> Result<(
                     .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], HIGHLIGHT_COLOR))),
             f
         );
-        tryd!(
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font((FONT_FAMILY, 14))
-                .draw(),
-            f
-        );
+        tryd!(draw_legend(&mut chart, 14, None), f);
     }
     tryd!(root.present(), f);
     Ok(())
@@ -379,15 +371,7 @@ pub fn curves_figure(
             f
         );
     }
-    tryd!(
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font((FONT_FAMILY, 14))
-            .draw(),
-        f
-    );
+    tryd!(draw_legend(&mut chart, 14, None), f);
     tryd!(root.present(), f);
     Ok(())
 }
@@ -463,15 +447,7 @@ pub fn bars_figure(
         );
     }
     if series.len() > 1 {
-        tryd!(
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font((FONT_FAMILY, 14))
-                .draw(),
-            f
-        );
+        tryd!(draw_legend(&mut chart, 14, None), f);
     }
     tryd!(root.present(), f);
     Ok(())
