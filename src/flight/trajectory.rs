@@ -30,7 +30,9 @@
 //! **From a measured track** (FORMAT.md `track.csv`): positions by cubic Hermite
 //! interpolation of the measured positions and velocities, velocities and attitudes
 //! (unwrapped heading) linearly; accelerations and Euler-angle rates at each sample by the
-//! local quadratic regression of [`crate::flight::smoothing`] over ±1 s (default), then
+//! local quadratic regression of [`crate::flight::smoothing`] (default: half-window chosen
+//! per sample between 0.2 and 1.0 s by the intersection-of-confidence-intervals rule, so
+//! that steady segments keep the ±1 s noise gain and manoeuvres are not flattened), then
 //! linearly between samples. The measured attitude is kept.
 //!
 //! ```
@@ -48,7 +50,7 @@ use crate::atmosphere::{Atmosphere, Wind};
 use crate::campaign::model::TrackSample;
 use crate::flight::bezier::BSpline;
 use crate::flight::helicopter::Helicopter;
-use crate::flight::smoothing::{DEFAULT_HALF_WINDOW_S, smoothed_derivatives};
+use crate::flight::smoothing::Differentiator;
 use crate::flight::state::FlightState;
 use crate::flight::trim::{air_velocity_m_s, fuselage_attitude, trim};
 use crate::geometry::frames::Attitude;
@@ -320,17 +322,33 @@ impl Trajectory {
         })
     }
 
-    /// A trajectory from a measured track with the default differentiator half-window
-    /// ([`DEFAULT_HALF_WINDOW_S`]).
+    /// A trajectory from a measured track with the default differentiator
+    /// ([`Differentiator::default`]: local quadratic regression with the adaptive ICI
+    /// half-window, 0.2-1.0 s).
     pub fn from_track(samples: &[TrackSample]) -> Result<Trajectory, TrajectoryError> {
-        Trajectory::from_track_with_window(samples, DEFAULT_HALF_WINDOW_S)
+        Trajectory::from_track_with_differentiator(samples, &Differentiator::default())
     }
 
     /// A trajectory from a measured track, differentiating with local quadratic regression
-    /// over `±half_window_s` (module documentation).
+    /// over a fixed `±half_window_s` (module documentation).
     pub fn from_track_with_window(
         samples: &[TrackSample],
         half_window_s: f64,
+    ) -> Result<Trajectory, TrajectoryError> {
+        Trajectory::from_track_with_differentiator(
+            samples,
+            &Differentiator::Fixed {
+                half_window_s,
+                degree: 2,
+            },
+        )
+    }
+
+    /// A trajectory from a measured track, with accelerations and Euler-angle rates from
+    /// `differentiator` ([`crate::flight::smoothing`]).
+    pub fn from_track_with_differentiator(
+        samples: &[TrackSample],
+        differentiator: &Differentiator,
     ) -> Result<Trajectory, TrajectoryError> {
         if samples.len() < 2 {
             return Err(TrajectoryError::TooFewSamples {
@@ -367,7 +385,7 @@ impl Trajectory {
         }
         let derive = |series: &dyn Fn(usize) -> f64| -> Vec<f64> {
             let y: Vec<f64> = (0..t.len()).map(series).collect();
-            smoothed_derivatives(&t, &y, half_window_s)
+            differentiator.derivatives(&t, &y)
         };
         let to_vectors = |x: Vec<f64>, y: Vec<f64>, z: Vec<f64>| -> Vec<Vector3<f64>> {
             x.into_iter()
