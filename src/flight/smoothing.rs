@@ -212,7 +212,7 @@ pub fn noise_sigma(t: &[f64], y: &[f64]) -> f64 {
     let mut e: Vec<f64> = (1..n - 1)
         .filter_map(|i| {
             let span = t[i + 1] - t[i - 1];
-            if !(span > 0.0) {
+            if span.is_nan() || span <= 0.0 {
                 return None;
             }
             let a = (t[i + 1] - t[i]) / span;
@@ -307,7 +307,7 @@ fn local_fit(t: &[f64], t0: f64, degree: usize) -> LocalFit {
     let Some(z) = normal.lu().solve(&e1) else {
         return chord_fit(t);
     };
-    if !z.iter().all(|v| v.is_finite()) || !(z[1] > 0.0) {
+    if !z.iter().all(|v| v.is_finite()) || z[1] <= 0.0 {
         return chord_fit(t);
     }
     let weights: Vec<f64> = t

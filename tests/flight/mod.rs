@@ -1,6 +1,7 @@
 //! Flight mechanics (issue 3): trim against hand-derived cases, trajectories, the track
 //! differentiator, flyability, the procedure file and the examples.
 
+mod differentiator;
 mod examples;
 mod flyability;
 mod procedure;

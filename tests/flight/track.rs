@@ -15,15 +15,15 @@ use hemiprint::flight::trajectory::{Trajectory, TrajectoryError};
 use std::f64::consts::PI;
 
 /// xorshift64* with Box-Muller: a deterministic Gaussian generator for tests.
-struct Gauss(u64);
+pub(super) struct Gauss(pub(super) u64);
 impl Gauss {
-    fn uniform(&mut self) -> f64 {
+    pub(super) fn uniform(&mut self) -> f64 {
         self.0 ^= self.0 >> 12;
         self.0 ^= self.0 << 25;
         self.0 ^= self.0 >> 27;
         ((self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
     }
-    fn normal(&mut self) -> f64 {
+    pub(super) fn normal(&mut self) -> f64 {
         let (u, v) = (self.uniform(), self.uniform());
         (-2.0 * u.ln()).sqrt() * (2.0 * PI * v).cos()
     }

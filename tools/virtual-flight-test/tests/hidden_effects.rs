@@ -460,9 +460,9 @@ fn manoeuvring(r: &LooResult) -> impl Fn(&str) -> bool + '_ {
 }
 
 #[test]
-#[ignore = "not met with pooling: LA grain top is flight-path-angle (EF 0.059), alpha-tpp-rate \
-            second (0.043, names transient-wake; first at the SEL grain, 0.065); pitch rate not \
-            in the top 5 (THEORY.md section 9 §7)"]
+#[ignore = "not met with pooling: LA grain top is flight-path-angle (EF 0.049), alpha-tpp-rate \
+            second (0.039, names transient-wake); pitch rate not in the top 5 (keys from the \
+            adaptive track differentiator; THEORY.md section 9 §7)"]
 fn strong_manoeuvres_rank_pitch_rate_first() {
     let (_, o) = case("transient-wake");
     assert_top(o, &[Variable::PitchRate]);
@@ -470,10 +470,11 @@ fn strong_manoeuvres_rank_pitch_rate_first() {
 }
 
 #[test]
-#[ignore = "not met: manoeuvre SEL rms 1.37 -> 0.94 dB, ratio 0.68 (steady 1.55 -> 1.62 dB, \
-            met); the seed model's manoeuvre error is database support, not the wake: with the \
-            truth's transient wake switched off it is 1.44 dB, and the ratio of this design \
-            ranges 0.68-0.97 over spec seeds 7007-7009 (THEORY.md section 9 §7)"]
+#[ignore = "not met: manoeuvre SEL rms 1.10 -> 1.03 dB, ratio 0.94 (steady 1.44 -> 1.47 dB, \
+            met); with keys that now resolve the manoeuvre (track differentiator fixed) the seed \
+            model's manoeuvre error is below its steady error and is database support, not the \
+            wake: with the truth's transient wake switched off it is 1.33 dB; seeds 7008/7009 \
+            give 2.41 -> 2.24 and 2.09 -> 1.74 dB (THEORY.md section 9 §7)"]
 fn adding_transient_wake_halves_the_manoeuvre_error_and_spares_the_others() {
     let (_, o) = case("transient-wake");
     let b = o.added.as_ref().unwrap();
