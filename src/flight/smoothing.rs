@@ -329,7 +329,8 @@ fn local_fit(t: &[f64], t0: f64, degree: usize) -> LocalFit {
     }
 }
 
-/// The index range `[a, b)` of the samples within `±h` of each sample, widened to at least
+/// The index range `[a, b)` of the samples within `±h` (relative tolerance 1e-9) of each
+/// sample, widened to at least
 /// `min_samples` (towards the nearer neighbour) where the data allow.
 struct WindowWalker<'a> {
     t: &'a [f64],
@@ -342,8 +343,10 @@ struct WindowWalker<'a> {
 
 impl<'a> WindowWalker<'a> {
     fn new(t: &'a [f64], half_window_s: f64, min_samples: usize) -> Self {
+        // A relative tolerance keeps a sample at exactly ±h (10 Hz times are not exact
+        // binary fractions: 0.1·3 > 0.3) inside the window.
         let h = if half_window_s.is_finite() && half_window_s > 0.0 {
-            half_window_s
+            half_window_s * (1.0 + 1e-9)
         } else {
             0.0
         };

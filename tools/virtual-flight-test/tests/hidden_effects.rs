@@ -470,11 +470,11 @@ fn strong_manoeuvres_rank_pitch_rate_first() {
 }
 
 #[test]
-#[ignore = "not met: manoeuvre SEL rms 1.10 -> 1.03 dB, ratio 0.94 (steady 1.44 -> 1.47 dB, \
+#[ignore = "not met: manoeuvre SEL rms 1.12 -> 1.03 dB, ratio 0.92 (steady 1.39 -> 1.48 dB, \
             met); with keys that now resolve the manoeuvre (track differentiator fixed) the seed \
             model's manoeuvre error is below its steady error and is database support, not the \
             wake: with the truth's transient wake switched off it is 1.33 dB; seeds 7008/7009 \
-            give 2.41 -> 2.24 and 2.09 -> 1.74 dB (THEORY.md section 9 §7)"]
+            give 2.41 -> 2.25 and 2.09 -> 1.74 dB (THEORY.md section 9 §7)"]
 fn adding_transient_wake_halves_the_manoeuvre_error_and_spares_the_others() {
     let (_, o) = case("transient-wake");
     let b = o.added.as_ref().unwrap();
