@@ -474,7 +474,7 @@ fn strong_manoeuvres_rank_pitch_rate_first() {
             met); with keys that now resolve the manoeuvre (track differentiator fixed) the seed \
             model's manoeuvre error is below its steady error and is database support, not the \
             wake: with the truth's transient wake switched off it is 1.33 dB; seeds 7008/7009 \
-            give 2.41 -> 2.25 and 2.09 -> 1.74 dB (THEORY.md section 9 §7)"]
+            give 2.41 -> 2.25 and 2.05 -> 1.76 dB (THEORY.md section 9 §7)"]
 fn adding_transient_wake_halves_the_manoeuvre_error_and_spares_the_others() {
     let (_, o) = case("transient-wake");
     let b = o.added.as_ref().unwrap();
