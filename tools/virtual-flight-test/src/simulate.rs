@@ -123,9 +123,19 @@ pub struct Conditions {
     pub flight_offset_db: f64,
 }
 
-/// Draws the conditions of a flyover from the spec ranges.
+/// Draws the conditions of a flyover from the spec's `[conditions]` ranges.
 pub fn draw_conditions(spec: &CampaignSpec, rng: &mut ChaCha8Rng) -> Conditions {
-    let c = &spec.conditions;
+    draw_conditions_from(spec, &spec.conditions, rng)
+}
+
+/// Draws the conditions of a flyover from the ranges `c` (`[conditions]`, or a test day's
+/// overrides of them, [`crate::spec::Day`]); the draws are the same, in the same order,
+/// whichever ranges are given.
+pub fn draw_conditions_from(
+    spec: &CampaignSpec,
+    c: &crate::spec::Conditions,
+    rng: &mut ChaCha8Rng,
+) -> Conditions {
     let round = |x: f64, step: f64| (x / step).round() * step;
     let written = Atmosphere {
         temperature_c: round(uniform(rng, c.temperature_c), 0.1),
@@ -204,7 +214,7 @@ pub fn simulate_flyover(
     let spec = &ctx.spec;
     let truth = &spec.truth;
     let mut rng = flyover_rng(spec.seed, index as u64);
-    let cond = draw_conditions(spec, &mut rng);
+    let cond = draw_conditions_from(spec, &plan.conditions, &mut rng);
     let trim_wind = if truth.wind_trim {
         cond.wind
     } else {
@@ -630,6 +640,33 @@ mod tests {
         assert_eq!(sideslip_tail_delta_db(0.0, &e), 0.0);
         let d = sideslip_tail_delta_db(10f64.to_radians(), &e);
         assert!((d - 10.0 * 2f64.log10()).abs() < 1e-12);
+    }
+
+    /// A test day's ranges are the ones drawn from, with the same random draws: a fixed
+    /// day wind comes out as given, and every other condition is the `[conditions]` draw.
+    #[test]
+    fn a_test_day_draws_its_own_wind_and_the_same_other_conditions() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/small.toml");
+        let spec = CampaignSpec::read(&path).unwrap();
+        let day = crate::spec::Day {
+            name: "south".into(),
+            wind_speed_m_s: Some([12.0, 12.0]),
+            wind_from_deg: Some([180.0, 180.0]),
+            shear_exponent: Some([0.35, 0.35]),
+            ..Default::default()
+        };
+        let base = draw_conditions(&spec, &mut flyover_rng(spec.seed, 3));
+        let same = draw_conditions_from(&spec, &spec.conditions, &mut flyover_rng(spec.seed, 3));
+        assert_eq!(base, same);
+        let c = day.conditions(&spec.conditions);
+        let d = draw_conditions_from(&spec, &c, &mut flyover_rng(spec.seed, 3));
+        // Rounded to the written resolution (0.1 m/s, 1 deg, 0.01).
+        assert!((d.wind.speed_m_s - 12.0).abs() < 1e-9, "{:?}", d.wind);
+        assert!((d.wind.from_deg - 180.0).abs() < 1e-9, "{:?}", d.wind);
+        assert!((d.wind.shear_exponent - 0.35).abs() < 1e-9, "{:?}", d.wind);
+        assert_eq!(d.written, base.written);
+        assert_eq!(d.mass_kg, base.mass_kg);
+        assert_eq!(d.flight_offset_db, base.flight_offset_db);
     }
 
     #[test]

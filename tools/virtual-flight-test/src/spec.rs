@@ -40,6 +40,11 @@ pub struct CampaignSpec {
     /// Ranges the flights' masses, atmospheres and winds are drawn from.
     #[serde(default)]
     pub conditions: Conditions,
+    /// Test days (`[[days]]`): when present, every flyover of the families is flown on
+    /// each day, with the day's overrides of `[conditions]` (for example its wind). Empty
+    /// (the default): one set of flyovers drawn from `[conditions]`.
+    #[serde(default)]
+    pub days: Vec<Day>,
     /// Speed/accuracy trade-off of the emission field (README "Speed").
     #[serde(default)]
     pub speed: NodeTolerances,
@@ -199,6 +204,52 @@ impl Default for Conditions {
     }
 }
 
+/// A test day: the families are flown again under the day's conditions. Every key of
+/// `[conditions]` may be overridden (a range `[lo, hi]`; `[v, v]` fixes it); keys left out
+/// keep the `[conditions]` value. A campaign flown on several days with different winds
+/// lets each microphone be upwind on some flyovers and downwind on others, as flight
+/// tests repeat their runs on days of different weather.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Day {
+    /// Day name, appended to each flyover's description (`day <name>`).
+    pub name: String,
+    /// Mass range, kg.
+    pub mass_kg: Option<[f64; 2]>,
+    /// Ground temperature range, °C.
+    pub temperature_c: Option<[f64; 2]>,
+    /// Relative humidity range, %.
+    pub humidity_pct: Option<[f64; 2]>,
+    /// Temperature lapse range, K/m.
+    pub lapse_k_per_m: Option<[f64; 2]>,
+    /// Wind speed range at the reference height, m/s.
+    pub wind_speed_m_s: Option<[f64; 2]>,
+    /// Range of the direction the wind blows from, degrees clockwise from north.
+    pub wind_from_deg: Option<[f64; 2]>,
+    /// Wind reference height, m.
+    pub wind_reference_height_m: Option<f64>,
+    /// Wind shear exponent range.
+    pub shear_exponent: Option<[f64; 2]>,
+}
+
+impl Day {
+    /// `base` with this day's overrides.
+    pub fn conditions(&self, base: &Conditions) -> Conditions {
+        Conditions {
+            mass_kg: self.mass_kg.unwrap_or(base.mass_kg),
+            temperature_c: self.temperature_c.unwrap_or(base.temperature_c),
+            humidity_pct: self.humidity_pct.unwrap_or(base.humidity_pct),
+            lapse_k_per_m: self.lapse_k_per_m.unwrap_or(base.lapse_k_per_m),
+            wind_speed_m_s: self.wind_speed_m_s.unwrap_or(base.wind_speed_m_s),
+            wind_from_deg: self.wind_from_deg.unwrap_or(base.wind_from_deg),
+            wind_reference_height_m: self
+                .wind_reference_height_m
+                .unwrap_or(base.wind_reference_height_m),
+            shear_exponent: self.shear_exponent.unwrap_or(base.shear_exponent),
+        }
+    }
+}
+
 /// A family of flyovers: the cartesian product of its lists.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -252,6 +303,8 @@ pub struct FlyoverPlan {
     pub description: String,
     /// Kinematics.
     pub path: PathSpec,
+    /// The ranges its conditions are drawn from: `[conditions]`, or its test day's.
+    pub conditions: Conditions,
 }
 
 /// Why a spec cannot be used.
@@ -325,6 +378,14 @@ impl CampaignSpec {
         if self.families.is_empty() {
             return Err("no [[families]]".into());
         }
+        for (i, d) in self.days.iter().enumerate() {
+            if d.name.trim().is_empty() {
+                return Err(format!("days[{i}]: empty name"));
+            }
+            if self.days[..i].iter().any(|e| e.name == d.name) {
+                return Err(format!("days[{i}]: name {:?} used twice", d.name));
+            }
+        }
         for f in &self.families {
             if f.speeds_m_s.iter().any(|v| !(*v >= 15.0 && *v <= 85.0)) {
                 return Err(format!("family {}: speeds must be 15..85 m/s", f.name));
@@ -354,9 +415,34 @@ impl CampaignSpec {
         Ok(())
     }
 
-    /// The flyovers in order, with ids `F001`, `F002`, ...
+    /// The flyovers in order, with ids `F001`, `F002`, ...: the families' flyovers, once
+    /// without `[[days]]`, else once per day (day by day, in the order of the spec).
     pub fn plans(&self) -> Vec<FlyoverPlan> {
         let mut plans = Vec::new();
+        if self.days.is_empty() {
+            self.push_plans(&mut plans, None);
+        } else {
+            for day in &self.days {
+                self.push_plans(&mut plans, Some(day));
+            }
+        }
+        plans
+    }
+
+    /// The families' flyovers under `[conditions]`, ignoring `[[days]]` (tests).
+    #[cfg(test)]
+    fn plans_without_days(&self) -> Vec<FlyoverPlan> {
+        let mut plans = Vec::new();
+        self.push_plans(&mut plans, None);
+        plans
+    }
+
+    /// Appends the families' flyovers under `day`'s conditions (`[conditions]` if none).
+    fn push_plans(&self, plans: &mut Vec<FlyoverPlan>, day: Option<&Day>) {
+        let conditions = day.map_or_else(
+            || self.conditions.clone(),
+            |d| d.conditions(&self.conditions),
+        );
         for f in &self.families {
             let manoeuvres: Vec<Option<Manoeuvre>> = if f.manoeuvres.is_empty() {
                 vec![None]
@@ -371,9 +457,12 @@ impl CampaignSpec {
                                 for &offset in &f.lateral_offsets_m {
                                     for m in &manoeuvres {
                                         let id = format!("F{:03}", plans.len() + 1);
-                                        let description = describe(
+                                        let mut description = describe(
                                             &f.name, speed, gamma, accel, height, heading, m,
                                         );
+                                        if let Some(d) = day {
+                                            description.push_str(&format!(" day {}", d.name));
+                                        }
                                         plans.push(FlyoverPlan {
                                             id,
                                             description,
@@ -387,6 +476,7 @@ impl CampaignSpec {
                                                 half_length_m: f.half_length_m,
                                                 manoeuvre: *m,
                                             },
+                                            conditions: conditions.clone(),
                                         });
                                     }
                                 }
@@ -396,7 +486,6 @@ impl CampaignSpec {
                 }
             }
         }
-        plans
     }
 }
 
@@ -422,4 +511,97 @@ fn describe(
         None => {}
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const BASE: &str = r#"
+name = "days"
+seed = 1
+[microphones]
+layout = "pave"
+count = 3
+[conditions]
+mass_kg = [2700.0, 2700.0]
+wind_speed_m_s = [4.0, 6.0]
+wind_from_deg = [10.0, 20.0]
+[[families]]
+name = "level"
+speeds_m_s = [50.0, 60.0]
+headings_deg = [90.0, 270.0]
+"#;
+
+    fn parse(extra: &str) -> Result<CampaignSpec, String> {
+        let s: CampaignSpec =
+            toml::from_str(&format!("{BASE}{extra}")).map_err(|e| e.to_string())?;
+        s.check()?;
+        Ok(s)
+    }
+
+    #[test]
+    fn without_days_every_plan_draws_from_the_conditions() {
+        let s = parse("").unwrap();
+        let p = s.plans();
+        assert_eq!(p.len(), 4);
+        assert!(p.iter().all(|p| p.conditions == s.conditions));
+        assert!(p.iter().all(|p| !p.description.contains(" day ")));
+        assert_eq!(p[3].id, "F004");
+    }
+
+    #[test]
+    fn each_day_flies_every_family_with_its_overrides() {
+        let s = parse(
+            r#"
+[[days]]
+name = "north"
+wind_from_deg = [0.0, 0.0]
+wind_speed_m_s = [12.0, 12.0]
+[[days]]
+name = "south"
+wind_from_deg = [180.0, 180.0]
+"#,
+        )
+        .unwrap();
+        let p = s.plans();
+        assert_eq!(p.len(), 8);
+        let ids: Vec<&str> = p.iter().map(|p| p.id.as_str()).collect();
+        assert_eq!(
+            ids,
+            [
+                "F001", "F002", "F003", "F004", "F005", "F006", "F007", "F008"
+            ]
+        );
+        for (i, plan) in p.iter().enumerate() {
+            // Day by day, the families' flyovers in the order they have without days.
+            let plain = &s.plans_without_days()[i % 4];
+            assert_eq!(plan.path, plain.path);
+            assert!(plan.description.starts_with("level "));
+            let (day, from, speed) = if i < 4 {
+                ("north", [0.0, 0.0], [12.0, 12.0])
+            } else {
+                ("south", [180.0, 180.0], [4.0, 6.0])
+            };
+            assert_eq!(plan.description, format!("{} day {day}", plain.description));
+            assert_eq!(plan.conditions.wind_from_deg, from);
+            assert_eq!(plan.conditions.wind_speed_m_s, speed);
+            // Keys a day leaves out keep the [conditions] value.
+            assert_eq!(plan.conditions.mass_kg, [2700.0, 2700.0]);
+            assert_eq!(plan.conditions.shear_exponent, s.conditions.shear_exponent);
+        }
+    }
+
+    #[test]
+    fn days_reject_unknown_keys_and_repeated_or_empty_names() {
+        assert!(parse("[[days]]\nname = \"a\"\nwind_direction = [0.0, 0.0]\n").is_err());
+        let twice = parse("[[days]]\nname = \"a\"\n[[days]]\nname = \"a\"\n");
+        assert!(twice.unwrap_err().contains("used twice"));
+        assert!(
+            parse("[[days]]\nname = \" \"\n")
+                .unwrap_err()
+                .contains("empty name")
+        );
+        assert!(parse("[[days]]\nname = \"a\"\n").is_ok());
+    }
 }
