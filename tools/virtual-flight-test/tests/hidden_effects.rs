@@ -532,14 +532,14 @@ fn per_flyover_sel(o: &Outcome) -> Vec<(String, f64, f64)> {
 /// Every flyover is affected (the whole campaign flies in the sheared wind); none may
 /// worsen by more than 0.1 dB. Not met on the two-day campaign at its seed: F010 (a
 /// descent, heading 90, 20 m offset, north day) goes 2.82 -> 5.46 dB; its base is the
-/// lowest of the campaign (its siblings 4.3-15.0 dB), and with the effect it ends at the
-/// level of the other descents (5.2-7.2 dB): the model's shadow-rule remainder at the far
+/// lowest of the campaign (the other descents 4.3-15.0 dB), and with the effect it ends
+/// within the other descents' 3.1-7.2 dB: the model's shadow-rule remainder at the far
 /// upwind microphones. The other 23 improve by 1.2-9.2 dB. Seed-dependent: met at seed
 /// 7007 (worst +0.09 dB), not at 7008 (F020 1.43 -> 2.02 dB). On the former one-day
 /// campaign every flyover improved (F012 6.69 -> 6.15 dB).
 #[test]
 #[ignore = "not met on the two-day campaign (seed 7006): F010 2.82 -> 5.46 dB, a base the \
-            lowest of the campaign, ending at the other descents' 5.2-7.2 dB; 23 of 24 improve \
+            lowest of the campaign, ending within the other descents' 3.1-7.2 dB; 23 of 24 improve \
             by 1.2-9.2 dB; met at spec seed 7007 (worst +0.09 dB), not at 7008 (F020 +0.59 dB)"]
 fn adding_wind_refraction_spares_every_flyover() {
     let (_, o) = case("wind-refraction");
@@ -552,7 +552,7 @@ fn adding_wind_refraction_spares_every_flyover() {
 /// truth's refraction against a floor of 1.46 dB with it off (same spec and seed). Adding
 /// the effect: SEL rms 9.49 -> 4.12 dB, ratio 0.43 (LAmax 10.46 -> 4.26, LA 8.33 -> 4.21;
 /// spec seeds 7007 and 7008: 0.41 and 0.44). What is left (mean SEL error per microphone,
-/// printed): +3.7 to +4.7 dB at the 600-1100 m microphones (upwind on one day of two:
+/// printed): +3.1 to +4.7 dB at the 600-1100 m microphones (upwind on one day of two:
 /// the difference of the model's and the truth's shadow rules, THEORY.md section 10 §5),
 /// every microphone within 400 m between -1.2 and +0.1 dB.
 #[test]
