@@ -130,21 +130,23 @@ pub fn draw_conditions(spec: &CampaignSpec, rng: &mut ChaCha8Rng) -> Conditions 
 
 /// Draws the conditions of a flyover from the ranges `c` (`[conditions]`, or a test day's
 /// overrides of them, [`crate::spec::Day`]); the draws are the same, in the same order,
-/// whichever ranges are given.
+/// whichever ranges are given. The pressure is `101.325 + 1.0 N(0, 1)` kPa unless
+/// `c.pressure_kpa` gives a range; then it is drawn from that range with one more uniform
+/// deviate taken after all the others, so every other condition is still the same draw.
 pub fn draw_conditions_from(
     spec: &CampaignSpec,
     c: &crate::spec::Conditions,
     rng: &mut ChaCha8Rng,
 ) -> Conditions {
     let round = |x: f64, step: f64| (x / step).round() * step;
-    let written = Atmosphere {
+    let mut written = Atmosphere {
         temperature_c: round(uniform(rng, c.temperature_c), 0.1),
         relative_humidity_pct: round(uniform(rng, c.humidity_pct), 0.1),
         pressure_kpa: round(101.325 + 1.0 * normal(rng), 0.001),
         temperature_lapse_k_per_m: round(uniform(rng, c.lapse_k_per_m), 0.0001),
     };
     let drift = spec.truth.humidity_drift_pct * normal(rng);
-    let truth = Atmosphere {
+    let mut truth = Atmosphere {
         relative_humidity_pct: (written.relative_humidity_pct + drift).clamp(5.0, 100.0),
         ..written
     };
@@ -154,12 +156,18 @@ pub fn draw_conditions_from(
         reference_height_m: c.wind_reference_height_m,
         shear_exponent: round(uniform(rng, c.shear_exponent), 0.01),
     };
+    let mass_kg = round(uniform(rng, c.mass_kg), 1.0);
+    let flight_offset_db = spec.realism.flight_scatter_db * normal(rng);
+    if let Some(range) = c.pressure_kpa {
+        written.pressure_kpa = round(uniform(rng, range), 0.001);
+        truth.pressure_kpa = written.pressure_kpa;
+    }
     Conditions {
-        mass_kg: round(uniform(rng, c.mass_kg), 1.0),
+        mass_kg,
         written,
         truth,
         wind,
-        flight_offset_db: spec.realism.flight_scatter_db * normal(rng),
+        flight_offset_db,
     }
 }
 
@@ -667,6 +675,41 @@ mod tests {
         assert_eq!(d.written, base.written);
         assert_eq!(d.mass_kg, base.mass_kg);
         assert_eq!(d.flight_offset_db, base.flight_offset_db);
+    }
+
+    /// A pressure range replaces the per-flight normal draw (101.325 ± 1 kPa) and leaves
+    /// every other condition the same draw.
+    #[test]
+    fn a_pressure_range_fixes_the_pressure_and_keeps_the_other_draws() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/small.toml");
+        let spec = CampaignSpec::read(&path).unwrap();
+        let base = draw_conditions(&spec, &mut flyover_rng(spec.seed, 5));
+        let c = crate::spec::Conditions {
+            pressure_kpa: Some([100.5, 100.5]),
+            ..spec.conditions.clone()
+        };
+        let d = draw_conditions_from(&spec, &c, &mut flyover_rng(spec.seed, 5));
+        assert!(
+            (d.written.pressure_kpa - 100.5).abs() < 1e-9,
+            "{:?}",
+            d.written
+        );
+        assert_eq!(d.truth.pressure_kpa, d.written.pressure_kpa);
+        assert_ne!(base.written.pressure_kpa, d.written.pressure_kpa);
+        let same = |a: &Atmosphere, b: &Atmosphere| {
+            (
+                a.temperature_c,
+                a.relative_humidity_pct,
+                a.temperature_lapse_k_per_m,
+            ) == (
+                b.temperature_c,
+                b.relative_humidity_pct,
+                b.temperature_lapse_k_per_m,
+            )
+        };
+        assert!(same(&base.written, &d.written) && same(&base.truth, &d.truth));
+        assert_eq!((base.wind, base.mass_kg), (d.wind, d.mass_kg));
+        assert_eq!(base.flight_offset_db, d.flight_offset_db);
     }
 
     #[test]

@@ -187,6 +187,9 @@ pub struct Conditions {
     pub wind_reference_height_m: f64,
     /// Wind shear exponent range.
     pub shear_exponent: [f64; 2],
+    /// Station pressure range, kPa; absent (the default): drawn per flight as
+    /// `101.325 + 1.0 N(0, 1)` kPa. A test day's weather has one pressure (`[v, v]`).
+    pub pressure_kpa: Option<[f64; 2]>,
 }
 
 impl Default for Conditions {
@@ -200,6 +203,7 @@ impl Default for Conditions {
             wind_from_deg: [0.0, 360.0],
             wind_reference_height_m: 10.0,
             shear_exponent: [0.1, 0.2],
+            pressure_kpa: None,
         }
     }
 }
@@ -230,6 +234,8 @@ pub struct Day {
     pub wind_reference_height_m: Option<f64>,
     /// Wind shear exponent range.
     pub shear_exponent: Option<[f64; 2]>,
+    /// Station pressure range, kPa.
+    pub pressure_kpa: Option<[f64; 2]>,
 }
 
 impl Day {
@@ -246,6 +252,7 @@ impl Day {
                 .wind_reference_height_m
                 .unwrap_or(base.wind_reference_height_m),
             shear_exponent: self.shear_exponent.unwrap_or(base.shear_exponent),
+            pressure_kpa: self.pressure_kpa.or(base.pressure_kpa),
         }
     }
 }
@@ -378,7 +385,20 @@ impl CampaignSpec {
         if self.families.is_empty() {
             return Err("no [[families]]".into());
         }
+        let pressure_ok = |p: Option<[f64; 2]>| {
+            p.is_none_or(|[lo, hi]| (50.0..=110.0).contains(&lo) && (lo..=110.0).contains(&hi))
+        };
+        if !pressure_ok(self.conditions.pressure_kpa) {
+            return Err(
+                "conditions.pressure_kpa must be [lo, hi] with 50 <= lo <= hi <= 110".into(),
+            );
+        }
         for (i, d) in self.days.iter().enumerate() {
+            if !pressure_ok(d.pressure_kpa) {
+                return Err(format!(
+                    "days[{i}].pressure_kpa must be [lo, hi] with 50 <= lo <= hi <= 110"
+                ));
+            }
             if d.name.trim().is_empty() {
                 return Err(format!("days[{i}]: empty name"));
             }
@@ -558,6 +578,7 @@ headings_deg = [90.0, 270.0]
 name = "north"
 wind_from_deg = [0.0, 0.0]
 wind_speed_m_s = [12.0, 12.0]
+pressure_kpa = [101.0, 101.0]
 [[days]]
 name = "south"
 wind_from_deg = [180.0, 180.0]
@@ -578,14 +599,15 @@ wind_from_deg = [180.0, 180.0]
             let plain = &s.plans_without_days()[i % 4];
             assert_eq!(plan.path, plain.path);
             assert!(plan.description.starts_with("level "));
-            let (day, from, speed) = if i < 4 {
-                ("north", [0.0, 0.0], [12.0, 12.0])
+            let (day, from, speed, pressure) = if i < 4 {
+                ("north", [0.0, 0.0], [12.0, 12.0], Some([101.0, 101.0]))
             } else {
-                ("south", [180.0, 180.0], [4.0, 6.0])
+                ("south", [180.0, 180.0], [4.0, 6.0], None)
             };
             assert_eq!(plan.description, format!("{} day {day}", plain.description));
             assert_eq!(plan.conditions.wind_from_deg, from);
             assert_eq!(plan.conditions.wind_speed_m_s, speed);
+            assert_eq!(plan.conditions.pressure_kpa, pressure);
             // Keys a day leaves out keep the [conditions] value.
             assert_eq!(plan.conditions.mass_kg, [2700.0, 2700.0]);
             assert_eq!(plan.conditions.shear_exponent, s.conditions.shear_exponent);
@@ -603,5 +625,7 @@ wind_from_deg = [180.0, 180.0]
                 .contains("empty name")
         );
         assert!(parse("[[days]]\nname = \"a\"\n").is_ok());
+        let p = parse("[[days]]\nname = \"a\"\npressure_kpa = [101.0, 100.0]\n");
+        assert!(p.unwrap_err().contains("pressure_kpa"));
     }
 }

@@ -490,12 +490,13 @@ fn adding_transient_wake_halves_the_manoeuvre_error_and_spares_the_others() {
 
 /// Two test days with the same strong sheared wind from opposite sides of the track
 /// (12 m/s at 10 m, shear 0.35, from the north on one day and from the south on the other,
-/// across the east-west tracks): each microphone is upwind on half the flyovers and
-/// downwind on the others, so its id is no proxy for its refraction, and the wind along
-/// the path ranks first at the LA grain (measured EF 0.337 = 4.59 dB rms, permutation
-/// -0.000; microphone 0.192, theta3 0.147) and at the SEL grain (0.474 = 5.99 dB; distance
-/// 0.414), and names wind-refraction. On the former one-day campaign the microphone id
-/// came first (LA 0.585, wind along the path 0.384; THEORY.md section 12).
+/// across the east-west tracks; each day its own pressure): each microphone is upwind on
+/// half the flyovers and downwind on the others, so its id is no proxy for its refraction,
+/// and the wind along the path ranks first at the LA grain (measured EF 0.424 = 6.11 dB
+/// rms, permutation -0.000; microphone 0.219, theta3 0.151) and at the SEL grain (0.660 =
+/// 7.91 dB; distance 0.519), and names wind-refraction (spec seeds 7007 / 7008: LA 0.430 /
+/// 0.434, SEL 0.661 / 0.660). On the former one-day campaign the microphone id came first
+/// (LA 0.585, wind along the path 0.384; THEORY.md section 12).
 #[test]
 fn strong_sheared_wind_ranks_the_wind_along_the_path_first() {
     let (_, o) = case("wind-refraction");
@@ -530,17 +531,12 @@ fn per_flyover_sel(o: &Outcome) -> Vec<(String, f64, f64)> {
 }
 
 /// Every flyover is affected (the whole campaign flies in the sheared wind); none may
-/// worsen by more than 0.1 dB. Not met on the two-day campaign at its seed: F010 (a
-/// descent, heading 90, 20 m offset, north day) goes 2.82 -> 5.46 dB; its base is the
-/// lowest of the campaign (the other descents 4.3-15.0 dB), and with the effect it ends
-/// within the other descents' 3.1-7.2 dB: the model's shadow-rule remainder at the far
-/// upwind microphones. The other 23 improve by 1.2-9.2 dB. Seed-dependent: met at seed
-/// 7007 (worst +0.09 dB), not at 7008 (F020 1.43 -> 2.02 dB). On the former one-day
-/// campaign every flyover improved (F012 6.69 -> 6.15 dB).
+/// worsen by more than 0.1 dB. Measured: every flyover improves, by 4.50 dB (F001, 8.63 ->
+/// 4.12 dB) to 9.41 dB (F018, 11.87 -> 2.46); at spec seeds 7007 / 7008 by at least 2.84 /
+/// 4.69 dB. With the per-flight pressure draw instead of one pressure per day F010 worsened
+/// 2.82 -> 5.46 dB (a base made lucky by the interpolation between twins whose thrust
+/// coefficients the pressure scattered; THEORY.md section 12).
 #[test]
-#[ignore = "not met on the two-day campaign (seed 7006): F010 2.82 -> 5.46 dB, a base the \
-            lowest of the campaign, ending within the other descents' 3.1-7.2 dB; 23 of 24 improve \
-            by 1.2-9.2 dB; met at spec seed 7007 (worst +0.09 dB), not at 7008 (F020 +0.59 dB)"]
 fn adding_wind_refraction_spares_every_flyover() {
     let (_, o) = case("wind-refraction");
     for (id, before, after) in per_flyover_sel(o) {
@@ -548,13 +544,14 @@ fn adding_wind_refraction_spares_every_flyover() {
     }
 }
 
-/// The ratio is over all flyovers. The campaign's SEL error is refraction: 9.49 dB with the
-/// truth's refraction against a floor of 1.46 dB with it off (same spec and seed). Adding
-/// the effect: SEL rms 9.49 -> 4.12 dB, ratio 0.43 (LAmax 10.46 -> 4.26, LA 8.33 -> 4.21;
-/// spec seeds 7007 and 7008: 0.41 and 0.44). What is left (mean SEL error per microphone,
-/// printed): +3.1 to +4.7 dB at the 600-1100 m microphones (upwind on one day of two:
-/// the difference of the model's and the truth's shadow rules, THEORY.md section 10 §5),
-/// every microphone within 400 m between -1.2 and +0.1 dB.
+/// The ratio is over all flyovers. The campaign's SEL error is refraction: 11.08 dB with
+/// the truth's refraction against a floor of 1.91 dB with it off (same spec and seed).
+/// Adding the effect: SEL rms 11.08 -> 4.45 dB, ratio 0.40 (LAmax 12.35 -> 5.03, LA 9.92 ->
+/// 4.66; spec seeds 7007 and 7008: 11.09 -> 4.44 and 11.45 -> 4.58, both 0.40). What is
+/// left (mean SEL error per microphone, printed): +4.0 to +5.2 dB at the 600-1100 m
+/// microphones (upwind on one day of two: the difference of the model's and the truth's
+/// shadow rules, THEORY.md section 10 §5), every microphone within 400 m between -1.0 and
+/// +0.5 dB.
 #[test]
 fn adding_wind_refraction_halves_the_sel_error() {
     let (_, o) = case("wind-refraction");
