@@ -489,19 +489,30 @@ fn adding_transient_wake_halves_the_manoeuvre_error_and_spares_the_others() {
     assert!(after <= before + 0.1, "steady {before:.2} -> {after:.2} dB");
 }
 
-/// One test day (12 m/s from the north, shear 0.35, across the east-west tracks): the
-/// microphone id, which fixes each microphone's side and distance in the one wind, absorbs
-/// the refraction pattern, and the wind along the path comes second at every grain.
+/// Two test days with the same strong sheared wind from opposite sides of the track
+/// (12 m/s at 10 m, shear 0.35, from the north on one day and from the south on the other,
+/// across the east-west tracks; each day its own pressure): each microphone is upwind on
+/// half the flyovers and downwind on the others, so its id is no proxy for its refraction,
+/// and the wind along the path ranks first at the LA grain (measured EF 0.424 = 6.11 dB
+/// rms, permutation -0.000; microphone 0.219, theta3 0.151) and at the SEL grain (0.660 =
+/// 7.91 dB; distance 0.519), and names wind-refraction (spec seeds 7007 / 7008: LA 0.430 /
+/// 0.434, SEL 0.661 / 0.660). On the former one-day campaign the microphone id came first
+/// (LA 0.585, wind along the path 0.384; THEORY.md section 12).
 #[test]
-#[ignore = "not met with pooling (truth's residue-series shadow): LA grain top is microphone \
-            (EF 0.585, no catalog effect), wind-along-path second (0.384, names \
-            wind-refraction); SEL grain microphone 0.738, wind-along-path 0.505 (with the \
-            truth's former flat 20 dB shadow: LA 0.523 / 0.372, SEL 0.712 / 0.487; unchanged \
-            with the model's near-ground shadow radius)"]
 fn strong_sheared_wind_ranks_the_wind_along_the_path_first() {
     let (_, o) = case("wind-refraction");
     assert_top(o, &[Variable::WindAlongPath]);
     assert_names(o, "wind-refraction");
+    let top = &o.attribution.ranking[0];
+    assert!(top.explained_rms_db >= 0.5, "{top:?}");
+    let sel = attribute(&o.base.table, Grain::Sel, &AttributionOptions::default()).unwrap();
+    let first = &sel.ranking[0];
+    assert_eq!(
+        first.variable_id,
+        Variable::WindAlongPath,
+        "SEL grain: {first:?}"
+    );
+    assert!(first.significant, "SEL grain: {first:?}");
 }
 
 /// SEL rms of every flyover with the effect added, against without, printed.
@@ -521,11 +532,11 @@ fn per_flyover_sel(o: &Outcome) -> Vec<(String, f64, f64)> {
 }
 
 /// Every flyover is affected (the whole campaign flies in the sheared wind); none may
-/// worsen by more than 0.1 dB. Measured with the truth's residue-series shadow (rays.rs)
-/// and the model's near-ground shadow radius (THEORY.md section 10 §5): every flyover
-/// improves, F012 (a descent) 6.69 -> 6.15 dB, F010 7.78 -> 5.53, F009 9.62 -> 5.55, the
-/// others 10.3-13.7 -> 2.1-5.3 dB. With the model's former mean-gradient radius F012
-/// worsened (6.69 -> 7.92 dB).
+/// worsen by more than 0.1 dB. Measured: every flyover improves, by 4.50 dB (F001, 8.63 ->
+/// 4.12 dB) to 9.41 dB (F018, 11.87 -> 2.46); at spec seeds 7007 / 7008 by at least 2.84 /
+/// 4.69 dB. With the per-flight pressure draw instead of one pressure per day F010 worsened
+/// 2.82 -> 5.46 dB (a base made lucky by the interpolation between twins whose thrust
+/// coefficients the pressure scattered; THEORY.md section 12).
 #[test]
 fn adding_wind_refraction_spares_every_flyover() {
     let (_, o) = case("wind-refraction");
@@ -534,16 +545,14 @@ fn adding_wind_refraction_spares_every_flyover() {
     }
 }
 
-/// The ratio is over all flyovers. The campaign's SEL error is refraction: 10.92 dB with the
-/// truth's refraction against a floor of 1.76 dB with it off (same spec and seed). With
-/// the model's near-ground shadow radius (THEORY.md section 10 §5; first mode, 0 dB at the
-/// boundary, 20 dB cap) SEL rms 10.92 -> 4.32 dB, ratio 0.40 (LAmax 11.73 -> 4.49, LA
-/// 9.38 -> 4.48). With the former mean-gradient radius (≈ 2 km) the attenuation grew too
-/// slowly past the boundary: 10.92 -> 6.60, ratio 0.60, the upwind 600 m microphones +19 dB.
-/// What is left (mean SEL error per microphone, printed): the upwind 600 m pair +8.2 / +9.0
-/// dB (was +19.0 / +19.4), 850 m +7.4 / +7.7 (was +10.2 / +8.9), 1100 m +6.7 / +7.2 (was
-/// +7.0 / +6.5), every other microphone within ±1.4 dB: deep in the shadow both rules are
-/// saturated, and the model's 20 dB cap against the truth's 25 dB is what remains there.
+/// The ratio is over all flyovers. The campaign's SEL error is refraction: 11.08 dB with
+/// the truth's refraction against a floor of 1.91 dB with it off (same spec and seed).
+/// Adding the effect: SEL rms 11.08 -> 4.45 dB, ratio 0.40 (LAmax 12.35 -> 5.03, LA 9.92 ->
+/// 4.66; spec seeds 7007 and 7008: 11.09 -> 4.44 and 11.45 -> 4.58, both 0.40). What is
+/// left (mean SEL error per microphone, printed): +4.0 to +5.2 dB at the 600-1100 m
+/// microphones (upwind on one day of two: the difference of the model's and the truth's
+/// shadow rules, THEORY.md section 10 §5), every microphone within 400 m between -1.0 and
+/// +0.5 dB.
 #[test]
 fn adding_wind_refraction_halves_the_sel_error() {
     let (_, o) = case("wind-refraction");
