@@ -493,10 +493,10 @@ fn adding_transient_wake_halves_the_manoeuvre_error_and_spares_the_others() {
 /// (12 m/s at 10 m, shear 0.35, from the north on one day and from the south on the other,
 /// across the east-west tracks; each day its own pressure): each microphone is upwind on
 /// half the flyovers and downwind on the others, so its id is no proxy for its refraction,
-/// and the wind along the path ranks first at the LA grain (measured EF 0.424 = 6.11 dB
-/// rms, permutation -0.000; microphone 0.219, theta3 0.151) and at the SEL grain (0.660 =
-/// 7.91 dB; distance 0.519), and names wind-refraction (spec seeds 7007 / 7008: LA 0.430 /
-/// 0.434, SEL 0.661 / 0.660). On the former one-day campaign the microphone id came first
+/// and the wind along the path ranks first at the LA grain (measured EF 0.436 = 6.27 dB
+/// rms, permutation -0.000; microphone 0.228, theta3 0.157) and at the SEL grain (0.658 =
+/// 7.97 dB), and names wind-refraction (spec seeds 7007 / 7008, measured with the former
+/// fixed ±1 s track differentiator: LA 0.430 / 0.434, SEL 0.661 / 0.660). On the former one-day campaign the microphone id came first
 /// (LA 0.585, wind along the path 0.384; THEORY.md section 12).
 #[test]
 fn strong_sheared_wind_ranks_the_wind_along_the_path_first() {
@@ -532,9 +532,9 @@ fn per_flyover_sel(o: &Outcome) -> Vec<(String, f64, f64)> {
 }
 
 /// Every flyover is affected (the whole campaign flies in the sheared wind); none may
-/// worsen by more than 0.1 dB. Measured: every flyover improves, by 4.50 dB (F001, 8.63 ->
-/// 4.12 dB) to 9.41 dB (F018, 11.87 -> 2.46); at spec seeds 7007 / 7008 by at least 2.84 /
-/// 4.69 dB. With the per-flight pressure draw instead of one pressure per day F010 worsened
+/// worsen by more than 0.1 dB. Measured: every flyover improves, by 4.51 dB (F001, 8.63 ->
+/// 4.12 dB) to 9.74 dB (F019, 11.91 -> 2.17); at spec seeds 7007 / 7008 (former fixed ±1 s
+/// track differentiator) by at least 2.84 / 4.69 dB. With the per-flight pressure draw instead of one pressure per day F010 worsened
 /// 2.82 -> 5.46 dB (a base made lucky by the interpolation between twins whose thrust
 /// coefficients the pressure scattered; THEORY.md section 12).
 #[test]
@@ -545,9 +545,9 @@ fn adding_wind_refraction_spares_every_flyover() {
     }
 }
 
-/// The ratio is over all flyovers. The campaign's SEL error is refraction: 11.08 dB with
+/// The ratio is over all flyovers. The campaign's SEL error is refraction: 11.18 dB with
 /// the truth's refraction against a floor of 1.91 dB with it off (same spec and seed).
-/// Adding the effect: SEL rms 11.08 -> 4.45 dB, ratio 0.40 (LAmax 12.35 -> 5.03, LA 9.92 ->
+/// Adding the effect: SEL rms 11.18 -> 4.45 dB, ratio 0.40 (LAmax 12.36 -> 5.03, LA 10.07 ->
 /// 4.66; spec seeds 7007 and 7008: 11.09 -> 4.44 and 11.45 -> 4.58, both 0.40). What is
 /// left (mean SEL error per microphone, printed): +4.0 to +5.2 dB at the 600-1100 m
 /// microphones (upwind on one day of two: the difference of the model's and the truth's
