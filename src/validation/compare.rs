@@ -136,8 +136,11 @@ pub fn compare(
             ))
         })
         .collect();
-    let rb = attribute(&tb, grain, options)?;
-    let ra = attribute(&ta, grain, options)?;
+    let (rb, ra) = rayon::join(
+        || attribute(&tb, grain, options),
+        || attribute(&ta, grain, options),
+    );
+    let (rb, ra) = (rb?, ra?);
     let per_top_variable = rb
         .ranking
         .iter()

@@ -17,6 +17,7 @@ use super::residuals::{
     grouped_statistics,
 };
 use crate::effects::Variable;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// The schema identifier written in every summary.
@@ -338,11 +339,22 @@ pub fn summarise(
     options: &AttributionOptions,
 ) -> Result<Summary, ValidationError> {
     let table = &result.table;
-    let primary_attribution = attribute(table, primary, options)?;
-    let by_grain = Grain::ALL
-        .iter()
-        .filter(|&&g| g != primary)
-        .filter_map(|&g| attribute(table, g, options).ok())
+    // Every grain's attribution is sequential and independent of the others: computed in
+    // parallel and collected in grain order, the summary is the same at any thread count.
+    let (primary_attribution, others) = rayon::join(
+        || attribute(table, primary, options),
+        || {
+            Grain::ALL
+                .par_iter()
+                .filter(|&&g| g != primary)
+                .map(|&g| attribute(table, g, options).ok())
+                .collect::<Vec<_>>()
+        },
+    );
+    let primary_attribution = primary_attribution?;
+    let by_grain = others
+        .into_iter()
+        .flatten()
         .map(|a| GrainAttribution {
             grain: a.grain,
             samples: a.samples,
