@@ -460,22 +460,28 @@ fn manoeuvring(r: &LooResult) -> impl Fn(&str) -> bool + '_ {
 }
 
 #[test]
-#[ignore = "not met with pooling: LA grain top is flight-path-angle (EF 0.049), alpha-tpp-rate \
-            second (0.039, names transient-wake); pitch rate not in the top 5 (keys from the \
-            adaptive track differentiator; THEORY.md section 9 §7)"]
+#[ignore = "not met with pooling (unique fast pitch-ups, slow pitch-ups as support): LA grain \
+            top is alpha-tpp-rate (EF 0.033 = 0.27 dB rms, not significant: below the 0.5 dB \
+            floor), pitch rate not in the top 5; SEL grain flight-path-angle 0.096, \
+            alpha-tpp-rate 0.073; seeds 7008/7009: LA key-distance 0.113 / flight-path-angle \
+            0.071 first; SEL pitch-rate significant but 4th / 3rd (0.66 / 0.79 dB) behind \
+            alpha-tpp (THEORY.md section 9 §7 item 8)"]
 fn strong_manoeuvres_rank_pitch_rate_first() {
     let (_, o) = case("transient-wake");
     assert_top(o, &[Variable::PitchRate]);
     assert_names(o, "transient-wake");
 }
 
+/// The fast pitch-ups (family `pitch-up`), each flown once, against everything else (the
+/// steady support and the slow pitch-ups): the manoeuvre error halves when the effect is
+/// added.
 #[test]
-#[ignore = "not met: manoeuvre SEL rms 1.12 -> 1.03 dB, ratio 0.92 (steady 1.39 -> 1.48 dB, \
-            met); with keys that now resolve the manoeuvre (track differentiator fixed) the seed \
-            model's manoeuvre error is below its steady error and is database support, not the \
-            wake: with the truth's transient wake switched off it is 1.33 dB; seeds 7008/7009 \
-            give 2.41 -> 2.25 and 2.05 -> 1.76 dB (THEORY.md section 9 §7)"]
-fn adding_transient_wake_halves_the_manoeuvre_error_and_spares_the_others() {
+#[ignore = "not met: manoeuvre SEL rms 2.67 -> 2.49 dB, ratio 0.93 (seeds 7008/7009: 1.20 -> \
+            1.15, 3.45 -> 3.13); the base error is per-flyover database support (0.30 g over \
+            2.0 s: 6.1 dB, 6.6 dB with the truth's wake switched off), the truth's transient \
+            is 0.3-1.7 dB rms per pitch-up and, where large (0.30 g over 1.5 s: 1.68 dB), \
+            offsets a support bias of the other sign (THEORY.md section 9 §7 item 8)"]
+fn adding_transient_wake_halves_the_manoeuvre_error() {
     let (_, o) = case("transient-wake");
     let b = o.added.as_ref().unwrap();
     let affected = manoeuvring(&o.base);
@@ -484,6 +490,16 @@ fn adding_transient_wake_halves_the_manoeuvre_error_and_spares_the_others() {
         after <= 0.5 * before,
         "manoeuvres {before:.2} -> {after:.2} dB"
     );
+}
+
+/// Adding the effect does not worsen the flyovers it should not act on (steady support and
+/// slow pitch-ups) by more than 0.1 dB SEL rms (issue 8 item 4). Measured, seed 7007:
+/// 1.29 -> 1.31 dB (THEORY.md section 9 §7 item 8).
+#[test]
+fn adding_transient_wake_spares_the_steady_flyovers() {
+    let (_, o) = case("transient-wake");
+    let b = o.added.as_ref().unwrap();
+    let affected = manoeuvring(&o.base);
     let steady = |id: &str| !affected(id);
     let (before, after) = (sel_rms(&o.base, &steady), sel_rms(b, &steady));
     assert!(after <= before + 0.1, "steady {before:.2} -> {after:.2} dB");
