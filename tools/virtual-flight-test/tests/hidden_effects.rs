@@ -460,12 +460,12 @@ fn manoeuvring(r: &LooResult) -> impl Fn(&str) -> bool + '_ {
 }
 
 #[test]
-#[ignore = "not met with pooling (unique fast pitch-ups, slow pitch-ups as support): LA grain \
-            top is alpha-tpp-rate (EF 0.033 = 0.27 dB rms, not significant: below the 0.5 dB \
-            floor), pitch rate not in the top 5; SEL grain flight-path-angle 0.096, \
-            alpha-tpp-rate 0.073; seeds 7008/7009: LA key-distance 0.113 / flight-path-angle \
-            0.071 first; SEL pitch-rate significant but 4th / 3rd (0.66 / 0.79 dB) behind \
-            alpha-tpp (THEORY.md section 9 §7 item 8)"]
+#[ignore = "not met with pooling (unique fast pitch-ups, steady and slow support): LA grain \
+            top is flight-path-angle (EF 0.040 = 0.36 dB rms, not significant: below the \
+            0.5 dB floor), alpha-tpp-rate second (0.026, names transient-wake), pitch rate \
+            not in the top 10; SEL grain alpha-tpp-rate 0.049 (0.46 dB), pitch-rate 4th; \
+            seeds 7008/7009: LA key-distance 0.093 / flight-path-angle 0.029 first \
+            (THEORY.md section 9 §7 item 8)"]
 fn strong_manoeuvres_rank_pitch_rate_first() {
     let (_, o) = case("transient-wake");
     assert_top(o, &[Variable::PitchRate]);
@@ -476,11 +476,11 @@ fn strong_manoeuvres_rank_pitch_rate_first() {
 /// steady support and the slow pitch-ups): the manoeuvre error halves when the effect is
 /// added.
 #[test]
-#[ignore = "not met: manoeuvre SEL rms 2.67 -> 2.49 dB, ratio 0.93 (seeds 7008/7009: 1.20 -> \
-            1.15, 3.45 -> 3.13); the base error is per-flyover database support (0.30 g over \
-            2.0 s: 6.1 dB, 6.6 dB with the truth's wake switched off), the truth's transient \
-            is 0.3-1.7 dB rms per pitch-up and, where large (0.30 g over 1.5 s: 1.68 dB), \
-            offsets a support bias of the other sign (THEORY.md section 9 §7 item 8)"]
+#[ignore = "not met: fast pitch-up SEL rms 0.55 -> 0.50 dB, ratio 0.91 (seeds 7008/7009: \
+            1.44 -> 1.23, 0.66 -> 0.58); the seed model's error is below both the truth's \
+            transient (1.0-1.1 dB rms) and its wake-free floor (1.18 dB): support error and \
+            transient have opposite signs; the rest is the steady support floor and the \
+            model's shift not being the truth's (THEORY.md section 9 §7 item 8)"]
 fn adding_transient_wake_halves_the_manoeuvre_error() {
     let (_, o) = case("transient-wake");
     let b = o.added.as_ref().unwrap();
@@ -494,7 +494,8 @@ fn adding_transient_wake_halves_the_manoeuvre_error() {
 
 /// Adding the effect does not worsen the flyovers it should not act on (steady support and
 /// slow pitch-ups) by more than 0.1 dB SEL rms (issue 8 item 4). Measured, seed 7007:
-/// 1.29 -> 1.31 dB (THEORY.md section 9 §7 item 8).
+/// 2.34 -> 2.33 dB (7008: 2.46 -> 2.39; 7009: 1.77 -> 1.91, not met there; THEORY.md
+/// section 9 §7 item 8).
 #[test]
 fn adding_transient_wake_spares_the_steady_flyovers() {
     let (_, o) = case("transient-wake");
