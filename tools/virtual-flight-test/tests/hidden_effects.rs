@@ -460,22 +460,28 @@ fn manoeuvring(r: &LooResult) -> impl Fn(&str) -> bool + '_ {
 }
 
 #[test]
-#[ignore = "not met with pooling: LA grain top is flight-path-angle (EF 0.049), alpha-tpp-rate \
-            second (0.039, names transient-wake); pitch rate not in the top 5 (keys from the \
-            adaptive track differentiator; THEORY.md section 9 §7)"]
+#[ignore = "not met with pooling (unique fast pitch-ups, steady and slow support): LA grain \
+            top is flight-path-angle (EF 0.040 = 0.36 dB rms, not significant: below the \
+            0.5 dB floor), alpha-tpp-rate second (0.026, names transient-wake), pitch rate \
+            not in the top 10; SEL grain alpha-tpp-rate 0.049 (0.46 dB), pitch-rate 4th; \
+            seeds 7008/7009: LA key-distance 0.093 / flight-path-angle 0.029 first \
+            (THEORY.md section 9 §7 item 8)"]
 fn strong_manoeuvres_rank_pitch_rate_first() {
     let (_, o) = case("transient-wake");
     assert_top(o, &[Variable::PitchRate]);
     assert_names(o, "transient-wake");
 }
 
+/// The fast pitch-ups (family `pitch-up`), each flown once, against everything else (the
+/// steady support and the slow pitch-ups): the manoeuvre error halves when the effect is
+/// added.
 #[test]
-#[ignore = "not met: manoeuvre SEL rms 1.12 -> 1.03 dB, ratio 0.92 (steady 1.39 -> 1.48 dB, \
-            met); with keys that now resolve the manoeuvre (track differentiator fixed) the seed \
-            model's manoeuvre error is below its steady error and is database support, not the \
-            wake: with the truth's transient wake switched off it is 1.33 dB; seeds 7008/7009 \
-            give 2.41 -> 2.25 and 2.05 -> 1.76 dB (THEORY.md section 9 §7)"]
-fn adding_transient_wake_halves_the_manoeuvre_error_and_spares_the_others() {
+#[ignore = "not met: fast pitch-up SEL rms 0.55 -> 0.50 dB, ratio 0.91 (seeds 7008/7009: \
+            1.44 -> 1.23, 0.66 -> 0.58); the seed model's error is below both the truth's \
+            transient (1.0-1.1 dB rms) and its wake-free floor (1.18 dB): support error and \
+            transient have opposite signs; the rest is the steady support floor and the \
+            model's shift not being the truth's (THEORY.md section 9 §7 item 8)"]
+fn adding_transient_wake_halves_the_manoeuvre_error() {
     let (_, o) = case("transient-wake");
     let b = o.added.as_ref().unwrap();
     let affected = manoeuvring(&o.base);
@@ -484,6 +490,17 @@ fn adding_transient_wake_halves_the_manoeuvre_error_and_spares_the_others() {
         after <= 0.5 * before,
         "manoeuvres {before:.2} -> {after:.2} dB"
     );
+}
+
+/// Adding the effect does not worsen the flyovers it should not act on (steady support and
+/// slow pitch-ups) by more than 0.1 dB SEL rms (issue 8 item 4). Measured, seed 7007:
+/// 2.34 -> 2.33 dB (7008: 2.46 -> 2.39; 7009: 1.77 -> 1.91, not met there; THEORY.md
+/// section 9 §7 item 8).
+#[test]
+fn adding_transient_wake_spares_the_steady_flyovers() {
+    let (_, o) = case("transient-wake");
+    let b = o.added.as_ref().unwrap();
+    let affected = manoeuvring(&o.base);
     let steady = |id: &str| !affected(id);
     let (before, after) = (sel_rms(&o.base, &steady), sel_rms(b, &steady));
     assert!(after <= before + 0.1, "steady {before:.2} -> {after:.2} dB");
