@@ -286,6 +286,12 @@ pub struct Family {
     /// Along-track half length of the recorded path, m.
     #[serde(default = "default_half_length")]
     pub half_length_m: f64,
+    /// Mass range of this family's flyovers, kg, overriding `[conditions]` and the test
+    /// day's `mass_kg` (a flight test loads ballast for some runs so that steady flight
+    /// reaches the thrust coefficients a manoeuvre's load factor gives). `None` keeps
+    /// them.
+    #[serde(default)]
+    pub mass_kg: Option<[f64; 2]>,
 }
 
 fn zero_list() -> Vec<f64> {
@@ -410,6 +416,15 @@ impl CampaignSpec {
             if f.speeds_m_s.iter().any(|v| !(*v >= 15.0 && *v <= 85.0)) {
                 return Err(format!("family {}: speeds must be 15..85 m/s", f.name));
             }
+            if let Some([lo, hi]) = f.mass_kg
+                && !((500.0..=10_000.0).contains(&lo) && (lo..=10_000.0).contains(&hi))
+            {
+                return Err(format!(
+                    "family {}: mass_kg = [{lo}, {hi}]: expected [lo, hi] with \
+                     500 <= lo <= hi <= 10000 kg",
+                    f.name
+                ));
+            }
             if f.heights_m.iter().any(|h| h.is_nan() || *h < 30.0) {
                 return Err(format!("family {}: heights must be >= 30 m", f.name));
             }
@@ -464,6 +479,10 @@ impl CampaignSpec {
             |d| d.conditions(&self.conditions),
         );
         for f in &self.families {
+            let conditions = Conditions {
+                mass_kg: f.mass_kg.unwrap_or(conditions.mass_kg),
+                ..conditions.clone()
+            };
             let manoeuvres: Vec<Option<Manoeuvre>> = if f.manoeuvres.is_empty() {
                 vec![None]
             } else {
@@ -612,6 +631,32 @@ wind_from_deg = [180.0, 180.0]
             assert_eq!(plan.conditions.mass_kg, [2700.0, 2700.0]);
             assert_eq!(plan.conditions.shear_exponent, s.conditions.shear_exponent);
         }
+    }
+
+    #[test]
+    fn a_family_mass_range_overrides_the_conditions_and_the_day() {
+        let s = parse(
+            r#"
+[[families]]
+name = "heavy"
+speeds_m_s = [55.0]
+mass_kg = [3100.0, 3200.0]
+[[days]]
+name = "a"
+mass_kg = [2600.0, 2600.0]
+"#,
+        )
+        .unwrap();
+        let p = s.plans();
+        assert_eq!(p.len(), 5);
+        for plan in &p[..4] {
+            assert_eq!(plan.conditions.mass_kg, [2600.0, 2600.0]);
+        }
+        assert!(p[4].description.starts_with("heavy 55 m/s"));
+        assert_eq!(p[4].conditions.mass_kg, [3100.0, 3200.0]);
+        assert_eq!(p[4].conditions.wind_from_deg, [10.0, 20.0]);
+        let bad = "[[families]]\nname = \"x\"\nspeeds_m_s = [55.0]\nmass_kg = [3000.0, 2900.0]\n";
+        assert!(parse(bad).unwrap_err().contains("mass_kg = [3000, 2900]"));
     }
 
     #[test]

@@ -84,6 +84,7 @@ fn family(name: &str, speed: f64, gamma: f64, heading: f64, half: f64) -> Family
         lateral_offsets_m: vec![0.0],
         manoeuvres: vec![],
         half_length_m: half,
+        mass_kg: None,
     }
 }
 
