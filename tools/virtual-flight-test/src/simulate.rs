@@ -275,16 +275,25 @@ pub fn simulate_flyover(
             }
         })
         .collect();
-    if truth.transient_wake {
-        // TPP rates: the fuselage pitch and roll follow the TPP (constant shaft tilt).
-        let n = states.len();
-        for (i, r) in rotor.iter_mut().enumerate() {
-            let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
-            let dt = times[b] - times[a];
-            r.tpp_pitch_rate_rad_s =
-                (states[b].attitude.pitch_rad - states[a].attitude.pitch_rad) / dt;
-            r.tpp_roll_rate_rad_s =
-                (states[b].attitude.roll_rad - states[a].attitude.roll_rad) / dt;
+    // TPP rates: the fuselage pitch and roll follow the TPP (constant shaft tilt). They
+    // choose the emission nodes whether or not the truth has the transient wake, so that
+    // the truths with and without it share their nodes and differ by the wake alone (with
+    // the rates only in the wake's truth, a manoeuvre got more nodes there, and the two
+    // truths' interpolations differed by up to 1.5 dB rms of SEL; THEORY.md section 9 §7).
+    let n = states.len();
+    for (i, r) in rotor.iter_mut().enumerate() {
+        let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+        let dt = times[b] - times[a];
+        r.tpp_pitch_rate_rad_s = (states[b].attitude.pitch_rad - states[a].attitude.pitch_rad) / dt;
+        r.tpp_roll_rate_rad_s = (states[b].attitude.roll_rad - states[a].attitude.roll_rad) / dt;
+    }
+    let tol = spec.speed;
+    let nodes = select_nodes(&times, &rotor, &tol);
+    if !truth.transient_wake {
+        // The quasi-steady truth: its wake does not see the rates.
+        for r in &mut rotor {
+            r.tpp_pitch_rate_rad_s = 0.0;
+            r.tpp_roll_rate_rad_s = 0.0;
         }
     }
     let history = StateHistory::new(
@@ -377,8 +386,6 @@ pub fn simulate_flyover(
                 .collect()
         })
         .collect();
-    let tol = spec.speed;
-    let nodes = select_nodes(&times, &rotor, &tol);
     let field = EmissionField::build(
         &ctx.sources,
         &history,
