@@ -107,6 +107,7 @@ pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
             },
             flights: args.flights.clone(),
             progress: !args.quiet,
+            ..LooOptions::default()
         },
         attribution_grain: grain(&args.attribution_grain)?,
         pooling: ConditionPooling {

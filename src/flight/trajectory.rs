@@ -62,6 +62,41 @@ use std::f64::consts::{PI, TAU};
 /// steps; 10⁷ instants is 58 days at 0.5 s).
 pub const MAX_EMISSION_INSTANTS: usize = 10_000_000;
 
+/// Where [`Trajectory::emission_times_refined`] cuts an emission interval finer.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EmissionRefinement {
+    /// Largest number of parts an interval is cut into (1: never refined).
+    pub subdivisions: usize,
+    /// Pitch or roll variation per part, degrees.
+    pub attitude_deg: f64,
+    /// Acceleration variation per part, m/s².
+    pub acceleration_m_s2: f64,
+}
+
+impl EmissionRefinement {
+    /// Up to five parts (0.1 s at the default 0.5 s step), 1° of attitude or 1 m/s² of
+    /// acceleration (0.1 g) per part: above the attitude and acceleration noise of a
+    /// differentiated track in steady flight (THEORY.md section 5), below the 12° in
+    /// 0.5 s of a fast pitch-up.
+    pub const DEFAULT: EmissionRefinement = EmissionRefinement {
+        subdivisions: 5,
+        attitude_deg: 1.0,
+        acceleration_m_s2: 1.0,
+    };
+    /// The uniform grid.
+    pub const NONE: EmissionRefinement = EmissionRefinement {
+        subdivisions: 1,
+        attitude_deg: 1.0,
+        acceleration_m_s2: 1.0,
+    };
+}
+
+impl Default for EmissionRefinement {
+    fn default() -> Self {
+        EmissionRefinement::DEFAULT
+    }
+}
+
 /// Horizontal airspeed below which the procedure heading follows the ground velocity, m/s.
 pub const HEADING_FROM_AIR_MIN_SPEED_M_S: f64 = 0.5;
 
@@ -463,6 +498,57 @@ impl Trajectory {
         (0..count)
             .map(|i| self.start_s() + i as f64 * step_s)
             .collect()
+    }
+
+    /// Emission instants on the grid of [`Trajectory::emission_times`], each interval cut
+    /// into up to `refinement.subdivisions` equal parts where the flight state changes fast:
+    /// with the total variations over the interval (sampled at `step_s / subdivisions`) of
+    /// the pitch and roll attitude, `V_θ` and `V_φ` (degrees), and of the acceleration
+    /// vector, `V_a` (m/s²), the interval is cut into
+    /// `n = ⌈max(V_θ / Δθ, V_φ / Δθ, V_a / Δa)⌉` parts, `1 ≤ n ≤ subdivisions`
+    /// (`Δθ = refinement.attitude_deg`, `Δa = refinement.acceleration_m_s2`). A steady or
+    /// slowly changing flight keeps the uniform grid exactly; a 1.5 s pitch-up, whose
+    /// α_TPP swings by 12° in 0.5 s, is sampled every 0.1 s at the default step (THEORY.md
+    /// section 5 "Emission instants"). At most [`MAX_EMISSION_INSTANTS`].
+    pub fn emission_times_refined(&self, step_s: f64, refinement: &EmissionRefinement) -> Vec<f64> {
+        let base = self.emission_times(step_s);
+        let k = refinement.subdivisions.max(1);
+        if base.len() < 2 || k == 1 {
+            return base;
+        }
+        let mut out = Vec::with_capacity(base.len());
+        for w in base.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let h = (b - a) / k as f64;
+            let (mut v_pitch, mut v_roll, mut v_acc) = (0.0f64, 0.0f64, 0.0f64);
+            let mut prev = self.state_at(a);
+            for j in 1..=k {
+                let next = self.state_at(if j == k { b } else { a + j as f64 * h });
+                v_pitch += (next.attitude.pitch_rad - prev.attitude.pitch_rad).abs();
+                v_roll += (next.attitude.roll_rad - prev.attitude.roll_rad).abs();
+                v_acc += (next.acceleration_m_s2 - prev.acceleration_m_s2).norm();
+                prev = next;
+            }
+            let need = (v_pitch.to_degrees() / refinement.attitude_deg)
+                .max(v_roll.to_degrees() / refinement.attitude_deg)
+                .max(v_acc / refinement.acceleration_m_s2);
+            let n = if need.is_finite() {
+                (need.ceil() as usize).clamp(1, k)
+            } else {
+                1
+            };
+            out.push(a);
+            for j in 1..n {
+                out.push(a + (b - a) * j as f64 / n as f64);
+            }
+            if out.len() >= MAX_EMISSION_INSTANTS {
+                out.truncate(MAX_EMISSION_INSTANTS);
+                return out;
+            }
+        }
+        out.push(base[base.len() - 1]);
+        out.truncate(MAX_EMISSION_INSTANTS);
+        out
     }
 
     /// The flight state at `t_s`, clamped to the trajectory's time span (NaN is taken as the

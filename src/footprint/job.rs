@@ -229,7 +229,10 @@ pub fn compute_footprint(
     let keyed = predictor.effects().derive_keys(
         &context,
         &trajectory,
-        &trajectory.emission_times(procedure.emission_step_s),
+        &trajectory.emission_times_refined(
+            procedure.emission_step_s,
+            &crate::flight::trajectory::EmissionRefinement::DEFAULT,
+        ),
     );
     let receivers: Vec<Receiver> = procedure
         .carpet

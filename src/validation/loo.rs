@@ -13,7 +13,9 @@
 //!    (by default the database assembled with `exclude = [id]`, [`assemble`]; no
 //!    re-reading, no re-ingest);
 //! 2. builds its trajectory from its measured track ([`Trajectory::from_track`]), takes the
-//!    emission instants every `emission_step_s` and derives their keys with the same effect
+//!    emission instants every `emission_step_s`, cut finer where the state changes fast
+//!    ([`Trajectory::emission_times_refined`], as footprints), and derives their keys with
+//!    the same effect
 //!    list ([`EffectList::derive_keys`], as ingest did);
 //! 3. hands the states to the prediction core ([`FlyoverPredictor`]; in the program, the
 //!    footprint predictor) for its own microphones: reception time and received band
@@ -63,6 +65,7 @@ use crate::database::ingest::{
 use crate::effects::atmospheric_absorption::AbsorptionTable;
 use crate::effects::{EffectList, KeyContext, KeyedInstant, Variable};
 use crate::flight::state::FlightState;
+use crate::flight::trajectory::EmissionRefinement;
 use crate::flight::trajectory::Trajectory;
 use crate::geometry::frames::directivity_of_ground_vector;
 use crate::interpolation::key_index::KeyNormalisation;
@@ -188,6 +191,11 @@ pub struct LooOptions {
     pub flights: Vec<String>,
     /// Show a progress bar on stderr.
     pub progress: bool,
+    /// Where the held-out flyover's emission grid (`ingest.emission_step_s`) is cut finer
+    /// for its prediction, as footprints do (default [`EmissionRefinement::DEFAULT`]; the
+    /// database is ingested on the uniform grid).
+    #[serde(default)]
+    pub refinement: EmissionRefinement,
 }
 
 /// A flyover that could not be validated, and why.
@@ -445,7 +453,8 @@ fn validate_flyover(
         assembled_keys(&options.ingest, parts, std::slice::from_ref(&flight.id))
             .map_err(|e| format!("database without it: {e}"))?;
     let trajectory = Trajectory::from_track(&flight.track).map_err(|e| format!("track: {e}"))?;
-    let times = trajectory.emission_times(options.ingest.emission_step_s);
+    let times =
+        trajectory.emission_times_refined(options.ingest.emission_step_s, &options.refinement);
     if times.len() < 2 {
         return Err("track shorter than two emission steps".into());
     }
@@ -586,6 +595,7 @@ impl Comparer<'_> {
         let background = self.campaign.background_db;
         let band_column = self.column(Variable::Band);
         let attenuation_column = self.column(Variable::AtmosphericAttenuation);
+        let frame_s = self.campaign.frame_s;
         let mut la_frames: Vec<LaFrame> = Vec::new();
         for &(t, row) in &frames {
             let Some((i, fraction)) = bracket(&history.reception_s, t) else {
@@ -601,16 +611,15 @@ impl Comparer<'_> {
                 if !(lm.is_finite() && lm > background) {
                     continue;
                 }
-                let (l0, l1) = (
-                    history.levels_db[i * nb + b],
-                    history.levels_db[(i + 1) * nb + b],
-                );
-                if !(l0.is_finite() && l1.is_finite()) {
+                let Some(e) = frame_leq_energy(
+                    &history.reception_s,
+                    &|k| energy_from_db(history.levels_db[k * nb + b]),
+                    t - 0.5 * frame_s,
+                    t + 0.5 * frame_s,
+                ) else {
                     continue;
-                }
-                let lp = db_from_energy(
-                    (1.0 - fraction) * energy_from_db(l0) + fraction * energy_from_db(l1),
-                );
+                };
+                let lp = db_from_energy(e);
                 em += energy_from_db(lm + self.a_weights[b]);
                 ep += energy_from_db(lp + self.a_weights[b]);
                 any = true;
@@ -653,7 +662,6 @@ impl Comparer<'_> {
         if la_frames.len() < MIN_FRAMES {
             return;
         }
-        let frame_s = self.campaign.frame_s;
         let sel = |f: &dyn Fn(&LaFrame) -> f64| {
             sel_of_frames_db(&la_frames.iter().map(f).collect::<Vec<_>>(), frame_s)
         };
@@ -810,6 +818,51 @@ pub fn sel_of_frames_db(la_db: &[f64], frame_s: f64) -> f64 {
     }
 }
 
+/// The mean energy `(1/|W|) ∫_W e(t) dt` of a reception history over the frame
+/// `W = [t0, t1) ∩ [times[0], times[n−1]]`, with `e` linear between the instants (the
+/// interpolation of [`bracket`]): the prediction of a `levels.csv` row, which FORMAT.md
+/// defines as the Leq over `[t − frame_s/2, t + frame_s/2)`. A frame reaching past the
+/// first or last reception time is averaged over the part covered. `None` when the frame
+/// centre is not bracketed, the times do not increase, or an energy it needs is not finite.
+fn frame_leq_energy(times: &[f64], e: &dyn Fn(usize) -> f64, t0: f64, t1: f64) -> Option<f64> {
+    let (i_mid, _) = bracket(times, 0.5 * (t0 + t1))?;
+    if t1.partial_cmp(&t0) != Some(std::cmp::Ordering::Greater) {
+        let (i, f) = bracket(times, t0)?;
+        let (e0, e1) = (e(i), e(i + 1));
+        return (e0.is_finite() && e1.is_finite()).then_some((1.0 - f) * e0 + f * e1);
+    }
+    let n = times.len();
+    let (lo, hi) = (t0.max(times[0]), t1.min(times[n - 1]));
+    // Segments [times[k], times[k+1]] overlapping [lo, hi], found from the centre outward.
+    let mut first = i_mid;
+    while first > 0 && times[first] > lo {
+        first -= 1;
+    }
+    let mut last = i_mid;
+    while last + 1 < n - 1 && times[last + 1] < hi {
+        last += 1;
+    }
+    let (mut integral, mut covered) = (0.0, 0.0);
+    for k in first..=last {
+        let (a, b) = (times[k], times[k + 1]);
+        if b.partial_cmp(&a) != Some(std::cmp::Ordering::Greater) {
+            return None;
+        }
+        let (x0, x1) = (a.max(lo), b.min(hi));
+        if x1 <= x0 {
+            continue;
+        }
+        let (e0, e1) = (e(k), e(k + 1));
+        if !(e0.is_finite() && e1.is_finite()) {
+            return None;
+        }
+        let at = |x: f64| e0 + (e1 - e0) * (x - a) / (b - a);
+        integral += 0.5 * (at(x0) + at(x1)) * (x1 - x0);
+        covered += x1 - x0;
+    }
+    (covered > 0.0).then(|| integral / covered)
+}
+
 /// The instants `(i, fraction)` with `times[i] <= t <= times[i + 1]` and
 /// `fraction = (t − times[i]) / (times[i + 1] − times[i])`; `None` outside or for times that
 /// do not increase there.
@@ -854,6 +907,24 @@ mod tests {
         assert_eq!(bracket(&t, 2.0), Some((1, 1.0)));
         assert_eq!(bracket(&t, -0.1), None);
         assert_eq!(bracket(&t, 2.1), None);
+    }
+
+    #[test]
+    fn frame_leq_of_piecewise_linear_energy() {
+        let t = [0.0, 1.0, 2.0, 3.0];
+        let e = [1.0, 3.0, 3.0, 7.0];
+        let f = |k: usize| e[k];
+        // Inside one segment: the energy at the centre (linear).
+        assert!((frame_leq_energy(&t, &f, 0.25, 0.75).unwrap() - 2.0).abs() < 1e-12);
+        // Across segments: (∫_0.5^1 + ∫_1^2.5) / 2 = (1.25 + 3 + 2.0) / 2... exactly:
+        // [0.5,1]: mean 2.5 over 0.5 = 1.25; [1,2]: 3; [2,2.5]: mean 4 over 0.5 = 2.
+        assert!((frame_leq_energy(&t, &f, 0.5, 2.5).unwrap() - 6.25 / 2.0).abs() < 1e-12);
+        // Past the last reception time: averaged over the covered part [2.5, 3].
+        assert!((frame_leq_energy(&t, &f, 2.5, 3.5).unwrap() - 6.0).abs() < 1e-12);
+        // Centre outside: none; a peak between instants is averaged, never point-sampled.
+        assert_eq!(frame_leq_energy(&t, &f, 3.2, 3.8), None);
+        let nan = |k: usize| if k == 3 { f64::NAN } else { e[k] };
+        assert_eq!(frame_leq_energy(&t, &nan, 1.5, 2.5), None);
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //! differentiator, flyability, the procedure file and the examples.
 
 mod differentiator;
+mod emission_instants;
 mod examples;
 mod flyability;
 mod procedure;

@@ -460,12 +460,13 @@ fn manoeuvring(r: &LooResult) -> impl Fn(&str) -> bool + '_ {
 }
 
 #[test]
-#[ignore = "not met with pooling (unique fast pitch-ups, steady and slow support): LA grain \
-            top is flight-path-angle (EF 0.040 = 0.36 dB rms, not significant: below the \
-            0.5 dB floor), alpha-tpp-rate second (0.026, names transient-wake), pitch rate \
-            not in the top 10; SEL grain alpha-tpp-rate 0.049 (0.46 dB), pitch-rate 4th; \
-            seeds 7008/7009: LA key-distance 0.093 / flight-path-angle 0.029 first \
-            (THEORY.md section 9 §7 item 8)"]
+#[ignore = "not met: LA grain top is flight-path-angle (EF 0.032 = 0.33 dB rms, not \
+            significant: below the 0.5 dB floor), alpha-tpp-rate second (0.021, names \
+            transient-wake), pitch rate not in the top 5; SEL grain outside-hull 0.047; seeds \
+            7008/7009: LA key-distance 0.080 / flight-path-angle 0.037 first. The truth's \
+            transient moves a pitch-up's SEL by 0.08-0.20 dB rms (LA of the pulse frames \
+            1.4-2.1 dB rms): too little residual variance to rank (THEORY.md section 9 §7 \
+            item 9)"]
 fn strong_manoeuvres_rank_pitch_rate_first() {
     let (_, o) = case("transient-wake");
     assert_top(o, &[Variable::PitchRate]);
@@ -476,11 +477,12 @@ fn strong_manoeuvres_rank_pitch_rate_first() {
 /// steady support and the slow pitch-ups): the manoeuvre error halves when the effect is
 /// added.
 #[test]
-#[ignore = "not met: fast pitch-up SEL rms 0.55 -> 0.50 dB, ratio 0.91 (seeds 7008/7009: \
-            1.44 -> 1.23, 0.66 -> 0.58); the seed model's error is below both the truth's \
-            transient (1.0-1.1 dB rms) and its wake-free floor (1.18 dB): support error and \
-            transient have opposite signs; the rest is the steady support floor and the \
-            model's shift not being the truth's (THEORY.md section 9 §7 item 8)"]
+#[ignore = "not met: fast pitch-up SEL rms 0.47 -> 0.52 dB, ratio 1.11 (seeds 7008/7009: \
+            1.36 -> 1.18, 0.45 -> 0.43); the truth's transient is 0.08-0.20 dB rms of SEL per \
+            pitch-up, below the 0.2 dB level scatter, so no SEL error can halve by it; on the \
+            pulse frames (LA, 1.4-2.1 dB rms of transient) the model's shift correlates \
+            0.36-0.45 with the truth's but the seed model's error there is 3.1-3.7 dB of \
+            support (THEORY.md section 9 §7 item 9)"]
 fn adding_transient_wake_halves_the_manoeuvre_error() {
     let (_, o) = case("transient-wake");
     let b = o.added.as_ref().unwrap();
@@ -494,8 +496,8 @@ fn adding_transient_wake_halves_the_manoeuvre_error() {
 
 /// Adding the effect does not worsen the flyovers it should not act on (steady support and
 /// slow pitch-ups) by more than 0.1 dB SEL rms (issue 8 item 4). Measured, seed 7007:
-/// 2.34 -> 2.33 dB (7008: 2.46 -> 2.39; 7009: 1.77 -> 1.91, not met there; THEORY.md
-/// section 9 §7 item 8).
+/// 2.41 -> 2.39 dB (7008: 2.49 -> 2.43; 7009: 1.78 -> 1.92, not met there; THEORY.md
+/// section 9 §7 item 9).
 #[test]
 fn adding_transient_wake_spares_the_steady_flyovers() {
     let (_, o) = case("transient-wake");
