@@ -20,6 +20,9 @@ use hemiprint::validation::core::PooledCore;
 use hemiprint::validation::loo::{LooOptions, LooResult, run_loo_on_parts};
 use hemiprint::validation::residuals::{Grain, error_statistics, flight_type_of};
 use std::collections::HashMap;
+use virtual_flight_test::truth_shift::{
+    FrameKey, ShiftAgreement, in_pulse, pulse_frames, shift_agreement,
+};
 use virtual_flight_test::{generate, spec::CampaignSpec};
 
 fn sel_rms(r: &LooResult, keep: &dyn Fn(&str) -> bool) -> f64 {
@@ -48,105 +51,42 @@ fn measured_sel(r: &LooResult) -> HashMap<(String, u32), f64> {
 /// Body pitch rate (deg/s) above which an LA frame counts as emitted during a manoeuvre.
 const PULSE_RATE_DEG_S: f64 = 2.0;
 
-/// Whether an LA sample was emitted during a pulse (|pitch rate| at emission at least
-/// [`PULSE_RATE_DEG_S`]).
-fn in_pulse(r: &LooResult, s: &hemiprint::validation::residuals::ResidualSample) -> bool {
-    r.table
-        .column(hemiprint::effects::Variable::PitchRate)
-        .is_some_and(|c| s.values[c].abs() >= PULSE_RATE_DEG_S)
-}
-
 /// LA rms over the frames of the kept flyovers emitted during a pulse, and their number.
 fn pulse_la_rms(r: &LooResult, keep: &dyn Fn(&str) -> bool) -> (f64, usize) {
     let e: Vec<f64> = r
         .table
         .grain(Grain::La)
-        .filter(|s| keep(&r.table.flyovers[s.flyover as usize].id) && in_pulse(r, s))
+        .filter(|s| {
+            keep(&r.table.flyovers[s.flyover as usize].id) && in_pulse(r, s, PULSE_RATE_DEG_S)
+        })
         .map(|s| s.error_db())
         .collect();
     (error_statistics(&e).rms_db, e.len())
 }
 
-/// Measured LA of the frames emitted during a pulse, per (flyover id, microphone, frame
-/// centre in ms).
-fn measured_pulse_la(r: &LooResult) -> HashMap<(String, u32, i64), f64> {
-    r.table
-        .grain(Grain::La)
-        .filter(|s| in_pulse(r, s))
-        .map(|s| {
-            (
-                (
-                    r.table.flyovers[s.flyover as usize].id.clone(),
-                    s.mic,
-                    (s.t_s * 1000.0).round() as i64,
-                ),
-                s.measured_db,
-            )
-        })
-        .collect()
-}
-
-/// The model's shift of the pulse frames' LA, `with − base` (the effect's prediction minus
-/// the seed list's, same truth), per (flyover id, microphone, frame centre in ms).
-fn predicted_pulse_la(with: &LooResult, base: &LooResult) -> HashMap<(String, u32, i64), f64> {
-    let key = |r: &LooResult, s: &hemiprint::validation::residuals::ResidualSample| {
-        (
-            r.table.flyovers[s.flyover as usize].id.clone(),
-            s.mic,
-            (s.t_s * 1000.0).round() as i64,
-        )
-    };
-    let b: HashMap<_, f64> = base
-        .table
-        .grain(Grain::La)
-        .filter(|s| in_pulse(base, s))
-        .map(|s| (key(base, s), s.predicted_db))
-        .collect();
-    with.table
-        .grain(Grain::La)
-        .filter(|s| in_pulse(with, s))
-        .filter_map(|s| {
-            b.get(&key(with, s))
-                .map(|p| (key(with, s), s.predicted_db - p))
-        })
+/// Measured LA of the frames emitted during a pulse, per frame.
+fn measured_pulse_la(r: &LooResult) -> HashMap<FrameKey, f64> {
+    pulse_frames(r, PULSE_RATE_DEG_S)
+        .into_iter()
+        .map(|(k, (measured, _))| (k, measured))
         .collect()
 }
 
 /// Prints how the model's shift of the pulse frames' LA (`+transient-wake` minus `seed`)
-/// compares with the truth's (with its wake minus without): rms of each, their
-/// correlation and the least-squares slope of the model's on the truth's (1 = the same
-/// shift).
-fn shift_agreement(on: &LooResult, off: &LooResult, model: &HashMap<(String, u32, i64), f64>) {
-    let truth_on = measured_pulse_la(on);
-    let truth_off = measured_pulse_la(off);
-    let pairs: Vec<(f64, f64)> = truth_off
-        .iter()
-        .filter_map(|(k, v)| Some((truth_on.get(k)? - v, *model.get(k)?)))
-        .collect();
-    let n = pairs.len().max(1) as f64;
-    let (st, sm) = pairs
-        .iter()
-        .fold((0.0, 0.0), |(a, b), (t, m)| (a + t, b + m));
-    let (mt, mm) = (st / n, sm / n);
-    let (mut ctt, mut cmm, mut ctm) = (0.0, 0.0, 0.0);
-    for (t, m) in &pairs {
-        ctt += (t - mt) * (t - mt);
-        cmm += (m - mm) * (m - mm);
-        ctm += (t - mt) * (m - mm);
-    }
-    let rms = |f: &dyn Fn(&(f64, f64)) -> f64| {
-        (pairs.iter().map(|p| f(p) * f(p)).sum::<f64>() / n).sqrt()
-    };
+/// compares with the truth's (with its wake minus without).
+fn print_agreement(a: &ShiftAgreement) {
     println!(
-        "  pulse frames ({}): truth's shift {:.2} dB rms (mean {mt:+.2}), model's {:.2} dB rms \
-         (mean {mm:+.2}); correlation {:.2}, slope of the model's on the truth's {:.2}; \
+        "  pulse frames ({}): truth's shift {:.2} dB rms (mean {:+.2}), model's {:.2} dB rms \
+         (mean {:+.2}); correlation {:.2}, slope of the model's on the truth's {:.2}; \
          model's minus truth's {:.2} dB rms",
-        pairs.len(),
-        rms(&|p| p.0),
-        rms(&|p| p.1),
-        ctm / (ctt * cmm).sqrt().max(1e-12),
-        ctm / ctt.max(1e-12),
-        rms(&|p| p.1 - p.0),
+        a.frames,
+        a.truth_rms_db,
+        a.truth_mean_db,
+        a.model_rms_db,
+        a.model_mean_db,
+        a.correlation,
+        a.slope,
+        a.difference_rms_db
     );
 }
 
@@ -182,8 +122,7 @@ fn main() {
         spec.seed = seed.parse().unwrap();
     }
     let pooling = PooledCore(ConditionPooling::DEFAULT);
-    let mut with_wake: Option<LooResult> = None;
-    let mut model_shift: Option<HashMap<(String, u32, i64), f64>> = None;
+    let mut with_wake: Option<(LooResult, LooResult)> = None;
     for wake in [true, false] {
         spec.truth.transient_wake = wake;
         let t0 = std::time::Instant::now();
@@ -262,9 +201,9 @@ fn main() {
                 (e.iter().map(|x| x * x).sum::<f64>() / e.len().max(1) as f64).sqrt()
             );
         }
-        let truth_on = with_wake.as_ref().map(measured_sel);
+        let truth_on = with_wake.as_ref().map(|(on, _)| measured_sel(on));
         let truth_off = measured_sel(&results[0]);
-        let pulse_on = with_wake.as_ref().map(measured_pulse_la);
+        let pulse_on = with_wake.as_ref().map(|(on, _)| measured_pulse_la(on));
         let pulse_off = measured_pulse_la(&results[0]);
         for f in &campaign.flights {
             if !manoeuvre(&f.id) {
@@ -328,12 +267,12 @@ fn main() {
             }
             println!("{line}");
         }
-        if let (false, Some(on)) = (wake, &with_wake) {
-            shift_agreement(on, &results[0], model_shift.as_ref().unwrap());
+        if let (false, Some((on, added))) = (wake, &with_wake) {
+            print_agreement(&shift_agreement(on, added, &results[0], PULSE_RATE_DEG_S));
         }
         if wake {
-            model_shift = Some(predicted_pulse_la(&results[1], &results[0]));
-            with_wake = results.into_iter().next();
+            let mut r = results.into_iter();
+            with_wake = r.next().zip(r.next());
         }
     }
 }

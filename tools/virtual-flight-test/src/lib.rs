@@ -29,6 +29,7 @@ pub mod layout;
 pub mod rays;
 pub mod simulate;
 pub mod spec;
+pub mod truth_shift;
 
 use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::campaign::model::Campaign;

@@ -29,6 +29,7 @@ use hemiprint::validation::loo::{LooOptions, LooResult, run_loo};
 use hemiprint::validation::residuals::{Grain, error_statistics};
 use std::path::Path;
 use std::sync::OnceLock;
+use virtual_flight_test::truth_shift::shift_agreement;
 use virtual_flight_test::{generate, spec::CampaignSpec};
 
 /// One hidden-effect case.
@@ -506,6 +507,51 @@ fn adding_transient_wake_spares_the_steady_flyovers() {
     let steady = |id: &str| !affected(id);
     let (before, after) = (sel_rms(&o.base, &steady), sel_rms(b, &steady));
     assert!(after <= before + 0.1, "steady {before:.2} -> {after:.2} dB");
+}
+
+/// The hidden transient-wake campaign generated with the truth's transient wake off (same
+/// seed, same flyovers and microphones), validated with the seed list.
+fn wake_free_base() -> &'static LooResult {
+    static WAKE_FREE: OnceLock<LooResult> = OnceLock::new();
+    WAKE_FREE.get_or_init(|| {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/hidden-transient-wake.toml");
+        let mut spec = CampaignSpec::read(&path).unwrap();
+        spec.truth.transient_wake = false;
+        let generated = generate(&spec, |_| {}).unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("campaign");
+        write_campaign(&generated, &dir).unwrap();
+        let campaign = read_campaign(&dir).unwrap().campaign;
+        run_loo(
+            &campaign,
+            &EffectList::parse("seed").unwrap(),
+            &PooledCore(ConditionPooling::DEFAULT),
+            &LooOptions::default(),
+        )
+        .unwrap()
+    })
+}
+
+/// Where the transient shows (issue 8 items 3-4): on the LA of the frames emitted during
+/// a manoeuvre (body pitch rate at least 2°/s), the model's shift (`+transient-wake` minus
+/// `seed`) follows the truth's (dynamic wake on minus off, independent code paths: the
+/// generator integrates the FRAME-D wake on its own history grid). Measured, seed 7007:
+/// 2621 frames, correlation 0.44, slope 0.58, the truth's shift 1.19 dB rms and the
+/// model's 1.54 (seeds 7008 / 7009: 0.36 / 0.43, slopes 0.36 / 0.54; before the frame Leq
+/// and the refined emission instants, 0.08). A model effect unrelated to the truth's
+/// (correlation ≈ 0) or of the wrong sign fails (THEORY.md section 9 §7 item 9).
+#[test]
+fn transient_wake_shifts_the_pulse_frames_as_the_truth_does() {
+    let (_, o) = case("transient-wake");
+    let a = shift_agreement(&o.base, o.added.as_ref().unwrap(), wake_free_base(), 2.0);
+    eprintln!("{a:?}");
+    assert!(a.frames >= 1000, "{a:?}");
+    assert!(
+        a.truth_rms_db >= 1.0,
+        "the truth's transient on the pulse frames: {a:?}"
+    );
+    assert!(a.correlation >= 0.3, "{a:?}");
+    assert!((0.25..=2.0).contains(&a.slope), "{a:?}");
 }
 
 /// Two test days with the same strong sheared wind from opposite sides of the track
