@@ -52,8 +52,8 @@
 
 use super::ValidationError;
 use super::residuals::{
-    FlyoverInfo, Grain, MicrophoneInfo, ResidualSample, ResidualTable, flight_type_of,
-    standard_columns,
+    FlyoverInfo, Grain, MicrophoneInfo, ResidualSample, ResidualTable, error_statistics,
+    flight_type_of, standard_columns,
 };
 use crate::acoustics::levels::{db_from_energy, energy_from_db};
 use crate::acoustics::weighting::band_a_weighting_db;
@@ -216,6 +216,20 @@ pub struct LooResult {
     pub table: ResidualTable,
     /// Flyovers that could not be validated.
     pub skipped: Vec<SkippedFlyover>,
+}
+
+impl LooResult {
+    /// The rms error (dB) at `grain` over the samples of the flyovers whose id passes
+    /// `keep` (NaN when there is none).
+    pub fn rms_db(&self, grain: Grain, keep: &dyn Fn(&str) -> bool) -> f64 {
+        let e: Vec<f64> = self
+            .table
+            .grain(grain)
+            .filter(|s| keep(&self.table.flyovers[s.flyover as usize].id))
+            .map(|s| s.error_db())
+            .collect();
+        error_statistics(&e).rms_db
+    }
 }
 
 /// Runs leave-one-out over `campaign` with `effects` (module documentation). The parts

@@ -25,14 +25,9 @@ use virtual_flight_test::truth_shift::{
 };
 use virtual_flight_test::{generate, spec::CampaignSpec};
 
+/// SEL rms of a result over the flyovers whose id passes `keep`, dB.
 fn sel_rms(r: &LooResult, keep: &dyn Fn(&str) -> bool) -> f64 {
-    let e: Vec<f64> = r
-        .table
-        .grain(Grain::Sel)
-        .filter(|s| keep(&r.table.flyovers[s.flyover as usize].id))
-        .map(|s| s.error_db())
-        .collect();
-    error_statistics(&e).rms_db
+    r.rms_db(Grain::Sel, keep)
 }
 
 /// Measured SEL per (flyover id, microphone index) of a result.

@@ -196,13 +196,7 @@ fn run_case(c: &Case) -> Outcome {
 
 /// SEL rms of a result over the flyovers whose id passes `keep`, dB.
 fn sel_rms(r: &LooResult, keep: &dyn Fn(&str) -> bool) -> f64 {
-    let e: Vec<f64> = r
-        .table
-        .grain(Grain::Sel)
-        .filter(|s| keep(&r.table.flyovers[s.flyover as usize].id))
-        .map(|s| s.error_db())
-        .collect();
-    error_statistics(&e).rms_db
+    r.rms_db(Grain::Sel, keep)
 }
 
 fn all(_: &str) -> bool {
