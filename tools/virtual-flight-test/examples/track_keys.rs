@@ -17,8 +17,8 @@
 use hemiprint::flight::smoothing::{AdaptiveWindow, Differentiator};
 use hemiprint::flight::trajectory::Trajectory;
 use hemiprint::flight::trim::trim;
-use virtual_flight_test::kinematics::{Manoeuvre, STEP_S, hub_path};
-use virtual_flight_test::simulate::{draw_conditions, flyover_rng};
+use virtual_flight_test::kinematics::{Manoeuvre, STEP_S};
+use virtual_flight_test::simulate::{FlyoverTruth, flyover_truth};
 use virtual_flight_test::spec::CampaignSpec;
 
 /// Errors of one differentiator accumulated over a campaign.
@@ -103,22 +103,12 @@ fn main() {
     ];
     let mut tallies: Vec<Tally> = candidates.iter().map(|_| Tally::default()).collect();
     for (index, (plan, flight)) in plans.iter().zip(&campaign.flights).enumerate() {
-        let mut rng = flyover_rng(spec.seed, index as u64);
-        let cond = draw_conditions(&spec, &mut rng);
-        let trim_wind = if spec.truth.wind_trim {
-            cond.wind
-        } else {
-            Default::default()
-        };
-        let hub = hub_path(
-            &plan.path,
-            &ctx.helicopter,
-            cond.mass_kg,
-            &cond.truth,
-            &trim_wind,
-            ctx.shaft_tilt_rad,
-            spec.truth.sideslip,
-        );
+        let FlyoverTruth {
+            conditions: cond,
+            trim_wind,
+            path: hub,
+            ..
+        } = flyover_truth(&ctx, plan, index);
         let window = plan.path.manoeuvre.map(|m| match m {
             Manoeuvre::PitchUp {
                 duration_s,

@@ -213,6 +213,47 @@ struct Path {
     shadow_db: Vec<f64>,
 }
 
+/// The truth of a flyover before its acoustics ([`flyover_truth`]).
+pub struct FlyoverTruth {
+    /// Its conditions, drawn from its plan's ranges.
+    pub conditions: Conditions,
+    /// The wind its trim sees (none without the truth's `wind-trim`).
+    pub trim_wind: Wind,
+    /// Its exact hub path.
+    pub path: crate::kinematics::HubPath,
+    /// The flyover's random stream after the condition draws (the simulation goes on
+    /// from it).
+    pub rng: ChaCha8Rng,
+}
+
+/// The conditions and exact hub path of flyover `index` with plan `plan`, as
+/// [`simulate_flyover`] draws and flies them.
+pub fn flyover_truth(ctx: &Context, plan: &FlyoverPlan, index: usize) -> FlyoverTruth {
+    let spec = &ctx.spec;
+    let mut rng = flyover_rng(spec.seed, index as u64);
+    let conditions = draw_conditions_from(spec, &plan.conditions, &mut rng);
+    let trim_wind = if spec.truth.wind_trim {
+        conditions.wind
+    } else {
+        Wind::default()
+    };
+    let path = hub_path(
+        &plan.path,
+        &ctx.helicopter,
+        conditions.mass_kg,
+        &conditions.truth,
+        &trim_wind,
+        ctx.shaft_tilt_rad,
+        spec.truth.sideslip,
+    );
+    FlyoverTruth {
+        conditions,
+        trim_wind,
+        path,
+        rng,
+    }
+}
+
 /// Simulates flyover `index` of the spec.
 pub fn simulate_flyover(
     ctx: &Context,
@@ -221,22 +262,12 @@ pub fn simulate_flyover(
 ) -> Result<Flight, SimulationError> {
     let spec = &ctx.spec;
     let truth = &spec.truth;
-    let mut rng = flyover_rng(spec.seed, index as u64);
-    let cond = draw_conditions_from(spec, &plan.conditions, &mut rng);
-    let trim_wind = if truth.wind_trim {
-        cond.wind
-    } else {
-        Wind::default()
-    };
-    let path = hub_path(
-        &plan.path,
-        &ctx.helicopter,
-        cond.mass_kg,
-        &cond.truth,
-        &trim_wind,
-        ctx.shaft_tilt_rad,
-        truth.sideslip,
-    );
+    let FlyoverTruth {
+        conditions: cond,
+        trim_wind,
+        path,
+        mut rng,
+    } = flyover_truth(ctx, plan, index);
     let fine_every = (EMISSION_STEP_S / crate::kinematics::STEP_S).round() as usize;
     let states: Vec<_> = path.states.iter().step_by(fine_every).copied().collect();
     if states.len() < 20 {
