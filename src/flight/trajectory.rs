@@ -517,11 +517,12 @@ impl Trajectory {
             return base;
         }
         let mut out = Vec::with_capacity(base.len());
+        // The state at an interval's end is the next interval's start: evaluated once.
+        let mut prev = self.state_at(base[0]);
         for w in base.windows(2) {
             let (a, b) = (w[0], w[1]);
             let h = (b - a) / k as f64;
             let (mut v_pitch, mut v_roll, mut v_acc) = (0.0f64, 0.0f64, 0.0f64);
-            let mut prev = self.state_at(a);
             for j in 1..=k {
                 let next = self.state_at(if j == k { b } else { a + j as f64 * h });
                 v_pitch += (next.attitude.pitch_rad - prev.attitude.pitch_rad).abs();
