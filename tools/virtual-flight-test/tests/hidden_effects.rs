@@ -153,17 +153,21 @@ fn case_pooled(name: &str, pooling: ConditionPooling) -> (&'static Case, &'stati
     (c, OUTCOMES[i].get_or_init(|| run_case(c)))
 }
 
+/// The campaign of `spec`, generated, written and read back as a user's would be.
+fn campaign_of(spec: &CampaignSpec) -> hemiprint::campaign::model::Campaign {
+    let generated = generate(spec, |_| {}).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("campaign");
+    write_campaign(&generated, &dir).unwrap();
+    read_campaign(&dir).unwrap().campaign
+}
+
 fn run_case(c: &Case) -> Outcome {
     let t0 = std::time::Instant::now();
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("specs")
         .join(format!("hidden-{}.toml", c.name));
-    let spec = CampaignSpec::read(&path).unwrap();
-    let generated = generate(&spec, |_| {}).unwrap();
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("campaign");
-    write_campaign(&generated, &dir).unwrap();
-    let campaign = read_campaign(&dir).unwrap().campaign;
+    let campaign = campaign_of(&CampaignSpec::read(&path).unwrap());
     let t1 = t0.elapsed().as_secs_f64();
     let loo = |list: &str| {
         run_loo(
@@ -511,13 +515,8 @@ fn wake_free_base() -> &'static LooResult {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/hidden-transient-wake.toml");
         let mut spec = CampaignSpec::read(&path).unwrap();
         spec.truth.transient_wake = false;
-        let generated = generate(&spec, |_| {}).unwrap();
-        let tmp = tempfile::tempdir().unwrap();
-        let dir = tmp.path().join("campaign");
-        write_campaign(&generated, &dir).unwrap();
-        let campaign = read_campaign(&dir).unwrap().campaign;
         run_loo(
-            &campaign,
+            &campaign_of(&spec),
             &EffectList::parse("seed").unwrap(),
             &PooledCore(ConditionPooling::DEFAULT),
             &LooOptions::default(),
