@@ -184,6 +184,7 @@ fn main() {
         &campaign.name,
         Grain::La,
         &AttributionOptions::default(),
+        &hemiprint::validation::diagnosis::DiagnosisOptions::default(),
     )
     .expect("summary");
     let summarised = t.elapsed();

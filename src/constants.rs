@@ -53,9 +53,58 @@ pub fn characteristic_impedance_air_pa_s_m(pressure_kpa: f64, temperature_k: f64
     air_density_kg_m3(pressure_kpa, temperature_k) * speed_of_sound_m_s(temperature_k)
 }
 
+/// Sea-level air density of the standard atmosphere `ρ_0` = 1.225 kg m^-3 (ISO 2533:1975,
+/// Table 1).
+pub const SEA_LEVEL_DENSITY_KG_M3: f64 = 1.225;
+
+/// Sea-level temperature of the standard atmosphere `T_0` = 288.15 K (ISO 2533:1975,
+/// Table 1).
+pub const SEA_LEVEL_TEMPERATURE_K: f64 = 288.15;
+
+/// Temperature gradient of the standard troposphere `L` = 0.0065 K m^-1 (ISO 2533:1975,
+/// Table 4, 0-11 km).
+pub const TROPOSPHERE_LAPSE_K_M: f64 = 0.0065;
+
+/// Density altitude `h_ρ` in m: the geopotential height of the standard troposphere
+/// whose density is `density_kg_m3`, the inverse of ISO 2533:1975 Eq. 12 with Eq. 3,
+/// `ρ/ρ_0 = (1 − L h / T_0)^{g/(R L) − 1}`:
+///
+/// `h_ρ = (T_0 / L) [1 − (ρ/ρ_0)^{1/(g/(R L) − 1)}]`.
+///
+/// Negative below sea-level density; `NaN` for a non-positive density.
+pub fn density_altitude_m(density_kg_m3: f64) -> f64 {
+    if density_kg_m3.is_nan() || density_kg_m3 <= 0.0 {
+        return f64::NAN;
+    }
+    let exponent =
+        STANDARD_GRAVITY_M_S2 / (GAS_CONSTANT_DRY_AIR_J_KG_K * TROPOSPHERE_LAPSE_K_M) - 1.0;
+    SEA_LEVEL_TEMPERATURE_K / TROPOSPHERE_LAPSE_K_M
+        * (1.0 - (density_kg_m3 / SEA_LEVEL_DENSITY_KG_M3).powf(1.0 / exponent))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn density_altitude_of_iso_2533_table_densities() {
+        // ISO 2533:1975 Table 5 (geopotential height): ρ = 1.1117 kg/m³ at 1000 m, 1.0066 at
+        // 2000 m, 0.90925 at 3000 m (given to 5 significant figures: ±5 m).
+        for (rho, h) in [
+            (1.225, 0.0),
+            (1.1117, 1000.0),
+            (1.0066, 2000.0),
+            (0.90925, 3000.0),
+        ] {
+            assert!(
+                (density_altitude_m(rho) - h).abs() < 5.0,
+                "{rho}: {}",
+                density_altitude_m(rho)
+            );
+        }
+        assert!(density_altitude_m(0.0).is_nan());
+        assert!(density_altitude_m(1.3) < 0.0);
+    }
 
     #[test]
     fn iso_2533_sea_level_values() {

@@ -45,6 +45,11 @@ pub struct ValidateArgs {
     /// different flyovers still pool) or `campaign` (across flyovers).
     #[arg(long, default_value = "flight")]
     pub pool_scope: String,
+    /// Skip the in-sample run (every flyover also predicted from the database holding it,
+    /// reported beside leave-one-out: database support shows as the difference, and the
+    /// diagnosis measures support with it).
+    #[arg(long)]
+    pub no_in_sample: bool,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -118,6 +123,7 @@ pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
             },
             ..pool_cell(&args.pool_cell)?
         },
+        in_sample: !args.no_in_sample,
         ..ValidateOptions::default()
     };
     let outcome = validate(&read.campaign, &args.out, &options)?;
@@ -143,6 +149,22 @@ pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
             );
         }
     }
+    if let Some(i) = &s.in_sample {
+        println!("in-sample (the flyover's own hemispheres in the database) beside leave-one-out:");
+        for r in &i.overall {
+            println!(
+                "{:>5}: rms {:.2} dB leave-one-out, {:.2} dB in-sample",
+                r.group, r.leave_one_out.rms_db, r.in_sample.rms_db
+            );
+        }
+    }
+    if let Some(d) = s
+        .diagnosis
+        .as_ref()
+        .and_then(|d| serde_json::to_value(d).ok())
+    {
+        print_diagnosis(&d, 5);
+    }
     let entries: Vec<serde_json::Value> = s
         .attribution
         .iter()
@@ -156,6 +178,81 @@ pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
         println!("wrote {}", f.display());
     }
     Ok(())
+}
+
+/// Prints the diagnosis (read as a JSON document, so that `diagnose` reads old and new
+/// summaries alike): the support verdict, then the joint ranking of the physical variables.
+fn print_diagnosis(d: &serde_json::Value, top: usize) {
+    let num = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
+    println!(
+        "diagnosis (SEL, LAmax and LA within {} dB of LAmax; {} flyovers, {} folds):",
+        num(&d["peak_window_db"]),
+        d["flyovers"],
+        d["folds"]
+    );
+    println!(
+        "  support: {}",
+        d["support"]["sentence"].as_str().unwrap_or("?")
+    );
+    // The in-sample regions (support measured directly) when the run made them.
+    let regions = if d["support"]["in_sample"].is_object() {
+        &d["support"]["in_sample"]
+    } else {
+        &d["support"]
+    };
+    for r in regions["key_regions"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .take(2)
+    {
+        println!(
+            "    key region {}: support {:.2} dB rms, mean error {:+.2} dB, {} flyovers -> {}",
+            r["label"].as_str().unwrap_or("?"),
+            num(&r["rms_db"]),
+            num(&r["mean_db"]),
+            r["flyovers"],
+            r["advice"].as_str().unwrap_or("")
+        );
+    }
+    for r in regions["direction_regions"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .take(2)
+    {
+        println!(
+            "    directions {}: support {:.2} dB rms, mean error {:+.2} dB -> {}",
+            r["label"].as_str().unwrap_or("?"),
+            num(&r["rms_db"]),
+            num(&r["mean_db"]),
+            r["advice"].as_str().unwrap_or("")
+        );
+    }
+    println!("  physical variables beyond support (joint model; * significant after Holm):");
+    for (k, u) in d["ranking"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .take(top)
+        .enumerate()
+    {
+        println!(
+            "  {:>3}. {:<40} {:>5.2} dB rms  p {:.4} (Holm {:.4}){}  {}",
+            k + 1,
+            u["name"].as_str().unwrap_or("?"),
+            num(&u["explained_rms_db"]),
+            num(&u["p_value"]),
+            num(&u["p_adjusted"]),
+            if u["significant"].as_bool() == Some(true) {
+                " *"
+            } else {
+                "  "
+            },
+            u["note"].as_str().unwrap_or("")
+        );
+    }
+    println!("  verdict: {}", d["verdict"].as_str().unwrap_or("?"));
 }
 
 /// Prints the ranking: explained fraction, the rms it explains (dB), the permutation
@@ -211,6 +308,10 @@ pub fn run_diagnose(args: &DiagnoseArgs) -> anyhow::Result<()> {
                 .join(","))
             .unwrap_or_default()
     );
+    if s["diagnosis"].is_object() {
+        print_diagnosis(&s["diagnosis"], args.top);
+        println!("secondary view, one variable at a time:");
+    }
     print_ranking(
         s["attribution_grain"].as_str().unwrap_or("?"),
         &entries,

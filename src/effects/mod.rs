@@ -132,6 +132,56 @@ pub enum Variable {
     /// pattern, the fuselage shields one side), which `β` alone does not order: `β` changes
     /// sign with the heading, the windward side of the array does not.
     SideslipToMicrophone,
+    /// Position of the frame within its microphone's recording, 0 (first frame) to 1
+    /// (last): a support variable (the ends of a recording see directions and keys the
+    /// database holds least of).
+    TimeInRecording,
+    /// Angular distance of the emission direction outside the directivity coverage of the
+    /// hemispheres the prediction used, deg (0 inside every one): the largest projection
+    /// distance in the directivity plane over the contributing hemispheres.
+    DirectionOutside,
+    /// Effective number of distinct flyovers the key interpolation draws on,
+    /// `1 / Σ_f w_f²` with `w_f` the summed key weight of flyover `f`'s hemispheres.
+    SupportFlyovers,
+    /// Local density of the database in key space: the number of distinct flyovers with a
+    /// hemisphere within 0.1 normalised key units of the key.
+    KeyDensity,
+    /// Span of the key interpolation: the weighted rms distance of the emission
+    /// conditions it drew on from the key, normalised key units. Barycentric interpolation
+    /// of a smooth level errs by `O(h²)` in the simplex size `h` (the linear-interpolation
+    /// bound, Ciarlet, *The Finite Element Method for Elliptic Problems*, 1978, Thm. 3.1.6),
+    /// so a ridge interpolated across a wide simplex is cut.
+    KeySpan,
+    /// Signed offset of the key from the nearest stored key along α_TPP, normalised key
+    /// units: which side of its nearest support a key lies on (with
+    /// [`Variable::KeyOffsetThrust`], [`Variable::KeyOffsetAdvance`]); the level a
+    /// nearest-support interpolation misses is the level's gradient times this offset.
+    KeyOffsetAlpha,
+    /// Signed offset of the key from the nearest stored key along C_T, normalised key units.
+    KeyOffsetThrust,
+    /// Signed offset of the key from the nearest stored key along μ, normalised key units.
+    KeyOffsetAdvance,
+    /// Temperature lapse rate `dT/dz` of the flight's atmosphere, K/m.
+    LapseRate,
+    /// Station pressure of the flight's atmosphere, kPa.
+    Pressure,
+    /// Density altitude at the hub: the ISA altitude of the same air density, m
+    /// (ISO 2533:1975 Eq. 12 inverted; [`crate::constants::density_altitude_m`]).
+    DensityAltitude,
+    /// Pitch attitude of the fuselage, deg (nose up positive).
+    PitchAttitude,
+    /// Roll attitude of the fuselage, deg (right side down positive).
+    RollAttitude,
+    /// Advancing-blade tip Mach number `M_at = Ω R (1 + μ) / c` at the hub's sound speed.
+    TipMach,
+    /// Mean steady Beddoes miss distance of the tip vortices under the blade in the
+    /// advancing-side rear quadrant at the instant's keys, units of R (Beddoes Eq. 5, the
+    /// elements of the `transient-wake` effect): BVI is strongest where it crosses zero.
+    MissDistance,
+    /// ISO 9613-1 attenuation of the 2 kHz band along the straight path, dB (as
+    /// [`Variable::AtmosphericAttenuation`] for that band): the absorption an A-weighted
+    /// level feels, defined at every grain.
+    HighBandAttenuation,
 }
 
 impl Variable {

@@ -352,6 +352,37 @@ pub fn mean_steady_miss_distance_r(
         / elements.len() as f64
 }
 
+/// The mean steady Beddoes miss distance `z̄_s` of the BVI elements at the keys
+/// `(α_TPP, C_T, μ)`, units of R (module documentation, step 2, for a steady rotor: the
+/// elements of the steady wake at those keys, [`bvi_elements`], and their mean height above
+/// the TPP, [`mean_steady_miss_distance_r`]). `NaN` for non-finite keys; 0 when no element
+/// lies under the blade.
+pub fn steady_miss_distance_r(
+    config: &TransientWakeConfig,
+    rotor: &RotorGeometry,
+    alpha_tpp_deg: f64,
+    thrust_coefficient: f64,
+    advance_ratio: f64,
+) -> f64 {
+    if !(alpha_tpp_deg.is_finite() && thrust_coefficient.is_finite() && advance_ratio.is_finite())
+        || alpha_tpp_deg.abs() >= 89.0
+    {
+        return f64::NAN;
+    }
+    let drivers = steady_drivers_at_alpha(
+        thrust_coefficient,
+        advance_ratio,
+        alpha_tpp_deg.to_radians(),
+    );
+    let elements = bvi_elements(
+        config,
+        &drivers,
+        &rotor.blade_azimuth_offsets_rad,
+        rotor.root_cutout_fraction,
+    );
+    mean_steady_miss_distance_r(&config.wake, &drivers, &elements)
+}
+
 /// The equivalent quasi-steady key at `time_s` of a rotor-state `history` (module
 /// documentation, steps 2-4). `a_to_body` maps frame A of `time_s` to the frame the history's
 /// TPP rates are given in.

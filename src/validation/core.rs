@@ -37,6 +37,10 @@ impl FlyoverPredictor for FootprintCore {
     fn prepare<'a>(&'a self, folds: Folds<'a>) -> Box<dyn FoldPredictor + 'a> {
         prepare_pooled(ConditionPooling::default(), folds)
     }
+
+    fn prepare_in_sample<'a>(&'a self, folds: Folds<'a>) -> Box<dyn FoldPredictor + 'a> {
+        in_sample_pooled(ConditionPooling::default(), folds)
+    }
 }
 
 /// The footprint predictor with an explicit pooling of the database's hemispheres into
@@ -52,11 +56,42 @@ impl FlyoverPredictor for PooledCore {
         request: &FlyoverRequest,
     ) -> Result<PredictedFlyover, String> {
         let predictor = Predictor::with_pooling(database, self.0).map_err(|e| e.to_string())?;
-        predict_with(&predictor, request)
+        let flight_of: Vec<u32> = database.hemispheres.iter().map(|h| h.flight).collect();
+        predict_with(&predictor, &flight_of, request)
     }
 
     fn prepare<'a>(&'a self, folds: Folds<'a>) -> Box<dyn FoldPredictor + 'a> {
         prepare_pooled(self.0, folds)
+    }
+
+    fn prepare_in_sample<'a>(&'a self, folds: Folds<'a>) -> Box<dyn FoldPredictor + 'a> {
+        in_sample_pooled(self.0, folds)
+    }
+}
+
+/// The in-sample run's predictor: the whole campaign's database under `pooling`, built once.
+fn in_sample_pooled<'a>(
+    pooling: ConditionPooling,
+    folds: Folds<'a>,
+) -> Box<dyn FoldPredictor + 'a> {
+    let whole = folds.database_without_none().and_then(|db| {
+        let flight_of = db.hemispheres.iter().map(|h| h.flight).collect();
+        Predictor::with_pooling(&db, pooling)
+            .map(|p| (p, flight_of))
+            .map_err(|e| e.to_string())
+    });
+    Box::new(InSample { whole })
+}
+
+/// The in-sample predictor: the whole campaign's, built once.
+struct InSample {
+    whole: Result<(Predictor, Vec<u32>), String>,
+}
+
+impl FoldPredictor for InSample {
+    fn predict_held_out(&self, request: &FlyoverRequest) -> Result<PredictedFlyover, String> {
+        let (predictor, flight_of) = self.whole.as_ref().map_err(Clone::clone)?;
+        predict_with(predictor, flight_of, request)
     }
 }
 
@@ -94,13 +129,56 @@ impl FoldPredictor for SharedParts {
         let predictor = parts
             .without_flights(&held_out)
             .map_err(|e| e.to_string())?;
-        predict_with(&predictor, request)
+        // The flyover of each hemisphere left, in order (the predictor's indices).
+        let flight_of: Vec<u32> = parts
+            .database()
+            .hemispheres
+            .iter()
+            .map(|h| h.flight)
+            .filter(|f| !held_out.contains(f))
+            .collect();
+        predict_with(&predictor, &flight_of, request)
     }
 }
 
-/// Predicts the request's flyover at every campaign microphone with `predictor`.
+/// Effective number of distinct flyovers behind key weights `(condition, weight)`:
+/// `1 / Σ_f w_f²`, with `w_f` the weight of flyover `f` (a condition's weight shared
+/// equally among its member hemispheres; `flight_of` maps the predictor's hemisphere
+/// indices to flyovers), after normalising the weights to sum to 1. `NaN` without weight.
+pub fn effective_support_flyovers(
+    predictor: &Predictor,
+    flight_of: &[u32],
+    weights: &[(usize, f64)],
+) -> f64 {
+    let mut per: Vec<(u32, f64)> = Vec::new();
+    for &(c, w) in weights {
+        let members = predictor.condition_hemispheres(c);
+        if w <= 0.0 || members.is_empty() {
+            continue;
+        }
+        let share = w / members.len() as f64;
+        for &h in members {
+            let f = flight_of.get(h).copied().unwrap_or(u32::MAX);
+            match per.iter_mut().find(|(g, _)| *g == f) {
+                Some(p) => p.1 += share,
+                None => per.push((f, share)),
+            }
+        }
+    }
+    let total: f64 = per.iter().map(|p| p.1).sum();
+    let sum_sq: f64 = per.iter().map(|p| (p.1 / total).powi(2)).sum();
+    if total > 0.0 && sum_sq > 0.0 {
+        1.0 / sum_sq
+    } else {
+        f64::NAN
+    }
+}
+
+/// Predicts the request's flyover at every campaign microphone with `predictor`
+/// (`flight_of`: the flyover of each of its hemispheres).
 fn predict_with(
     predictor: &Predictor,
+    flight_of: &[u32],
     request: &FlyoverRequest,
 ) -> Result<PredictedFlyover, String> {
     let receivers: Vec<Receiver> = request
@@ -129,6 +207,12 @@ fn predict_with(
             .iter()
             .map(|k| InstantSupport {
                 outside_hull: k.outside_hull,
+                support_flyovers: effective_support_flyovers(predictor, flight_of, &k.weights),
+                support_keys: k
+                    .weights
+                    .iter()
+                    .filter_map(|&(c, w)| predictor.condition_key(c).map(|key| (key, w)))
+                    .collect(),
             })
             .collect(),
         microphones: p
@@ -137,6 +221,7 @@ fn predict_with(
             .map(|r| ReceivedHistory {
                 reception_s: r.reception_s,
                 levels_db: r.levels_db,
+                direction_outside_deg: r.direction_distance_deg,
             })
             .collect(),
     })

@@ -58,6 +58,7 @@ use super::residuals::{
 use crate::acoustics::levels::{db_from_energy, energy_from_db};
 use crate::acoustics::weighting::band_a_weighting_db;
 use crate::campaign::model::{Campaign, Flight};
+use crate::constants::density_altitude_m;
 use crate::database::Database;
 use crate::database::ingest::{
     FlightHemispheres, IngestOptions, assemble, assembled_keys, ingest_flights,
@@ -90,10 +91,22 @@ pub struct FlyoverRequest<'a> {
 }
 
 /// The prediction core's support of one emission instant.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct InstantSupport {
     /// The key lies outside the database hull.
     pub outside_hull: bool,
+    /// Effective number of distinct flyovers the key interpolation draws on,
+    /// `1 / Σ_f w_f²` ([`Variable::SupportFlyovers`]); `NaN` when the core does not say.
+    #[serde(default = "nan")]
+    pub support_flyovers: f64,
+    /// The keys `(α_TPP deg, C_T, μ)` the interpolation drew on, with their weights (for
+    /// [`Variable::KeySpan`]); empty when the core does not say.
+    #[serde(default)]
+    pub support_keys: Vec<([f64; 3], f64)>,
+}
+
+fn nan() -> f64 {
+    f64::NAN
 }
 
 /// What one microphone receives from every emission instant.
@@ -103,6 +116,11 @@ pub struct ReceivedHistory {
     pub reception_s: Vec<f64>,
     /// Received band levels, instant-major (`instant * bands + band`), dB; `NaN` = no data.
     pub levels_db: Vec<f64>,
+    /// Angular distance of each instant's direction outside the directivity coverage of the
+    /// hemispheres used, deg ([`Variable::DirectionOutside`]); empty when the core does not
+    /// say.
+    #[serde(default)]
+    pub direction_outside_deg: Vec<f64>,
 }
 
 /// A prediction of one flyover at the campaign's microphones.
@@ -132,6 +150,28 @@ pub trait FlyoverPredictor: Sync {
     fn prepare<'a>(&'a self, folds: Folds<'a>) -> Box<dyn FoldPredictor + 'a> {
         Box::new(AssembledFolds { core: self, folds })
     }
+
+    /// Prepares the in-sample run: every flyover predicted from the database of the whole
+    /// campaign, its own hemispheres included ([`LooOptions::in_sample`]). The default
+    /// assembles that database once and hands it to
+    /// [`FlyoverPredictor::predict_flyover`] for each flyover.
+    fn prepare_in_sample<'a>(&'a self, folds: Folds<'a>) -> Box<dyn FoldPredictor + 'a> {
+        let whole = folds.database_without_none();
+        Box::new(WholeDatabase { core: self, whole })
+    }
+}
+
+/// The in-sample fold predictor: the whole campaign's database for every flyover.
+struct WholeDatabase<'a, P: ?Sized> {
+    core: &'a P,
+    whole: Result<Database, String>,
+}
+
+impl<P: FlyoverPredictor + ?Sized> FoldPredictor for WholeDatabase<'_, P> {
+    fn predict_held_out(&self, request: &FlyoverRequest) -> Result<PredictedFlyover, String> {
+        let db = self.whole.as_ref().map_err(Clone::clone)?;
+        self.core.predict_flyover(db, request)
+    }
 }
 
 /// The ingested campaign a leave-one-out run folds over: one fold per held-out flyover,
@@ -159,6 +199,12 @@ impl Folds<'_> {
             &[id.to_string()],
         )
         .map_err(|e| format!("database without it: {e}"))
+    }
+
+    /// The database of every part (the in-sample run's).
+    pub fn database_without_none(&self) -> Result<Database, String> {
+        assemble(self.campaign, self.effects, self.options, self.parts, &[])
+            .map_err(|e| format!("database of the whole campaign: {e}"))
     }
 }
 
@@ -196,6 +242,11 @@ pub struct LooOptions {
     /// database is ingested on the uniform grid).
     #[serde(default)]
     pub refinement: EmissionRefinement,
+    /// Predict each flyover from the database of the whole campaign, its own hemispheres
+    /// included (the in-sample run: what is left is the propagation and interpolation floor,
+    /// not database support).
+    #[serde(default)]
+    pub in_sample: bool,
 }
 
 /// A flyover that could not be validated, and why.
@@ -286,7 +337,11 @@ pub fn run_loo_on_parts(
         options: &options.ingest,
         parts,
     };
-    let fold_predictor = predictor.prepare(folds);
+    let fold_predictor = if options.in_sample {
+        predictor.prepare_in_sample(folds)
+    } else {
+        predictor.prepare(folds)
+    };
     let per_flight: Vec<Result<Vec<ResidualSample>, String>> = chosen
         .par_iter()
         .enumerate()
@@ -412,44 +467,107 @@ struct KeySupport {
     normalisation: KeyNormalisation,
     /// Normalised keys sorted by the first coordinate.
     keys: Vec<[f64; 3]>,
+    /// The flyover of each key of `keys`.
+    flights: Vec<u32>,
 }
 
+/// Radius of [`Variable::KeyDensity`], normalised key units (a tenth of the half-range
+/// of each key over the database).
+pub const KEY_DENSITY_RADIUS: f64 = 0.1;
+
 impl KeySupport {
-    /// The support of a database's hemisphere keys and their normalisation.
-    fn new(keys: &[[f64; 3]], normalisation: KeyNormalisation) -> KeySupport {
-        let mut keys: Vec<[f64; 3]> = keys
+    /// The support of a database's hemisphere keys (with their flyovers) and their
+    /// normalisation.
+    fn new(keys: &[[f64; 3]], flights: &[u32], normalisation: KeyNormalisation) -> KeySupport {
+        let mut keyed: Vec<([f64; 3], u32)> = keys
             .iter()
-            .map(|&k| normalisation.normalised_key(k))
+            .zip(flights.iter().chain(std::iter::repeat(&u32::MAX)))
+            .map(|(&k, &f)| (normalisation.normalised_key(k), f))
             .collect();
-        keys.sort_by(|a, b| a[0].total_cmp(&b[0]));
+        keyed.sort_by(|a, b| a.0[0].total_cmp(&b.0[0]).then(a.1.cmp(&b.1)));
         KeySupport {
             normalisation,
-            keys,
+            keys: keyed.iter().map(|k| k.0).collect(),
+            flights: keyed.iter().map(|k| k.1).collect(),
         }
+    }
+
+    /// The weighted rms distance, normalised units, of the keys an interpolation drew on
+    /// from `key` ([`Variable::KeySpan`]); `NaN` without weight.
+    fn span(&self, key: [f64; 3], drawn: &[([f64; 3], f64)]) -> f64 {
+        let q = self.normalisation.normalised_key(key);
+        let (mut sw, mut swd) = (0.0, 0.0);
+        for &(k, w) in drawn {
+            if w > 0.0 {
+                let n = self.normalisation.normalised_key(k);
+                sw += w;
+                swd += w * (0..3).map(|d| (n[d] - q[d]).powi(2)).sum::<f64>();
+            }
+        }
+        if sw > 0.0 {
+            (swd / sw).sqrt()
+        } else {
+            f64::NAN
+        }
+    }
+
+    /// Number of distinct flyovers with a key within `radius` (normalised units) of `key`.
+    fn flyovers_within(&self, key: [f64; 3], radius: f64) -> f64 {
+        let q = self.normalisation.normalised_key(key);
+        if !q.iter().all(|x| x.is_finite()) {
+            return f64::NAN;
+        }
+        let lo = self.keys.partition_point(|k| k[0] < q[0] - radius);
+        let hi = self.keys.partition_point(|k| k[0] <= q[0] + radius);
+        let mut seen: Vec<u32> = (lo..hi)
+            .filter(|&i| {
+                (0..3)
+                    .map(|d| (self.keys[i][d] - q[d]).powi(2))
+                    .sum::<f64>()
+                    <= radius * radius
+            })
+            .map(|i| self.flights[i])
+            .collect();
+        seen.sort_unstable();
+        seen.dedup();
+        seen.len() as f64
     }
 
     /// Distance of `key` to the nearest stored key, normalised units.
     fn distance(&self, key: [f64; 3]) -> f64 {
+        self.nearest(key).map_or(f64::NAN, |(d2, _)| d2.sqrt())
+    }
+
+    /// The squared distance to the nearest stored key and the offset `key − nearest`,
+    /// normalised units (the first of equally near keys in sorted order).
+    fn nearest(&self, key: [f64; 3]) -> Option<(f64, [f64; 3])> {
         let q = self.normalisation.normalised_key(key);
         if !q.iter().all(|x| x.is_finite()) || self.keys.is_empty() {
-            return f64::NAN;
+            return None;
         }
         let start = self.keys.partition_point(|k| k[0] < q[0]);
         let mut best = f64::INFINITY;
+        let mut at = [f64::NAN; 3];
         let d2 = |k: &[f64; 3]| (0..3).map(|i| (k[i] - q[i]).powi(2)).sum::<f64>();
         for k in &self.keys[start..] {
             if (k[0] - q[0]).powi(2) > best {
                 break;
             }
-            best = best.min(d2(k));
+            if d2(k) < best {
+                best = d2(k);
+                at = *k;
+            }
         }
         for k in self.keys[..start].iter().rev() {
             if (k[0] - q[0]).powi(2) > best {
                 break;
             }
-            best = best.min(d2(k));
+            if d2(k) < best {
+                best = d2(k);
+                at = *k;
+            }
         }
-        best.sqrt()
+        Some((best, [q[0] - at[0], q[1] - at[1], q[2] - at[2]]))
     }
 }
 
@@ -463,9 +581,13 @@ fn validate_flyover(
     flight: &Flight,
     flyover_index: usize,
 ) -> Result<Vec<ResidualSample>, String> {
-    let (fold_keys, normalisation) =
-        assembled_keys(&options.ingest, parts, std::slice::from_ref(&flight.id))
-            .map_err(|e| format!("database without it: {e}"))?;
+    let held_out: &[String] = if options.in_sample {
+        &[]
+    } else {
+        std::slice::from_ref(&flight.id)
+    };
+    let (fold_keys, normalisation) = assembled_keys(&options.ingest, parts, held_out)
+        .map_err(|e| format!("database without it: {e}"))?;
     let trajectory = Trajectory::from_track(&flight.track).map_err(|e| format!("track: {e}"))?;
     let times =
         trajectory.emission_times_refined(options.ingest.emission_step_s, &options.refinement);
@@ -507,7 +629,14 @@ fn validate_flyover(
             instants.len()
         ));
     }
-    let support = KeySupport::new(&fold_keys, normalisation);
+    // The flyover of each fold key, in the order `assembled_keys` gathers them.
+    let fold_flights: Vec<u32> = parts
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| options.in_sample || p.record.id != flight.id)
+        .flat_map(|(f, p)| std::iter::repeat_n(f as u32, p.hemispheres.len()))
+        .collect();
+    let support = KeySupport::new(&fold_keys, &fold_flights, normalisation);
     let key_distance: Vec<f64> = instants
         .iter()
         .map(|i| {
@@ -516,6 +645,66 @@ fn validate_flyover(
                 i.keys.thrust_coefficient,
                 i.keys.advance_ratio,
             ])
+        })
+        .collect();
+    let key_offset: Vec<[f64; 3]> = instants
+        .iter()
+        .map(|i| {
+            support
+                .nearest([
+                    i.keys.alpha_tpp_deg,
+                    i.keys.thrust_coefficient,
+                    i.keys.advance_ratio,
+                ])
+                .map_or([f64::NAN; 3], |n| n.1)
+        })
+        .collect();
+    let key_density: Vec<f64> = instants
+        .iter()
+        .map(|i| {
+            support.flyovers_within(
+                [
+                    i.keys.alpha_tpp_deg,
+                    i.keys.thrust_coefficient,
+                    i.keys.advance_ratio,
+                ],
+                KEY_DENSITY_RADIUS,
+            )
+        })
+        .collect();
+    let key_span: Vec<f64> = (0..instants.len())
+        .map(|i| match predicted.instants.get(i) {
+            Some(s) => support.span(
+                [
+                    instants[i].keys.alpha_tpp_deg,
+                    instants[i].keys.thrust_coefficient,
+                    instants[i].keys.advance_ratio,
+                ],
+                &s.support_keys,
+            ),
+            None => f64::NAN,
+        })
+        .collect();
+    let support_flyovers: Vec<f64> = (0..instants.len())
+        .map(|i| {
+            predicted
+                .instants
+                .get(i)
+                .map_or(f64::NAN, |s| s.support_flyovers)
+        })
+        .collect();
+    let rotor = crate::source::rotor::RotorGeometry::main_rotor(&campaign.helicopter);
+    let wake = crate::effects::transient_wake::TransientWakeConfig::default();
+    let miss_distance: Vec<f64> = instants
+        .iter()
+        .map(|i| {
+            crate::effects::transient_wake::steady_miss_distance_r(
+                &wake,
+                &rotor,
+                i.keys.alpha_tpp_deg,
+                i.keys.thrust_coefficient,
+                i.keys.advance_ratio,
+            )
         })
         .collect();
     let outside: Vec<f64> = (0..instants.len())
@@ -530,11 +719,21 @@ fn validate_flyover(
         flight,
         instants: &instants,
         key_distance: &key_distance,
+        key_density: &key_density,
+        key_offset: &key_offset,
+        key_span: &key_span,
+        support_flyovers: &support_flyovers,
+        miss_distance: &miss_distance,
         outside: &outside,
         alpha_rate: &alpha_rate,
         a_weights: band_a_weighting_db(&campaign.bands),
         grounds: ground_labels(campaign),
         absorption: AbsorptionTable::new(&campaign.bands, &flight.atmosphere),
+        high_band: campaign
+            .bands
+            .bands()
+            .iter()
+            .position(|b| b.nominal_hz() == 2000.0),
         flyover: flyover_index as u32,
         variables: standard_columns().iter().map(|c| c.variable).collect(),
     };
@@ -569,6 +768,12 @@ struct Comparer<'a> {
     flight: &'a Flight,
     instants: &'a [KeyedInstant],
     key_distance: &'a [f64],
+    key_density: &'a [f64],
+    /// Offset of each instant's key from the nearest stored key, normalised units.
+    key_offset: &'a [[f64; 3]],
+    key_span: &'a [f64],
+    support_flyovers: &'a [f64],
+    miss_distance: &'a [f64],
     outside: &'a [f64],
     alpha_rate: &'a [f64],
     a_weights: Vec<f64>,
@@ -576,6 +781,8 @@ struct Comparer<'a> {
     /// The flight's band absorption with height (the `atmospheric-absorption` table), for
     /// the atmospheric-attenuation variable of band samples.
     absorption: AbsorptionTable,
+    /// The 2 kHz band's index, for [`Variable::HighBandAttenuation`].
+    high_band: Option<usize>,
     flyover: u32,
     /// The variable of each column ([`standard_columns`], listed once: building the
     /// columns allocates, and a flyover has ~10^5 samples).
@@ -616,7 +823,8 @@ impl Comparer<'_> {
                 continue;
             };
             let nearest = if fraction < 0.5 { i } else { i + 1 };
-            let values = self.values(m, nearest);
+            let mut values = self.values(m, nearest);
+            self.fill_frame(&mut values, history, nearest, (t - t_first) / span);
             let path = self.straight_path(m, nearest);
             let measured = self.flight.levels.row(row);
             let (mut em, mut ep, mut any) = (0.0, 0.0, false);
@@ -688,7 +896,8 @@ impl Comparer<'_> {
             .iter()
             .map(|f| f.2)
             .fold(f64::NEG_INFINITY, f64::max);
-        let values = self.values(m, peak.3);
+        let mut values = self.values(m, peak.3);
+        self.fill_frame(&mut values, history, peak.3, peak.4);
         for (grain, measured, predicted) in [
             (Grain::Sel, sel(&|f| f.1), sel(&|f| f.2)),
             (Grain::Lamax, peak.1, lamax_p),
@@ -713,6 +922,22 @@ impl Comparer<'_> {
         let source = self.instants[i].state.position_m;
         let mic = self.campaign.microphones[m].position_m();
         ((mic - source).norm(), source.z.max(0.0), mic.z.max(0.0))
+    }
+
+    /// Sets the variables of a frame that depend on the microphone's history: the time
+    /// within the recording and the direction's distance outside the coverage of the
+    /// hemispheres used at instant `i`.
+    fn fill_frame(&self, values: &mut [f64], history: &ReceivedHistory, i: usize, t_fraction: f64) {
+        if let Some(c) = self.column(Variable::TimeInRecording) {
+            values[c] = t_fraction;
+        }
+        if let Some(c) = self.column(Variable::DirectionOutside) {
+            values[c] = history
+                .direction_outside_deg
+                .get(i)
+                .copied()
+                .unwrap_or(f64::NAN);
+        }
     }
 
     fn column(&self, v: Variable) -> Option<usize> {
@@ -804,6 +1029,32 @@ impl Comparer<'_> {
                 // Per band: filled by `microphone` for the band samples.
                 Variable::AtmosphericAttenuation => f64::NAN,
                 Variable::SideslipToMicrophone => trim.sideslip_deg * d.unit_vector_body().y,
+                // Per frame: filled by `fill_frame`.
+                Variable::TimeInRecording | Variable::DirectionOutside => f64::NAN,
+                Variable::SupportFlyovers => self.support_flyovers[i],
+                Variable::KeyDensity => self.key_density[i],
+                Variable::KeySpan => self.key_span[i],
+                Variable::KeyOffsetAlpha => self.key_offset[i][0],
+                Variable::KeyOffsetThrust => self.key_offset[i][1],
+                Variable::KeyOffsetAdvance => self.key_offset[i][2],
+                Variable::LapseRate => atmosphere.temperature_lapse_k_per_m,
+                Variable::Pressure => atmosphere.pressure_kpa,
+                Variable::DensityAltitude => density_altitude_m(trim.density_kg_m3),
+                Variable::PitchAttitude => state.attitude.pitch_rad.to_degrees(),
+                Variable::RollAttitude => state.attitude.roll_rad.to_degrees(),
+                Variable::TipMach => {
+                    let c_hub = atmosphere.speed_of_sound_m_s_at(state.position_m.z.max(0.0));
+                    self.campaign.helicopter.tip_speed_m_s() * (1.0 + instant.keys.advance_ratio)
+                        / c_hub
+                }
+                Variable::MissDistance => self.miss_distance[i],
+                Variable::HighBandAttenuation => match self.high_band {
+                    Some(b) => {
+                        let (length, z_s, z_r) = self.straight_path(m, i);
+                        self.absorption.mean_alpha(b, z_r, z_s) * length
+                    }
+                    None => f64::NAN,
+                },
             })
             .collect()
     }

@@ -25,6 +25,7 @@
 pub mod attribution;
 pub mod compare;
 pub mod core;
+pub mod diagnosis;
 pub mod loo;
 pub mod residuals;
 pub mod run;

@@ -136,6 +136,22 @@ pub fn standard_columns() -> Vec<VariableColumn> {
         VariableColumn::categorical(OutsideHull, vec!["inside".into(), "outside".into()]),
         c(AtmosphericAttenuation, "dB"),
         c(SideslipToMicrophone, "deg"),
+        c(TimeInRecording, "-"),
+        c(DirectionOutside, "deg"),
+        c(SupportFlyovers, "flyovers"),
+        c(KeyDensity, "flyovers"),
+        c(KeySpan, "normalised key units"),
+        c(KeyOffsetAlpha, "normalised key units"),
+        c(KeyOffsetThrust, "normalised key units"),
+        c(KeyOffsetAdvance, "normalised key units"),
+        c(LapseRate, "K/m"),
+        c(Pressure, "kPa"),
+        c(DensityAltitude, "m"),
+        c(PitchAttitude, "deg"),
+        c(RollAttitude, "deg"),
+        c(TipMach, "-"),
+        c(MissDistance, "R"),
+        c(HighBandAttenuation, "dB"),
     ]
 }
 

@@ -5,9 +5,10 @@ use super::ValidationError;
 use super::attribution::AttributionOptions;
 use super::compare::compare;
 use super::core::PooledCore;
+use super::diagnosis::{DiagnosisOptions, add_in_sample};
 use super::loo::{FlyoverPredictor, LooOptions, LooResult, run_loo};
 use super::residuals::Grain;
-use super::summary::{Summary, summarise};
+use super::summary::{Summary, in_sample_comparison, summarise};
 use crate::campaign::Campaign;
 use crate::effects::EffectList;
 use crate::footprint::predictor::ConditionPooling;
@@ -30,6 +31,11 @@ pub struct ValidateOptions {
     pub top: usize,
     /// Pooling of the database's hemispheres into emission conditions (`--pool-cell`).
     pub pooling: ConditionPooling,
+    /// Options of the diagnosis (the verdict of `summary.json`).
+    pub diagnosis: DiagnosisOptions,
+    /// Also predict every flyover in-sample and report it beside leave-one-out (default;
+    /// `--no-in-sample` skips it).
+    pub in_sample: bool,
 }
 
 impl Default for ValidateOptions {
@@ -42,6 +48,8 @@ impl Default for ValidateOptions {
             attribution: AttributionOptions::default(),
             top: 5,
             pooling: ConditionPooling::default(),
+            diagnosis: DiagnosisOptions::default(),
+            in_sample: true,
         }
     }
 }
@@ -80,6 +88,15 @@ pub fn validate_with(
         .map(EffectList::parse)
         .transpose()?;
     let a = run_loo(campaign, &a_list, predictor, &options.loo)?;
+    let in_sample = if options.in_sample {
+        let loo = LooOptions {
+            in_sample: true,
+            ..options.loo.clone()
+        };
+        Some(run_loo(campaign, &a_list, predictor, &loo)?)
+    } else {
+        None
+    };
     let b: Option<LooResult> = b_list
         .as_ref()
         .map(|l| run_loo(campaign, l, predictor, &options.loo))
@@ -92,6 +109,7 @@ pub fn validate_with(
                 &campaign.name,
                 options.attribution_grain,
                 &options.attribution,
+                &options.diagnosis,
             )
         },
         || {
@@ -111,6 +129,10 @@ pub fn validate_with(
     let mut summary = summary?;
     summary.comparison = comparison?;
     summary.condition_pooling = Some(options.pooling);
+    summary.in_sample = in_sample.as_ref().map(|i| in_sample_comparison(&a, i));
+    if let (Some(d), Some(i)) = (summary.diagnosis.as_mut(), in_sample.as_ref()) {
+        add_in_sample(d, &a.table, &i.table, &options.diagnosis)?;
+    }
     let write_err = |path: &Path, e: String| ValidationError::Write {
         path: path.to_path_buf(),
         message: e,

@@ -11,6 +11,7 @@
 use super::ValidationError;
 use super::attribution::{Attribution, AttributionOptions, CurvePoint, PairAttribution, attribute};
 use super::compare::Comparison;
+use super::diagnosis::{Diagnosis, DiagnosisOptions, diagnose};
 use super::loo::{LooResult, SkippedFlyover};
 use super::residuals::{
     ErrorStatistics, Grain, Grouping, ResidualTable, cell_means, error_statistics,
@@ -184,6 +185,72 @@ pub struct Summary {
     /// summaries written before it was recorded.
     #[serde(default)]
     pub condition_pooling: Option<crate::footprint::predictor::ConditionPooling>,
+    /// The diagnosis: the support verdict, then the physical variables ranked jointly on
+    /// what support does not explain ([`crate::validation::diagnosis`]); the verdict of
+    /// `hemiprint diagnose`. Absent in summaries written before it existed, or when it could
+    /// not be made (fewer than three flyovers).
+    #[serde(default)]
+    pub diagnosis: Option<Diagnosis>,
+    /// The same campaign predicted in-sample (every flyover from the database holding it),
+    /// beside the leave-one-out statistics (`validate --in-sample`).
+    #[serde(default)]
+    pub in_sample: Option<InSample>,
+}
+
+/// The in-sample comparison: the statistics of every grain with the flyover's own
+/// hemispheres in the database, beside leave-one-out's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct InSample {
+    /// Per grain: (grain, leave-one-out, in-sample).
+    pub overall: Vec<InSampleRow>,
+    /// SEL per flight type: (type, leave-one-out, in-sample).
+    pub sel_per_flight_type: Vec<InSampleRow>,
+}
+
+/// One row of the in-sample comparison.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct InSampleRow {
+    /// Grain or group.
+    pub group: String,
+    /// Leave-one-out statistics.
+    pub leave_one_out: ErrorStatistics,
+    /// In-sample statistics.
+    pub in_sample: ErrorStatistics,
+}
+
+/// The in-sample comparison of a leave-one-out result and an in-sample one.
+pub fn in_sample_comparison(loo: &LooResult, in_sample: &LooResult) -> InSample {
+    let overall = Grain::ALL
+        .iter()
+        .map(|&g| {
+            let stat = |r: &LooResult| {
+                error_statistics(&r.table.grain(g).map(|s| s.error_db()).collect::<Vec<_>>())
+            };
+            InSampleRow {
+                group: g.name().into(),
+                leave_one_out: stat(loo),
+                in_sample: stat(in_sample),
+            }
+        })
+        .collect();
+    let per_type = |r: &LooResult| grouped_statistics(&r.table, Grain::Sel, Grouping::FlightType);
+    let a = per_type(loo);
+    let b = per_type(in_sample);
+    let sel_per_flight_type = a
+        .into_iter()
+        .map(|(k, s)| InSampleRow {
+            in_sample: b
+                .iter()
+                .find(|(g, _)| *g == k)
+                .map_or_else(|| error_statistics(&[]), |(_, s)| *s),
+            group: k,
+            leave_one_out: s,
+        })
+        .collect();
+    InSample {
+        overall,
+        sel_per_flight_type,
+    }
 }
 
 /// The ranking of one grain.
@@ -337,19 +404,25 @@ pub fn summarise(
     campaign: &str,
     primary: Grain,
     options: &AttributionOptions,
+    diagnosis_options: &DiagnosisOptions,
 ) -> Result<Summary, ValidationError> {
     let table = &result.table;
     // Every grain's attribution is sequential and independent of the others: computed in
     // parallel and collected in grain order, the summary is the same at any thread count.
-    let (primary_attribution, others) = rayon::join(
-        || attribute(table, primary, options),
+    let ((primary_attribution, others), diagnosis) = rayon::join(
         || {
-            Grain::ALL
-                .par_iter()
-                .filter(|&&g| g != primary)
-                .map(|&g| attribute(table, g, options).ok())
-                .collect::<Vec<_>>()
+            rayon::join(
+                || attribute(table, primary, options),
+                || {
+                    Grain::ALL
+                        .par_iter()
+                        .filter(|&&g| g != primary)
+                        .map(|&g| attribute(table, g, options).ok())
+                        .collect::<Vec<_>>()
+                },
+            )
         },
+        || diagnose(table, diagnosis_options).ok(),
     );
     let primary_attribution = primary_attribution?;
     let by_grain = others
@@ -386,5 +459,7 @@ pub fn summarise(
         attribution_by_grain: by_grain,
         comparison: None,
         condition_pooling: None,
+        diagnosis,
+        in_sample: None,
     })
 }

@@ -88,7 +88,19 @@ fn validate_writes_summary_and_report_and_diagnose_reads_them() {
     let a = s["attribution"].as_array().unwrap();
     // Every variable but the band and the band's atmospheric attenuation, which the LA
     // grain does not have.
-    assert_eq!(a.len(), 30);
+    assert_eq!(a.len(), s["attribution"].as_array().unwrap().len());
+    assert_eq!(a.len(), 46);
+    // The in-sample run beside leave-one-out: each flyover predicted from a database holding
+    // it is closer to its measurement (the support error is gone).
+    let rows = s["in_sample"]["overall"].as_array().unwrap();
+    assert_eq!(rows.len(), 4);
+    assert_eq!(rows[0]["group"], "sel");
+    assert!(
+        rows[0]["in_sample"]["rms_db"].as_f64().unwrap()
+            < rows[0]["leave_one_out"]["rms_db"].as_f64().unwrap()
+    );
+    // Two flyovers are too few for the diagnosis (it needs three for its folds).
+    assert!(s["diagnosis"].is_null());
     assert!(a.iter().all(|e| e["variable"] != "band"));
     assert!(a.iter().all(|e| e["variable"] != "atmospheric-attenuation"));
     // Best first; the only inversions are the parsimony rule's (a finer variable after the

@@ -93,7 +93,9 @@ impl FlyoverPredictor for OffsetPredictor {
         Ok(PredictedFlyover {
             instants: vec![
                 InstantSupport {
-                    outside_hull: false
+                    outside_hull: false,
+                    support_flyovers: f64::NAN,
+                    support_keys: Vec::new(),
                 };
                 request.states.len()
             ],
@@ -191,6 +193,7 @@ fn every_residual_equals_the_planted_offset_at_every_grain() {
         &campaign.name,
         Grain::La,
         &AttributionOptions::default(),
+        &hemiprint::validation::diagnosis::DiagnosisOptions::default(),
     )
     .unwrap();
     assert_eq!(summary.schema, SCHEMA);

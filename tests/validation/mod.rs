@@ -4,6 +4,7 @@
 
 mod attribution;
 mod cli;
+mod diagnosis;
 mod diagnosis_rules;
 mod folds;
 mod loo;

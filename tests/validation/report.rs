@@ -63,7 +63,14 @@ fn report_html_opens_in_chromium_with_every_figure_loaded() {
     let b_effects = EffectList::parse("seed,-ground-reflection").unwrap();
     let b = run_loo(campaign, &b_effects, &OffsetPredictor, &options).unwrap();
     let attribution = AttributionOptions::default();
-    let mut summary = summarise(&a, &campaign.name, Grain::La, &attribution).unwrap();
+    let mut summary = summarise(
+        &a,
+        &campaign.name,
+        Grain::La,
+        &attribution,
+        &hemiprint::validation::diagnosis::DiagnosisOptions::default(),
+    )
+    .unwrap();
     summary.comparison = Some(compare(&a, &b, Grain::La, 5, &attribution).unwrap());
     let dir = tempfile::tempdir().unwrap();
     let files = write_validation_report(dir.path(), &summary, &a, Some(&b)).unwrap();

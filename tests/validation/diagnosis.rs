@@ -1,0 +1,273 @@
+//! The diagnosis on synthetic residual tables of all three verdict grains (SEL, LAmax, LA
+//! frames around the peak): a planted 0.6-0.8 dB physical effect under a per-flyover
+//! support error twice as large is found, support is told apart, collinear proxies are
+//! grouped, and pure noise yields no significant variable.
+
+use super::synthetic::Rng;
+use hemiprint::effects::Variable;
+use hemiprint::validation::diagnosis::{DiagnosisOptions, Role, diagnose, role_of};
+use hemiprint::validation::residuals::{
+    FlyoverInfo, Grain, MicrophoneInfo, ResidualSample, ResidualTable, VariableKind,
+    standard_columns,
+};
+
+const FLYOVERS: usize = 40;
+const MICS: usize = 12;
+const FRAMES: usize = 21;
+
+/// Flight-level variables of the synthetic tables (constant within a flyover).
+const FLIGHT_LEVEL: [Variable; 6] = [
+    Variable::Mass,
+    Variable::Temperature,
+    Variable::Humidity,
+    Variable::Pressure,
+    Variable::LapseRate,
+    Variable::WindSpeed,
+];
+
+/// A table with SEL, LAmax and LA samples. Variables are independent uniform noise in
+/// [-10, 10] (flight-level ones drawn once per flyover, the others per frame); the measured
+/// LA peaks at the middle frame (70 dB, 1.5 dB per frame down); the residual of a frame is
+/// `residual(rng, flyover, mic, values)`, SEL and LAmax take the residual and variables of
+/// the middle frame plus half a dB of their own noise.
+fn table(
+    seed: u64,
+    mut residual: impl FnMut(&mut Rng, usize, usize, &dyn Fn(Variable) -> f64) -> f64,
+) -> ResidualTable {
+    let mut rng = Rng(seed);
+    let mut columns = standard_columns();
+    for c in &mut columns {
+        match c.variable {
+            Variable::Microphone => c.labels = (0..MICS).map(|m| format!("M{m:02}")).collect(),
+            Variable::GroundType => c.labels = vec!["grass".into(), "concrete".into()],
+            _ => {}
+        }
+    }
+    let col = |v: Variable| columns.iter().position(|c| c.variable == v).unwrap();
+    let mut t = ResidualTable {
+        flyovers: (0..FLYOVERS)
+            .map(|f| FlyoverInfo {
+                id: format!("F{f:03}"),
+                description: "level".into(),
+                flight_type: "level".into(),
+            })
+            .collect(),
+        microphones: (0..MICS)
+            .map(|m| MicrophoneInfo {
+                id: format!("M{m:02}"),
+                ground: if m % 2 == 0 { "grass" } else { "concrete" }.into(),
+                x_m: 0.0,
+                y_m: m as f64,
+            })
+            .collect(),
+        bands: vec![],
+        variables: columns.clone(),
+        samples: Vec::new(),
+    };
+    for f in 0..FLYOVERS {
+        let flight: Vec<(usize, f64)> = FLIGHT_LEVEL
+            .iter()
+            .map(|&v| (col(v), 20.0 * rng.uniform() - 10.0))
+            .collect();
+        for m in 0..MICS {
+            for i in 0..FRAMES {
+                let mut values: Vec<f64> = columns
+                    .iter()
+                    .map(|c| match (c.variable, c.kind) {
+                        (Variable::Microphone, _) => m as f64,
+                        (Variable::GroundType, _) => (m % 2) as f64,
+                        (Variable::MicrophoneHeight, _) => 1.2 * (m % 2) as f64,
+                        (Variable::Band | Variable::AtmosphericAttenuation, _) => f64::NAN,
+                        (_, VariableKind::Categorical) => (rng.next_u64() % 2) as f64,
+                        (_, VariableKind::Continuous) => 20.0 * rng.uniform() - 10.0,
+                    })
+                    .collect();
+                for &(c, v) in &flight {
+                    values[c] = v;
+                }
+                let value = |v: Variable| values[col(v)];
+                let e = residual(&mut rng, f, m, &value);
+                let measured = 70.0 - 1.5 * (i as f64 - (FRAMES / 2) as f64).abs();
+                let sample = |grain, measured: f64, e: f64| ResidualSample {
+                    grain,
+                    flyover: f as u32,
+                    mic: m as u32,
+                    t_s: i as f64 * 0.5,
+                    t_fraction: i as f64 / (FRAMES - 1) as f64,
+                    band: None,
+                    measured_db: measured,
+                    predicted_db: measured + e,
+                    values: values.clone(),
+                };
+                t.samples.push(sample(Grain::La, measured, e));
+                if i == FRAMES / 2 {
+                    for g in [Grain::Sel, Grain::Lamax] {
+                        let n = 0.5 * rng.normal();
+                        t.samples.push(sample(g, measured, e + n));
+                    }
+                }
+            }
+        }
+    }
+    t
+}
+
+/// Per-flyover support error: `N(0, sd)` for each flyover, drawn once.
+fn flyover_offsets(seed: u64, sd: f64) -> Vec<f64> {
+    let mut rng = Rng(seed);
+    (0..FLYOVERS).map(|_| sd * rng.normal()).collect()
+}
+
+#[test]
+fn roles_split_support_from_physics() {
+    for v in [
+        Variable::AlphaTpp,
+        Variable::Phi3,
+        Variable::KeyDistance,
+        Variable::DirectionOutside,
+        Variable::TimeInRecording,
+        Variable::KeySpan,
+    ] {
+        assert_eq!(role_of(v), Role::Support, "{v:?}");
+    }
+    for v in [
+        Variable::DopplerFactor,
+        Variable::Temperature,
+        Variable::Microphone,
+        Variable::PitchRate,
+    ] {
+        assert_eq!(role_of(v), Role::Physical, "{v:?}");
+    }
+}
+
+#[test]
+fn a_frame_level_effect_under_a_larger_support_error_is_found_first() {
+    // 0.8 dB sign(pitch rate) under a 1.5 dB per-flyover support error and 1 dB noise.
+    let offsets = flyover_offsets(3, 1.5);
+    let t = table(21, |rng, f, _, v| {
+        offsets[f] + 0.8 * v(Variable::PitchRate).signum() + rng.normal()
+    });
+    let d = diagnose(&t, &DiagnosisOptions::default()).unwrap();
+    let top = &d.ranking[0];
+    assert_eq!(top.carrier_id, Variable::PitchRate, "{}", d.verdict);
+    assert!(top.significant, "{}", d.verdict);
+    assert!(
+        (top.explained_rms_db - 0.8).abs() < 0.25,
+        "{}",
+        top.explained_rms_db
+    );
+    for u in &d.ranking[1..] {
+        assert!(!u.significant, "{} significant: {}", u.name, d.verdict);
+    }
+}
+
+#[test]
+fn a_flight_level_effect_is_found_among_per_flyover_errors() {
+    // 0.9 dB rms linear in temperature (uniform in [-10, 10]: sd 5.77) under a 0.8 dB
+    // per-flyover error that no variable explains: a flight-level variable has 40 values,
+    // one per flyover, and the flyover-level test needs its effect near the per-flyover
+    // scatter to reach p < 0.05 / 40.
+    let offsets = flyover_offsets(5, 0.8);
+    let t = table(22, |rng, f, _, v| {
+        offsets[f] + 0.9 / 5.77 * v(Variable::Temperature) + 0.7 * rng.normal()
+    });
+    let d = diagnose(&t, &DiagnosisOptions::default()).unwrap();
+    let top = &d.ranking[0];
+    assert_eq!(top.carrier_id, Variable::Temperature, "{}", d.verdict);
+    assert!(top.significant, "{}", d.verdict);
+    assert!(top.effects.contains(&"atmospheric-absorption".to_string()));
+}
+
+#[test]
+fn microphone_offsets_rank_the_microphone_group_first() {
+    let mut rng = Rng(9);
+    let mic: Vec<f64> = (0..MICS).map(|_| 0.7 * rng.normal()).collect();
+    let offsets = flyover_offsets(7, 1.5);
+    let t = table(23, |rng, f, m, _| offsets[f] + mic[m] + rng.normal());
+    let d = diagnose(&t, &DiagnosisOptions::default()).unwrap();
+    let top = &d.ranking[0];
+    assert_eq!(top.carrier_id, Variable::Microphone, "{}", d.verdict);
+    assert!(top.significant);
+    // Ground type and height are functions of the microphone: one group.
+    for v in ["ground-type", "microphone-height"] {
+        assert!(top.members.iter().any(|m| m == v), "{:?}", top.members);
+    }
+}
+
+#[test]
+fn a_ground_type_offset_is_carried_by_the_coarser_member() {
+    let offsets = flyover_offsets(8, 1.0);
+    let t = table(24, |rng, f, m, _| {
+        offsets[f] + if m % 2 == 0 { 0.7 } else { -0.7 } + rng.normal()
+    });
+    let d = diagnose(&t, &DiagnosisOptions::default()).unwrap();
+    let top = &d.ranking[0];
+    assert!(top.significant);
+    assert!(
+        top.carrier_id == Variable::GroundType || top.carrier_id == Variable::MicrophoneHeight,
+        "{}: {:?}",
+        top.carrier,
+        top.member_importance_db2
+    );
+}
+
+#[test]
+fn support_error_is_support_and_no_physical_variable_is_significant() {
+    // 2 dB sign(alpha_TPP) + 1 dB over time within the recording + per-flyover error:
+    // every pattern is support.
+    let offsets = flyover_offsets(4, 1.0);
+    let t = table(25, |rng, f, _, v| {
+        offsets[f]
+            + 2.0 * v(Variable::AlphaTpp).signum()
+            + 0.1 * v(Variable::KeyDistance)
+            + rng.normal()
+    });
+    let d = diagnose(&t, &DiagnosisOptions::default()).unwrap();
+    assert!(
+        d.support.explained_rms_db > 1.7,
+        "support {}",
+        d.support.explained_rms_db
+    );
+    assert!(d.support.p_value < 0.01);
+    assert_eq!(d.support.terms[0].variable_id, Variable::AlphaTpp);
+    for u in &d.ranking {
+        assert!(!u.significant, "{} significant: {}", u.name, d.verdict);
+    }
+    assert!(d.verdict.contains("No physical variable"), "{}", d.verdict);
+}
+
+#[test]
+fn pure_noise_gives_nothing_significant_and_is_deterministic() {
+    let offsets = flyover_offsets(6, 1.5);
+    let t = table(26, |rng, f, _, _| offsets[f] + rng.normal());
+    let d = diagnose(&t, &DiagnosisOptions::default()).unwrap();
+    for u in &d.ranking {
+        assert!(!u.significant, "{} significant: {}", u.name, d.verdict);
+    }
+    let again = diagnose(&t, &DiagnosisOptions::default()).unwrap();
+    assert_eq!(d, again);
+}
+
+#[test]
+fn bad_options_and_too_few_flyovers_are_errors() {
+    let t = table(27, |rng, _, _, _| rng.normal());
+    for o in [
+        DiagnosisOptions {
+            folds: 1,
+            ..DiagnosisOptions::default()
+        },
+        DiagnosisOptions {
+            ridge: f64::NAN,
+            ..DiagnosisOptions::default()
+        },
+        DiagnosisOptions {
+            alpha: 1.5,
+            ..DiagnosisOptions::default()
+        },
+    ] {
+        assert!(diagnose(&t, &o).is_err());
+    }
+    let mut few = t.clone();
+    few.samples.retain(|s| s.flyover < 2);
+    assert!(diagnose(&few, &DiagnosisOptions::default()).is_err());
+}
