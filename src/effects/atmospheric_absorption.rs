@@ -47,6 +47,8 @@ impl Effect for AtmosphericAbsorption {
                 Variable::Distance,
                 Variable::Band,
                 Variable::AtmosphericAttenuation,
+                Variable::HighBandAttenuation,
+                Variable::Pressure,
             ],
             parameters: vec![
                 ("table_step_m".into(), format!("{TABLE_STEP_M}")),

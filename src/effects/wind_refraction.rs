@@ -251,6 +251,7 @@ impl Effect for WindRefraction {
                 Variable::Distance,
                 Variable::ElevationAngle,
                 Variable::Temperature,
+                Variable::LapseRate,
             ],
             parameters: vec![
                 ("approximation".into(), "effective sound speed".into()),

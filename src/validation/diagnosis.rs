@@ -46,8 +46,10 @@
 //! assignments whose sum reaches the observed one. The p-values of the ranked physical
 //! units are adjusted by Holm's step-down rule (*Scand. J. Statist.* 6, 1979).
 //!
-//! **Support first.** The support variables are the key region (α_TPP, C_T, μ), the
-//! direction region (θ3, φ3) and the database's own support (key distance, outside-hull,
+//! **Support first.** The support variables are the key region (α_TPP, C_T, μ, the flight
+//! condition they stand for, airspeed and flight-path angle, and the steady miss distance,
+//! a function of the keys alone), the direction region (θ3, φ3) and the database's own
+//! support (key distance, outside-hull,
 //! direction outside the coverage of the hemispheres used, the flyovers supporting the
 //! key, the key-space density, the time within the recording): a pattern in them that
 //! holds across held-out flyovers is what the database's interpolation cannot reproduce.
@@ -131,9 +133,10 @@ pub enum Role {
 pub fn role_of(variable: Variable) -> Role {
     use Variable::*;
     match variable {
-        AlphaTpp | ThrustCoefficient | AdvanceRatio | MissDistance | Theta3 | Phi3
-        | KeyDistance | OutsideHull | DirectionOutside | SupportFlyovers | KeyDensity | KeySpan
-        | KeyOffsetAlpha | KeyOffsetThrust | KeyOffsetAdvance | TimeInRecording => Role::Support,
+        AlphaTpp | ThrustCoefficient | AdvanceRatio | Airspeed | FlightPathAngle | MissDistance
+        | Theta3 | Phi3 | KeyDistance | OutsideHull | DirectionOutside | SupportFlyovers
+        | KeyDensity | KeySpan | KeyOffsetAlpha | KeyOffsetThrust | KeyOffsetAdvance
+        | TimeInRecording => Role::Support,
         _ => Role::Physical,
     }
 }
@@ -1212,7 +1215,9 @@ fn top_gains(table: &ResidualTable, data: &Data, d: &[f64]) -> Vec<(String, f64)
     g
 }
 
-/// One-sided sign-flip p-value of `Σ d_f > 0` (module documentation).
+/// One-sided sign-flip p-value of `Σ d_f > 0` (module documentation). (A signed-rank
+/// version, robust to large gains, was tried: it lost the lapse-rate case of the path test
+/// in docs/validation.md, p 0.0012 -> 0.0042, and gained nothing elsewhere.)
 fn sign_flip_p_value(d: &[f64], signs: &[Vec<bool>]) -> f64 {
     let observed: f64 = d.iter().sum();
     let reached = signs
