@@ -123,7 +123,9 @@ fn manoeuvre_acceleration(m: &Option<Manoeuvre>, t_rel: f64) -> [f64; 3] {
 ///
 /// The heading is that of the air-relative velocity (the helicopter crabs into a
 /// crosswind, zero sideslip) unless `nose_on_track` is set: then the nose is held on the
-/// ground track and the air comes from the side (the `sideslip` truth effect).
+/// ground track and the air comes from the side (the `sideslip` truth effect). The nose is
+/// then turned by `yaw_offset_rad` more (clockwise seen from above; the `sideslip-scatter`
+/// truth effect: the pilot's own sideslip; 0 for none).
 #[allow(clippy::too_many_arguments)]
 pub fn hub_path(
     spec: &PathSpec,
@@ -133,6 +135,7 @@ pub fn hub_path(
     wind: &Wind,
     shaft_tilt_rad: f64,
     nose_on_track: bool,
+    yaw_offset_rad: f64,
 ) -> HubPath {
     let g = STANDARD_GRAVITY_M_S2;
     let heading = heading_unit_vector(spec.heading_deg);
@@ -206,7 +209,7 @@ pub fn hub_path(
                 va.x.atan2(va.y)
             } else {
                 spec.heading_deg.to_radians()
-            };
+            } + yaw_offset_rad;
             s.attitude = fuselage_attitude(
                 &tr.tpp_normal,
                 heading_rad.rem_euclid(std::f64::consts::TAU),

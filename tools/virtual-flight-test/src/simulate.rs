@@ -200,6 +200,105 @@ pub fn sideslip_tail_delta_db(sideslip_rad: f64, e_body: &Vector3<f64>) -> f64 {
     ingest + shield
 }
 
+/// Density altitude `h_ρ` of air of density `ρ` (kg m⁻³), m: the height in the ISA
+/// troposphere (ISO 2533:1975: `T0` = 288.15 K, `ρ0` = 1.225 kg m⁻³, lapse `L` = 0.0065
+/// K/m) whose standard density is `ρ`, `h_ρ = (T0/L) (1 − (ρ/ρ0)^(1/(g/(R L) − 1)))`.
+pub fn density_altitude_m(density_kg_m3: f64) -> f64 {
+    use hemiprint::constants::{GAS_CONSTANT_DRY_AIR_J_KG_K, STANDARD_GRAVITY_M_S2};
+    let (t0, l, rho0) = (288.15, 0.0065, 1.225);
+    let exponent = STANDARD_GRAVITY_M_S2 / (GAS_CONSTANT_DRY_AIR_J_KG_K * l) - 1.0;
+    (t0 / l) * (1.0 - (density_kg_m3 / rho0).powf(1.0 / exponent))
+}
+
+/// Main-rotor speed `Ω` of the `rotor-speed-per-km` truth, rad/s: the nominal speed
+/// `Ω_nom` (the one the campaign states) scheduled linearly with the density altitude,
+/// `Ω = Ω_nom (1 + k h_ρ / 1000 m)`, clamped to ±10 % of nominal. Light helicopters'
+/// engine controls (the EC135's among them) schedule the rotor speed with density altitude
+/// (and airspeed) to keep the blade loading and the tip Mach number in bounds; this is a
+/// simple documented model of that schedule, not a fit to a flight manual. Through `Ω`
+/// the truth's thrust coefficient, advance ratio, inflow, tip Mach number and blade
+/// passage frequency all change, while the campaign files state the nominal speed.
+pub fn scheduled_rotor_speed_rad_s(nominal_rad_s: f64, density_kg_m3: f64, per_km: f64) -> f64 {
+    let factor = (1.0 + per_km * density_altitude_m(density_kg_m3) / 1000.0).clamp(0.9, 1.1);
+    nominal_rad_s * factor
+}
+
+/// Time constant of the `wake-memory` truth's lag, s.
+pub const WAKE_MEMORY_TIME_S: f64 = 2.0;
+
+/// First-order lag `ᾱ` of the α_TPP history `alpha` (any unit) sampled at `times_s`, with
+/// time constant `tau_s`: `dᾱ/dt = (α − ᾱ)/τ`, `ᾱ(t0) = α(t0)` (the flight was steady
+/// before its record), integrated exactly for a piecewise-constant input,
+/// `ᾱ_i = ᾱ_{i−1} + (1 − e^{−Δt/τ}) (α_i − ᾱ_{i−1})`.
+pub fn lagged_history(times_s: &[f64], alpha: &[f64], tau_s: f64) -> Vec<f64> {
+    let mut out = Vec::with_capacity(alpha.len());
+    for (i, &a) in alpha.iter().enumerate() {
+        let prev = match out.last() {
+            None => a,
+            Some(&p) => p + (1.0 - (-(times_s[i] - times_s[i - 1]) / tau_s).exp()) * (a - p),
+        };
+        out.push(prev);
+    }
+    out
+}
+
+/// Change of the main rotor's emission by the `wake-memory` truth, dB:
+/// `ΔL = G (ᾱ − α)` with `α`, `ᾱ` the present α_TPP and its lag over the last
+/// [`WAKE_MEMORY_TIME_S`] ([`lagged_history`]), in degrees, and `G` in dB per degree. The
+/// tip vortices a blade meets were shed over the preceding revolutions, where the disk's
+/// inflow put them then, so the impulsive loading answers an α_TPP between the present
+/// one and the recent past; the quasi-steady wake (and the model's quasi-steady key)
+/// answers the present one. A simple documented model, not a fit (it stands in for a
+/// longer wake memory than FRAME-D's convection of the last few revolutions): zero in
+/// steady flight, negative while α_TPP rises (a pitch-up, a deceleration), positive while
+/// it falls. Applied to all of the main rotor's emission (the field does not separate BVI).
+pub fn wake_memory_delta_db(alpha_deg: f64, lagged_deg: f64, db_per_deg: f64) -> f64 {
+    db_per_deg * (lagged_deg - alpha_deg)
+}
+
+/// The pilot's sideslip of flyover `index` (the `sideslip-scatter` truth), rad: a normal
+/// deviate of standard deviation `scatter_deg` from a stream of its own (so the flyover's
+/// other random draws stay the same), 0 when off.
+pub fn pilot_sideslip_rad(seed: u64, index: usize, scatter_deg: f64) -> f64 {
+    if scatter_deg <= 0.0 {
+        return 0.0;
+    }
+    let mut rng = flyover_rng(seed, (1u64 << 62) + index as u64);
+    (scatter_deg * normal(&mut rng)).to_radians()
+}
+
+/// Effective flow resistivity of the grass under flyover `index`, kPa s m⁻² (the
+/// `grass-resistivity-scatter` truth): the campaign's `grass` value `σ_g` times
+/// `exp(s N(0, 1))`, the deviate from a stream of its own. Soil moisture changes the
+/// grass's flow resistivity between test days and hours (after rain, dew, drying; Embleton,
+/// Piercy and Daigle 1983 measured grass from 150 to 300 kPa s m⁻² and more), while the
+/// campaign files state one `grass`; a simple documented model, not a fit. `σ_g` when
+/// `s` = 0.
+pub fn flight_grass_resistivity_kpa_s_m2(seed: u64, index: usize, scatter: f64) -> f64 {
+    let grass = hemiprint::campaign::model::Ground::Grass.flow_resistivity_kpa_s_m2();
+    if scatter <= 0.0 {
+        return grass;
+    }
+    let mut rng = flyover_rng(seed, (1u64 << 61) + index as u64);
+    grass * (scatter * normal(&mut rng)).exp()
+}
+
+/// The helicopter a flyover really flew: the campaign's with the rotor speed of the
+/// `rotor-speed-per-km` schedule at the density of the flight's atmosphere at the height
+/// of its centre passage (the campaign's own when the schedule is off).
+pub fn flown_helicopter(ctx: &Context, plan: &FlyoverPlan, conditions: &Conditions) -> Helicopter {
+    let per_km = ctx.spec.truth.rotor_speed_per_km;
+    let mut h = ctx.helicopter.clone();
+    if per_km != 0.0 {
+        let rho = hemiprint::flight::density::air_density_at_height_kg_m3(
+            &conditions.truth,
+            plan.path.height_m,
+        );
+        h.rotor_speed_rad_s = scheduled_rotor_speed_rad_s(h.rotor_speed_rad_s, rho, per_km);
+    }
+    h
+}
+
 /// One path's propagation result.
 #[derive(Debug, Clone)]
 struct Path {
@@ -224,6 +323,8 @@ pub struct FlyoverTruth {
     /// The flyover's random stream after the condition draws (the simulation goes on
     /// from it).
     pub rng: ChaCha8Rng,
+    /// The helicopter it really flew ([`flown_helicopter`]).
+    pub helicopter: Helicopter,
 }
 
 /// The conditions and exact hub path of flyover `index` with plan `plan`, as
@@ -237,20 +338,23 @@ pub fn flyover_truth(ctx: &Context, plan: &FlyoverPlan, index: usize) -> Flyover
     } else {
         Wind::default()
     };
+    let helicopter = flown_helicopter(ctx, plan, &conditions);
     let path = hub_path(
         &plan.path,
-        &ctx.helicopter,
+        &helicopter,
         conditions.mass_kg,
         &conditions.truth,
         &trim_wind,
         ctx.shaft_tilt_rad,
         spec.truth.sideslip,
+        pilot_sideslip_rad(spec.seed, index, spec.truth.sideslip_scatter_deg),
     );
     FlyoverTruth {
         conditions,
         trim_wind,
         path,
         rng,
+        helicopter,
     }
 }
 
@@ -267,7 +371,15 @@ pub fn simulate_flyover(
         trim_wind,
         path,
         mut rng,
+        helicopter,
     } = flyover_truth(ctx, plan, index);
+    let scheduled_sources;
+    let sources = if helicopter.rotor_speed_rad_s == ctx.helicopter.rotor_speed_rad_s {
+        &ctx.sources
+    } else {
+        scheduled_sources = HelicopterSources::of(&helicopter);
+        &scheduled_sources
+    };
     let fine_every = (EMISSION_STEP_S / crate::kinematics::STEP_S).round() as usize;
     let states: Vec<_> = path.states.iter().step_by(fine_every).copied().collect();
     if states.len() < 20 {
@@ -281,13 +393,7 @@ pub fn simulate_flyover(
     let mut rotor: Vec<RotorOperatingState> = states
         .iter()
         .map(|s| {
-            let tr = trim(
-                &ctx.helicopter,
-                cond.mass_kg,
-                &cond.truth,
-                Some(&trim_wind),
-                s,
-            );
+            let tr = trim(&helicopter, cond.mass_kg, &cond.truth, Some(&trim_wind), s);
             let to_body = s.attitude.ground_to_body();
             let n_body = to_body * tr.tpp_normal;
             let v_body = to_body * tr.air_velocity_m_s;
@@ -338,6 +444,21 @@ pub fn simulate_flyover(
         flight: plan.id.clone(),
         source,
     })?;
+    // The wake-memory truth's change of the main rotor's emission per fine instant, dB.
+    let memory_db: Vec<f64> = if truth.wake_memory_db_per_deg > 0.0 {
+        let alpha: Vec<f64> = rotor
+            .iter()
+            .map(|r| r.tpp_angle_of_attack_rad.to_degrees())
+            .collect();
+        let lagged = lagged_history(&times, &alpha, WAKE_MEMORY_TIME_S);
+        alpha
+            .iter()
+            .zip(&lagged)
+            .map(|(a, l)| wake_memory_delta_db(*a, *l, truth.wake_memory_db_per_deg))
+            .collect()
+    } else {
+        vec![0.0; rotor.len()]
+    };
     let mut options = ctx.source_options.clone();
     options.dynamic_wake = truth.transient_wake;
 
@@ -418,7 +539,7 @@ pub fn simulate_flyover(
         })
         .collect();
     let field = EmissionField::build(
-        &ctx.sources,
+        sources,
         &history,
         &times,
         &nodes,
@@ -437,8 +558,14 @@ pub fn simulate_flyover(
     let absorption = AbsorptionTable::new(&ctx.bands, &cond.truth);
     let c_ground = cond.truth.speed_of_sound_m_s();
     let mut ground_models: Vec<(f64, GroundBandModel)> = Vec::new();
+    let grass_sigma =
+        flight_grass_resistivity_kpa_s_m2(spec.seed, index, truth.grass_resistivity_scatter);
+    let sigma_of = |g: &hemiprint::campaign::model::Ground| match g {
+        hemiprint::campaign::model::Ground::Grass => grass_sigma,
+        other => other.flow_resistivity_kpa_s_m2(),
+    };
     for mic in &ctx.microphones {
-        let sigma = mic.ground.flow_resistivity_kpa_s_m2();
+        let sigma = sigma_of(&mic.ground);
         if ground_models.iter().all(|(s, _)| *s != sigma) {
             let m = GroundBandModel::new(ctx.bands.bands(), sigma, c_ground).map_err(|e| {
                 SimulationError::Ground {
@@ -456,7 +583,7 @@ pub fn simulate_flyover(
     let mut levels = Levels::new(nb);
     let mut rows: Vec<(f64, u32, Vec<f32>)> = Vec::new();
     for (m, mic) in ctx.microphones.iter().enumerate() {
-        let sigma = mic.ground.flow_resistivity_kpa_s_m2();
+        let sigma = sigma_of(&mic.ground);
         let gm = &ground_models
             .iter()
             .find(|(s, _)| *s == sigma)
@@ -490,7 +617,7 @@ pub fn simulate_flyover(
             let em = field
                 .levels(times[i], &d_body, nb)
                 .expect("direction announced to the field");
-            let tail_delta = if truth.sideslip {
+            let tail_delta = if truth.sideslip || truth.sideslip_scatter_deg > 0.0 {
                 sideslip_tail_delta_db(rotor[i].sideslip_rad, &d_body)
             } else {
                 0.0
@@ -500,7 +627,9 @@ pub fn simulate_flyover(
                 .iter()
                 .zip(&em.tail_db)
                 .map(|(r, t)| {
-                    10.0 * (10f64.powf(r / 10.0) + 10f64.powf((t + tail_delta) / 10.0)).log10()
+                    10.0 * (10f64.powf((r + memory_db[i]) / 10.0)
+                        + 10f64.powf((t + tail_delta) / 10.0))
+                    .log10()
                 })
                 .collect();
             let shifted = remap_levels_db(&emitted, &ctx.bands, p.doppler);

@@ -151,6 +151,22 @@ pub struct Truth {
     /// Humidity of the real atmosphere differs from the one written, percentage points
     /// standard deviation (0 = off).
     pub humidity_drift_pct: f64,
+    /// The main-rotor speed follows a density-altitude schedule: relative change of the
+    /// rotor speed per km of density altitude (0 = off: the nominal speed the campaign
+    /// states; [`crate::simulate::scheduled_rotor_speed_rad_s`]).
+    pub rotor_speed_per_km: f64,
+    /// Memory of the wake: the main rotor's emission changes by this many dB per degree
+    /// of the lag of α_TPP behind its recent history (0 = off;
+    /// [`crate::simulate::wake_memory_delta_db`]).
+    pub wake_memory_db_per_deg: f64,
+    /// The pilot's own sideslip: each flight's nose is turned from the air-relative
+    /// velocity by a normal deviate of this standard deviation, degrees (0 = off; the tail
+    /// rotor and the body-frame directivity then react as with `sideslip`).
+    pub sideslip_scatter_deg: f64,
+    /// Soil moisture: each flight's grass has the flow resistivity of the campaign's
+    /// `grass` times `exp(s N(0, 1))`, `s` this value (0 = off;
+    /// [`crate::simulate::flight_grass_resistivity_kpa_s_m2`]).
+    pub grass_resistivity_scatter: f64,
 }
 
 impl Default for Truth {
@@ -163,6 +179,10 @@ impl Default for Truth {
             sideslip: false,
             mic_calibration_db: 0.0,
             humidity_drift_pct: 0.0,
+            rotor_speed_per_km: 0.0,
+            wake_memory_db_per_deg: 0.0,
+            sideslip_scatter_deg: 0.0,
+            grass_resistivity_scatter: 0.0,
         }
     }
 }
@@ -390,6 +410,19 @@ impl CampaignSpec {
         }
         if self.families.is_empty() {
             return Err("no [[families]]".into());
+        }
+        let t = &self.truth;
+        if !(-0.1..=0.1).contains(&t.rotor_speed_per_km) {
+            return Err("truth.rotor-speed-per-km must be in [-0.1, 0.1]".into());
+        }
+        if !(0.0..=5.0).contains(&t.wake_memory_db_per_deg) {
+            return Err("truth.wake-memory-db-per-deg must be in [0, 5]".into());
+        }
+        if !(0.0..=20.0).contains(&t.sideslip_scatter_deg) {
+            return Err("truth.sideslip-scatter-deg must be in [0, 20]".into());
+        }
+        if !(0.0..=2.0).contains(&t.grass_resistivity_scatter) {
+            return Err("truth.grass-resistivity-scatter must be in [0, 2]".into());
         }
         let pressure_ok = |p: Option<[f64; 2]>| {
             p.is_none_or(|[lo, hi]| (50.0..=110.0).contains(&lo) && (lo..=110.0).contains(&hi))

@@ -469,3 +469,163 @@ fn wind_trim_changes_the_rotor_state_in_a_headwind() {
     eprintln!("wind-trim: max band change {max:.2} dB");
     assert!(max > 0.5, "{max}");
 }
+
+/// The rotor-speed schedule: ISA density altitudes come out of `density_altitude_m`
+/// (ISO 2533 densities at 0 and 1000 m), the schedule is linear in them, and a hot,
+/// low-pressure day changes the levels while the campaign still states the nominal speed.
+#[test]
+fn rotor_speed_schedule_follows_the_density_altitude_and_is_not_written() {
+    use virtual_flight_test::simulate::{density_altitude_m, scheduled_rotor_speed_rad_s};
+    assert!(density_altitude_m(1.225).abs() < 1.0);
+    // ISO 2533:1975 Table: 1.1117 kg/m³ at 1000 m.
+    let h = density_altitude_m(1.1117);
+    assert!((h - 1000.0).abs() < 5.0, "{h}");
+    let omega = scheduled_rotor_speed_rad_s(40.0, 1.1117, 0.05);
+    assert!((omega - 42.0).abs() < 0.02, "{omega}");
+    assert!((scheduled_rotor_speed_rad_s(40.0, 0.6, 0.1) - 44.0).abs() < 1e-12); // clamp
+    let mut spec = quiet(
+        vec![mic("C", 0.0, 0.0, 0.01, "grass")],
+        vec![family("level", 60.0, 0.0, 90.0, 500.0)],
+    );
+    spec.conditions.temperature_c = [35.0, 35.0];
+    spec.conditions.pressure_kpa = Some([97.0, 97.0]);
+    let (a, b) = two_runs(spec, |s| s.truth.rotor_speed_per_km = 0.05);
+    assert_eq!(
+        a.helicopter, b.helicopter,
+        "the campaign states the nominal speed"
+    );
+    let sel = |c: &Campaign| {
+        let (t, la) = la_history(c, &c.flights[0], 0);
+        sel_db(&t, &la)
+    };
+    let (sa, sb) = (sel(&a), sel(&b));
+    eprintln!(
+        "rotor-speed schedule at density altitude {:.0} m: SEL {sa:.2} -> {sb:.2} dB(A)",
+        density_altitude_m(hemiprint::constants::air_density_kg_m3(97.0, 308.15))
+    );
+    assert!((sb - sa).abs() > 0.2, "{sa} {sb}");
+}
+
+/// The wake memory: the lag is exact for a step (`1 − e^{−t/τ}`), a steady flyover is
+/// unchanged to the bit, and a pitch-up (α_TPP rising) is quieter while it lasts and the
+/// same before it.
+#[test]
+fn wake_memory_leaves_steady_flight_alone_and_lowers_a_pitch_up() {
+    use virtual_flight_test::simulate::{WAKE_MEMORY_TIME_S, lagged_history};
+    let t: Vec<f64> = (0..50).map(|i| i as f64 * 0.1).collect();
+    let step: Vec<f64> = t.iter().map(|&x| if x > 0.0 { 1.0 } else { 0.0 }).collect();
+    let lag = lagged_history(&t, &step, 2.0);
+    for (x, l) in t.iter().zip(&lag) {
+        assert!((l - (1.0 - (-x / 2.0).exp())).abs() < 1e-12, "{x} {l}");
+    }
+    let steady = quiet(
+        vec![mic("C", 0.0, 0.0, 0.01, "grass")],
+        vec![family("level", 60.0, 0.0, 90.0, 500.0)],
+    );
+    let (a, b) = two_runs(steady, |s| s.truth.wake_memory_db_per_deg = 2.0);
+    assert_eq!(a.flights[0].levels, b.flights[0].levels);
+    let mut fam = family("pitch-up", 60.0, 0.0, 90.0, 700.0);
+    fam.manoeuvres = vec![Manoeuvre::PitchUp {
+        peak_g: 0.25,
+        duration_s: 2.0,
+        start_s: -2.0,
+    }];
+    let spec = quiet(vec![mic("C", 0.0, 0.0, 0.01, "grass")], vec![fam]);
+    let (off, on) = two_runs(spec, |s| s.truth.wake_memory_db_per_deg = 2.0);
+    let (t, a) = la_history(&off, &off.flights[0], 0);
+    let (_, b) = la_history(&on, &on.flights[0], 0);
+    let t_over = off.flights[0]
+        .track
+        .iter()
+        .min_by(|p, q| p.position_m[0].abs().total_cmp(&q.position_m[0].abs()))
+        .unwrap()
+        .t_s;
+    let (mut during, mut before) = (0.0f64, 0.0f64);
+    for ((t, x), y) in t.iter().zip(&a).zip(&b) {
+        if *t > t_over - 1.5 && *t < t_over + 1.0 {
+            during = during.min(y - x);
+        } else if *t < t_over - 3.0 {
+            before = before.max((y - x).abs());
+        }
+    }
+    eprintln!(
+        "wake memory ({WAKE_MEMORY_TIME_S} s, 2 dB/deg): min dLA {during:.2} dB during the \
+         pitch-up, max |dLA| {before:.3} dB before it"
+    );
+    assert!(during < -1.0, "{during}");
+    assert!(before < 0.05, "{before}");
+}
+
+/// The pilot's sideslip: each flyover's written heading is turned from the air-relative
+/// velocity (no wind here: the track) by its own draw, and the other conditions keep their
+/// draws.
+#[test]
+fn sideslip_scatter_turns_each_nose_by_its_own_angle() {
+    use virtual_flight_test::simulate::pilot_sideslip_rad;
+    let mut spec = quiet(
+        vec![mic("C", 0.0, 0.0, 0.01, "grass")],
+        vec![family("level", 60.0, 0.0, 90.0, 500.0)],
+    );
+    spec.families[0].speeds_m_s = vec![55.0, 65.0];
+    let (a, b) = two_runs(spec.clone(), |s| s.truth.sideslip_scatter_deg = 8.0);
+    let mut seen = Vec::new();
+    for (i, (fa, fb)) in a.flights.iter().zip(&b.flights).enumerate() {
+        let h = |f: &Flight| f.track[f.track.len() / 2].heading_deg;
+        let beta = pilot_sideslip_rad(spec.seed, i, 8.0).to_degrees();
+        eprintln!(
+            "{}: heading {:.2} -> {:.2}, drawn {beta:.2} deg",
+            fa.id,
+            h(fa),
+            h(fb)
+        );
+        assert!((h(fa) - 90.0).abs() < 0.01);
+        assert!((h(fb) - 90.0 - beta).abs() < 0.01, "{} {beta}", h(fb));
+        assert_eq!((fa.mass_kg, fa.atmosphere), (fb.mass_kg, fb.atmosphere));
+        assert_ne!(fa.levels, fb.levels);
+        seen.push(beta);
+    }
+    assert!((seen[0] - seen[1]).abs() > 0.1 && seen[0].abs() > 0.1);
+    assert_eq!(pilot_sideslip_rad(1, 0, 0.0), 0.0);
+}
+
+/// Soil moisture: the grass microphone's levels change with the flight's grass flow
+/// resistivity, the concrete one's are the same to the bit.
+#[test]
+fn grass_resistivity_scatter_moves_grass_microphones_only() {
+    use virtual_flight_test::simulate::flight_grass_resistivity_kpa_s_m2;
+    let grass = hemiprint::campaign::model::Ground::Grass.flow_resistivity_kpa_s_m2();
+    assert_eq!(flight_grass_resistivity_kpa_s_m2(5, 0, 0.0), grass);
+    let spec = quiet(
+        vec![
+            mic("G", 0.0, 50.0, 1.2, "grass"),
+            mic("K", 0.0, -50.0, 1.2, "concrete"),
+        ],
+        vec![family("level", 60.0, 0.0, 90.0, 500.0)],
+    );
+    let sigma = flight_grass_resistivity_kpa_s_m2(spec.seed, 0, 0.7);
+    let (a, b) = two_runs(spec, |s| s.truth.grass_resistivity_scatter = 0.7);
+    let (fa, fb) = (&a.flights[0], &b.flights[0]);
+    assert_eq!(fa.levels.len(), fb.levels.len());
+    let (mut grass_max, mut concrete_max) = (0.0f64, 0.0f64);
+    for i in 0..fa.levels.len() {
+        let d = fa
+            .levels
+            .row(i)
+            .iter()
+            .zip(fb.levels.row(i))
+            .map(|(x, y)| (x - y).abs() as f64)
+            .fold(0.0, f64::max);
+        if fa.levels.mic[i] == 0 {
+            grass_max = grass_max.max(d);
+        } else {
+            concrete_max = concrete_max.max(d);
+        }
+    }
+    eprintln!(
+        "grass {sigma:.0} instead of {grass:.0} kPa s/m²: max band change {grass_max:.2} dB on \
+         grass, {concrete_max:.2} dB on concrete"
+    );
+    assert!((sigma / grass).ln().abs() > 0.05);
+    assert!(grass_max > 0.3, "{grass_max}");
+    assert_eq!(concrete_max, 0.0);
+}
