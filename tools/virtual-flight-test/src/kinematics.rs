@@ -125,7 +125,9 @@ fn manoeuvre_acceleration(m: &Option<Manoeuvre>, t_rel: f64) -> [f64; 3] {
 /// crosswind, zero sideslip) unless `nose_on_track` is set: then the nose is held on the
 /// ground track and the air comes from the side (the `sideslip` truth effect). The nose is
 /// then turned by `yaw_offset_rad` more (clockwise seen from above; the `sideslip-scatter`
-/// truth effect: the pilot's own sideslip; 0 for none).
+/// truth effect: the pilot's own sideslip; 0 for none). The fuselage is pitched by
+/// `pitch_offset_rad` more (nose up; the `cg-pitch-scatter-deg` truth effect: a
+/// centre-of-gravity offset at the same rotor state; 0 for none).
 #[allow(clippy::too_many_arguments)]
 pub fn hub_path(
     spec: &PathSpec,
@@ -136,6 +138,7 @@ pub fn hub_path(
     shaft_tilt_rad: f64,
     nose_on_track: bool,
     yaw_offset_rad: f64,
+    pitch_offset_rad: f64,
 ) -> HubPath {
     let g = STANDARD_GRAVITY_M_S2;
     let heading = heading_unit_vector(spec.heading_deg);
@@ -215,6 +218,9 @@ pub fn hub_path(
                 heading_rad.rem_euclid(std::f64::consts::TAU),
                 shaft_tilt_rad,
             );
+            if pitch_offset_rad != 0.0 {
+                s.attitude.pitch_rad += pitch_offset_rad;
+            }
             s
         })
         .collect();

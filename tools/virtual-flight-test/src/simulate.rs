@@ -267,6 +267,111 @@ pub fn pilot_sideslip_rad(seed: u64, index: usize, scatter_deg: f64) -> f64 {
     (scatter_deg * normal(&mut rng)).to_radians()
 }
 
+/// The fuselage pitch offset of flyover `index` (the `cg-pitch-scatter-deg` truth), rad,
+/// positive nose up: a normal deviate of standard deviation `scatter_deg` from a stream of
+/// its own (the flyover's other draws stay the same), 0 when off. A centre-of-gravity
+/// offset `Δx` (fuel, crew, ballast) pitches the fuselage by about `atan(Δx / h)`, `h` the
+/// hub height above the CG, at the same rotor state: the thrust and the TPP are set by the
+/// force balance, the hingeless hub's moment and the flapping relative to the shaft take
+/// up the difference (the seed tool notes that a wrong CG offsets θ by about 3°). The
+/// campaign writes the real pitch and states no CG.
+pub fn cg_pitch_offset_rad(seed: u64, index: usize, scatter_deg: f64) -> f64 {
+    if scatter_deg <= 0.0 {
+        return 0.0;
+    }
+    let mut rng = flyover_rng(seed, (1u64 << 60) + index as u64);
+    (scatter_deg * normal(&mut rng)).to_radians()
+}
+
+/// Change of the main rotor's level by the fuselage's shielding when the fuselage is
+/// pitched by `pitch_offset_rad` (nose up) from its trim attitude relative to the TPP (the
+/// `cg-pitch-scatter-deg` truth), dB, towards the body-frame emission direction `e_body`
+/// (x forward, y right, z down).
+///
+/// The cabin and the tail boom below the disk shadow part of the rotor's sources from the
+/// directions below them: the boom the rear of the disk for directions down and aft, the
+/// cabin the front for directions down and forward. Nose down (Δθ < 0, forward CG) the
+/// boom rises towards the rear blades and the cabin nose drops away from the front ones,
+/// so the aft shadow deepens and the forward one weakens; nose up the reverse. Per degree
+/// of offset the change is [`SHIELDING_AFT_DB_PER_DEG`] in the aft lobe
+/// `w_a = 2 max(0, −e_x) max(0, e_z) exp(−(e_y/0.5)²)` and [`SHIELDING_FORWARD_DB_PER_DEG`]
+/// in the forward lobe `w_f = 2 max(0, e_x) max(0, e_z) exp(−(e_y/0.7)²)` (both 1 at 45°
+/// below the fuselage in its plane of symmetry, 0 above it and sideways), at most
+/// [`SHIELDING_MAX_DB`] either way:
+/// `ΔL = clamp(Δθ° (K_a w_a − K_f w_f), ±L_max)`. The shielding at the trim attitude is
+/// taken as part of the source's directivity (zero here: this generator's source has no
+/// fuselage), so the effect is zero at zero offset. A simple documented model, not a fit:
+/// the shadow of a body under a distributed source, sized to change the level below the
+/// fuselage by a few dB for a few degrees of offset (the magnitude is not measured here).
+pub fn fuselage_shielding_delta_db(e_body: &Vector3<f64>, pitch_offset_rad: f64) -> f64 {
+    if pitch_offset_rad == 0.0 {
+        return 0.0;
+    }
+    let e = e_body.normalize();
+    let below = e.z.max(0.0);
+    let aft = 2.0 * (-e.x).max(0.0) * below * (-(e.y / 0.5).powi(2)).exp();
+    let fwd = 2.0 * e.x.max(0.0) * below * (-(e.y / 0.7).powi(2)).exp();
+    let deg = pitch_offset_rad.to_degrees();
+    (deg * (SHIELDING_AFT_DB_PER_DEG * aft - SHIELDING_FORWARD_DB_PER_DEG * fwd))
+        .clamp(-SHIELDING_MAX_DB, SHIELDING_MAX_DB)
+}
+
+/// Change of the aft shadow per degree of fuselage pitch offset (nose up: less shadow),
+/// dB/deg ([`fuselage_shielding_delta_db`]).
+pub const SHIELDING_AFT_DB_PER_DEG: f64 = 1.0;
+/// Change of the forward shadow per degree of fuselage pitch offset (nose up: more
+/// shadow), dB/deg ([`fuselage_shielding_delta_db`]).
+pub const SHIELDING_FORWARD_DB_PER_DEG: f64 = 0.5;
+/// Largest change of the fuselage shielding, dB ([`fuselage_shielding_delta_db`]).
+pub const SHIELDING_MAX_DB: f64 = 6.0;
+
+/// The SAE AIR 5662 (2006) lateral attenuation `Λ(β, ℓ) = G(ℓ) Λ(β) / 10.86`, dB, at
+/// elevation `β` (degrees) and lateral distance `ℓ` (m): `G(ℓ) = 11.83 (1 − e^{−0.00274 ℓ})`
+/// up to 914 m and 10.86 beyond, `Λ(β) = 1.137 − 0.0229 β + 9.72 e^{−0.142 β}` up to 50° and
+/// 0 above (the empirical attenuation of sideline aircraft noise over grass by ground,
+/// refraction and scattering).
+pub fn air5662_lateral_attenuation_db(elevation_deg: f64, lateral_m: f64) -> f64 {
+    let l = lateral_m.max(0.0);
+    let g = if l <= 914.0 {
+        11.83 * (1.0 - (-0.00274 * l).exp())
+    } else {
+        10.86
+    };
+    let b = elevation_deg.max(0.0);
+    let lambda = if b <= 50.0 {
+        1.137 - 0.0229 * b + 9.72 * (-0.142 * b).exp()
+    } else {
+        0.0
+    };
+    g * lambda.max(0.0) / 10.86
+}
+
+/// Extra attenuation of a path by the flight's temperature profile (the
+/// `lapse-lateral-attenuation` truth), dB: `s Λ(β, ℓ) clamp((L_std − L)/0.01 K/m, −1, 1)`
+/// with `Λ` [`air5662_lateral_attenuation_db`] at the straight path's elevation above the
+/// microphone's ground and the horizontal distance, `L` the flight's lapse rate (K/m,
+/// written in the campaign), `L_std` = −0.0065 K/m and `s` the truth's scale. A lapse
+/// steeper than standard (a sunny afternoon's unstable, upward-refracting air with strong
+/// convective turbulence) attenuates low paths more, an inversion (a calm morning's
+/// downward refraction) less; the sideline attenuation of AIR 5662 is the mean of such
+/// weather. The truth's straight rays and ground reflection stand for the standard lapse,
+/// where this is zero. A simple documented model, not a fit.
+pub fn lapse_excess_attenuation_db(
+    scale: f64,
+    lapse_k_per_m: f64,
+    elevation_deg: f64,
+    lateral_m: f64,
+) -> f64 {
+    if scale == 0.0 {
+        return 0.0;
+    }
+    let weather = ((STANDARD_LAPSE_K_PER_M - lapse_k_per_m) / 0.01).clamp(-1.0, 1.0);
+    scale * weather * air5662_lateral_attenuation_db(elevation_deg, lateral_m)
+}
+
+/// The standard lapse rate (ISO 2533), K/m, where [`lapse_excess_attenuation_db`] is zero.
+pub const STANDARD_LAPSE_K_PER_M: f64 = -0.0065;
+
 /// Effective flow resistivity of the grass under flyover `index`, kPa s m⁻² (the
 /// `grass-resistivity-scatter` truth): the campaign's `grass` value `σ_g` times
 /// `exp(s N(0, 1))`, the deviate from a stream of its own. Soil moisture changes the
@@ -348,6 +453,7 @@ pub fn flyover_truth(ctx: &Context, plan: &FlyoverPlan, index: usize) -> Flyover
         ctx.shaft_tilt_rad,
         spec.truth.sideslip,
         pilot_sideslip_rad(spec.seed, index, spec.truth.sideslip_scatter_deg),
+        cg_pitch_offset_rad(spec.seed, index, spec.truth.cg_pitch_scatter_deg),
     );
     FlyoverTruth {
         conditions,
@@ -380,6 +486,7 @@ pub fn simulate_flyover(
         scheduled_sources = HelicopterSources::of(&helicopter);
         &scheduled_sources
     };
+    let pitch_offset = cg_pitch_offset_rad(spec.seed, index, truth.cg_pitch_scatter_deg);
     let fine_every = (EMISSION_STEP_S / crate::kinematics::STEP_S).round() as usize;
     let states: Vec<_> = path.states.iter().step_by(fine_every).copied().collect();
     if states.len() < 20 {
@@ -622,12 +729,13 @@ pub fn simulate_flyover(
             } else {
                 0.0
             };
+            let main_delta = memory_db[i] + fuselage_shielding_delta_db(&d_body, pitch_offset);
             let emitted: Vec<f64> = em
                 .rest_db
                 .iter()
                 .zip(&em.tail_db)
                 .map(|(r, t)| {
-                    10.0 * (10f64.powf((r + memory_db[i]) / 10.0)
+                    10.0 * (10f64.powf((r + main_delta) / 10.0)
                         + 10f64.powf((t + tail_delta) / 10.0))
                     .log10()
                 })
@@ -649,6 +757,18 @@ pub fn simulate_flyover(
             };
             let zs = (s.position_m.z - mic.ground_z_m).max(0.0);
             let zr = mic.height_m.max(0.0);
+            let lateral_db = if truth.lapse_lateral_attenuation > 0.0 {
+                let horizontal = (s.position_m.x - x_mic.x).hypot(s.position_m.y - x_mic.y);
+                let elevation = (zs - zr).atan2(horizontal).to_degrees();
+                lapse_excess_attenuation_db(
+                    truth.lapse_lateral_attenuation,
+                    cond.truth.temperature_lapse_k_per_m,
+                    elevation,
+                    horizontal,
+                )
+            } else {
+                0.0
+            };
             let e: Vec<f64> = (0..nb)
                 .map(|b| {
                     let alpha = absorption.mean_alpha(b, zr, zs);
@@ -658,6 +778,9 @@ pub fn simulate_flyover(
                         + cond.flight_offset_db;
                     if let Some(a) = p.shadow_db.get(b) {
                         l -= a;
+                    }
+                    if lateral_db != 0.0 {
+                        l -= lateral_db;
                     }
                     if l.is_finite() {
                         10f64.powf(l / 10.0)

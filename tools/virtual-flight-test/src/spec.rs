@@ -167,6 +167,18 @@ pub struct Truth {
     /// `grass` times `exp(s N(0, 1))`, `s` this value (0 = off;
     /// [`crate::simulate::flight_grass_resistivity_kpa_s_m2`]).
     pub grass_resistivity_scatter: f64,
+    /// Centre-of-gravity scatter: each flight's fuselage is pitched from its trim attitude
+    /// by a normal deviate of this standard deviation, degrees, at the same rotor state
+    /// (the TPP keeps its orientation; the written pitch is the real one), and the
+    /// fuselage's shielding of the main rotor changes with it (0 = off;
+    /// [`crate::simulate::cg_pitch_offset_rad`],
+    /// [`crate::simulate::fuselage_shielding_delta_db`]).
+    pub cg_pitch_scatter_deg: f64,
+    /// Meteorological lateral attenuation: low-elevation paths lose
+    /// `s Λ(β, ℓ) clamp((−0.0065 − L)/0.01, −1, 1)` dB more, `Λ` the SAE AIR 5662 lateral
+    /// attenuation, `L` the flight's (written) lapse rate, K/m, `s` this value (0 = off;
+    /// [`crate::simulate::lapse_excess_attenuation_db`]).
+    pub lapse_lateral_attenuation: f64,
 }
 
 impl Default for Truth {
@@ -183,6 +195,8 @@ impl Default for Truth {
             wake_memory_db_per_deg: 0.0,
             sideslip_scatter_deg: 0.0,
             grass_resistivity_scatter: 0.0,
+            cg_pitch_scatter_deg: 0.0,
+            lapse_lateral_attenuation: 0.0,
         }
     }
 }
@@ -423,6 +437,12 @@ impl CampaignSpec {
         }
         if !(0.0..=2.0).contains(&t.grass_resistivity_scatter) {
             return Err("truth.grass-resistivity-scatter must be in [0, 2]".into());
+        }
+        if !(0.0..=6.0).contains(&t.cg_pitch_scatter_deg) {
+            return Err("truth.cg-pitch-scatter-deg must be in [0, 6]".into());
+        }
+        if !(0.0..=2.0).contains(&t.lapse_lateral_attenuation) {
+            return Err("truth.lapse-lateral-attenuation must be in [0, 2]".into());
         }
         let pressure_ok = |p: Option<[f64; 2]>| {
             p.is_none_or(|[lo, hi]| (50.0..=110.0).contains(&lo) && (lo..=110.0).contains(&hi))

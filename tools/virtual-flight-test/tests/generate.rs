@@ -629,3 +629,102 @@ fn grass_resistivity_scatter_moves_grass_microphones_only() {
     assert!(grass_max > 0.3, "{grass_max}");
     assert_eq!(concrete_max, 0.0);
 }
+
+/// The centre-of-gravity scatter: each flyover's written pitch is its trim pitch plus its
+/// own draw (heading, mass and atmosphere unchanged), the fuselage shielding is zero at zero
+/// offset and deepens aft and below when the nose goes down, and a microphone under the
+/// track hears the change.
+#[test]
+fn cg_pitch_scatter_pitches_each_fuselage_and_changes_its_shielding() {
+    use nalgebra::Vector3;
+    use virtual_flight_test::simulate::{cg_pitch_offset_rad, fuselage_shielding_delta_db};
+    let aft_below = Vector3::new(-1.0, 0.0, 1.0);
+    let fwd_below = Vector3::new(1.0, 0.0, 1.0);
+    assert_eq!(fuselage_shielding_delta_db(&aft_below, 0.0), 0.0);
+    let nose_down = (-3f64).to_radians();
+    assert!((fuselage_shielding_delta_db(&aft_below, nose_down) + 3.0).abs() < 1e-9);
+    assert!((fuselage_shielding_delta_db(&fwd_below, nose_down) - 1.5).abs() < 1e-9);
+    assert_eq!(
+        fuselage_shielding_delta_db(&Vector3::new(0.0, 0.0, -1.0), nose_down),
+        0.0
+    );
+    assert_eq!(
+        fuselage_shielding_delta_db(&Vector3::new(0.0, 1.0, 0.0), nose_down),
+        0.0
+    );
+    assert_eq!(cg_pitch_offset_rad(1, 0, 0.0), 0.0);
+    let mut spec = quiet(
+        vec![mic("C", 0.0, 0.0, 0.01, "grass")],
+        vec![family("level", 60.0, 0.0, 90.0, 500.0)],
+    );
+    spec.families[0].speeds_m_s = vec![55.0, 60.0, 65.0, 70.0];
+    let (a, b) = two_runs(spec.clone(), |s| s.truth.cg_pitch_scatter_deg = 3.0);
+    let mut seen = Vec::new();
+    for (i, (fa, fb)) in a.flights.iter().zip(&b.flights).enumerate() {
+        let mid = |f: &Flight| f.track[f.track.len() / 2];
+        let d = cg_pitch_offset_rad(spec.seed, i, 3.0).to_degrees();
+        let sel = |c: &Campaign, f: &Flight| {
+            let (t, la) = la_history(c, f, 0);
+            sel_db(&t, &la)
+        };
+        eprintln!(
+            "{}: pitch {:.2} -> {:.2} deg (drawn {d:+.2}), SEL {:.2} -> {:.2} dB(A)",
+            fa.id,
+            mid(fa).pitch_deg,
+            mid(fb).pitch_deg,
+            sel(&a, fa),
+            sel(&b, fb)
+        );
+        assert!((mid(fb).pitch_deg - mid(fa).pitch_deg - d).abs() < 0.002);
+        assert_eq!(mid(fa).heading_deg, mid(fb).heading_deg);
+        assert_eq!((fa.mass_kg, fa.atmosphere), (fb.mass_kg, fb.atmosphere));
+        if d.abs() > 1.0 {
+            assert!((sel(&a, fa) - sel(&b, fb)).abs() > 0.05);
+        }
+        seen.push(d);
+    }
+    assert!(seen.iter().any(|d| d.abs() > 1.0), "{seen:?}");
+    assert!((seen[0] - seen[1]).abs() > 0.01);
+}
+
+/// The meteorological lateral attenuation: the AIR 5662 curve's end points, zero at the
+/// standard lapse, and with a steep lapse a low sideline microphone loses much more than
+/// one under the track.
+#[test]
+fn lapse_lateral_attenuation_grows_at_low_elevation_with_the_lapse() {
+    use virtual_flight_test::simulate::{
+        STANDARD_LAPSE_K_PER_M, air5662_lateral_attenuation_db, lapse_excess_attenuation_db,
+    };
+    assert!((air5662_lateral_attenuation_db(0.0, 2000.0) - 10.857).abs() < 1e-3);
+    assert_eq!(air5662_lateral_attenuation_db(60.0, 500.0), 0.0);
+    assert_eq!(air5662_lateral_attenuation_db(10.0, 0.0), 0.0);
+    assert_eq!(
+        lapse_excess_attenuation_db(1.0, STANDARD_LAPSE_K_PER_M, 5.0, 500.0),
+        0.0
+    );
+    let full = air5662_lateral_attenuation_db(5.0, 500.0);
+    assert!((lapse_excess_attenuation_db(1.0, -0.03, 5.0, 500.0) - full).abs() < 1e-12);
+    assert!((lapse_excess_attenuation_db(1.0, 0.02, 5.0, 500.0) + full).abs() < 1e-12);
+    let mut spec = quiet(
+        vec![
+            mic("U", 0.0, 0.0, 0.01, "grass"),
+            mic("S", 0.0, -500.0, 0.01, "grass"),
+        ],
+        vec![family("level", 60.0, 0.0, 90.0, 600.0)],
+    );
+    spec.families[0].heights_m = vec![60.0];
+    spec.conditions.lapse_k_per_m = [-0.0165, -0.0165];
+    let (a, b) = two_runs(spec, |s| s.truth.lapse_lateral_attenuation = 1.0);
+    let sel = |c: &Campaign, m: usize| {
+        let (t, la) = la_history(c, &c.flights[0], m);
+        sel_db(&t, &la)
+    };
+    let (under, side) = (sel(&b, 0) - sel(&a, 0), sel(&b, 1) - sel(&a, 1));
+    eprintln!(
+        "lapse -0.0165 K/m, 60 m pass: SEL change {under:.2} dB under the track, {side:.2} dB \
+         at 500 m to the side (AIR 5662 there {:.2} dB)",
+        air5662_lateral_attenuation_db((60.0f64 / 500.0).atan().to_degrees(), 500.0)
+    );
+    assert!(side < -3.0, "{side}");
+    assert!(under > -1.0 && under < 0.0, "{under}");
+}
