@@ -22,6 +22,7 @@ use hemiprint::campaign::model::Campaign;
 use hemiprint::campaign::reader::read_campaign;
 use hemiprint::campaign::writer::write_campaign;
 use hemiprint::effects::EffectList;
+use hemiprint::effects::Variable;
 use hemiprint::footprint::predictor::ConditionPooling;
 use hemiprint::validation::attribution::{AttributionOptions, attribute};
 use hemiprint::validation::core::PooledCore;
@@ -242,9 +243,30 @@ fn main() {
                     .map(|s| s.error_db())
                     .collect();
                 let st = error_statistics(&e);
+                let mean_of = |v: Variable| {
+                    let Some(c) = r.table.column(v) else {
+                        return f64::NAN;
+                    };
+                    let x: Vec<f64> = r
+                        .table
+                        .grain(Grain::La)
+                        .filter(|s| this(&r.table.flyovers[s.flyover as usize].id))
+                        .map(|s| s.values[c])
+                        .filter(|x| x.is_finite())
+                        .collect();
+                    x.iter().sum::<f64>() / x.len().max(1) as f64
+                };
                 println!(
-                    "    {} SEL rms {:5.2} dB mean {:+6.2} dB  {d}",
-                    f.id, st.rms_db, st.mean_db
+                    "    {} SEL rms {:5.2} dB mean {:+6.2} dB  alpha {:+5.1} CT {:.5} mu {:.3} \
+                     keydist {:.2} outside {:.2}  {d}",
+                    f.id,
+                    st.rms_db,
+                    st.mean_db,
+                    mean_of(Variable::AlphaTpp),
+                    mean_of(Variable::ThrustCoefficient),
+                    mean_of(Variable::AdvanceRatio),
+                    mean_of(Variable::KeyDistance),
+                    mean_of(Variable::OutsideHull),
                 );
             }
         }
