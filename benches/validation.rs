@@ -185,6 +185,7 @@ fn main() {
         Grain::La,
         &AttributionOptions::default(),
         &hemiprint::validation::diagnosis::DiagnosisOptions::default(),
+        None,
     )
     .expect("summary");
     let summarised = t.elapsed();

@@ -266,8 +266,8 @@ pub fn add_in_sample(
     in_sample: &ResidualTable,
     options: &DiagnosisOptions,
 ) -> Result<(), ValidationError> {
-    let a = Data::new(loo, options)?;
-    let b = Data::new(in_sample, options)?;
+    let a = Data::new(loo, options, &[])?;
+    let b = Data::new(in_sample, options, &[])?;
     let mse = |x: &Data| {
         let w: f64 = x.weight.iter().sum();
         x.error
@@ -392,8 +392,85 @@ pub fn diagnose(
     table: &ResidualTable,
     options: &DiagnosisOptions,
 ) -> Result<Diagnosis, ValidationError> {
+    diagnose_weighted(table, options, &[])
+}
+
+/// Diagnoses the leave-one-out residuals `table` with the in-sample residuals `in_sample`
+/// of the same campaign (module documentation, "Support outliers"): support is measured by
+/// the difference of the two ([`add_in_sample`]), and each flyover's samples weigh
+/// `1 / (1 + (s_f / c)²)` in the joint model, with `s_f² = max(MSE_LOO,f − MSE_in,f, 0)`
+/// its own support error and `c` twice the median `s_f` over the flyovers (at least
+/// [`MIN_SUPPORT_SCALE_DB`]).
+pub fn diagnose_with_in_sample(
+    table: &ResidualTable,
+    in_sample: &ResidualTable,
+    options: &DiagnosisOptions,
+) -> Result<Diagnosis, ValidationError> {
     check(options)?;
-    let data = Data::new(table, options)?;
+    let weights = support_weights(table, in_sample, options)?;
+    let mut d = diagnose_weighted(table, options, &weights)?;
+    add_in_sample(&mut d, table, in_sample, options)?;
+    Ok(d)
+}
+
+/// Floor of the scale `c` of the support-outlier weights, dB.
+pub const MIN_SUPPORT_SCALE_DB: f64 = 0.5;
+
+/// The support-outlier weight of each flyover of `table` (by flyover index; module
+/// documentation).
+fn support_weights(
+    table: &ResidualTable,
+    in_sample: &ResidualTable,
+    options: &DiagnosisOptions,
+) -> Result<Vec<f64>, ValidationError> {
+    let mse_by_id =
+        |t: &ResidualTable| -> Result<std::collections::HashMap<String, f64>, ValidationError> {
+            let x = Data::new(t, options, &[])?;
+            let mut sum: std::collections::HashMap<String, (f64, f64)> = Default::default();
+            for (i, s) in x.samples.iter().enumerate() {
+                let e = sum
+                    .entry(t.flyovers[s.flyover as usize].id.clone())
+                    .or_insert((0.0, 0.0));
+                e.0 += x.weight[i] * x.error[i] * x.error[i];
+                e.1 += x.weight[i];
+            }
+            Ok(sum.into_iter().map(|(k, (a, w))| (k, a / w)).collect())
+        };
+    let a = mse_by_id(table)?;
+    let b = mse_by_id(in_sample)?;
+    let excess: Vec<f64> = table
+        .flyovers
+        .iter()
+        .map(|f| match (a.get(&f.id), b.get(&f.id)) {
+            (Some(x), Some(y)) => (x - y).max(0.0).sqrt(),
+            (Some(x), None) => x.sqrt(),
+            _ => f64::NAN,
+        })
+        .collect();
+    let mut finite: Vec<f64> = excess.iter().copied().filter(|x| x.is_finite()).collect();
+    finite.sort_by(f64::total_cmp);
+    let median = finite.get(finite.len() / 2).copied().unwrap_or(0.0);
+    let c = (2.0 * median).max(MIN_SUPPORT_SCALE_DB);
+    Ok(excess
+        .iter()
+        .map(|&x| {
+            if x.is_finite() {
+                1.0 / (1.0 + (x / c).powi(2))
+            } else {
+                1.0
+            }
+        })
+        .collect())
+}
+
+/// [`diagnose`] with a weight per flyover of `table` (empty: all 1).
+fn diagnose_weighted(
+    table: &ResidualTable,
+    options: &DiagnosisOptions,
+    flyover_weight: &[f64],
+) -> Result<Diagnosis, ValidationError> {
+    check(options)?;
+    let data = Data::new(table, options, flyover_weight)?;
     let design = Design::new(table, &data, options);
     let folds = options.folds.min(data.flyovers).max(2);
     let stats = design.cross_products(&data, folds);
@@ -659,7 +736,11 @@ struct Data<'a> {
 }
 
 impl<'a> Data<'a> {
-    fn new(table: &'a ResidualTable, o: &DiagnosisOptions) -> Result<Data<'a>, ValidationError> {
+    fn new(
+        table: &'a ResidualTable,
+        o: &DiagnosisOptions,
+        flyover_weight: &[f64],
+    ) -> Result<Data<'a>, ValidationError> {
         let finite = |s: &&ResidualSample| s.error_db().is_finite();
         let sel: Vec<&ResidualSample> = table.grain(Grain::Sel).filter(finite).collect();
         let lamax: Vec<&ResidualSample> = table.grain(Grain::Lamax).filter(finite).collect();
@@ -701,7 +782,12 @@ impl<'a> Data<'a> {
             });
             for s in set.iter() {
                 samples.push(*s);
-                weight.push(w);
+                weight.push(
+                    w * flyover_weight
+                        .get(s.flyover as usize)
+                        .copied()
+                        .unwrap_or(1.0),
+                );
                 grain.push(g);
             }
         }

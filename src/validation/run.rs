@@ -5,10 +5,10 @@ use super::ValidationError;
 use super::attribution::AttributionOptions;
 use super::compare::compare;
 use super::core::PooledCore;
-use super::diagnosis::{DiagnosisOptions, add_in_sample};
+use super::diagnosis::DiagnosisOptions;
 use super::loo::{FlyoverPredictor, LooOptions, LooResult, run_loo};
 use super::residuals::Grain;
-use super::summary::{Summary, in_sample_comparison, summarise};
+use super::summary::{Summary, summarise};
 use crate::campaign::Campaign;
 use crate::effects::EffectList;
 use crate::footprint::predictor::ConditionPooling;
@@ -110,6 +110,7 @@ pub fn validate_with(
                 options.attribution_grain,
                 &options.attribution,
                 &options.diagnosis,
+                in_sample.as_ref(),
             )
         },
         || {
@@ -129,10 +130,7 @@ pub fn validate_with(
     let mut summary = summary?;
     summary.comparison = comparison?;
     summary.condition_pooling = Some(options.pooling);
-    summary.in_sample = in_sample.as_ref().map(|i| in_sample_comparison(&a, i));
-    if let (Some(d), Some(i)) = (summary.diagnosis.as_mut(), in_sample.as_ref()) {
-        add_in_sample(d, &a.table, &i.table, &options.diagnosis)?;
-    }
+
     let write_err = |path: &Path, e: String| ValidationError::Write {
         path: path.to_path_buf(),
         message: e,

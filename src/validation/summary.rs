@@ -11,7 +11,7 @@
 use super::ValidationError;
 use super::attribution::{Attribution, AttributionOptions, CurvePoint, PairAttribution, attribute};
 use super::compare::Comparison;
-use super::diagnosis::{Diagnosis, DiagnosisOptions, diagnose};
+use super::diagnosis::{Diagnosis, DiagnosisOptions, diagnose, diagnose_with_in_sample};
 use super::loo::{LooResult, SkippedFlyover};
 use super::residuals::{
     ErrorStatistics, Grain, Grouping, ResidualTable, cell_means, error_statistics,
@@ -398,13 +398,16 @@ pub fn where_it_fails(table: &ResidualTable) -> WhereItFails {
     }
 }
 
-/// The summary of a run (module documentation); `campaign` is the campaign's name.
+/// The summary of a run (module documentation); `campaign` is the campaign's name;
+/// `in_sample` the same campaign predicted in-sample, if it was (its comparison and the
+/// diagnosis's support measure).
 pub fn summarise(
     result: &LooResult,
     campaign: &str,
     primary: Grain,
     options: &AttributionOptions,
     diagnosis_options: &DiagnosisOptions,
+    in_sample: Option<&LooResult>,
 ) -> Result<Summary, ValidationError> {
     let table = &result.table;
     // Every grain's attribution is sequential and independent of the others: computed in
@@ -422,7 +425,10 @@ pub fn summarise(
                 },
             )
         },
-        || diagnose(table, diagnosis_options).ok(),
+        || match in_sample {
+            Some(i) => diagnose_with_in_sample(table, &i.table, diagnosis_options).ok(),
+            None => diagnose(table, diagnosis_options).ok(),
+        },
     );
     let primary_attribution = primary_attribution?;
     let by_grain = others
@@ -460,6 +466,6 @@ pub fn summarise(
         comparison: None,
         condition_pooling: None,
         diagnosis,
-        in_sample: None,
+        in_sample: in_sample.map(|i| in_sample_comparison(result, i)),
     })
 }

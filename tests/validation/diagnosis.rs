@@ -5,7 +5,9 @@
 
 use super::synthetic::Rng;
 use hemiprint::effects::Variable;
-use hemiprint::validation::diagnosis::{DiagnosisOptions, Role, diagnose, role_of};
+use hemiprint::validation::diagnosis::{
+    DiagnosisOptions, Role, diagnose, diagnose_with_in_sample, role_of,
+};
 use hemiprint::validation::residuals::{
     FlyoverInfo, Grain, MicrophoneInfo, ResidualSample, ResidualTable, VariableKind,
     standard_columns,
@@ -270,4 +272,38 @@ fn bad_options_and_too_few_flyovers_are_errors() {
     let mut few = t.clone();
     few.samples.retain(|s| s.flyover < 2);
     assert!(diagnose(&few, &DiagnosisOptions::default()).is_err());
+}
+
+#[test]
+fn the_in_sample_run_measures_support_and_tames_support_outliers() {
+    // Five flyovers with a 6 dB support error, the others 0.5 dB; a 0.7 dB effect of
+    // sign(pitch rate) everywhere. In-sample: 0.3 dB noise only.
+    let outlier = |f: usize| f % 8 == 3;
+    let offsets = flyover_offsets(11, 0.5);
+    let loo = table(31, |rng, f, _, v| {
+        offsets[f]
+            + if outlier(f) { -6.0 } else { 0.0 }
+            + 0.7 * v(Variable::PitchRate).signum()
+            + rng.normal()
+    });
+    let in_sample = table(32, |rng, _, _, _| 0.3 * rng.normal());
+    let d = diagnose_with_in_sample(&loo, &in_sample, &DiagnosisOptions::default()).unwrap();
+    let i = d.support.in_sample.as_ref().unwrap();
+    // Support: 5 of 40 flyovers at 6 dB, the rest 0.5 dB: sqrt(5/40 * 36 + 0.25) = 2.17 dB,
+    // plus the effect and the noise against the in-sample floor.
+    assert!(
+        i.support_rms_db > 2.0 && i.support_rms_db < 2.8,
+        "{}",
+        i.support_rms_db
+    );
+    // 0.3 dB per frame, plus the 0.5 dB of their own that SEL and LAmax samples carry.
+    assert!(i.in_sample_rms_db < 0.6, "{}", i.in_sample_rms_db);
+    assert_eq!(
+        d.ranking[0].carrier_id,
+        Variable::PitchRate,
+        "{}",
+        d.verdict
+    );
+    assert!(d.ranking[0].significant, "{}", d.verdict);
+    assert!(d.verdict.contains("in-sample"), "{}", d.verdict);
 }

@@ -194,6 +194,7 @@ fn every_residual_equals_the_planted_offset_at_every_grain() {
         Grain::La,
         &AttributionOptions::default(),
         &hemiprint::validation::diagnosis::DiagnosisOptions::default(),
+        None,
     )
     .unwrap();
     assert_eq!(summary.schema, SCHEMA);

@@ -69,6 +69,7 @@ fn report_html_opens_in_chromium_with_every_figure_loaded() {
         Grain::La,
         &attribution,
         &hemiprint::validation::diagnosis::DiagnosisOptions::default(),
+        None,
     )
     .unwrap();
     summary.comparison = Some(compare(&a, &b, Grain::La, 5, &attribution).unwrap());
