@@ -22,9 +22,10 @@ use crate::report::style::{
     padded_range, register_fonts,
 };
 use crate::validation::attribution::CurvePoint;
+use crate::validation::diagnosis::Diagnosis;
 use crate::validation::loo::LooResult;
 use crate::validation::residuals::Grain;
-use crate::validation::summary::{Cell, GroupStatistics, Summary};
+use crate::validation::summary::{Cell, GrainStatistics, GroupStatistics, InSample, Summary};
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -376,6 +377,94 @@ pub fn curves_figure(
     Ok(())
 }
 
+/// Draws binned points with their standard errors and sample counts (a residual curve as
+/// the bins it is made of, not a line through them).
+pub fn binned_points_figure(
+    file: &Path,
+    title: &str,
+    x_label: &str,
+    points: &[CurvePoint],
+) -> Result<(), ReportError> {
+    register_fonts();
+    let f = fail(file);
+    let root = BitMapBackend::new(file, (900, 600)).into_drawing_area();
+    tryd!(root.fill(&WHITE), f);
+    let pts: Vec<&CurvePoint> = points
+        .iter()
+        .filter(|p| p.x.is_finite() && p.mean_db.is_finite())
+        .collect();
+    let err = |p: &CurvePoint| {
+        if p.stderr_db.is_finite() {
+            p.stderr_db
+        } else {
+            0.0
+        }
+    };
+    let (x0, x1) = padded_range(pts.iter().map(|p| p.x));
+    let (y0, y1) = padded_range(
+        pts.iter()
+            .flat_map(|p| [p.mean_db - 2.0 * err(p), p.mean_db + 2.0 * err(p), 0.0]),
+    );
+    let mut chart = tryd!(
+        ChartBuilder::on(&root)
+            .caption(title, (FONT_FAMILY, 20))
+            .margin(10)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1, y0..y1),
+        f
+    );
+    tryd!(
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc("partial residual, predicted - measured (dB)")
+            .label_style((FONT_FAMILY, 14))
+            .draw(),
+        f
+    );
+    tryd!(
+        chart.draw_series(std::iter::once(PathElement::new(
+            [(x0, 0.0), (x1, 0.0)],
+            BLACK.mix(0.4).stroke_width(1)
+        ))),
+        f
+    );
+    // 95 % band (two standard errors over flyovers), then the points and their counts.
+    tryd!(
+        chart.draw_series(pts.iter().map(|p| {
+            PathElement::new(
+                [
+                    (p.x, p.mean_db - 2.0 * err(p)),
+                    (p.x, p.mean_db + 2.0 * err(p)),
+                ],
+                SERIES_COLOR.mix(0.35).stroke_width(6),
+            )
+        })),
+        f
+    );
+    tryd!(
+        chart.draw_series(pts.iter().map(|p| Circle::new(
+            (p.x, p.mean_db),
+            5,
+            SERIES_COLOR.filled()
+        ))),
+        f
+    );
+    tryd!(
+        chart.draw_series(pts.iter().map(|p| {
+            Text::new(
+                format!("n={}", p.count),
+                (p.x, p.mean_db + 2.0 * err(p)),
+                (FONT_FAMILY, 12),
+            )
+        })),
+        f
+    );
+    tryd!(root.present(), f);
+    Ok(())
+}
+
 /// Draws one bar per named group, for each `(series name, values)` side by side (mean
 /// error per band, rms per flight type, before/after).
 pub fn bars_figure(
@@ -469,6 +558,34 @@ fn la_series(result: &LooResult) -> Option<(String, Vec<LaSeries>)> {
     if count == 0 {
         return None;
     }
+    la_series_of(result, best)
+}
+
+/// The flyovers with the largest SEL rms error, worst first (at most `n`).
+fn worst_flyovers(result: &LooResult, n: usize) -> Vec<(usize, f64)> {
+    let t = &result.table;
+    let mut sq = vec![(0.0, 0usize); t.flyovers.len()];
+    for s in t.grain(Grain::Sel) {
+        let e = s.error_db();
+        if e.is_finite() {
+            sq[s.flyover as usize].0 += e * e;
+            sq[s.flyover as usize].1 += 1;
+        }
+    }
+    let mut out: Vec<(usize, f64)> = sq
+        .iter()
+        .enumerate()
+        .filter(|(_, (_, c))| *c > 0)
+        .map(|(f, (s, c))| (f, (s / *c as f64).sqrt()))
+        .collect();
+    out.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    out.truncate(n);
+    out
+}
+
+/// LA(t) of flyover `best` at its four loudest microphones.
+fn la_series_of(result: &LooResult, best: usize) -> Option<(String, Vec<LaSeries>)> {
+    let t = &result.table;
     let mut peaks: Vec<(u32, f64)> = t
         .grain(Grain::Lamax)
         .filter(|s| s.flyover as usize == best)
@@ -492,6 +609,109 @@ fn la_series(result: &LooResult) -> Option<(String, Vec<LaSeries>)> {
         })
         .collect();
     Some((t.flyovers[best].id.clone(), series))
+}
+
+/// The diagnosis as tables: support (in-sample beside leave-one-out, by region, what to
+/// fly), then the joint ranking of the physical variables.
+fn diagnosis_tables(d: &Diagnosis, in_sample: Option<&InSample>) -> Vec<HtmlTable> {
+    let mut out = Vec::new();
+    if let Some(i) = in_sample {
+        out.push(HtmlTable {
+            title: "Support: in-sample (each flyover's own hemispheres in the database) beside leave-one-out".into(),
+            header: ["grain", "rms leave-one-out dB", "rms in-sample dB", "mean leave-one-out", "mean in-sample"]
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
+            rows: i
+                .overall
+                .iter()
+                .chain(&i.sel_per_flight_type)
+                .map(|r| {
+                    vec![
+                        r.group.clone(),
+                        format!("{:.2}", r.leave_one_out.rms_db),
+                        format!("{:.2}", r.in_sample.rms_db),
+                        format!("{:+.2}", r.leave_one_out.mean_db),
+                        format!("{:+.2}", r.in_sample.mean_db),
+                    ]
+                })
+                .collect(),
+        });
+    }
+    let (keys, directions) = match &d.support.in_sample {
+        Some(i) => (&i.key_regions, &i.direction_regions),
+        None => (&d.support.key_regions, &d.support.direction_regions),
+    };
+    for (what, regions) in [("key", keys), ("direction", directions)] {
+        out.push(HtmlTable {
+            title: format!("Support by {what} region: {}", d.support.sentence),
+            header: [
+                "region",
+                "support rms dB",
+                "mean error dB",
+                "share",
+                "samples",
+                "flyovers",
+                "what to fly",
+            ]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+            rows: regions
+                .iter()
+                .map(|r| {
+                    vec![
+                        r.label.clone(),
+                        format!("{:.2}", r.rms_db),
+                        format!("{:+.2}", r.mean_db),
+                        format!("{:.0} %", 100.0 * r.share),
+                        r.samples.to_string(),
+                        r.flyovers.to_string(),
+                        r.advice.clone(),
+                    ]
+                })
+                .collect(),
+        });
+    }
+    out.push(HtmlTable {
+        title: format!("Diagnosis beyond support: {}", d.statistic),
+        header: [
+            "rank",
+            "variable [collinear proxies]",
+            "explained rms dB",
+            "p",
+            "p (Holm)",
+            "significant",
+            "effects",
+            "flyovers carrying it",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect(),
+        rows: d
+            .ranking
+            .iter()
+            .enumerate()
+            .map(|(k, u)| {
+                vec![
+                    (k + 1).to_string(),
+                    u.name.clone(),
+                    format!("{:.2}", u.explained_rms_db),
+                    format!("{:.4}", u.p_value),
+                    format!("{:.4}", u.p_adjusted),
+                    if u.significant { "yes" } else { "no" }.into(),
+                    u.note.clone(),
+                    u.flyover_gains
+                        .iter()
+                        .take(3)
+                        .map(|g| g.0.clone())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                ]
+            })
+            .collect(),
+    });
+    out
 }
 
 /// Mean measured and predicted SEL per microphone over the validated flyovers.
@@ -543,6 +763,12 @@ fn stats_table(title: &str, rows: &[GroupStatistics]) -> HtmlTable {
 /// How many top variables get a residual-curve figure.
 pub const TOP_CURVES: usize = 5;
 
+/// Diagnosis units drawn with their partial-residual curves.
+pub const TOP_DIAGNOSIS_CURVES: usize = 3;
+
+/// Worst flyovers drawn with their LA(t).
+pub const WORST_FLYOVERS: usize = 3;
+
 /// Draws every figure of a run into `dir/figures/` and writes `dir/report.html` (figures
 /// embedded, so the file opens alone); returns the files written.
 pub fn write_validation_report(
@@ -559,6 +785,61 @@ pub fn write_validation_report(
     let mut figures: Vec<HtmlFigure> = Vec::new();
     let mut push = |file: PathBuf, caption: String| figures.push(HtmlFigure { file, caption });
 
+    if let Some(d) = &summary.diagnosis {
+        for (k, u) in d.ranking.iter().take(TOP_DIAGNOSIS_CURVES).enumerate() {
+            let file = figures_dir.join(format!("diagnosis_{:02}_{}.png", k + 1, u.carrier));
+            binned_points_figure(
+                &file,
+                &format!(
+                    "#{} {}: {:.2} dB rms beyond support, p = {:.4} (Holm)",
+                    k + 1,
+                    u.name,
+                    u.explained_rms_db,
+                    u.p_adjusted
+                ),
+                &u.carrier,
+                &u.curve,
+            )?;
+            push(
+                file,
+                format!(
+                    "Diagnosis rank {}: partial residual of {} (the error minus every other \
+                     term of the joint model), binned, with two standard errors over \
+                     flyovers and the sample count of each bin; {}{}.",
+                    k + 1,
+                    u.carrier,
+                    u.note,
+                    if u.significant {
+                        "; significant"
+                    } else {
+                        "; not significant"
+                    }
+                ),
+            );
+        }
+    }
+    for (rank, (flyover, rms)) in worst_flyovers(result, WORST_FLYOVERS)
+        .into_iter()
+        .enumerate()
+    {
+        if let Some((flight, series)) = la_series_of(result, flyover) {
+            let file = figures_dir.join(format!("worst_{:02}_{flight}.png", rank + 1));
+            la_time_figure(
+                &file,
+                &format!("worst flyover #{}: {flight}, SEL rms {rms:.2} dB", rank + 1),
+                &series,
+            )?;
+            push(
+                file,
+                format!(
+                    "Worst flyover #{} by SEL rms error ({flight}, {}): LA(t) measured and \
+                     predicted at its four loudest microphones.",
+                    rank + 1,
+                    result.table.flyovers[flyover].description
+                ),
+            );
+        }
+    }
     if let Some((flight, series)) = la_series(result) {
         let file = figures_dir.join("la_time.png");
         la_time_figure(
@@ -614,6 +895,21 @@ pub fn write_validation_report(
         && !band.per_band.is_empty()
     {
         let file = figures_dir.join("bands.png");
+        // In frequency order (the campaign's band grid), not as text.
+        let mut per_band = band.per_band.clone();
+        let order = |g: &GroupStatistics| {
+            result
+                .table
+                .bands
+                .iter()
+                .position(|b| *b == g.group)
+                .unwrap_or(usize::MAX)
+        };
+        per_band.sort_by_key(order);
+        let band = GrainStatistics {
+            per_band,
+            ..band.clone()
+        };
         let groups: Vec<String> = band.per_band.iter().map(|g| g.group.clone()).collect();
         bars_figure(
             &file,
@@ -633,7 +929,7 @@ pub fn write_validation_report(
         )?;
         push(
             file,
-            "Mean and rms band-level error per band (nominal Hz; bands sorted as text).".into(),
+            "Mean and rms band-level error per band (nominal Hz, in frequency order).".into(),
         );
     }
     if !w.over_time.is_empty() {
@@ -718,6 +1014,9 @@ pub fn write_validation_report(
     let _ = versus;
 
     let mut tables = Vec::new();
+    if let Some(d) = &summary.diagnosis {
+        tables.extend(diagnosis_tables(d, summary.in_sample.as_ref()));
+    }
     tables.push(stats_table(
         "Overall, per grain",
         &summary
@@ -844,10 +1143,15 @@ pub fn write_validation_report(
         summary.effects.join(",")
     );
     let intro = format!(
-        "Leave-one-out validation of {} flyovers with the effect list {} (hemiprint {}). Errors are predicted minus measured.",
+        "Leave-one-out validation of {} flyovers with the effect list {} (hemiprint {}). Errors are predicted minus measured. {}",
         summary.flyovers_validated,
         summary.effects.join(", "),
-        summary.program_version
+        summary.program_version,
+        summary
+            .diagnosis
+            .as_ref()
+            .map(|d| format!("Verdict: {}", d.verdict))
+            .unwrap_or_default()
     );
     write_html(&html, &title, &intro, &tables, &figures)?;
     let mut files: Vec<PathBuf> = figures.iter().map(|f| f.file.clone()).collect();
