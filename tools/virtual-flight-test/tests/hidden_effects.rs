@@ -631,3 +631,78 @@ fn adding_wind_refraction_halves_the_sel_error() {
     }
     assert_ratio("wind-refraction", 0.5);
 }
+
+/// A subtle case (`specs/subtle-<name>.toml`): the leave-one-out and in-sample runs with
+/// `seed` and the diagnosis with both.
+struct Subtle {
+    loo: LooResult,
+    diagnosis: hemiprint::validation::diagnosis::Diagnosis,
+}
+
+fn subtle(name: &str) -> Subtle {
+    let t0 = std::time::Instant::now();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("specs")
+        .join(format!("subtle-{name}.toml"));
+    let campaign = campaign_of(&CampaignSpec::read(&path).unwrap());
+    let effects = EffectList::parse("seed").unwrap();
+    let run = |in_sample| {
+        run_loo(
+            &campaign,
+            &effects,
+            &PooledCore(ConditionPooling::DEFAULT),
+            &LooOptions {
+                in_sample,
+                ..LooOptions::default()
+            },
+        )
+        .unwrap()
+    };
+    let (loo, in_sample) = (run(false), run(true));
+    let diagnosis = hemiprint::validation::diagnosis::diagnose_with_in_sample(
+        &loo.table,
+        &in_sample.table,
+        &hemiprint::validation::diagnosis::DiagnosisOptions::default(),
+    )
+    .unwrap();
+    eprintln!(
+        "subtle-{name}: SEL rms {:.2} dB ({:.1} s); {}",
+        loo.rms_db(Grain::Sel, &all),
+        t0.elapsed().as_secs_f64(),
+        diagnosis.verdict
+    );
+    for u in diagnosis.ranking.iter().take(3) {
+        eprintln!(
+            "  {} {:.2} dB rms, p {:.4}, Holm {:.4}",
+            u.name, u.explained_rms_db, u.p_value, u.p_adjusted
+        );
+    }
+    Subtle { loo, diagnosis }
+}
+
+#[test]
+fn subtle_clean_is_support_and_no_physical_variable_is_significant() {
+    let s = subtle("clean");
+    // The regime: a leave-one-out error of at least 1.5 dB, nearly all of it support.
+    assert!(s.loo.rms_db(Grain::Sel, &all) >= 1.5);
+    let i = s.diagnosis.support.in_sample.as_ref().unwrap();
+    assert!(i.share > 0.9, "support share {}", i.share);
+    assert!(!i.key_regions.is_empty() && !i.direction_regions.is_empty());
+    for u in &s.diagnosis.ranking {
+        assert!(!u.significant, "{}: {}", u.name, s.diagnosis.verdict);
+    }
+}
+
+#[test]
+fn subtle_mic_calibration_is_found_through_the_microphone_under_support() {
+    // 0.70 dB rms of SEL from calibration offsets under 2.09 dB of leave-one-out error.
+    let s = subtle("mic-calibration");
+    let top = &s.diagnosis.ranking[0];
+    assert_eq!(
+        top.carrier_id,
+        Variable::Microphone,
+        "{}",
+        s.diagnosis.verdict
+    );
+    assert!(top.significant, "{}", s.diagnosis.verdict);
+}
