@@ -1165,21 +1165,26 @@ fn collinear_groups(
             .copied()
             .unwrap_or(f64::NAN)
     };
-    // A discrete label per sample for each term: its category or its knot interval.
+    // A discrete label per sample for each term: its category, or one of
+    // [`COLLINEARITY_BINS`] equal-count bins of its values.
     let labels: Vec<Vec<usize>> = physical
         .iter()
         .map(|&t| {
-            idx.iter()
-                .map(|&i| {
-                    let v = value(t, i);
+            let values: Vec<f64> = idx.iter().map(|&i| value(t, i)).collect();
+            let mut sorted: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+            sorted.sort_by(f64::total_cmp);
+            let edges: Vec<f64> = (1..COLLINEARITY_BINS)
+                .filter_map(|k| sorted.get(k * sorted.len() / COLLINEARITY_BINS).copied())
+                .collect();
+            values
+                .iter()
+                .map(|&v| {
                     if !v.is_finite() {
                         return usize::MAX;
                     }
                     match &design.terms[t].basis {
                         Basis::Categorical { .. } => v as usize,
-                        Basis::Smooth { knots } | Basis::FlightLevel { knots } => {
-                            knots.partition_point(|&k| k <= v)
-                        }
+                        _ => edges.partition_point(|&e| e <= v),
                     }
                 })
                 .collect()
@@ -1235,6 +1240,9 @@ fn collinear_groups(
     }
     groups
 }
+
+/// Equal-count bins of a continuous variable in the collinearity test.
+pub const COLLINEARITY_BINS: usize = 20;
 
 /// Whether `coarse` is a function of `fine` (every label of `fine` holds one of `coarse`).
 fn is_function_of(coarse: &[usize], fine: &[usize]) -> bool {
@@ -1628,7 +1636,7 @@ fn support_sentence(d: &Diagnosis) -> String {
             i.support_rms_db,
             100.0 * i.share.max(0.0)
         ),
-        None => "no in-sample run (validate --in-sample measures support directly)".into(),
+        None => "no in-sample run (hemiprint validate makes one unless --no-in-sample)".into(),
     };
     out.push_str(&format!(
         "; the support variables predict {:.2} dB rms of it out of fold (p = {:.3})",

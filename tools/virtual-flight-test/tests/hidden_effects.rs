@@ -290,9 +290,24 @@ fn clean_campaign_has_a_small_error_and_no_dominant_variable() {
     let (_, o) = case("clean");
     let rms = sel_rms(&o.base, &all);
     assert!(rms <= 2.0, "SEL rms {rms:.2} dB");
-    let top = &o.attribution.ranking[0];
+    // The physical variables: the support variables (key span, supporting flyovers, ...)
+    // do explain the clean error, which is the support verdict's business, not a missing
+    // effect's.
+    let top = physical(&o.attribution)[0];
     assert!(top.explained_fraction <= 0.25, "{top:?}");
     assert!(top.explained_fraction * o.attribution.residual_variance_db2 <= 1.0);
+}
+
+/// The variables of an attribution that describe physics, not the database's support
+/// ([`hemiprint::validation::diagnosis::role_of`]), in rank order.
+fn physical(a: &Attribution) -> Vec<&hemiprint::validation::attribution::VariableAttribution> {
+    a.ranking
+        .iter()
+        .filter(|v| {
+            hemiprint::validation::diagnosis::role_of(v.variable_id)
+                == hemiprint::validation::diagnosis::Role::Physical
+        })
+        .collect()
 }
 
 /// Stricter reading of "no variable explains a significant share": none is significant,
@@ -304,15 +319,13 @@ fn clean_campaign_has_a_small_error_and_no_dominant_variable() {
 #[test]
 fn clean_campaign_has_no_significant_variable() {
     let (_, o) = case("clean");
-    let sig: Vec<_> = o
-        .attribution
-        .ranking
-        .iter()
+    let sig: Vec<_> = physical(&o.attribution)
+        .into_iter()
         .filter(|v| v.significant)
         .map(|v| (&v.variable, v.explained_fraction))
         .collect();
     assert!(sig.is_empty(), "{sig:?}");
-    let top = &o.attribution.ranking[0];
+    let top = physical(&o.attribution)[0];
     assert!(top.explained_rms_db < 0.5, "{top:?}");
 }
 
@@ -407,8 +420,23 @@ fn adding_absorption_halves_the_sel_error() {
 #[test]
 fn hidden_spreading_is_found_through_the_distance() {
     let (_, o) = case("spreading");
-    assert_top(o, &[Variable::Distance]);
-    assert_names(o, "spherical-spreading");
+    // One variable at a time, the distance and its proxy, the 2 kHz attenuation along the
+    // path (a multiple of it), share the first places; the joint diagnosis groups them.
+    assert_top(o, &[Variable::Distance, Variable::HighBandAttenuation]);
+    let d = hemiprint::validation::diagnosis::diagnose(
+        &o.base.table,
+        &hemiprint::validation::diagnosis::DiagnosisOptions::default(),
+    )
+    .unwrap();
+    let top = &d.ranking[0];
+    assert!(
+        top.members.iter().any(|m| m == "distance"),
+        "{}: {:?}",
+        d.verdict,
+        top.members
+    );
+    assert!(top.significant);
+    assert!(top.effects.contains(&"spherical-spreading".to_string()));
 }
 
 /// Measured: SEL rms 5.29 -> 0.99 dB, ratio 0.19.
