@@ -1,14 +1,18 @@
 //! Validation and diagnosis (DESIGN.md "Validate", "Improve the model", "Diagnosis";
 //! issue 7): leave-one-out against held-out flyovers, residual statistics at every grain,
-//! where the model fails, which variable explains the failure and which effects act
-//! through it, and the before/after of two effect lists.
+//! where the model fails, how much of it is database support, which variable explains the
+//! rest and which effects act through it, and the before/after of two effect lists.
 //!
 //! - [`loo`]: the leave-one-out runner (ingest once, assemble without each flyover,
 //!   predict it at its own microphones from its measured track, compare on the measured
 //!   frames);
 //! - [`residuals`]: residual samples at every grain with their candidate variables, and
 //!   their statistics;
-//! - [`attribution`]: ranking of the variables by cross-flyover explained variance;
+//! - [`diagnosis`]: the verdict: how much of the error is database support (against the
+//!   in-sample run) and where, then the physical variables ranked jointly on what support
+//!   does not explain;
+//! - [`attribution`]: the one-variable view, each variable's cross-flyover explained
+//!   variance alone;
 //! - [`summary`]: the `summary.json` document (schema in `docs/validation.md`);
 //! - [`compare`]: `--effects A --versus B`;
 //! - [`core`]: the footprint predictor as the runner's prediction core;
