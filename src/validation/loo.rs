@@ -247,6 +247,10 @@ pub struct LooOptions {
     /// not database support).
     #[serde(default)]
     pub in_sample: bool,
+    /// Leave out the band-grain samples (SEL, LAmax and LA only): the in-sample run of
+    /// `validate` needs no band samples, which are most of a table's memory (24 per frame).
+    #[serde(default)]
+    pub without_band_samples: bool,
 }
 
 /// A flyover that could not be validated, and why.
@@ -735,6 +739,7 @@ fn validate_flyover(
             .iter()
             .position(|b| b.nominal_hz() == 2000.0),
         flyover: flyover_index as u32,
+        band_samples: !options.without_band_samples,
         variables: standard_columns().iter().map(|c| c.variable).collect(),
     };
     let mut samples = Vec::new();
@@ -784,6 +789,8 @@ struct Comparer<'a> {
     /// The 2 kHz band's index, for [`Variable::HighBandAttenuation`].
     high_band: Option<usize>,
     flyover: u32,
+    /// Whether band-grain samples are kept ([`LooOptions::without_band_samples`]).
+    band_samples: bool,
     /// The variable of each column ([`standard_columns`], listed once: building the
     /// columns allocates, and a flyover has ~10^5 samples).
     variables: Vec<Variable>,
@@ -845,6 +852,9 @@ impl Comparer<'_> {
                 em += energy_from_db(lm + self.a_weights[b]);
                 ep += energy_from_db(lp + self.a_weights[b]);
                 any = true;
+                if !self.band_samples {
+                    continue;
+                }
                 let mut v = values.clone();
                 if let Some(c) = band_column {
                     v[c] = b as f64;

@@ -91,6 +91,7 @@ pub fn validate_with(
     let in_sample = if options.in_sample {
         let loo = LooOptions {
             in_sample: true,
+            without_band_samples: true,
             ..options.loo.clone()
         };
         Some(run_loo(campaign, &a_list, predictor, &loo)?)

@@ -201,7 +201,8 @@ pub struct Summary {
 /// hemispheres in the database, beside leave-one-out's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct InSample {
-    /// Per grain: (grain, leave-one-out, in-sample).
+    /// Per grain the in-sample run kept: (grain, leave-one-out, in-sample); `validate`'s
+    /// in-sample run keeps SEL, LAmax and LA.
     pub overall: Vec<InSampleRow>,
     /// SEL per flight type: (type, leave-one-out, in-sample).
     pub sel_per_flight_type: Vec<InSampleRow>,
@@ -232,6 +233,8 @@ pub fn in_sample_comparison(loo: &LooResult, in_sample: &LooResult) -> InSample 
                 in_sample: stat(in_sample),
             }
         })
+        // A grain the in-sample run did not keep (validate's leaves out the band grain).
+        .filter(|r| r.in_sample.count > 0)
         .collect();
     let per_type = |r: &LooResult| grouped_statistics(&r.table, Grain::Sel, Grouping::FlightType);
     let a = per_type(loo);

@@ -93,7 +93,8 @@ fn validate_writes_summary_and_report_and_diagnose_reads_them() {
     // The in-sample run beside leave-one-out: each flyover predicted from a database holding
     // it is closer to its measurement (the support error is gone).
     let rows = s["in_sample"]["overall"].as_array().unwrap();
-    assert_eq!(rows.len(), 4);
+    // SEL, LAmax and LA: the in-sample run keeps no band samples.
+    assert_eq!(rows.len(), 3);
     assert_eq!(rows[0]["group"], "sel");
     assert!(
         rows[0]["in_sample"]["rms_db"].as_f64().unwrap()

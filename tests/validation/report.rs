@@ -81,8 +81,19 @@ fn report_html_opens_in_chromium_with_every_figure_loaded() {
         .iter()
         .filter(|f| f.extension().is_some_and(|e| e == "png"))
         .collect();
-    // LA(t), SEL maps, three cell maps, bands, over time, key distance, 5 curves, before/after.
-    assert_eq!(figures.len(), 14, "{figures:?}");
+    // The diagnosis's three partial-residual curves, the LA(t) of the three worst flyovers,
+    // LA(t), SEL maps, three cell maps, bands, over time, key distance, 5 curves,
+    // before/after.
+    assert_eq!(figures.len(), 20, "{figures:?}");
+    let name = |f: &std::path::PathBuf| f.file_name().unwrap().to_string_lossy().to_string();
+    assert!(name(figures[0]).starts_with("diagnosis_01_"));
+    assert_eq!(
+        figures
+            .iter()
+            .filter(|f| name(f).starts_with("worst_"))
+            .count(),
+        3
+    );
     for f in &figures {
         let bytes = std::fs::read(f).unwrap();
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", f.display());
