@@ -500,10 +500,11 @@ fn diagnose_weighted(
             group_at.push(usize::MAX);
         }
     }
+    let fits = design.fold_inverses(&stats, folds, options.ridge);
     let sse: Vec<Vec<f64>> = models
         .par_iter()
         .map(|drop| {
-            let fit = design.out_of_fold_fit(&data, &stats, folds, drop, options.ridge);
+            let fit = design.out_of_fold_fit(&data, &stats, &fits, drop, options.ridge);
             let mut sse = vec![0.0; data.flyovers];
             for (i, y) in fit.iter().enumerate() {
                 sse[data.flyover[i]] += data.weight[i] * (data.error[i] - y).powi(2);
@@ -854,6 +855,13 @@ struct Design {
     rows: Vec<Vec<(u32, f64)>>,
 }
 
+/// The full model of one fold: the inverse of its regularised normal matrix and its
+/// coefficients.
+struct FullFit {
+    inverse: nalgebra::DMatrix<f64>,
+    beta: Vec<f64>,
+}
+
 /// Per-fold sums of the normal equations.
 struct FoldStats {
     /// `X'WX`, dense row-major, per fold.
@@ -1005,6 +1013,26 @@ impl Design {
         keep: &[usize],
         ridge: f64,
     ) -> Vec<f64> {
+        let (a, b) = self.normal_equations(stats, skip, keep, ridge);
+        let mut beta = vec![0.0; self.features];
+        if let Some(ch) = a.cholesky() {
+            let x = ch.solve(&b);
+            for (r, &i) in keep.iter().enumerate() {
+                beta[i] = x[r];
+            }
+        }
+        beta
+    }
+
+    /// The regularised normal equations on the features `keep` from the folds other than
+    /// `skip` (`None`: every fold).
+    fn normal_equations(
+        &self,
+        stats: &FoldStats,
+        skip: Option<usize>,
+        keep: &[usize],
+        ridge: f64,
+    ) -> (nalgebra::DMatrix<f64>, nalgebra::DVector<f64>) {
         let p = self.features;
         let q = keep.len();
         let mut a = nalgebra::DMatrix::<f64>::zeros(q, q);
@@ -1025,14 +1053,7 @@ impl Design {
             // Intercepts unpenalised; a tiny jitter keeps an empty grain solvable.
             a[(r, r)] += if i < INTERCEPTS { 1e-9 } else { ridge };
         }
-        let mut beta = vec![0.0; p];
-        if let Some(ch) = a.cholesky() {
-            let x = ch.solve(&b);
-            for (r, &i) in keep.iter().enumerate() {
-                beta[i] = x[r];
-            }
-        }
-        beta
+        (a, b)
     }
 
     /// The fit on every sample without the terms `drop`.
@@ -1040,18 +1061,72 @@ impl Design {
         self.solve(stats, None, &self.kept(drop), ridge)
     }
 
+    /// Per fold, the inverse of the full model's regularised normal matrix and its
+    /// coefficients (fitted without that fold): what every reduced model is derived from.
+    fn fold_inverses(&self, stats: &FoldStats, folds: usize, ridge: f64) -> Vec<FullFit> {
+        let all: Vec<usize> = (0..self.features).collect();
+        (0..folds)
+            .into_par_iter()
+            .map(|k| {
+                let (a, b) = self.normal_equations(stats, Some(k), &all, ridge);
+                let inverse = a
+                    .cholesky()
+                    .map(|c| c.inverse())
+                    .unwrap_or_else(|| nalgebra::DMatrix::zeros(all.len(), all.len()));
+                let beta = (&inverse * b).iter().copied().collect();
+                FullFit { inverse, beta }
+            })
+            .collect()
+    }
+
     /// The out-of-fold prediction of every sample by the model without `drop`.
+    ///
+    /// The reduced fit comes from the full one without a new factorisation: for a symmetric
+    /// positive-definite system `A β = b` with inverse `M`, the solution with the features
+    /// `T` removed is `β_R − M_RT M_TT⁻¹ β_T` on the features `R` kept (the inverse of a
+    /// partitioned matrix through its Schur complement, Golub and Van Loan, *Matrix
+    /// Computations*, 4th ed., 2013, Sect. 3.2.11); when more features are dropped than
+    /// kept, the kept system is solved directly.
     fn out_of_fold_fit(
         &self,
         data: &Data,
         stats: &FoldStats,
-        folds: usize,
+        fits: &[FullFit],
         drop: &[usize],
         ridge: f64,
     ) -> Vec<f64> {
+        let folds = fits.len();
         let keep = self.kept(drop);
+        let removed: Vec<usize> = {
+            let mut is_kept = vec![false; self.features];
+            keep.iter().for_each(|&j| is_kept[j] = true);
+            (0..self.features).filter(|&j| !is_kept[j]).collect()
+        };
         let betas: Vec<Vec<f64>> = (0..folds)
-            .map(|k| self.solve(stats, Some(k), &keep, ridge))
+            .map(|k| {
+                if removed.is_empty() {
+                    return fits[k].beta.clone();
+                }
+                if removed.len() > keep.len() {
+                    return self.solve(stats, Some(k), &keep, ridge);
+                }
+                let m = &fits[k].inverse;
+                let t = removed.len();
+                let mtt = nalgebra::DMatrix::from_fn(t, t, |r, c| m[(removed[r], removed[c])]);
+                let bt = nalgebra::DVector::from_fn(t, |r, _| fits[k].beta[removed[r]]);
+                let Some(z) = mtt.cholesky().map(|c| c.solve(&bt)) else {
+                    return self.solve(stats, Some(k), &keep, ridge);
+                };
+                let mut beta = fits[k].beta.clone();
+                for &i in &keep {
+                    let correction: f64 = (0..t).map(|c| m[(i, removed[c])] * z[c]).sum();
+                    beta[i] -= correction;
+                }
+                for &j in &removed {
+                    beta[j] = 0.0;
+                }
+                beta
+            })
             .collect();
         self.rows
             .iter()

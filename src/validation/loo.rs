@@ -295,6 +295,14 @@ pub fn run_loo(
     predictor: &dyn FlyoverPredictor,
     options: &LooOptions,
 ) -> Result<LooResult, ValidationError> {
+    check_options(campaign, options)?;
+    let parts = ingest_flights(campaign, effects, &options.ingest)?;
+    run_loo_on_parts(campaign, effects, predictor, options, &parts)
+}
+
+/// The checks of [`run_loo`]: `ingest.exclude` empty, every flyover of `flights` in the
+/// campaign.
+pub fn check_options(campaign: &Campaign, options: &LooOptions) -> Result<(), ValidationError> {
     if !options.ingest.exclude.is_empty() {
         return Err(ValidationError::Option(
             "leave-one-out builds its own exclusions; ingest.exclude must be empty".into(),
@@ -305,8 +313,7 @@ pub fn run_loo(
             return Err(ValidationError::UnknownFlight(id.clone()));
         }
     }
-    let parts = ingest_flights(campaign, effects, &options.ingest)?;
-    run_loo_on_parts(campaign, effects, predictor, options, &parts)
+    Ok(())
 }
 
 /// As [`run_loo`], with the flyovers already ingested with `effects`.

@@ -6,10 +6,13 @@ use super::attribution::AttributionOptions;
 use super::compare::compare;
 use super::core::PooledCore;
 use super::diagnosis::DiagnosisOptions;
-use super::loo::{FlyoverPredictor, LooOptions, LooResult, run_loo};
+use super::loo::{
+    FlyoverPredictor, LooOptions, LooResult, check_options, run_loo, run_loo_on_parts,
+};
 use super::residuals::Grain;
 use super::summary::{Summary, summarise};
 use crate::campaign::Campaign;
+use crate::database::ingest::ingest_flights;
 use crate::effects::EffectList;
 use crate::footprint::predictor::ConditionPooling;
 use std::path::{Path, PathBuf};
@@ -87,17 +90,23 @@ pub fn validate_with(
         .as_deref()
         .map(EffectList::parse)
         .transpose()?;
-    let a = run_loo(campaign, &a_list, predictor, &options.loo)?;
+    // One ingest for the leave-one-out and the in-sample runs of the first list.
+    check_options(campaign, &options.loo)?;
+    let parts = ingest_flights(campaign, &a_list, &options.loo.ingest)?;
+    let a = run_loo_on_parts(campaign, &a_list, predictor, &options.loo, &parts)?;
     let in_sample = if options.in_sample {
         let loo = LooOptions {
             in_sample: true,
             without_band_samples: true,
             ..options.loo.clone()
         };
-        Some(run_loo(campaign, &a_list, predictor, &loo)?)
+        Some(run_loo_on_parts(
+            campaign, &a_list, predictor, &loo, &parts,
+        )?)
     } else {
         None
     };
+    drop(parts);
     let b: Option<LooResult> = b_list
         .as_ref()
         .map(|l| run_loo(campaign, l, predictor, &options.loo))
