@@ -482,6 +482,10 @@ struct KeySupport {
     flights: Vec<u32>,
 }
 
+/// Cells `(α_TPP deg, C_T, μ)` at whose centres [`Variable::MissDistance`] is evaluated:
+/// a tenth of the default pooling cells (`1°, 2·10⁻⁴, 0.01`).
+pub const MISS_DISTANCE_CELL: [f64; 3] = [0.1, 2e-5, 1e-3];
+
 /// Radius of [`Variable::KeyDensity`], normalised key units (a tenth of the half-range
 /// of each key over the database).
 pub const KEY_DENSITY_RADIUS: f64 = 0.1;
@@ -706,16 +710,28 @@ fn validate_flyover(
         .collect();
     let rotor = crate::source::rotor::RotorGeometry::main_rotor(&campaign.helicopter);
     let wake = crate::effects::transient_wake::TransientWakeConfig::default();
+    // The miss distance at the key rounded to the cells of MISS_DISTANCE_CELL (one wake
+    // search per cell a flyover visits, not per instant: a steady flyover visits a few).
+    let mut by_cell: std::collections::HashMap<[i64; 3], f64> = Default::default();
     let miss_distance: Vec<f64> = instants
         .iter()
         .map(|i| {
-            crate::effects::transient_wake::steady_miss_distance_r(
-                &wake,
-                &rotor,
+            let k = [
                 i.keys.alpha_tpp_deg,
                 i.keys.thrust_coefficient,
                 i.keys.advance_ratio,
-            )
+            ];
+            if !k.iter().all(|x| x.is_finite()) {
+                return f64::NAN;
+            }
+            let cell: [i64; 3] =
+                std::array::from_fn(|d| (k[d] / MISS_DISTANCE_CELL[d]).round() as i64);
+            *by_cell.entry(cell).or_insert_with(|| {
+                let c: [f64; 3] = std::array::from_fn(|d| cell[d] as f64 * MISS_DISTANCE_CELL[d]);
+                crate::effects::transient_wake::steady_miss_distance_r(
+                    &wake, &rotor, c[0], c[1], c[2],
+                )
+            })
         })
         .collect();
     let outside: Vec<f64> = (0..instants.len())
