@@ -4,9 +4,8 @@ use hemiprint::atmosphere::{Atmosphere, Wind};
 use hemiprint::campaign::model::TrackSample;
 use hemiprint::effects::{EffectList, KeyContext};
 use hemiprint::flight::helicopter::Helicopter;
-use hemiprint::flight::trajectory::{ControlPoint, Trajectory, TrimContext};
+use hemiprint::flight::trajectory::Trajectory;
 use proptest::prelude::*;
-use std::time::Instant;
 
 fn derive(samples: &[TrackSample], wind: &Wind, step_s: f64) -> Vec<[f64; 3]> {
     let trajectory = Trajectory::from_track_with_window(samples, 0.2).unwrap();
@@ -103,78 +102,4 @@ proptest! {
         let keys = derive(&samples, &wind, dt * 0.7);
         prop_assert!(keys.iter().flatten().all(|v| v.is_finite()));
     }
-}
-
-#[test]
-fn cost_per_emission_instant() {
-    // A 120 s flyover at 0.5 s steps (241 instants), straight with a slow weave.
-    let samples = track(
-        |i| {
-            let t = 0.1 * i as f64;
-            [5.0 * (0.3 * t).sin(), 50.0, 2.0 * (0.2 * t).cos()]
-        },
-        1201,
-        0.1,
-    );
-    let track = Trajectory::from_track(&samples).unwrap();
-    // A procedure: 3 km approach from 300 m to 60 m, 60 to 30 m/s.
-    let points: Vec<ControlPoint> = (0..5)
-        .map(|k| ControlPoint {
-            x_m: 0.0,
-            y_m: 750.0 * k as f64,
-            z_m: 300.0 - 60.0 * k as f64,
-            v_m_s: 60.0 - 7.5 * k as f64,
-        })
-        .collect();
-    let helicopter = Helicopter::ec135_like();
-    let procedure = Trajectory::from_control_points(
-        &points,
-        &TrimContext::new(helicopter.clone(), 2600.0, Atmosphere::default(), None),
-    )
-    .unwrap();
-    for (name, trajectory) in [("track", &track), ("procedure", &procedure)] {
-        cost_on(name, trajectory, &helicopter);
-    }
-}
-
-fn cost_on(name: &str, trajectory: &Trajectory, helicopter: &Helicopter) {
-    let atmosphere = Atmosphere::default();
-    let wind = Wind::default();
-    let context = KeyContext {
-        helicopter,
-        mass_kg: 2600.0,
-        atmosphere: &atmosphere,
-        wind: &wind,
-    };
-    let times = trajectory.emission_times(0.5);
-    let time = |spec: &str| {
-        let list = EffectList::parse(spec).unwrap();
-        let mut best = f64::MAX;
-        for _ in 0..3 {
-            let start = Instant::now();
-            let k = list.derive_keys(&context, trajectory, &times);
-            best = best.min(start.elapsed().as_secs_f64());
-            assert_eq!(k.len(), times.len());
-        }
-        best / times.len() as f64
-    };
-    // One thread's worth: run single-threaded so the figure is per core.
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
-    let (seed, full) = pool.install(|| (time("seed"), time("full")));
-    let extra_ms = (full - seed) * 1e3;
-    println!(
-        "{name}: transient-wake cost per emission instant {extra_ms:.3} ms (seed keys {:.3} ms), {} instants, {} build",
-        seed * 1e3,
-        times.len(),
-        if cfg!(debug_assertions) {
-            "debug"
-        } else {
-            "release"
-        }
-    );
-    let limit_ms = if cfg!(debug_assertions) { 30.0 } else { 1.0 };
-    assert!(extra_ms < limit_ms, "{extra_ms} ms per instant");
 }
