@@ -141,7 +141,8 @@ pub enum Variable {
     /// distance in the directivity plane over the contributing hemispheres.
     DirectionOutside,
     /// Effective number of distinct flyovers the key interpolation draws on,
-    /// `1 / Σ_f w_f²` with `w_f` the summed key weight of flyover `f`'s hemispheres.
+    /// `1 / Σ_f w_f²` with `w_f` the summed key weight of flyover `f`'s hemispheres (Kish's
+    /// effective sample size, [`crate::validation::core::effective_support_flyovers`]).
     SupportFlyovers,
     /// Local density of the database in key space: the number of distinct flyovers with a
     /// hemisphere within 0.1 normalised key units of the key.
@@ -172,7 +173,10 @@ pub enum Variable {
     PitchAttitude,
     /// Roll attitude of the fuselage, deg (right side down positive).
     RollAttitude,
-    /// Advancing-blade tip Mach number `M_at = Ω R (1 + μ) / c` at the hub's sound speed.
+    /// Advancing-blade tip Mach number `M_at = Ω R (1 + μ) / c` at the hub's sound speed:
+    /// the tip's air speed at azimuth 90°, `Ω R + |V_a| cos α_TPP`, which is `Ω R (1 + μ)` by
+    /// the trim's definition of `μ` (DESIGN.md, "Trim"; Leishman, *Principles of Helicopter
+    /// Aerodynamics*, 2nd ed., 2006, the blade-element velocity `Ω r + V cos α sin ψ`).
     TipMach,
     /// Mean steady Beddoes miss distance of the tip vortices under the blade in the
     /// advancing-side rear quadrant at the instant's keys, units of R (Beddoes Eq. 5, the

@@ -144,7 +144,9 @@ impl FoldPredictor for SharedParts {
 /// Effective number of distinct flyovers behind key weights `(condition, weight)`:
 /// `1 / Σ_f w_f²`, with `w_f` the weight of flyover `f` (a condition's weight shared
 /// equally among its member hemispheres; `flight_of` maps the predictor's hemisphere
-/// indices to flyovers), after normalising the weights to sum to 1. `NaN` without weight.
+/// indices to flyovers), after normalising the weights to sum to 1: Kish's effective sample
+/// size of unequal weights, `(Σ w)² / Σ w²` (Kish, *Survey Sampling*, Wiley, 1965). `NaN`
+/// without weight.
 pub fn effective_support_flyovers(
     predictor: &Predictor,
     flight_of: &[u32],

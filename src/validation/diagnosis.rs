@@ -65,7 +65,7 @@
 //! [`DiagnosisOptions::parsimony`] of the best is preferred).
 
 use super::ValidationError;
-use super::attribution::CurvePoint;
+use super::attribution::{CurvePoint, SplitMix64};
 use super::residuals::{Grain, ResidualSample, ResidualTable, VariableKind};
 use crate::effects::{Variable, effects_acting_through};
 use rayon::prelude::*;
@@ -258,83 +258,33 @@ pub struct InSampleSupport {
     pub direction_regions: Vec<SupportRegion>,
 }
 
-/// Adds the in-sample measure of support to `d` (leave-one-out residuals `loo`, in-sample
-/// residuals `in_sample` of the same campaign and effects) and rewrites its sentences.
-pub fn add_in_sample(
+/// Adds the in-sample measure of support to `d` (the verdict's samples of the
+/// leave-one-out residuals and of the in-sample residuals of the same campaign and effects,
+/// unweighted) and rewrites its sentences.
+fn add_in_sample(
     d: &mut Diagnosis,
-    loo: &ResidualTable,
-    in_sample: &ResidualTable,
+    (a, loo): (&Data, &ResidualTable),
+    (b, in_sample): (&Data, &ResidualTable),
     options: &DiagnosisOptions,
-) -> Result<(), ValidationError> {
-    let a = Data::new(loo, options, &[])?;
-    let b = Data::new(in_sample, options, &[])?;
-    let mse = |x: &Data| {
-        let w: f64 = x.weight.iter().sum();
-        x.error
-            .iter()
-            .zip(&x.weight)
-            .map(|(e, w)| w * e * e)
-            .sum::<f64>()
-            / w
-    };
-    let (ma, mb) = (mse(&a), mse(&b));
-    let cells = Cells::new(loo, &a);
-    let region = |key: bool| -> Vec<SupportRegion> {
-        let collect = |table: &ResidualTable, x: &Data| {
-            let mut m: std::collections::BTreeMap<Vec<usize>, (f64, f64, usize, Vec<usize>)> =
-                Default::default();
-            for i in 0..x.samples.len() {
-                let c = if key {
-                    cells.key(table, x, i).map(|k| k.to_vec())
-                } else {
-                    cells.direction(table, x, i).map(|k| k.to_vec())
-                };
-                if let Some(c) = c {
-                    let e = m.entry(c).or_insert((0.0, 0.0, 0, Vec::new()));
-                    e.0 += x.weight[i] * x.error[i] * x.error[i];
-                    e.1 += x.weight[i];
-                    e.2 += 1;
-                    e.3.push(i);
-                }
-            }
-            m
-        };
-        let la = collect(loo, &a);
-        let lb = collect(in_sample, &b);
-        let total_w: f64 = a.weight.iter().sum();
-        let total = (ma - mb).max(f64::MIN_POSITIVE) * total_w;
-        let mut out: Vec<SupportRegion> = la
+) {
+    let (ma, mb) = (weighted_mse(a, None), weighted_mse(b, None));
+    let cells = Cells::new(loo, a);
+    let total_w: f64 = a.weight.iter().sum();
+    let total = (ma - mb).max(f64::MIN_POSITIVE) * total_w;
+    let region = |key: bool| {
+        // The in-sample floor of each cell (cells cut on the leave-one-out samples).
+        let floor: std::collections::BTreeMap<Vec<usize>, f64> = cells
+            .group(in_sample, b, key)
             .into_iter()
-            .map(|(k, (sq, w, n, members))| {
-                let floor = lb.get(&k).map_or(0.0, |(sq, w, _, _)| sq / w);
-                let excess = (sq / w - floor).max(0.0);
-                let mean = members
-                    .iter()
-                    .map(|&i| a.weight[i] * a.error[i])
-                    .sum::<f64>()
-                    / w;
-                let mut fl: Vec<usize> = members.iter().map(|&i| a.flyover[i]).collect();
-                fl.sort_unstable();
-                fl.dedup();
-                let (label, advice) = if key {
-                    cells.describe_key(loo, &a, &members)
-                } else {
-                    cells.describe_direction(&k)
-                };
-                SupportRegion {
-                    label,
-                    rms_db: excess.sqrt(),
-                    mean_db: mean,
-                    share: excess * w / total,
-                    samples: n,
-                    flyovers: fl.len(),
-                    advice,
-                }
-            })
+            .map(|(k, m)| (k, weighted_mse(b, Some(&m))))
             .collect();
-        out.sort_by(|x, y| y.share.total_cmp(&x.share));
-        out.truncate(5);
-        out
+        let excess = |cell: &[usize], m: &[usize]| {
+            let floor = floor.get(cell).copied().unwrap_or(0.0);
+            let w: f64 = m.iter().map(|&i| a.weight[i]).sum();
+            let excess = (weighted_mse(a, Some(m)) - floor).max(0.0);
+            (excess.sqrt(), excess * w / total)
+        };
+        cells.regions(loo, a, key, &a.error, &excess)
     };
     d.support.in_sample = Some(InSampleSupport {
         leave_one_out_rms_db: ma.sqrt(),
@@ -346,7 +296,6 @@ pub fn add_in_sample(
     });
     d.support.sentence = support_sentence(d);
     d.verdict = verdict(d, options);
-    Ok(())
 }
 
 /// The weight and count of one grain in the diagnosis.
@@ -407,10 +356,27 @@ pub fn diagnose_with_in_sample(
     options: &DiagnosisOptions,
 ) -> Result<Diagnosis, ValidationError> {
     check(options)?;
-    let weights = support_weights(table, in_sample, options)?;
+    let loo = Data::new(table, options, &[])?;
+    let inside = Data::new(in_sample, options, &[])?;
+    let weights = support_weights(table, (&loo, table), (&inside, in_sample));
     let mut d = diagnose_weighted(table, options, &weights)?;
-    add_in_sample(&mut d, table, in_sample, options)?;
+    add_in_sample(&mut d, (&loo, table), (&inside, in_sample), options);
     Ok(d)
+}
+
+/// The weighted mean squared error of `x`'s samples, dB² (`weighted` by `w` too: `None`
+/// for every sample).
+fn weighted_mse(x: &Data, members: Option<&[usize]>) -> f64 {
+    let (mut sq, mut w) = (0.0, 0.0);
+    let mut add = |i: usize| {
+        sq += x.weight[i] * x.error[i] * x.error[i];
+        w += x.weight[i];
+    };
+    match members {
+        Some(m) => m.iter().for_each(|&i| add(i)),
+        None => (0..x.samples.len()).for_each(add),
+    }
+    sq / w
 }
 
 /// Floor of the scale `c` of the support-outlier weights, dB.
@@ -420,24 +386,24 @@ pub const MIN_SUPPORT_SCALE_DB: f64 = 0.5;
 /// documentation).
 fn support_weights(
     table: &ResidualTable,
-    in_sample: &ResidualTable,
-    options: &DiagnosisOptions,
-) -> Result<Vec<f64>, ValidationError> {
-    let mse_by_id =
-        |t: &ResidualTable| -> Result<std::collections::HashMap<String, f64>, ValidationError> {
-            let x = Data::new(t, options, &[])?;
-            let mut sum: std::collections::HashMap<String, (f64, f64)> = Default::default();
-            for (i, s) in x.samples.iter().enumerate() {
-                let e = sum
-                    .entry(t.flyovers[s.flyover as usize].id.clone())
-                    .or_insert((0.0, 0.0));
-                e.0 += x.weight[i] * x.error[i] * x.error[i];
-                e.1 += x.weight[i];
-            }
-            Ok(sum.into_iter().map(|(k, (a, w))| (k, a / w)).collect())
-        };
-    let a = mse_by_id(table)?;
-    let b = mse_by_id(in_sample)?;
+    loo: (&Data, &ResidualTable),
+    in_sample: (&Data, &ResidualTable),
+) -> Vec<f64> {
+    let mse_by_id = |(x, t): (&Data, &ResidualTable)| {
+        let mut members: std::collections::HashMap<String, Vec<usize>> = Default::default();
+        for (i, s) in x.samples.iter().enumerate() {
+            members
+                .entry(t.flyovers[s.flyover as usize].id.clone())
+                .or_default()
+                .push(i);
+        }
+        members
+            .into_iter()
+            .map(|(k, m)| (k, weighted_mse(x, Some(&m))))
+            .collect::<std::collections::HashMap<String, f64>>()
+    };
+    let a = mse_by_id(loo);
+    let b = mse_by_id(in_sample);
     let excess: Vec<f64> = table
         .flyovers
         .iter()
@@ -451,7 +417,9 @@ fn support_weights(
     finite.sort_by(f64::total_cmp);
     let median = finite.get(finite.len() / 2).copied().unwrap_or(0.0);
     let c = (2.0 * median).max(MIN_SUPPORT_SCALE_DB);
-    Ok(excess
+    // The Cauchy weight function of iteratively reweighted least squares (Holland and
+    // Welsch, Commun. Statist. A6, 1977, Table 1), on the flyover's support error.
+    excess
         .iter()
         .map(|&x| {
             if x.is_finite() {
@@ -460,7 +428,7 @@ fn support_weights(
                 1.0
             }
         })
-        .collect())
+        .collect()
 }
 
 /// [`diagnose`] with a weight per flyover of `table` (empty: all 1).
@@ -548,6 +516,12 @@ fn diagnose_weighted(
     support_list.sort_by(|a, b| b.importance_db2.total_cmp(&a.importance_db2));
     let fit_all = design.fit_all(&stats, &[], options.ridge);
     let support_fit = design.contribution(&data, &fit_all, &support_terms);
+    // The fit of every sample, once for all the partial curves.
+    let fitted: Vec<f64> = design
+        .rows
+        .iter()
+        .map(|row| row.iter().map(|&(j, x)| fit_all[j as usize] * x).sum())
+        .collect();
     let (key_regions, direction_regions) = support_regions(table, &data, &support_fit);
 
     // Physical units.
@@ -610,7 +584,7 @@ fn diagnose_weighted(
             member_importance_db2: member_importance,
             note: String::new(),
             effects,
-            curve: partial_curve(&design, &data, &fit_all, carrier, options.knots),
+            curve: partial_curve(&design, &data, &fit_all, &fitted, carrier, options.knots),
             flyover_gains: top_gains(table, &data, &d),
         });
     }
@@ -1421,21 +1395,18 @@ fn holm(units: &mut [RankedUnit]) {
 }
 
 /// The partial residual of `term` (error minus every other fitted term), binned over its
-/// knots or categories, with standard errors of the mean over flyovers.
+/// knots or categories, with standard errors of the mean over flyovers (`beta` the fit on
+/// every sample, `fit` its value at each sample).
 fn partial_curve(
     design: &Design,
     data: &Data,
     beta: &[f64],
+    fit: &[f64],
     term: usize,
     knots: usize,
 ) -> Vec<CurvePoint> {
     let t = &design.terms[term];
     let own = design.contribution(data, beta, &[term]);
-    let fit: Vec<f64> = design
-        .rows
-        .iter()
-        .map(|row| row.iter().map(|&(j, x)| beta[j as usize] * x).sum())
-        .collect();
     let values: Vec<f64> = data
         .samples
         .iter()
@@ -1532,6 +1503,9 @@ struct Cells {
     cuts: [[f64; 2]; 3],
 }
 
+/// `(rms_db, share)` of a region from its cell and its members' sample indices.
+type RegionMeasure<'a> = dyn Fn(&[usize], &[usize]) -> (f64, f64) + 'a;
+
 /// Edges of the θ3 bands of the direction cells, deg.
 const THETA_EDGES: [f64; 4] = [30.0, 60.0, 80.0, 90.0];
 
@@ -1615,6 +1589,68 @@ impl Cells {
         (label, advice)
     }
 
+    /// The samples of `data` in each key (`key`) or direction cell.
+    fn group(
+        &self,
+        table: &ResidualTable,
+        data: &Data,
+        key: bool,
+    ) -> std::collections::BTreeMap<Vec<usize>, Vec<usize>> {
+        let mut by: std::collections::BTreeMap<Vec<usize>, Vec<usize>> = Default::default();
+        for i in 0..data.samples.len() {
+            let c = if key {
+                self.key(table, data, i).map(|k| k.to_vec())
+            } else {
+                self.direction(table, data, i).map(|k| k.to_vec())
+            };
+            if let Some(c) = c {
+                by.entry(c).or_default().push(i);
+            }
+        }
+        by
+    }
+
+    /// The five regions of largest share, worst first: each cell's members, the weighted
+    /// mean of `mean_of` over them, and `(rms_db, share)` from `measure(cell, members)`.
+    fn regions(
+        &self,
+        table: &ResidualTable,
+        data: &Data,
+        key: bool,
+        mean_of: &[f64],
+        measure: &RegionMeasure,
+    ) -> Vec<SupportRegion> {
+        let mut out: Vec<SupportRegion> = self
+            .group(table, data, key)
+            .into_iter()
+            .map(|(k, m)| {
+                let w: f64 = m.iter().map(|&i| data.weight[i]).sum();
+                let mean = m.iter().map(|&i| data.weight[i] * mean_of[i]).sum::<f64>() / w;
+                let mut fl: Vec<usize> = m.iter().map(|&i| data.flyover[i]).collect();
+                fl.sort_unstable();
+                fl.dedup();
+                let (label, advice) = if key {
+                    self.describe_key(table, data, &m)
+                } else {
+                    self.describe_direction(&k)
+                };
+                let (rms_db, share) = measure(&k, &m);
+                SupportRegion {
+                    label,
+                    rms_db,
+                    mean_db: mean,
+                    share,
+                    samples: m.len(),
+                    flyovers: fl.len(),
+                    advice,
+                }
+            })
+            .collect();
+        out.sort_by(|a, b| b.share.total_cmp(&a.share));
+        out.truncate(5);
+        out
+    }
+
     fn describe_direction(&self, k: &[usize]) -> (String, String) {
         let lo = if k[0] == 0 {
             0.0
@@ -1655,46 +1691,13 @@ fn support_regions(
 ) -> (Vec<SupportRegion>, Vec<SupportRegion>) {
     let cells = Cells::new(table, data);
     let total: f64 = fit.iter().zip(&data.weight).map(|(f, w)| w * f * f).sum();
-    let regions = |key: bool| -> Vec<SupportRegion> {
-        let mut by: std::collections::BTreeMap<Vec<usize>, Vec<usize>> = Default::default();
-        for i in 0..data.samples.len() {
-            let c = if key {
-                cells.key(table, data, i).map(|k| k.to_vec())
-            } else {
-                cells.direction(table, data, i).map(|k| k.to_vec())
-            };
-            if let Some(c) = c {
-                by.entry(c).or_default().push(i);
-            }
-        }
-        let mut out: Vec<SupportRegion> = by
-            .into_iter()
-            .map(|(k, m)| {
-                let w: f64 = m.iter().map(|&i| data.weight[i]).sum();
-                let sq: f64 = m.iter().map(|&i| data.weight[i] * fit[i] * fit[i]).sum();
-                let mean = m.iter().map(|&i| data.weight[i] * fit[i]).sum::<f64>() / w;
-                let mut fl: Vec<usize> = m.iter().map(|&i| data.flyover[i]).collect();
-                fl.sort_unstable();
-                fl.dedup();
-                let (label, advice) = if key {
-                    cells.describe_key(table, data, &m)
-                } else {
-                    cells.describe_direction(&k)
-                };
-                SupportRegion {
-                    label,
-                    rms_db: (sq / w).sqrt(),
-                    mean_db: mean,
-                    share: if total > 0.0 { sq / total } else { 0.0 },
-                    samples: m.len(),
-                    flyovers: fl.len(),
-                    advice,
-                }
-            })
-            .collect();
-        out.sort_by(|a, b| b.share.total_cmp(&a.share));
-        out.truncate(5);
-        out
+    let regions = |key: bool| {
+        let square = |_: &[usize], m: &[usize]| {
+            let w: f64 = m.iter().map(|&i| data.weight[i]).sum();
+            let sq: f64 = m.iter().map(|&i| data.weight[i] * fit[i] * fit[i]).sum();
+            ((sq / w).sqrt(), if total > 0.0 { sq / total } else { 0.0 })
+        };
+        cells.regions(table, data, key, fit, &square)
     };
     (regions(true), regions(false))
 }
@@ -1762,19 +1765,6 @@ fn verdict(d: &Diagnosis, o: &DiagnosisOptions) -> String {
         )),
     }
     out
-}
-
-/// SplitMix64 (Steele, Lea and Flood, OOPSLA 2014), for the sign flips.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
 }
 
 #[cfg(test)]
