@@ -763,6 +763,8 @@ fn validate_flyover(
             .position(|b| b.nominal_hz() == 2000.0),
         flyover: flyover_index as u32,
         band_samples: !options.without_band_samples,
+        frame_columns: [Variable::TimeInRecording, Variable::DirectionOutside]
+            .map(|v| standard_columns().iter().position(|c| c.variable == v)),
         variables: standard_columns().iter().map(|c| c.variable).collect(),
     };
     let mut samples = Vec::new();
@@ -814,6 +816,9 @@ struct Comparer<'a> {
     flyover: u32,
     /// Whether band-grain samples are kept ([`LooOptions::without_band_samples`]).
     band_samples: bool,
+    /// The columns of the time within the recording and of the direction outside the
+    /// coverage, set per frame by `fill_frame` (looked up once, not per frame).
+    frame_columns: [Option<usize>; 2],
     /// The variable of each column ([`standard_columns`], listed once: building the
     /// columns allocates, and a flyover has ~10^5 samples).
     variables: Vec<Variable>,
@@ -961,10 +966,11 @@ impl Comparer<'_> {
     /// within the recording and the direction's distance outside the coverage of the
     /// hemispheres used at instant `i`.
     fn fill_frame(&self, values: &mut [f64], history: &ReceivedHistory, i: usize, t_fraction: f64) {
-        if let Some(c) = self.column(Variable::TimeInRecording) {
+        let [time, outside] = self.frame_columns;
+        if let Some(c) = time {
             values[c] = t_fraction;
         }
-        if let Some(c) = self.column(Variable::DirectionOutside) {
+        if let Some(c) = outside {
             values[c] = history
                 .direction_outside_deg
                 .get(i)

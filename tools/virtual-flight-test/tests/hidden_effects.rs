@@ -668,7 +668,6 @@ struct Subtle {
 }
 
 fn subtle(name: &str) -> Subtle {
-    let t0 = std::time::Instant::now();
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("specs")
         .join(format!("subtle-{name}.toml"));
@@ -694,9 +693,8 @@ fn subtle(name: &str) -> Subtle {
     )
     .unwrap();
     eprintln!(
-        "subtle-{name}: SEL rms {:.2} dB ({:.1} s); {}",
+        "subtle-{name}: SEL rms {:.2} dB; {}",
         loo.rms_db(Grain::Sel, &all),
-        t0.elapsed().as_secs_f64(),
         diagnosis.verdict
     );
     for u in diagnosis.ranking.iter().take(3) {
