@@ -1,5 +1,5 @@
 //! The emission database: hemispheres of band spectra on the 1 m sphere around the rotor
-//! hub, in the helicopter frame, keyed by (alpha_TPP, C_T, mu) (DESIGN.md, issue 5).
+//! hub, in the helicopter frame, keyed by (alpha_TPP, C_T, mu) (DESIGN.md).
 //!
 //! [`file`] writes and reads the `.hemi` file (bincode with a checked header).
 

@@ -1,5 +1,5 @@
 //! `wind-refraction`: rays through the flight's wind and temperature profile instead of
-//! straight lines (the seed tool's stated future work, issue 8 item 2).
+//! straight lines (the seed tool's stated future work).
 //!
 //! The effect replaces the path's straight [`Ray`] (it runs at order 0, before the level
 //! terms): travel time, ray length (for absorption), ray-tube spreading (for
@@ -13,7 +13,7 @@
 //! added, with the rays' radius of curvature taken from the effective-sound-speed gradient
 //! next to the ground where the first creeping mode lives ([`shadow_curvature_radius_m`]).
 //!
-//! Speed (issue 8 item 5): rays are tabulated once per flight and receiver height, over
+//! Speed: rays are tabulated once per flight and receiver height, over
 //! source height (161 nodes, 0-6.8 km), horizontal range (241 nodes, 0-30 km) and azimuth
 //! relative to the wind (17 nodes uniform in `cos ψ`), each node built lazily on first use from one
 //! fan of rays; [`PreparedPropagation::apply`] interpolates the table trilinearly. The

@@ -315,7 +315,7 @@ pub fn tpp_attitude(tpp_normal: &Vector3<f64>, heading_rad: f64) -> Attitude {
 /// pitched nose-up relative to the TPP by the constant forward shaft tilt `i_s`
 /// (`θ = θ_TPP + i_s`), and rolled with it (`φ = φ_TPP`).
 ///
-/// *Departure*: a simple documented model (brief of issue 3). It ignores the flapping of the
+/// *Departure*: a simple documented model. It ignores the flapping of the
 /// TPP relative to the shaft (which would grow with μ and with the fuselage pitching moment),
 /// the centre-of-gravity position and the tail-rotor side force; the seed tool notes that a
 /// wrong CG alone offsets θ and φ by about 3°. Keys do not depend on it; directivity does.

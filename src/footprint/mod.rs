@@ -1,5 +1,5 @@
 //! Footprints of new procedures: the prediction core, the noise metrics, the outputs and
-//! the `footprint` job (DESIGN.md "The pipeline", issue 6 items 4-8).
+//! the `footprint` job (DESIGN.md "The pipeline").
 //!
 //! - [`predictor`]: [`predictor::Predictor`] interpolates the database's emission at every
 //!   emission instant of a procedure (key in the 3-D Delaunay index, direction in each

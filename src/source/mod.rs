@@ -1,4 +1,4 @@
-//! Rotor source physics for the virtual flight test (issue 4, item 1).
+//! Rotor source physics for the virtual flight test.
 //!
 //! What the module computes, for one emission instant of a helicopter, is the one-third-octave
 //! band spectrum radiated towards directions given in the helicopter frame H, at a stated

@@ -1,5 +1,5 @@
-//! Validation and diagnosis (DESIGN.md "Validate", "Improve the model", "Diagnosis";
-//! issue 7): leave-one-out against held-out flyovers, residual statistics at every grain,
+//! Validation and diagnosis (DESIGN.md "Validate", "Improve the model", "Diagnosis"):
+//! leave-one-out against held-out flyovers, residual statistics at every grain,
 //! where the model fails, how much of it is database support, which variable explains the
 //! rest and which effects act through it, and the before/after of two effect lists.
 //!
