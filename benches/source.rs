@@ -3,7 +3,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::flight::helicopter::Helicopter;
+use hemiprint::domain::helicopter::Helicopter;
 use hemiprint::source::emission::{
     HelicopterSources, SourceOptions, emission_band_levels, emission_total_band_levels,
     quasi_steady_flight_state,

@@ -5,9 +5,9 @@
 //! "transient-wake".
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use hemiprint::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::helicopter::Helicopter;
 use hemiprint::effects::{EffectList, KeyContext};
-use hemiprint::flight::helicopter::Helicopter;
 use hemiprint::flight::trajectory::{ControlPoint, Trajectory, TrimContext};
 use std::hint::black_box;
 

@@ -1,8 +1,8 @@
 //! Criterion benchmark of the trim: 1 M flight states per iteration (issue 3: < 1 s).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use hemiprint::atmosphere::{Atmosphere, Wind};
-use hemiprint::flight::helicopter::Helicopter;
+use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::helicopter::Helicopter;
 use hemiprint::flight::state::FlightState;
 use hemiprint::flight::trim::trim;
 use nalgebra::Vector3;

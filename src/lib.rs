@@ -12,10 +12,10 @@
 #![warn(missing_docs)]
 
 pub mod acoustics;
-pub mod atmosphere;
 pub mod campaign;
 pub mod constants;
 pub mod database;
+pub mod domain;
 pub mod effects;
 pub mod flight;
 pub mod footprint;

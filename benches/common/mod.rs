@@ -4,9 +4,10 @@
 #![allow(dead_code)]
 
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::atmosphere::{Atmosphere, Wind};
-use hemiprint::campaign::{Campaign, Flight, Ground, Levels, Microphone, TrackSample};
-use hemiprint::flight::helicopter::Helicopter;
+use hemiprint::campaign::{Campaign, Flight, Levels};
+use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::helicopter::Helicopter;
+use hemiprint::domain::{Ground, Microphone, TrackSample};
 
 pub const MICROPHONES: usize = 40;
 pub const FRAMES: usize = 240;

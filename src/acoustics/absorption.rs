@@ -28,10 +28,10 @@
 //! and 8, Annex B.
 
 use super::bands::{Band, BandGrid};
-use crate::atmosphere::Atmosphere;
 use crate::constants::{
     REFERENCE_PRESSURE_KPA, REFERENCE_TEMPERATURE_K, TRIPLE_POINT_TEMPERATURE_K,
 };
+use crate::domain::atmosphere::Atmosphere;
 
 /// Ratio `p_sat / p_r` of the saturation vapour pressure over water to the reference
 /// pressure at temperature `T` (K): `p_sat/p_r = 10^C`,

@@ -11,7 +11,7 @@ pub mod reader;
 pub mod writer;
 
 pub use error::{CampaignError, CampaignWarning, Location, Place};
-pub use model::{Campaign, Flight, Ground, Levels, Microphone, TrackSample};
+pub use model::{Campaign, Flight, Levels};
 pub use reader::{
     CampaignRead, CampaignToml, FlightToml, MicrophoneIndex, parse_campaign_toml,
     parse_flight_toml, parse_helicopter_toml, parse_levels, parse_microphones, parse_track,

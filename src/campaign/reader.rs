@@ -8,10 +8,11 @@
 //!
 //! ```
 //! use hemiprint::campaign::{read_campaign, write_campaign, Campaign};
-//! # use hemiprint::campaign::{Flight, Ground, Levels, Microphone, TrackSample};
+//! # use hemiprint::campaign::{Flight, Levels};
+//! # use hemiprint::domain::{Ground, Microphone, TrackSample};
 //! # use hemiprint::acoustics::bands::BandGrid;
-//! # use hemiprint::atmosphere::{Atmosphere, Wind};
-//! # use hemiprint::flight::helicopter::Helicopter;
+//! # use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+//! # use hemiprint::domain::helicopter::Helicopter;
 //! # let bands = BandGrid::from_nominal_hz(&[50.0, 63.0]).unwrap();
 //! # let mut levels = Levels::new(2);
 //! # levels.push(1.5, 0, &[60.25, f32::NAN]);
@@ -73,12 +74,13 @@
 //!
 //! Reference: `shared/FORMAT.md`, version 1.
 use super::error::{CampaignError, CampaignWarning, Location};
-use super::model::{Campaign, FORMAT_NAME, Flight, Ground, Levels, Microphone, TrackSample};
 use crate::acoustics::bands::{Band, BandGrid};
-use crate::atmosphere::{Atmosphere, Wind};
-use crate::flight::helicopter::{
+use crate::campaign::model::{Campaign, FORMAT_NAME, Flight, Levels};
+use crate::domain::atmosphere::{Atmosphere, Wind};
+use crate::domain::helicopter::{
     DEFAULT_VRS_DESCENT_SPEED_M_S, DEFAULT_VRS_HORIZONTAL_SPEED_M_S, Helicopter,
 };
+use crate::domain::{Ground, Microphone, TrackSample};
 use rayon::prelude::*;
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};

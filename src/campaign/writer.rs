@@ -32,7 +32,7 @@
 use super::error::{CampaignError, Location};
 use super::model::{Campaign, FORMAT_NAME, Flight};
 use super::reader::{HELICOPTER_KEYS, MICROPHONE_COLUMNS, TRACK_COLUMNS, read_campaign, toml_key};
-use crate::flight::helicopter::Helicopter;
+use crate::domain::helicopter::Helicopter;
 use rayon::prelude::*;
 use std::collections::HashSet;
 use std::fmt::Write as _;

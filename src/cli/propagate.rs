@@ -4,8 +4,8 @@
 use anyhow::{Context, bail};
 use clap::Args;
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::atmosphere::{Atmosphere, Wind};
-use hemiprint::campaign::model::Ground;
+use hemiprint::domain::Ground;
+use hemiprint::domain::atmosphere::{Atmosphere, Wind};
 use hemiprint::effects::EffectList;
 use hemiprint::propagation::calculator::{PropagationInput, calculate};
 use nalgebra::Vector3;

@@ -8,10 +8,10 @@ pub mod ingest;
 pub mod inspect;
 
 use crate::acoustics::bands::BandGrid;
-use crate::atmosphere::{Atmosphere, Wind};
-use crate::campaign::model::Microphone;
+use crate::domain::Microphone;
+use crate::domain::atmosphere::{Atmosphere, Wind};
+use crate::domain::helicopter::Helicopter;
 use crate::effects::EffectInfo;
-use crate::flight::helicopter::Helicopter;
 use crate::interpolation::key_index::KeyNormalisation;
 use serde::{Deserialize, Serialize};
 

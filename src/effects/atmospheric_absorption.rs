@@ -15,7 +15,7 @@ use super::{
 };
 use crate::acoustics::absorption::band_absorption_db_per_m;
 use crate::acoustics::bands::BandGrid;
-use crate::atmosphere::Atmosphere;
+use crate::domain::atmosphere::Atmosphere;
 use crate::flight::density::pressure_at_height_kpa;
 use crate::propagation::{PathGeometry, PathTerms};
 

@@ -30,8 +30,8 @@ pub mod wind_refraction;
 pub mod wind_trim;
 
 use crate::acoustics::bands::BandGrid;
-use crate::atmosphere::{Atmosphere, Wind};
-use crate::flight::helicopter::Helicopter;
+use crate::domain::atmosphere::{Atmosphere, Wind};
+use crate::domain::helicopter::Helicopter;
 use crate::flight::state::FlightState;
 use crate::flight::trajectory::Trajectory;
 use crate::flight::trim::{EmissionKeys, Trim, trim};

@@ -812,7 +812,7 @@ impl Effect for TransientWake {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::helicopter::Helicopter;
+    use crate::domain::helicopter::Helicopter;
 
     fn rotor() -> RotorGeometry {
         RotorGeometry::main_rotor(&Helicopter::ec135_like())

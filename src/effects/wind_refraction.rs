@@ -23,7 +23,7 @@
 //!
 //! ```
 //! use hemiprint::acoustics::bands::BandGrid;
-//! use hemiprint::atmosphere::{Atmosphere, Wind};
+//! use hemiprint::domain::atmosphere::{Atmosphere, Wind};
 //! use hemiprint::effects::{EffectList, PropagationSetup};
 //! use hemiprint::propagation::{PathGeometry, Propagator};
 //! use nalgebra::Vector3;
@@ -49,7 +49,7 @@
 use super::{
     Effect, EffectError, EffectInfo, PreparedPropagation, PropagationSetup, Stage, Variable,
 };
-use crate::atmosphere::{Atmosphere, Wind};
+use crate::domain::atmosphere::{Atmosphere, Wind};
 use crate::propagation::rays::{Arrival, Endpoints, Profile, launch_angles};
 use crate::propagation::{PathGeometry, PathTerms};
 use std::sync::{Arc, OnceLock, RwLock};

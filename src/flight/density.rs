@@ -12,15 +12,15 @@
 //! Humidity is neglected (moist air is lighter by < 1 % at 30 °C, 100 %).
 //!
 //! ```
-//! use hemiprint::atmosphere::Atmosphere;
+//! use hemiprint::domain::atmosphere::Atmosphere;
 //! use hemiprint::flight::density::air_density_at_height_kg_m3;
 //! let isa = Atmosphere { temperature_lapse_k_per_m: -0.0065, ..Atmosphere::default() };
 //! // ISO 2533:1975 Table: 1.1117 kg/m³ at 1000 m.
 //! assert!((air_density_at_height_kg_m3(&isa, 1000.0) - 1.1117).abs() < 2e-4);
 //! ```
 
-use crate::atmosphere::Atmosphere;
 use crate::constants::{GAS_CONSTANT_DRY_AIR_J_KG_K, STANDARD_GRAVITY_M_S2, air_density_kg_m3};
+use crate::domain::atmosphere::Atmosphere;
 
 /// Lowest temperature the lapse may reach, K; the lapsed temperature is clamped to it so
 /// that an extreme height never gives a non-positive temperature (a guard, not physics).

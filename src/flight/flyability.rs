@@ -21,7 +21,7 @@
 //! assert!((horizontal - 3.0).abs() < 1e-12 && (descent - 5.0).abs() < 1e-12);
 //! ```
 
-use crate::flight::helicopter::Helicopter;
+use crate::domain::helicopter::Helicopter;
 use crate::flight::state::FlightState;
 use crate::flight::trim::Trim;
 use crate::geometry::frames::Attitude;

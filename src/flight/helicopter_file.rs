@@ -3,7 +3,7 @@
 //! helicopter's extra properties.
 //!
 //! ```
-//! use hemiprint::flight::helicopter::Helicopter;
+//! use hemiprint::domain::helicopter::Helicopter;
 //! let text = r#"
 //! name = "EC135-like"
 //! rotor_radius_m = 5.1
@@ -21,7 +21,7 @@
 //! ```
 
 use crate::campaign::error::CampaignError;
-use crate::flight::helicopter::Helicopter;
+use crate::domain::helicopter::Helicopter;
 use std::path::{Path, PathBuf};
 
 /// Forward tilt of the main-rotor shaft relative to the fuselage H3 axis used when the

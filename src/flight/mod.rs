@@ -11,7 +11,7 @@ pub mod bezier;
 pub mod density;
 pub mod fly;
 pub mod flyability;
-pub mod helicopter;
+
 pub mod helicopter_file;
 pub mod inflow;
 pub mod power;

@@ -43,9 +43,9 @@
 //!
 //! Every problem is reported with the file, the 1-based line and the key.
 
-use crate::atmosphere::{Atmosphere, Wind};
-use crate::campaign::model::{Ground, Microphone};
-use crate::flight::helicopter::Helicopter;
+use crate::domain::atmosphere::{Atmosphere, Wind};
+use crate::domain::helicopter::Helicopter;
+use crate::domain::{Ground, Microphone};
 use crate::flight::helicopter_file::HelicopterFileError;
 use crate::flight::toml_input::span_start;
 use crate::flight::trajectory::{ControlPoint, Trajectory, TrajectoryError, TrimContext};

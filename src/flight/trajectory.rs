@@ -36,8 +36,8 @@
 //! linearly between samples. The measured attitude is kept.
 //!
 //! ```
-//! use hemiprint::atmosphere::{Atmosphere, Wind};
-//! use hemiprint::flight::helicopter::Helicopter;
+//! use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+//! use hemiprint::domain::helicopter::Helicopter;
 //! use hemiprint::flight::trajectory::{ControlPoint, TrimContext, Trajectory};
 //! let cp = |x: f64, z: f64, v: f64| ControlPoint { x_m: x, y_m: 0.0, z_m: z, v_m_s: v };
 //! let ctx = TrimContext::new(Helicopter::ec135_like(), 2550.0, Atmosphere::default(), None);
@@ -46,10 +46,10 @@
 //! assert!((path.state_at(25.0).position_m.x - 1000.0).abs() < 1e-6);
 //! ```
 
-use crate::atmosphere::{Atmosphere, Wind};
-use crate::campaign::model::TrackSample;
+use crate::domain::TrackSample;
+use crate::domain::atmosphere::{Atmosphere, Wind};
+use crate::domain::helicopter::Helicopter;
 use crate::flight::bezier::BSpline;
-use crate::flight::helicopter::Helicopter;
 use crate::flight::smoothing::Differentiator;
 use crate::flight::state::FlightState;
 use crate::flight::trim::{air_velocity_m_s, fuselage_attitude, trim};

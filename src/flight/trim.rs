@@ -26,8 +26,8 @@
 //! - zero ground speed: ground flight-path angle 0; pure vertical motion gives ±90°.
 //!
 //! ```
-//! use hemiprint::atmosphere::Atmosphere;
-//! use hemiprint::flight::helicopter::Helicopter;
+//! use hemiprint::domain::atmosphere::Atmosphere;
+//! use hemiprint::domain::helicopter::Helicopter;
 //! use hemiprint::flight::state::FlightState;
 //! use hemiprint::flight::trim::trim;
 //! use nalgebra::Vector3;
@@ -42,10 +42,10 @@
 //! flight performance); Johnson, *Helicopter Theory*, 1980 (Ch. 4). The seed tool paper
 //! (DLR, EC135 / PAVE) for the keys and their ranges.
 
-use crate::atmosphere::{Atmosphere, Wind};
 use crate::constants::STANDARD_GRAVITY_M_S2;
+use crate::domain::atmosphere::{Atmosphere, Wind};
+use crate::domain::helicopter::Helicopter;
 use crate::flight::density::air_density_at_height_kg_m3;
-use crate::flight::helicopter::Helicopter;
 use crate::flight::inflow::{InflowRegime, inflow};
 use crate::flight::power::{
     Power, climb_power_w, induced_power_w, parasite_power_w, profile_power_w,

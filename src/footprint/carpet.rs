@@ -79,7 +79,7 @@ use super::tabulated::{FastTerms, RemapGrid, RemapScratch, energy, remap_energie
 use crate::acoustics::doppler::doppler_frequency_factor;
 use crate::acoustics::levels::db_from_energy;
 use crate::acoustics::spreading::spherical_spreading_db;
-use crate::atmosphere::{Atmosphere, Wind};
+use crate::domain::atmosphere::{Atmosphere, Wind};
 use crate::effects::KeyedInstant;
 use crate::geometry::frames::Directivity;
 use crate::propagation::padded_levels_db;

@@ -469,7 +469,7 @@ fn write_outputs(
     db: &Database,
     options: &FootprintOptions,
     fp: &Footprint,
-    receivers: &[crate::campaign::model::Microphone],
+    receivers: &[crate::domain::Microphone],
     staging: &Path,
 ) -> Result<(Vec<String>, FootprintSummary), FootprintJobError> {
     std::fs::create_dir_all(staging).map_err(write_err(staging))?;

@@ -56,9 +56,9 @@ use super::tabulated::{FastTerms, RemapGrid, RemapScratch, energy, remap_energie
 use crate::acoustics::bands::BandGrid;
 use crate::acoustics::levels::{db_from_energy, energy_from_db};
 use crate::acoustics::weighting::band_a_weighting_db;
-use crate::atmosphere::{Atmosphere, Wind};
-use crate::campaign::model::Microphone;
 use crate::database::Database;
+use crate::domain::Microphone;
+use crate::domain::atmosphere::{Atmosphere, Wind};
 use crate::effects::{EffectList, KeyedInstant, PropagationSetup};
 use crate::flight::state::FlightState;
 use crate::flight::trim::trim;
@@ -195,7 +195,7 @@ pub struct Predictor {
     /// The pooling the conditions were formed with.
     pooling: ConditionPooling,
     effects: EffectList,
-    helicopter: crate::flight::helicopter::Helicopter,
+    helicopter: crate::domain::helicopter::Helicopter,
 }
 
 /// The per-instant context shared by all receivers.

@@ -25,7 +25,7 @@ use crate::acoustics::bands::BandGrid;
 use crate::acoustics::doppler::doppler_frequency_factor;
 use crate::acoustics::ground::{GroundBandModel, GroundGeometry};
 use crate::acoustics::spreading::spherical_spreading_db;
-use crate::atmosphere::Atmosphere;
+use crate::domain::atmosphere::Atmosphere;
 use crate::effects::EffectList;
 use crate::effects::atmospheric_absorption::AbsorptionTable;
 use crate::propagation::padded_levels_db;

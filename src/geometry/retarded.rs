@@ -20,7 +20,6 @@
 //! assert!((reception_time_s(&path, te, &obs, 340.0) - 25.0).abs() < 1e-9);
 //! ```
 
-use crate::campaign::model::TrackSample;
 use nalgebra::Vector3;
 
 /// Why an emission time cannot be found.
@@ -96,15 +95,6 @@ impl SampledPath {
             position_m,
             velocity_m_s,
         })
-    }
-
-    /// The path of a measured track (FORMAT.md `track.csv`).
-    pub fn from_track(track: &[TrackSample]) -> Result<SampledPath, RetardedTimeError> {
-        SampledPath::new(
-            track.iter().map(|s| s.t_s).collect(),
-            track.iter().map(|s| s.position()).collect(),
-            track.iter().map(|s| s.velocity()).collect(),
-        )
     }
 
     fn segment(&self, t_s: f64) -> usize {

@@ -8,8 +8,8 @@
 use super::{PathGeometry, Propagator};
 use crate::acoustics::bands::BandGrid;
 use crate::acoustics::levels::a_weighted_level_db;
-use crate::atmosphere::{Atmosphere, Wind};
-use crate::campaign::model::Ground;
+use crate::domain::Ground;
+use crate::domain::atmosphere::{Atmosphere, Wind};
 use crate::effects::{EffectError, EffectList, PropagationSetup};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};

@@ -14,7 +14,7 @@
 //!
 //! ```
 //! use hemiprint::acoustics::bands::BandGrid;
-//! use hemiprint::atmosphere::{Atmosphere, Wind};
+//! use hemiprint::domain::atmosphere::{Atmosphere, Wind};
 //! use hemiprint::effects::{EffectList, PropagationSetup};
 //! use hemiprint::propagation::{PathGeometry, Propagator};
 //! use nalgebra::Vector3;
@@ -35,7 +35,7 @@ pub mod rays;
 use crate::acoustics::bands::{Band, BandGrid, FIRST_INDEX, LAST_INDEX};
 use crate::acoustics::doppler::remap_band_energies;
 use crate::acoustics::levels::{db_from_energy, energy_from_db};
-use crate::atmosphere::Atmosphere;
+use crate::domain::atmosphere::Atmosphere;
 use crate::effects::{EffectError, EffectList, PreparedPropagation, PropagationSetup};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};

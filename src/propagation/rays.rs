@@ -33,7 +33,7 @@
 //! *Computational Atmospheric Acoustics* (Kluwer, 2001), ch. 4 and App. K; V. E. Ostashev,
 //! *Acoustics in Moving Inhomogeneous Media* (E & FN Spon, 1997).
 
-use crate::atmosphere::{Atmosphere, Wind};
+use crate::domain::atmosphere::{Atmosphere, Wind};
 
 /// Why a profile or a ray geometry cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

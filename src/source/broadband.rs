@@ -113,7 +113,7 @@ pub fn broadband_band_levels_db(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::helicopter::Helicopter;
+    use crate::domain::helicopter::Helicopter;
 
     #[test]
     fn schlegel_by_hand_for_the_ec135() {

@@ -263,7 +263,7 @@ fn smoothstep(t: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::helicopter::Helicopter;
+    use crate::domain::helicopter::Helicopter;
     use crate::source::blade_motion::blade_elements;
     use crate::source::blade_motion::element_kinematics;
     use crate::source::frame_d::{StateHistory, StateSample};

@@ -17,7 +17,7 @@
 //!
 //! ```
 //! use hemiprint::acoustics::bands::BandGrid;
-//! use hemiprint::flight::helicopter::Helicopter;
+//! use hemiprint::domain::helicopter::Helicopter;
 //! use hemiprint::source::emission::{HelicopterSources, SourceOptions, emission_band_levels, quasi_steady_flight_state};
 //! use hemiprint::source::frame_d::StateHistory;
 //! use nalgebra::Vector3;
@@ -50,7 +50,7 @@ use super::spectrum::{harmonic_coefficients_pair, level_db, mean_square_pa2};
 use super::tail_rotor::TailRotor;
 use crate::acoustics::bands::BandGrid;
 use crate::constants::STANDARD_GRAVITY_M_S2;
-use crate::flight::helicopter::Helicopter;
+use crate::domain::helicopter::Helicopter;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};

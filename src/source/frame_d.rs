@@ -393,7 +393,7 @@ impl WakeGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::helicopter::Helicopter;
+    use crate::domain::helicopter::Helicopter;
 
     /// A pitch-up history: pitch rate ramping to 20 deg/s with a 10 % thrust rise.
     fn pitch_up(rotor: &RotorGeometry) -> StateHistory {

@@ -15,7 +15,7 @@
 
 use super::SourceError;
 use crate::constants::STANDARD_GRAVITY_M_S2;
-use crate::flight::helicopter::Helicopter;
+use crate::domain::helicopter::Helicopter;
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};

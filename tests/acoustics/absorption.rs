@@ -5,8 +5,8 @@ use hemiprint::acoustics::absorption::{
     absorption_coefficient_db_per_m, band_absorption_db_per_m, band_attenuation_flat_spectrum_db,
 };
 use hemiprint::acoustics::bands::{Band, BandGrid};
-use hemiprint::atmosphere::Atmosphere;
 use hemiprint::constants::CELSIUS_TO_KELVIN_K;
+use hemiprint::domain::atmosphere::Atmosphere;
 
 struct Row {
     t_c: f64,

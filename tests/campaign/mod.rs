@@ -10,7 +10,8 @@ mod mutation;
 mod roundtrip;
 
 use crate::util;
-use hemiprint::campaign::{CampaignError, CampaignRead, CampaignWarning, Ground, read_campaign};
+use hemiprint::campaign::{CampaignError, CampaignRead, CampaignWarning, read_campaign};
+use hemiprint::domain::Ground;
 use std::path::{Path, PathBuf};
 
 /// The clean fixture folder.

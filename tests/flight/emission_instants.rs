@@ -4,7 +4,7 @@
 //! attitude variation per interval; a fast pitch-up is sampled at the finest step.
 
 use super::track::Gauss;
-use hemiprint::campaign::model::TrackSample;
+use hemiprint::domain::TrackSample;
 use hemiprint::flight::trajectory::{EmissionRefinement, Trajectory};
 
 /// 10 Hz level track at 55 m/s along x for 40 s, pitch `pitch(t)` degrees; tracking noise

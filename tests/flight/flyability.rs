@@ -1,10 +1,10 @@
 //! Issue 3 item 4: flyability and comfort (seed tool criteria).
 
 use super::{trim_at, velocity_east};
-use hemiprint::atmosphere::Atmosphere;
 use hemiprint::constants::STANDARD_GRAVITY_M_S2 as G;
+use hemiprint::domain::atmosphere::Atmosphere;
+use hemiprint::domain::helicopter::Helicopter;
 use hemiprint::flight::flyability::{ViolationKind, check_flyability};
-use hemiprint::flight::helicopter::Helicopter;
 use hemiprint::flight::state::FlightState;
 use hemiprint::flight::trajectory::{ControlPoint, Trajectory, TrimContext};
 use hemiprint::flight::trim::{Trim, trim};

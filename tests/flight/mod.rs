@@ -10,8 +10,8 @@ mod track;
 mod trajectory;
 mod trim;
 
-use hemiprint::atmosphere::Atmosphere;
-use hemiprint::flight::helicopter::Helicopter;
+use hemiprint::domain::atmosphere::Atmosphere;
+use hemiprint::domain::helicopter::Helicopter;
 use hemiprint::flight::state::FlightState;
 use hemiprint::flight::trim::{Trim, trim};
 use nalgebra::Vector3;

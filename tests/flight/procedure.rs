@@ -1,6 +1,6 @@
 //! Issue 3 item 5: the procedure file and its errors.
 
-use hemiprint::campaign::model::Ground;
+use hemiprint::domain::Ground;
 use hemiprint::flight::procedure::{Carpet, Procedure, ProcedureError};
 use std::path::PathBuf;
 

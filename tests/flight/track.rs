@@ -10,7 +10,7 @@
 //! 1 - x²/10 = 0.990 for x = ω h = 0.314, an rms bias of 0.007 m/s². Total about 0.037 m/s²
 //! rms. A central finite difference would have σ_v / (√2 Δt) = 0.71 m/s² of noise.
 
-use hemiprint::campaign::model::TrackSample;
+use hemiprint::domain::TrackSample;
 use hemiprint::flight::trajectory::{Trajectory, TrajectoryError};
 use std::f64::consts::PI;
 

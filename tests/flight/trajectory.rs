@@ -1,8 +1,8 @@
 //! Issue 3 item 3: trajectories from control points.
 
-use hemiprint::atmosphere::{Atmosphere, Wind};
 use hemiprint::constants::STANDARD_GRAVITY_M_S2 as G;
-use hemiprint::flight::helicopter::Helicopter;
+use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::helicopter::Helicopter;
 use hemiprint::flight::trajectory::{ControlPoint, Trajectory, TrajectoryError, TrimContext};
 use hemiprint::flight::trim::trim;
 use nalgebra::Vector3;

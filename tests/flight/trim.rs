@@ -10,9 +10,9 @@
 //! independently of the crate.
 
 use super::{sea_level, trim_at, velocity_east};
-use hemiprint::atmosphere::{Atmosphere, Wind};
 use hemiprint::constants::STANDARD_GRAVITY_M_S2 as G;
-use hemiprint::flight::helicopter::Helicopter;
+use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::helicopter::Helicopter;
 use hemiprint::flight::inflow::InflowRegime;
 use hemiprint::flight::state::FlightState;
 use hemiprint::flight::trim::trim;

@@ -3,13 +3,13 @@
 //! fields exactly, STYLE.md "Interpolation tested on analytic fields").
 
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::atmosphere::{Atmosphere, Wind};
-use hemiprint::campaign::model::{Ground, Microphone};
 use hemiprint::database::{
     Database, DatabaseMeta, DirectivitySample, EmissionState, FlightRecord, Hemisphere,
 };
+use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::helicopter::Helicopter;
+use hemiprint::domain::{Ground, Microphone};
 use hemiprint::effects::EffectList;
-use hemiprint::flight::helicopter::Helicopter;
 use hemiprint::flight::state::FlightState;
 use hemiprint::flight::trim::trim;
 use hemiprint::footprint::predictor::{PredictOptions, Predictor, Receiver};

@@ -230,7 +230,7 @@ fn quasi_steady(
             let t = hemiprint::flight::trim::trim(
                 &db.helicopter,
                 2500.0,
-                &hemiprint::atmosphere::Atmosphere::default(),
+                &hemiprint::domain::atmosphere::Atmosphere::default(),
                 None,
                 s,
             );
@@ -288,7 +288,7 @@ fn tabulated_carpet_matches_the_exact_predictor_on_the_default_database() {
 #[test]
 fn constant_emission_gives_the_closed_form_free_field_level() {
     use hemiprint::acoustics::weighting::band_a_weighting_db;
-    use hemiprint::atmosphere::{Atmosphere, Wind};
+    use hemiprint::domain::atmosphere::{Atmosphere, Wind};
     use hemiprint::effects::atmospheric_absorption::AbsorptionTable;
     let mut db = super::analytic::synthetic_database("spherical-spreading,atmospheric-absorption");
     let l0 = |b: usize| 95.0 - 0.5 * b as f64;
@@ -357,7 +357,7 @@ fn constant_emission_gives_the_closed_form_free_field_level() {
 /// Bit-identical carpets (metrics, LA(t), spectra) on rayon pools of 1 and 2 threads.
 #[test]
 fn tabulated_carpet_is_bit_identical_on_one_and_two_threads() {
-    use hemiprint::atmosphere::{Atmosphere, Wind};
+    use hemiprint::domain::atmosphere::{Atmosphere, Wind};
     let db = super::analytic::synthetic_database("seed");
     let predictor = Predictor::new(&db).unwrap();
     let states = timed_states(20, 0.5);
@@ -425,7 +425,7 @@ fn tabulated_carpet_is_bit_identical_on_one_and_two_threads() {
 /// predictor, says so, and gives its metrics.
 #[test]
 fn effects_beyond_the_seed_set_fall_back_to_the_exact_predictor() {
-    use hemiprint::atmosphere::{Atmosphere, Wind};
+    use hemiprint::domain::atmosphere::{Atmosphere, Wind};
     use hemiprint::footprint::metrics::receiver_metrics;
     let db = super::analytic::synthetic_database("spherical-spreading,wind-refraction");
     let predictor = Predictor::new(&db).unwrap();

@@ -1,7 +1,7 @@
 //! Results are bit-identical for any thread count (rayon pools of 1 and 2 threads).
 
 use super::analytic::{state, synthetic_database};
-use hemiprint::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::atmosphere::{Atmosphere, Wind};
 use hemiprint::footprint::predictor::{PredictOptions, Prediction, Predictor, Receiver};
 
 fn bits(p: &Prediction) -> Vec<u64> {

@@ -9,7 +9,7 @@ use super::analytic::{state, synthetic_database};
 use crate::interpolation::Rng;
 use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::acoustics::ground::{GroundBandModel, GroundGeometry};
-use hemiprint::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::atmosphere::{Atmosphere, Wind};
 use hemiprint::effects::{EffectList, PropagationSetup};
 use hemiprint::footprint::metrics::receiver_metrics;
 use hemiprint::footprint::predictor::{PredictOptions, Predictor, Receiver};

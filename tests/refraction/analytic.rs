@@ -1,6 +1,6 @@
 //! The ray tracer against closed forms.
 
-use hemiprint::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::atmosphere::{Atmosphere, Wind};
 use hemiprint::propagation::rays::{Endpoints, Profile, Search};
 
 /// Travel time between `(0, z1)` and `(r, z2)` in the linear profile `c = |g| |z − z_c|`

@@ -1,7 +1,7 @@
 //! The `wind-refraction` effect through the propagator.
 
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::atmosphere::{Atmosphere, Wind};
 use hemiprint::effects::{EffectList, PropagationSetup};
 use hemiprint::propagation::rays::{Endpoints, Profile, Search};
 use hemiprint::propagation::{PathGeometry, PathTerms, Propagator};

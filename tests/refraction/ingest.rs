@@ -2,9 +2,9 @@
 //! are not back-propagated into the hemispheres (`src/database/ingest.rs`, "Shadow rule").
 
 use crate::util;
-use hemiprint::atmosphere::Wind;
 use hemiprint::campaign::reader::read_campaign;
 use hemiprint::database::ingest::{IngestOptions, campaign_flow_resistivities, ingest_flights};
+use hemiprint::domain::atmosphere::Wind;
 use hemiprint::effects::{EffectList, PropagationSetup};
 use hemiprint::flight::trajectory::Trajectory;
 use hemiprint::propagation::{PathGeometry, Propagator};

@@ -2,7 +2,7 @@
 //! creeping mode lives (THEORY.md section 10 §5), against closed forms.
 
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::atmosphere::{Atmosphere, Wind};
 use hemiprint::effects::wind_refraction::{
     AIRY_DERIVATIVE_FIRST_ZERO, SHADOW_CAP_DB, shadow_curvature_radius_m, shadow_mode_height_m,
 };

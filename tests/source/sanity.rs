@@ -2,7 +2,7 @@
 
 use super::helpers::a_weighting_db;
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::flight::helicopter::Helicopter;
+use hemiprint::domain::helicopter::Helicopter;
 use hemiprint::source::emission::{
     EmissionSpectra, HelicopterSources, SourceOptions, emission_band_levels,
     quasi_steady_flight_state,

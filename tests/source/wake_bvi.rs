@@ -3,7 +3,7 @@
 
 use super::sanity::a_weighted;
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::flight::helicopter::Helicopter;
+use hemiprint::domain::helicopter::Helicopter;
 use hemiprint::source::beddoes_wake::{
     WakeDrivers, WakeParameters, beddoes_eq5_height_r, steady_vortex_position_r,
 };

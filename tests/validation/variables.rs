@@ -6,7 +6,7 @@
 
 use super::loo::{OffsetPredictor, constant_campaign};
 use crate::util;
-use hemiprint::atmosphere::Wind;
+use hemiprint::domain::atmosphere::Wind;
 use hemiprint::effects::{EffectList, Variable};
 use hemiprint::validation::loo::{LooOptions, run_loo};
 use hemiprint::validation::residuals::Grain;

@@ -11,15 +11,15 @@
 //! them on balance. Both push the equivalent key behind the quasi-steady one; the tests assert
 //! that, and `THEORY.md section 9` discusses it.
 
-use hemiprint::atmosphere::{Atmosphere, Wind};
-use hemiprint::campaign::model::TrackSample;
 use hemiprint::constants::STANDARD_GRAVITY_M_S2;
+use hemiprint::domain::TrackSample;
+use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::helicopter::Helicopter;
 use hemiprint::effects::transient_wake::{
     RootOutcome, TppHistory, TransientWake, TransientWakeConfig, WakeKeyResult,
     equivalent_alpha_tpp,
 };
 use hemiprint::effects::{Effect, EffectList, KeyContext, KeyedInstant};
-use hemiprint::flight::helicopter::Helicopter;
 use hemiprint::flight::state::FlightState;
 use hemiprint::flight::trajectory::Trajectory;
 use hemiprint::flight::trim::{fuselage_attitude, trim};

@@ -1,9 +1,9 @@
 //! No NaN for any finite history; the cost per emission instant.
 
-use hemiprint::atmosphere::{Atmosphere, Wind};
-use hemiprint::campaign::model::TrackSample;
+use hemiprint::domain::TrackSample;
+use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::helicopter::Helicopter;
 use hemiprint::effects::{EffectList, KeyContext};
-use hemiprint::flight::helicopter::Helicopter;
 use hemiprint::flight::trajectory::Trajectory;
 use proptest::prelude::*;
 

@@ -1,9 +1,9 @@
 //! Steady flight: the dynamic wake is the steady one, so the key is the quasi-steady key.
 
-use hemiprint::atmosphere::{Atmosphere, Wind};
-use hemiprint::campaign::model::TrackSample;
+use hemiprint::domain::TrackSample;
+use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::helicopter::Helicopter;
 use hemiprint::effects::{EffectList, KeyContext};
-use hemiprint::flight::helicopter::Helicopter;
 use hemiprint::flight::trajectory::{ControlPoint, Trajectory, TrimContext};
 
 fn keys_with_and_without(

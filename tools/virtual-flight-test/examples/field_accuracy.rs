@@ -7,7 +7,7 @@
 use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::acoustics::levels::energy_sum_db;
 use hemiprint::acoustics::weighting::band_a_weighting_db;
-use hemiprint::flight::helicopter::Helicopter;
+use hemiprint::domain::helicopter::Helicopter;
 use hemiprint::geometry::frames::Directivity;
 use hemiprint::source::emission::{
     HelicopterSources, SourceOptions, emission_band_levels, quasi_steady_flight_state,

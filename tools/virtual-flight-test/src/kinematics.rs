@@ -12,9 +12,9 @@
 //! - a **roll** is a lateral acceleration doublet `A sin(2π s)` (roll one way then back):
 //!   an S-turn with bank angle ≈ atan(a_lat / g).
 
-use hemiprint::atmosphere::{Atmosphere, Wind};
 use hemiprint::constants::STANDARD_GRAVITY_M_S2;
-use hemiprint::flight::helicopter::Helicopter;
+use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::helicopter::Helicopter;
 use hemiprint::flight::state::FlightState;
 use hemiprint::flight::trim::{fuselage_attitude, trim};
 use hemiprint::geometry::frames::{Attitude, heading_unit_vector};

@@ -8,7 +8,7 @@
 //! concrete strip along the runway axis and grass elsewhere; a few 1.2 m pole microphones
 //! give interference patterns the ground model must explain.
 
-use hemiprint::campaign::model::{Ground, Microphone};
+use hemiprint::domain::{Ground, Microphone};
 use serde::{Deserialize, Serialize};
 
 /// How the microphones are laid out.

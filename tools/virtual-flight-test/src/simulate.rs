@@ -18,10 +18,11 @@ use crate::rays::{Medium, eigenray, shadow_band_attenuation_db, straight_guess};
 use crate::spec::{CampaignSpec, FlyoverPlan};
 use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::acoustics::ground::{GroundBandModel, GroundGeometry};
-use hemiprint::atmosphere::{Atmosphere, Wind};
-use hemiprint::campaign::model::{Flight, Levels, Microphone, TrackSample};
+use hemiprint::campaign::model::{Flight, Levels};
+use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::helicopter::Helicopter;
+use hemiprint::domain::{Microphone, TrackSample};
 use hemiprint::effects::atmospheric_absorption::AbsorptionTable;
-use hemiprint::flight::helicopter::Helicopter;
 use hemiprint::flight::trim::trim;
 use hemiprint::propagation::remap_levels_db;
 use hemiprint::source::emission::{HelicopterSources, SourceOptions};
@@ -380,7 +381,7 @@ pub const STANDARD_LAPSE_K_PER_M: f64 = -0.0065;
 /// campaign files state one `grass`; a simple documented model, not a fit. `σ_g` when
 /// `s` = 0.
 pub fn flight_grass_resistivity_kpa_s_m2(seed: u64, index: usize, scatter: f64) -> f64 {
-    let grass = hemiprint::campaign::model::Ground::Grass.flow_resistivity_kpa_s_m2();
+    let grass = hemiprint::domain::Ground::Grass.flow_resistivity_kpa_s_m2();
     if scatter <= 0.0 {
         return grass;
     }
@@ -667,8 +668,8 @@ pub fn simulate_flyover(
     let mut ground_models: Vec<(f64, GroundBandModel)> = Vec::new();
     let grass_sigma =
         flight_grass_resistivity_kpa_s_m2(spec.seed, index, truth.grass_resistivity_scatter);
-    let sigma_of = |g: &hemiprint::campaign::model::Ground| match g {
-        hemiprint::campaign::model::Ground::Grass => grass_sigma,
+    let sigma_of = |g: &hemiprint::domain::Ground| match g {
+        hemiprint::domain::Ground::Grass => grass_sigma,
         other => other.flow_resistivity_kpa_s_m2(),
     };
     for mic in &ctx.microphones {

@@ -593,7 +593,7 @@ fn sideslip_scatter_turns_each_nose_by_its_own_angle() {
 #[test]
 fn grass_resistivity_scatter_moves_grass_microphones_only() {
     use virtual_flight_test::simulate::flight_grass_resistivity_kpa_s_m2;
-    let grass = hemiprint::campaign::model::Ground::Grass.flow_resistivity_kpa_s_m2();
+    let grass = hemiprint::domain::Ground::Grass.flow_resistivity_kpa_s_m2();
     assert_eq!(flight_grass_resistivity_kpa_s_m2(5, 0, 0.0), grass);
     let spec = quiet(
         vec![
