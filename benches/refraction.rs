@@ -41,7 +41,10 @@ fn propagator(effects: &str) -> Propagator {
         wind: &wind,
         flow_resistivities_kpa_s_m2: &[200.0],
     };
-    Propagator::new(&EffectList::parse(effects).unwrap(), &setup).unwrap()
+    EffectList::parse(effects)
+        .unwrap()
+        .propagator(&setup)
+        .unwrap()
 }
 
 fn carpet_paths() -> Vec<PathGeometry> {

@@ -12,6 +12,7 @@
 #![warn(missing_docs)]
 
 pub mod acoustics;
+pub mod app;
 pub mod campaign;
 pub mod constants;
 pub mod database;

@@ -102,7 +102,7 @@ pub fn run_inspect(args: &InspectArgs) -> anyhow::Result<()> {
     let db = read_database(&args.database)?;
     let summary = summarise(&db);
     if let Some(dir) = &args.plots {
-        let files = hemiprint::database::inspect::write_plots(&db, dir, args.hemisphere)?;
+        let files = hemiprint::app::inspect::write_plots(&db, dir, args.hemisphere)?;
         for f in files {
             eprintln!("wrote {}", f.display());
         }

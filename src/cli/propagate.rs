@@ -1,13 +1,13 @@
 //! `hemiprint propagate`: argument parsing and printing around
-//! [`hemiprint::propagation::calculator`].
+//! [`hemiprint::app::propagate`].
 
 use anyhow::{Context, bail};
 use clap::Args;
 use hemiprint::acoustics::bands::BandGrid;
+use hemiprint::app::propagate::{PropagationInput, calculate};
 use hemiprint::domain::Ground;
 use hemiprint::domain::atmosphere::{Atmosphere, Wind};
 use hemiprint::effects::EffectList;
-use hemiprint::propagation::calculator::{PropagationInput, calculate};
 use nalgebra::Vector3;
 use std::path::PathBuf;
 

@@ -3,12 +3,12 @@
 
 use anyhow::Context;
 use clap::Args;
+use hemiprint::app::validate::{ValidateOptions, validate};
 use hemiprint::campaign::reader::read_campaign;
 use hemiprint::database::ingest::IngestOptions;
 use hemiprint::footprint::predictor::ConditionPooling;
 use hemiprint::validation::loo::LooOptions;
 use hemiprint::validation::residuals::Grain;
-use hemiprint::validation::run::{ValidateOptions, validate};
 use hemiprint::validation::summary::SCHEMA;
 use std::path::PathBuf;
 

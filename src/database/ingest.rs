@@ -43,7 +43,7 @@ use crate::flight::trajectory::{Trajectory, TrajectoryError};
 use crate::geometry::frames::directivity_of_ground_vector;
 use crate::geometry::retarded::{RetardedTimeError, SampledPath, emission_time_s};
 use crate::interpolation::key_index::KeyNormalisation;
-use crate::propagation::{PathGeometry, Propagator};
+use crate::propagation::PathGeometry;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -246,7 +246,7 @@ pub fn ingest_flight(
         wind: &flight.wind,
         flow_resistivities_kpa_s_m2: &grounds,
     };
-    let propagator = Propagator::new(effects, &setup)?;
+    let propagator = effects.propagator(&setup)?;
     let frames = frames_by_microphone(flight, campaign.microphones.len());
     let mic_positions: Vec<Vector3<f64>> = campaign
         .microphones

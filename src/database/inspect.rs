@@ -2,11 +2,7 @@
 //! list, hemispheres per flyover, helicopter extras.
 
 use super::Database;
-use crate::acoustics::levels::energy_sum_db;
-use crate::report::ReportError;
-use crate::report::database::{DirectionPoint, directivity_coverage_figure, key_coverage_figure};
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
 
 /// Range of one key.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -169,103 +165,4 @@ impl DatabaseSummary {
         }
         s
     }
-}
-
-/// Why the inspect figures cannot be written.
-#[derive(Debug, thiserror::Error)]
-pub enum InspectPlotError {
-    /// The folder cannot be created.
-    #[error("{path}: {source}")]
-    Folder {
-        /// Folder.
-        path: PathBuf,
-        /// OS error.
-        source: std::io::Error,
-    },
-    /// A figure failed.
-    #[error(transparent)]
-    Figure(#[from] ReportError),
-    /// No such hemisphere.
-    #[error("--hemisphere {index}: the database has {count} hemispheres")]
-    NoHemisphere {
-        /// Asked.
-        index: usize,
-        /// Available.
-        count: usize,
-    },
-}
-
-/// Writes `key_coverage.png` and `hemisphere_N.png` into `dir` (each through a temporary
-/// file and a rename); `hemisphere` defaults to the hemisphere with most samples.
-pub fn write_plots(
-    db: &Database,
-    dir: &Path,
-    hemisphere: Option<usize>,
-) -> Result<Vec<PathBuf>, InspectPlotError> {
-    std::fs::create_dir_all(dir).map_err(|source| InspectPlotError::Folder {
-        path: dir.to_path_buf(),
-        source,
-    })?;
-    let index = match hemisphere {
-        Some(i) if i >= db.hemispheres.len() => {
-            return Err(InspectPlotError::NoHemisphere {
-                index: i,
-                count: db.hemispheres.len(),
-            });
-        }
-        Some(i) => i,
-        None => (0..db.hemispheres.len())
-            .max_by_key(|&i| (db.hemispheres[i].samples.len(), usize::MAX - i))
-            .unwrap_or(0),
-    };
-    let keys: Vec<[f64; 3]> = db.hemispheres.iter().map(|h| h.keys).collect();
-    let key_file = dir.join("key_coverage.png");
-    draw_atomically(&key_file, |tmp| {
-        key_coverage_figure(
-            tmp,
-            &format!("{}: emission keys", db.meta.campaign_name),
-            &keys,
-        )
-    })?;
-    let mut files = vec![key_file];
-    if let Some(h) = db.hemispheres.get(index) {
-        let points: Vec<DirectionPoint> = h
-            .samples
-            .iter()
-            .map(|s| {
-                let levels: Vec<f64> = s.levels_db.iter().map(|&l| l as f64).collect();
-                DirectionPoint {
-                    theta3_deg: s.theta3_deg as f64,
-                    phi3_deg: s.phi3_deg as f64,
-                    oaspl_db: energy_sum_db(&levels),
-                }
-            })
-            .collect();
-        let file = dir.join(format!("hemisphere_{index}.png"));
-        let flight = &db.flights[h.flight as usize].id;
-        let title = format!(
-            "hemisphere {index}: {flight} t = {:.1} s, alpha {:.1} deg, C_T {:.5}, mu {:.3}",
-            h.t_s, h.keys[0], h.keys[1], h.keys[2]
-        );
-        draw_atomically(&file, |tmp| {
-            directivity_coverage_figure(tmp, &title, &points)
-        })?;
-        files.push(file);
-    }
-    Ok(files)
-}
-
-fn draw_atomically(
-    file: &Path,
-    draw: impl FnOnce(&Path) -> Result<(), ReportError>,
-) -> Result<(), InspectPlotError> {
-    let tmp = crate::io::temporary_sibling(file);
-    if let Err(e) = draw(&tmp) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e.into());
-    }
-    std::fs::rename(&tmp, file).map_err(|source| InspectPlotError::Folder {
-        path: file.to_path_buf(),
-        source,
-    })
 }

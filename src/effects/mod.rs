@@ -29,13 +29,13 @@ pub mod transient_wake;
 pub mod wind_refraction;
 pub mod wind_trim;
 
-use crate::acoustics::bands::BandGrid;
 use crate::domain::atmosphere::{Atmosphere, Wind};
 use crate::domain::helicopter::Helicopter;
 use crate::flight::state::FlightState;
 use crate::flight::trajectory::Trajectory;
 use crate::flight::trim::{EmissionKeys, Trim, trim};
-use crate::propagation::{PathGeometry, PathTerms};
+use crate::propagation::Propagator;
+pub use crate::propagation::{PreparedPropagation, PropagationSetup};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -142,7 +142,7 @@ pub enum Variable {
     DirectionOutside,
     /// Effective number of distinct flyovers the key interpolation draws on,
     /// `1 / Σ_f w_f²` with `w_f` the summed key weight of flyover `f`'s hemispheres (Kish's
-    /// effective sample size, [`crate::validation::core::effective_support_flyovers`]).
+    /// effective sample size, computed by the validation layer).
     SupportFlyovers,
     /// Local density of the database in key space: the number of distinct flyovers with a
     /// hemisphere within 0.1 normalised key units of the key.
@@ -215,20 +215,6 @@ pub struct EffectInfo {
     pub acts_through: Vec<Variable>,
     /// Parameters as (name, value) text pairs.
     pub parameters: Vec<(String, String)>,
-}
-
-/// What the propagation effects of a flight are prepared with (once per flight).
-#[derive(Debug, Clone, Copy)]
-pub struct PropagationSetup<'a> {
-    /// Spectral grid.
-    pub bands: &'a BandGrid,
-    /// The flight's atmosphere.
-    pub atmosphere: &'a Atmosphere,
-    /// The flight's wind.
-    pub wind: &'a Wind,
-    /// The effective flow resistivities (kPa s m^-2) of the grounds the paths will end on,
-    /// so that ground models are built once per flight.
-    pub flow_resistivities_kpa_s_m2: &'a [f64],
 }
 
 /// Options of the trim that key-derivation effects set.
@@ -314,20 +300,6 @@ pub trait Effect: Send + Sync + fmt::Debug {
     ) -> Result<Option<Box<dyn PreparedPropagation>>, EffectError> {
         Ok(None)
     }
-}
-
-/// A propagation effect prepared for one flight: evaluated for every path.
-pub trait PreparedPropagation: Send + Sync {
-    /// The effect's catalog name.
-    fn name(&self) -> &'static str;
-    /// Order of application: ray geometry (0) before level terms (10) before frequency (20).
-    fn order(&self) -> i32 {
-        10
-    }
-    /// Adds this effect's terms for `path` to `terms`. `band_terms_db` is this effect's
-    /// own per-band level change (gain positive, loss negative), zeroed by the caller and
-    /// summed into `terms.level_db` by the caller.
-    fn apply(&self, path: &PathGeometry, terms: &mut PathTerms, band_terms_db: &mut [f64]);
 }
 
 /// Every effect known to hemiprint.
@@ -494,6 +466,11 @@ impl EffectList {
             e.adjust_keys(context, trajectory, &mut instants);
         }
         instants
+    }
+
+    /// The propagation effects of the list prepared for one flight, as a [`Propagator`].
+    pub fn propagator(&self, setup: &PropagationSetup) -> Result<Propagator, EffectError> {
+        Ok(Propagator::new(self.prepare_propagation(setup)?, setup))
     }
 
     /// The propagation effects prepared for one flight, in application order.

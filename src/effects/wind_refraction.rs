@@ -31,7 +31,7 @@
 //! let atmosphere = Atmosphere::default();
 //! let wind = Wind { speed_m_s: 5.0, from_deg: 270.0, reference_height_m: 10.0, shear_exponent: 0.2 };
 //! let setup = PropagationSetup { bands: &bands, atmosphere: &atmosphere, wind: &wind, flow_resistivities_kpa_s_m2: &[200.0] };
-//! let p = Propagator::new(&EffectList::parse("wind-refraction,spherical-spreading").unwrap(), &setup).unwrap();
+//! let p = EffectList::parse("wind-refraction,spherical-spreading").unwrap().propagator(&setup).unwrap();
 //! // Wind from the west blows east: a microphone 1.5 km east is downwind, one west upwind.
 //! let level = |x: f64| {
 //!     let path = PathGeometry::new(Vector3::new(0.0, 0.0, 150.0), Vector3::zeros(), Vector3::new(x, 0.0, 1.2), 1.2, 200.0);

@@ -9,7 +9,6 @@
 
 pub mod bezier;
 pub mod density;
-pub mod fly;
 pub mod flyability;
 
 pub mod helicopter_file;

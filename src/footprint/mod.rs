@@ -30,7 +30,6 @@
 
 pub mod carpet;
 pub mod epnl;
-pub mod job;
 pub mod metrics;
 pub mod outputs;
 pub mod predictor;

@@ -605,7 +605,7 @@ impl Predictor {
                     wind,
                     flow_resistivities_kpa_s_m2: &grounds,
                 };
-                Ok(PathModel::Exact(Propagator::new(&self.effects, &setup)?))
+                Ok(PathModel::Exact(self.effects.propagator(&setup)?))
             }
         }
     }

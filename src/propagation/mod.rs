@@ -5,7 +5,7 @@
 //! emitted spectrum (1 m → microphone) and [`Propagator::backward`] removes it from a
 //! measured one (microphone → 1 m). Because both use the same terms, back- then
 //! forward-propagating reproduces the measurement (DESIGN.md "Propagation"), up to the
-//! Doppler re-mapping's band smoothing (see [`crate::effects::doppler`]).
+//! Doppler re-mapping's band smoothing (see the `doppler` effect).
 //!
 //! Conventions: level terms are gains in dB (negative = loss) evaluated at the received
 //! one-third-octave bands; the Doppler factor `D = 1/(1 − M_r)` maps emitted frequency `f`
@@ -22,21 +22,20 @@
 //! let (atmosphere, wind) = (Atmosphere::default(), Wind::default());
 //! let effects = EffectList::parse("spherical-spreading").unwrap();
 //! let setup = PropagationSetup { bands: &bands, atmosphere: &atmosphere, wind: &wind, flow_resistivities_kpa_s_m2: &[200.0] };
-//! let propagator = Propagator::new(&effects, &setup).unwrap();
+//! let propagator = effects.propagator(&setup).unwrap();
 //! let path = PathGeometry::new(
 //!     Vector3::new(0.0, 0.0, 100.0), Vector3::zeros(), Vector3::new(0.0, 0.0, 0.0), 0.0, 200.0);
 //! let terms = propagator.terms(&path);
 //! assert!((terms.level_db[0] + 40.0).abs() < 1e-12); // 20 log10(100 m / 1 m)
 //! ```
 
-pub mod calculator;
 pub mod rays;
 
 use crate::acoustics::bands::{Band, BandGrid, FIRST_INDEX, LAST_INDEX};
 use crate::acoustics::doppler::remap_band_energies;
 use crate::acoustics::levels::{db_from_energy, energy_from_db};
 use crate::domain::atmosphere::Atmosphere;
-use crate::effects::{EffectError, EffectList, PreparedPropagation, PropagationSetup};
+use crate::domain::atmosphere::Wind;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -151,6 +150,34 @@ pub struct PathTerms {
     pub speed_of_sound_m_s: f64,
 }
 
+/// What the propagation effects of a flight are prepared with (once per flight).
+#[derive(Debug, Clone, Copy)]
+pub struct PropagationSetup<'a> {
+    /// Spectral grid.
+    pub bands: &'a BandGrid,
+    /// The flight's atmosphere.
+    pub atmosphere: &'a Atmosphere,
+    /// The flight's wind.
+    pub wind: &'a Wind,
+    /// The effective flow resistivities (kPa s m^-2) of the grounds the paths will end on,
+    /// so that ground models are built once per flight.
+    pub flow_resistivities_kpa_s_m2: &'a [f64],
+}
+
+/// A propagation effect prepared for one flight: evaluated for every path.
+pub trait PreparedPropagation: Send + Sync {
+    /// The effect's catalog name.
+    fn name(&self) -> &'static str;
+    /// Order of application: ray geometry (0) before level terms (10) before frequency (20).
+    fn order(&self) -> i32 {
+        10
+    }
+    /// Adds this effect's terms for `path` to `terms`. `band_terms_db` is this effect's
+    /// own per-band level change (gain positive, loss negative), zeroed by the caller and
+    /// summed into `terms.level_db` by the caller.
+    fn apply(&self, path: &PathGeometry, terms: &mut PathTerms, band_terms_db: &mut [f64]);
+}
+
 /// The effects of a model prepared for one flight's atmosphere and bands.
 pub struct Propagator {
     prepared: Vec<Box<dyn PreparedPropagation>>,
@@ -171,13 +198,18 @@ impl std::fmt::Debug for Propagator {
 }
 
 impl Propagator {
-    /// Prepares the propagation effects of `effects` for one flight.
-    pub fn new(effects: &EffectList, setup: &PropagationSetup) -> Result<Propagator, EffectError> {
-        Ok(Propagator {
-            prepared: effects.prepare_propagation(setup)?,
+    /// A propagator running `prepared` (applied in their [`PreparedPropagation::order`]) for
+    /// the flight of `setup`.
+    pub fn new(
+        mut prepared: Vec<Box<dyn PreparedPropagation>>,
+        setup: &PropagationSetup,
+    ) -> Propagator {
+        prepared.sort_by_key(|p| p.order());
+        Propagator {
+            prepared,
             bands: setup.bands.clone(),
             atmosphere: *setup.atmosphere,
-        })
+        }
     }
 
     /// The band grid.

@@ -1,5 +1,5 @@
 //! Rays through a horizontally stratified atmosphere: tracing, eigenray search, travel
-//! time and ray-tube spreading (used by [`crate::effects::wind_refraction`]).
+//! time and ray-tube spreading (used by the `wind-refraction` effect).
 //!
 //! The medium is described by an **effective sound speed** `c_eff(z) = c(z) + u(z) cos ψ`,
 //! where `c(z)` is the adiabatic speed of sound of the lapsed temperature, `u(z)` the

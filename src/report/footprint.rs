@@ -1,7 +1,7 @@
 //! Footprint maps: a metric (SEL, LAmax) over the carpet as a heat map (PNG), with the
 //! ground track of the procedure and the microphones, and a colour bar.
 //!
-//! Inputs are plain numbers; [`crate::footprint::job`] computes them.
+//! Inputs are plain numbers; the `footprint` job computes them.
 
 use crate::report::ReportError;
 use crate::report::style::{FONT_FAMILY, HIGHLIGHT_COLOR, draw_legend, register_fonts};

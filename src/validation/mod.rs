@@ -18,8 +18,8 @@
 //! - [`core`]: the footprint predictor as the runner's prediction core;
 //! - [`run`]: the `validate` job (read, validate, write `summary.json` and `report.html`).
 //!
-//! Figures and the HTML report are drawn by [`crate::report::validation`] and
-//! [`crate::report::html`]; this module only returns numbers.
+//! Figures and the HTML report are drawn by `report::validation` and
+//! `report::html`; this module only returns numbers.
 //!
 //! References: the seed tool's validation figures (DLR EC135 paper, Figs. 14-17);
 //! Hastie, Tibshirani and Friedman, *The Elements of Statistical Learning*, 2nd ed.,
@@ -32,7 +32,6 @@ pub mod core;
 pub mod diagnosis;
 pub mod loo;
 pub mod residuals;
-pub mod run;
 pub mod summary;
 
 /// Why validation fails.

@@ -77,7 +77,7 @@ fn back_then_forward_reproduces_every_measured_sample_within_0_05_db() {
                 wind: &fl.wind,
                 flow_resistivities_kpa_s_m2: &grounds,
             };
-            Propagator::new(&effects, &setup).unwrap()
+            effects.propagator(&setup).unwrap()
         })
         .collect();
     for h in &db.hemispheres {

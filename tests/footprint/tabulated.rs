@@ -16,7 +16,7 @@ use hemiprint::footprint::predictor::{PredictOptions, Predictor, Receiver};
 use hemiprint::footprint::tabulated::{
     FastTerms, GroundTable, RemapGrid, RemapScratch, remap_levels_db_into,
 };
-use hemiprint::propagation::{PathGeometry, Propagator, remap_levels_db};
+use hemiprint::propagation::{PathGeometry, remap_levels_db};
 use nalgebra::Vector3;
 
 fn uniform(rng: &mut Rng, lo: f64, hi: f64) -> f64 {
@@ -33,16 +33,14 @@ fn fast_terms_equal_the_general_path_terms() {
     let wind = Wind::default();
     let effects = EffectList::seed();
     let grounds = [200.0, 200_000.0];
-    let propagator = Propagator::new(
-        &effects,
-        &PropagationSetup {
+    let propagator = effects
+        .propagator(&PropagationSetup {
             bands: &bands,
             atmosphere: &atmosphere,
             wind: &wind,
             flow_resistivities_kpa_s_m2: &grounds,
-        },
-    )
-    .unwrap();
+        })
+        .unwrap();
     let classes = [(200.0, 1.2), (200_000.0, 0.01)];
     let fast = FastTerms::new(&effects, &bands, &atmosphere, &classes, None).unwrap();
     let mut rng = Rng(7);

@@ -21,7 +21,10 @@ fn propagator(effects: &str, atmosphere: &Atmosphere, bands: &BandGrid) -> Propa
         wind: &wind,
         flow_resistivities_kpa_s_m2: &GROUNDS,
     };
-    Propagator::new(&EffectList::parse(effects).unwrap(), &setup).unwrap()
+    EffectList::parse(effects)
+        .unwrap()
+        .propagator(&setup)
+        .unwrap()
 }
 
 fn path(

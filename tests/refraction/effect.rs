@@ -15,7 +15,10 @@ fn propagator(effects: &str, atmosphere: &Atmosphere, wind: &Wind) -> Propagator
         wind,
         flow_resistivities_kpa_s_m2: &[200.0],
     };
-    Propagator::new(&EffectList::parse(effects).unwrap(), &setup).unwrap()
+    EffectList::parse(effects)
+        .unwrap()
+        .propagator(&setup)
+        .unwrap()
 }
 
 fn path(source: [f64; 3], observer: [f64; 3], height: f64) -> PathGeometry {

@@ -7,7 +7,7 @@ use hemiprint::database::ingest::{IngestOptions, campaign_flow_resistivities, in
 use hemiprint::domain::atmosphere::Wind;
 use hemiprint::effects::{EffectList, PropagationSetup};
 use hemiprint::flight::trajectory::Trajectory;
-use hemiprint::propagation::{PathGeometry, Propagator};
+use hemiprint::propagation::PathGeometry;
 
 /// The foreign fixture campaign (tracks from 1.7 km out, microphones 60-400 m off the
 /// overflight point) with every flight put in a strong sheared wind and an ISA lapse, so
@@ -60,7 +60,7 @@ fn ingest_leaves_out_the_samples_in_the_model_shadow_and_counts_them() {
             wind: &flight.wind,
             flow_resistivities_kpa_s_m2: &grounds,
         };
-        let propagator = Propagator::new(&effects, &setup).unwrap();
+        let propagator = effects.propagator(&setup).unwrap();
         let trajectory = Trajectory::from_track(&flight.track).unwrap();
         for h in &part.hemispheres {
             let state = trajectory.state_at(h.t_s);

@@ -7,8 +7,8 @@ use hemiprint::effects::wind_refraction::{
     AIRY_DERIVATIVE_FIRST_ZERO, SHADOW_CAP_DB, shadow_curvature_radius_m, shadow_mode_height_m,
 };
 use hemiprint::effects::{EffectList, PropagationSetup};
+use hemiprint::propagation::PathGeometry;
 use hemiprint::propagation::rays::Profile;
-use hemiprint::propagation::{PathGeometry, Propagator};
 use nalgebra::Vector3;
 
 /// The hidden wind-refraction campaign's wind: 12 m/s at 10 m, shear exponent 0.35, from
@@ -109,8 +109,10 @@ fn shadow_attenuation_grows_at_the_near_ground_rate() {
         wind: &wind,
         flow_resistivities_kpa_s_m2: &[200.0],
     };
-    let refracted =
-        Propagator::new(&EffectList::parse("wind-refraction").unwrap(), &setup).unwrap();
+    let refracted = EffectList::parse("wind-refraction")
+        .unwrap()
+        .propagator(&setup)
+        .unwrap();
     let attenuation = |x: f64| {
         let path = PathGeometry::new(
             Vector3::new(0.0, 0.0, 150.0),

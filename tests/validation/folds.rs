@@ -6,6 +6,7 @@
 //! and two threads.
 
 use crate::util;
+use hemiprint::app::validate::{ValidateOptions, validate};
 use hemiprint::campaign::Campaign;
 use hemiprint::campaign::reader::read_campaign;
 use hemiprint::database::Database;
@@ -19,7 +20,6 @@ use hemiprint::validation::core::FootprintCore;
 use hemiprint::validation::loo::{
     FlyoverPredictor, FlyoverRequest, LooOptions, PredictedFlyover, run_loo,
 };
-use hemiprint::validation::run::{ValidateOptions, validate};
 use std::sync::OnceLock;
 
 /// The foreign campaign with flyover S002 flown twice (the copy `S002R` is the same

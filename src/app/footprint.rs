@@ -1,7 +1,7 @@
 //! The footprint job: `hemiprint footprint PROCEDURE --out DIR [--db FILE.hemi] [--quiet]`.
 //!
 //! Reads the procedure and the database, flies the procedure's trajectory, predicts every
-//! carpet point with the tabulated carpet kernel ([`super::carpet`]; `--exact`: the exact
+//! carpet point with the tabulated carpet kernel ([`crate::footprint::carpet`]; `--exact`: the exact
 //! per-path [`Predictor`]), computes the metrics, and writes (docs/footprint.md):
 //! `footprint.csv`, one ESRI ASCII grid per metric (`<metric>.asc`), `sel_contours.geojson`
 //! (SEL every 5 dB), `sel_map.png` and `lamax_map.png`, and `summary.json` naming the
@@ -15,20 +15,20 @@
 //! Nothing is written on error: every output is computed and drawn into a staging folder
 //! inside `DIR`, and moved into place only when all succeeded.
 
-use super::FootprintError;
-use super::carpet::{CarpetOptions, CarpetPoint, Kernel, predict_carpet};
-use super::epnl::epnl_band_positions;
-use super::metrics::ReceiverMetrics;
-use super::outputs::{
-    GridGeometry, Metric, esri_ascii_grid, footprint_csv, geojson_contours, spectra_csv,
-    time_histories_csv,
-};
-use super::predictor::{ConditionPooling, InstantKey, Predictor, Receiver};
 use crate::database::Database;
 use crate::database::file::{DatabaseFileError, read_database};
 use crate::effects::KeyContext;
 use crate::flight::procedure::{Carpet, Procedure, ProcedureError};
 use crate::flight::trajectory::TrajectoryError;
+use crate::footprint::FootprintError;
+use crate::footprint::carpet::{CarpetOptions, CarpetPoint, Kernel, predict_carpet};
+use crate::footprint::epnl::epnl_band_positions;
+use crate::footprint::metrics::ReceiverMetrics;
+use crate::footprint::outputs::{
+    GridGeometry, Metric, esri_ascii_grid, footprint_csv, geojson_contours, spectra_csv,
+    time_histories_csv,
+};
+use crate::footprint::predictor::{ConditionPooling, InstantKey, Predictor, Receiver};
 use crate::report::ReportError;
 use crate::report::footprint::{FootprintMap, footprint_map};
 use serde::Serialize;

@@ -5,12 +5,12 @@
 //! The JSON form of [`PropagationReport`] is stable (schema `hemiprint-propagate/1`,
 //! documented in `docs/propagate.md`).
 
-use super::{PathGeometry, Propagator};
 use crate::acoustics::bands::BandGrid;
 use crate::acoustics::levels::a_weighted_level_db;
 use crate::domain::Ground;
 use crate::domain::atmosphere::{Atmosphere, Wind};
 use crate::effects::{EffectError, EffectList, PropagationSetup};
+use crate::propagation::PathGeometry;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -102,7 +102,7 @@ pub fn calculate(
         wind: &input.wind,
         flow_resistivities_kpa_s_m2: &sigma,
     };
-    let propagator = Propagator::new(effects, &setup)?;
+    let propagator = effects.propagator(&setup)?;
     let observer = Vector3::new(
         input.observer_xy_m[0],
         input.observer_xy_m[1],
@@ -116,7 +116,8 @@ pub fn calculate(
         input.ground.flow_resistivity_kpa_s_m2(),
     );
     let terms = propagator.terms(&path);
-    let shifted = super::remap_levels_db(&input.emitted_db, &input.bands, terms.doppler_factor);
+    let shifted =
+        crate::propagation::remap_levels_db(&input.emitted_db, &input.bands, terms.doppler_factor);
     let received = propagator.forward(&input.emitted_db, &terms);
     let rows = input
         .bands

@@ -1,20 +1,20 @@
 //! `hemiprint validate`: read a campaign, run leave-one-out with one effect list (and a
 //! second with `--versus`), write `summary.json` and `report.html` with its figures.
 
-use super::ValidationError;
-use super::attribution::AttributionOptions;
-use super::compare::compare;
-use super::core::PooledCore;
-use super::diagnosis::DiagnosisOptions;
-use super::loo::{
-    FlyoverPredictor, LooOptions, LooResult, check_options, run_loo, run_loo_on_parts,
-};
-use super::residuals::Grain;
-use super::summary::{Summary, summarise};
 use crate::campaign::Campaign;
 use crate::database::ingest::ingest_flights;
 use crate::effects::EffectList;
 use crate::footprint::predictor::ConditionPooling;
+use crate::validation::ValidationError;
+use crate::validation::attribution::AttributionOptions;
+use crate::validation::compare::compare;
+use crate::validation::core::PooledCore;
+use crate::validation::diagnosis::DiagnosisOptions;
+use crate::validation::loo::{
+    FlyoverPredictor, LooOptions, LooResult, check_options, run_loo, run_loo_on_parts,
+};
+use crate::validation::residuals::Grain;
+use crate::validation::summary::{Summary, summarise};
 use std::path::{Path, PathBuf};
 
 /// Options of a validation job.
