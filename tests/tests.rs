@@ -1,6 +1,7 @@
 //! The integration-test binary: one harness, modules by topic (STYLE.md).
 
 mod acoustics;
+mod architecture;
 mod campaign;
 mod database;
 mod flight;
