@@ -241,3 +241,53 @@ pub fn sel_10db_down_db(times_s: &[f64], la_db: &[f64]) -> f64 {
     }
     db_from_energy(e / SEL_REFERENCE_DURATION_S)
 }
+/// `10^{L/10}` as `exp(L ln10 / 10)` (the same value as
+/// [`energy_from_db`] to a few ulps, faster than `powf`).
+#[inline]
+pub fn energy_from_db_exp(level_db: f64) -> f64 {
+    (level_db * (std::f64::consts::LN_10 / 10.0)).exp()
+}
+
+/// `f ∈ [−½, ½]`, `2^f = e^{f ln 2}` by its Taylor polynomial of degree 6 (truncation
+/// below 1.2e-7 relative, the `f32` rounding's order). Written so that it vectorises (no
+/// library call); `y` is clamped to the normal `f32` range (`L` within about −379 dB and
+/// +382 dB). The `f32` product `y` itself rounds to `2^-24 |y|`, so the relative error
+/// grows with the level: below 1e-5 (4e-5 dB) for |L| ≤ 200 dB (unit test against `f64`).
+pub fn energies_from_db_f32(levels_db: &[f32], out: &mut [f32]) {
+    const LOG2_10_OVER_10: f32 = std::f32::consts::LOG2_10 / 10.0;
+    const ROUND: f32 = 12_582_912.0; // 1.5 · 2^23: adding and subtracting rounds to nearest.
+    for (o, &l) in out.iter_mut().zip(levels_db) {
+        let y = (l * LOG2_10_OVER_10).clamp(-126.0, 127.0);
+        // y + ROUND holds the nearest integer m of y in its low mantissa bits.
+        let shifted = y + ROUND;
+        let m = shifted - ROUND;
+        let m_bits = (shifted.to_bits() as i32).wrapping_sub(ROUND.to_bits() as i32);
+        let x = (y - m) * std::f32::consts::LN_2;
+        let p = 1.0
+            + x * (1.0
+                + x * (0.5
+                    + x * (1.0 / 6.0 + x * (1.0 / 24.0 + x * (1.0 / 120.0 + x * (1.0 / 720.0))))));
+        *o = p * f32::from_bits((m_bits.wrapping_add(127) as u32) << 23);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn f32_energies_match_exp_to_1e_6() {
+        let levels: Vec<f32> = (0..4001)
+            .map(|i| -150.0 + 0.1 * i as f32 + 0.0123)
+            .collect();
+        let mut out = vec![0.0; levels.len()];
+        energies_from_db_f32(&levels, &mut out);
+        for (&l, &e) in levels.iter().zip(&out) {
+            let want = 10f64.powf(l as f64 / 10.0);
+            assert!(
+                ((e as f64) / want - 1.0).abs() < 1e-5,
+                "{l} dB: {e} vs {want}"
+            );
+        }
+    }
+}

@@ -116,8 +116,11 @@ pub fn calculate(
         input.ground.flow_resistivity_kpa_s_m2(),
     );
     let terms = propagator.terms(&path);
-    let shifted =
-        crate::propagation::remap_levels_db(&input.emitted_db, &input.bands, terms.doppler_factor);
+    let shifted = crate::acoustics::doppler::remap_levels_db(
+        &input.emitted_db,
+        &input.bands,
+        terms.doppler_factor,
+    );
     let received = propagator.forward(&input.emitted_db, &terms);
     let rows = input
         .bands

@@ -75,14 +75,18 @@ use super::metrics::{
     receiver_metrics_from_energies,
 };
 use super::predictor::{InstantKey, PredictOptions, Predictor, Receiver, check_inputs};
-use super::tabulated::{FastTerms, RemapGrid, RemapScratch, energy, remap_energies_into, two_tap};
+use super::tabulated::FastTerms;
 use crate::acoustics::doppler::doppler_frequency_factor;
+use crate::acoustics::doppler::{
+    RemapGrid, RemapScratch, RemapScratchF32, remap_energies_f32_into, remap_energies_into,
+    two_tap_remap_f32,
+};
 use crate::acoustics::levels::db_from_energy;
+use crate::acoustics::levels::{energies_from_db_f32, energy_from_db_exp as energy};
 use crate::acoustics::spreading::spherical_spreading_db;
 use crate::domain::atmosphere::{Atmosphere, Wind};
 use crate::effects::KeyedInstant;
 use crate::geometry::frames::Directivity;
-use crate::propagation::padded_levels_db;
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
@@ -537,145 +541,6 @@ fn plane_extent(rot: &Matrix3<f64>, source: &Vector3<f64>, b: &[[f64; 2]; 3]) ->
 
 /// Band energies `E = 10^{L/10}` of `levels_db` in `f32`, as `2^y` with
 /// `y = L log2(10)/10` split into its nearest integer `m` (the exponent bits) and
-/// `f ∈ [−½, ½]`, `2^f = e^{f ln 2}` by its Taylor polynomial of degree 6 (truncation
-/// below 1.2e-7 relative, the `f32` rounding's order). Written so that it vectorises (no
-/// library call); `y` is clamped to the normal `f32` range (`L` within about −379 dB and
-/// +382 dB). The `f32` product `y` itself rounds to `2^-24 |y|`, so the relative error
-/// grows with the level: below 1e-5 (4e-5 dB) for |L| ≤ 200 dB (unit test against `f64`).
-pub(crate) fn energies_f32(levels_db: &[f32], out: &mut [f32]) {
-    const LOG2_10_OVER_10: f32 = std::f32::consts::LOG2_10 / 10.0;
-    const ROUND: f32 = 12_582_912.0; // 1.5 · 2^23: adding and subtracting rounds to nearest.
-    for (o, &l) in out.iter_mut().zip(levels_db) {
-        let y = (l * LOG2_10_OVER_10).clamp(-126.0, 127.0);
-        // y + ROUND holds the nearest integer m of y in its low mantissa bits.
-        let shifted = y + ROUND;
-        let m = shifted - ROUND;
-        let m_bits = (shifted.to_bits() as i32).wrapping_sub(ROUND.to_bits() as i32);
-        let x = (y - m) * std::f32::consts::LN_2;
-        let p = 1.0
-            + x * (1.0
-                + x * (0.5
-                    + x * (1.0 / 6.0 + x * (1.0 / 24.0 + x * (1.0 / 120.0 + x * (1.0 / 720.0))))));
-        *o = p * f32::from_bits((m_bits.wrapping_add(127) as u32) << 23);
-    }
-}
-
-/// Scratch of [`remap_fast`].
-#[derive(Default)]
-struct FastRemapScratch {
-    padded: Vec<f32>,
-    energies: Vec<f32>,
-    mask: Vec<f32>,
-}
-
-/// The two-tap filter of a re-mapping `(k, a)`: output band `j` of the padded grid
-/// receives `a` of source band `j − k` and `1 − a` of band `j − k − 1` (source bands
-/// outside the padded grid carry nothing).
-#[inline]
-fn two_tap_at(x: &[f32], j: usize, k: i64, a: f32) -> f32 {
-    let len = x.len() as i64;
-    let j = j as i64 - k;
-    let hi = if (0..len).contains(&j) {
-        a * x[j as usize]
-    } else {
-        0.0
-    };
-    let lo = if (0..len).contains(&(j - 1)) {
-        (1.0 - a) * x[(j - 1) as usize]
-    } else {
-        0.0
-    };
-    hi + lo
-}
-
-/// [`remap_energies_into`] on a geometric padded grid in `f32`: the same padding
-/// (extrapolated linearly in dB from the edge bands, slope clamped to ±6 dB per band), the
-/// same two-tap filter, the same missing-data rule (a received band more than half of
-/// whose width comes from missing bands is missing); band energies into `out`, 0 where
-/// the band has no data. `false` (and `out` untouched) without a geometric grid or for a
-/// non-finite or non-positive factor.
-fn remap_fast(
-    levels_db: &[f64],
-    grid: &RemapGrid,
-    factor: f64,
-    s: &mut FastRemapScratch,
-    out: &mut [f32],
-) -> bool {
-    let n = levels_db.len();
-    let Some(q) = grid.geometric_ratio() else {
-        return false;
-    };
-    if n < 2 || !(factor.is_finite() && factor > 0.0) {
-        return false;
-    }
-    s.padded.clear();
-    if factor == 1.0 {
-        s.padded.extend(levels_db.iter().map(|&l| l as f32));
-        energies_f32(&s.padded, out);
-        for (o, l) in out.iter_mut().zip(levels_db) {
-            if l.is_nan() {
-                *o = 0.0;
-            }
-        }
-        return true;
-    }
-    let (below, above) = (grid.padding_below(), grid.padding_above());
-    s.padded
-        .extend(padded_levels_db(levels_db, below, above).map(|l| l as f32));
-    s.energies.clear();
-    s.energies.resize(s.padded.len(), 0.0);
-    energies_f32(&s.padded, &mut s.energies);
-    let any_missing = s.padded.iter().any(|l| l.is_nan());
-    if any_missing {
-        for (e, l) in s.energies.iter_mut().zip(&s.padded) {
-            if l.is_nan() {
-                *e = 0.0;
-            }
-        }
-        s.mask.clear();
-        s.mask.extend(
-            s.padded
-                .iter()
-                .zip(grid.padded_widths_hz())
-                .map(|(l, &w)| if l.is_nan() { w as f32 } else { 0.0 }),
-        );
-    }
-    // Within a band of no shift (|lg factor| < 0.1 for one-third octaves) the two taps
-    // follow without logarithms: q^0 = 1 <= factor < q, or q^-1 <= factor < 1.
-    let (k, a) = if (1.0..q).contains(&factor) {
-        (0, (q - factor) / (factor * (q - 1.0)))
-    } else if (1.0 / q..1.0).contains(&factor) {
-        (-1, (1.0 - factor) / (factor * (q - 1.0)))
-    } else {
-        two_tap(q, factor)
-    };
-    let a = a.clamp(0.0, 1.0) as f32;
-    let widths = grid.padded_widths_hz();
-    for (band, o) in out.iter_mut().enumerate().take(n) {
-        let j = below + band;
-        let x = two_tap_at(&s.energies, j, k, a);
-        let missing = any_missing && {
-            let jk = j as i64 - k;
-            let w = |i: i64| {
-                if (0..widths.len() as i64).contains(&i) {
-                    widths[i as usize] as f32
-                } else {
-                    0.0
-                }
-            };
-            let all = a * w(jk) + (1.0 - a) * w(jk - 1);
-            let m = two_tap_at(&s.mask, j, k, a);
-            all.is_nan() || all <= 0.0 || m / all > 0.5
-        };
-        *o = if missing || x.is_nan() || x <= 0.0 {
-            0.0
-        } else {
-            x
-        };
-    }
-    true
-}
-
 /// The emission of one grid node when the Doppler ratio lies within one band of no shift
 /// (the common case), in `f32` and without branches per band: the across-condition blend
 /// with the key weights over the conditions that have data in the band (the predictor's
@@ -773,7 +638,7 @@ impl FastNode {
         for kk in 0..self.above {
             self.padded[below + n + kk] = last + high * (kk + 1) as f32;
         }
-        energies_f32(&self.padded, &mut self.energies);
+        energies_from_db_f32(&self.padded, &mut self.energies);
         for ((e, m), (&l, &w)) in self
             .energies
             .iter_mut()
@@ -788,23 +653,15 @@ impl FastNode {
         // band j − k' − 1, with k' = 0 (k = 0) or −1 (k = 1 here); it is missing when more
         // than half of its flat-spectrum weight comes from bands without data.
         let a = a.clamp(0.0, 1.0) as f32;
-        let off = below + k;
-        let upper = &self.energies[off..off + n];
-        let lower = &self.energies[off - 1..off - 1 + n];
-        let w_upper = &self.widths[off..off + n];
-        let w_lower = &self.widths[off - 1..off - 1 + n];
-        let m_upper = &self.missing[off..off + n];
-        let m_lower = &self.missing[off - 1..off - 1 + n];
-        for (b, o) in out.iter_mut().enumerate().take(n) {
-            let x = a * upper[b] + (1.0 - a) * lower[b];
-            let all = a * w_upper[b] + (1.0 - a) * w_lower[b];
-            let m = a * m_upper[b] + (1.0 - a) * m_lower[b];
-            *o = if m / all > 0.5 || x <= 0.0 || x.is_nan() {
-                0.0
-            } else {
-                x
-            };
-        }
+        two_tap_remap_f32(
+            &self.energies,
+            &self.widths,
+            &self.missing,
+            below,
+            -(k as i64),
+            a,
+            &mut out[..n],
+        );
         true
     }
 }
@@ -921,7 +778,7 @@ fn instant_tables(
         .first()
         .map_or(atmosphere.speed_of_sound_m_s(), speed);
     let mut remap = RemapScratch::default();
-    let mut fast = FastRemapScratch::default();
+    let mut fast = RemapScratchF32::default();
     let mut received = vec![0.0; n];
     let mut blended = vec![0.0; n];
     let mut sum_w = vec![0.0; n];
@@ -1016,7 +873,8 @@ fn instant_tables(
                 for ((x, &sw), &swl) in blended.iter_mut().zip(&sum_w).zip(&sum_wl) {
                     *x = if sw > 0.0 { swl / sw } else { f64::NAN };
                 }
-                if remap_fast(&blended, predictor.remap_grid(), shift, &mut fast, out) {
+                if remap_energies_f32_into(&blended, predictor.remap_grid(), shift, &mut fast, out)
+                {
                     any = out.iter().any(|&x| x > 0.0);
                 } else {
                     remap_energies_into(
@@ -1782,72 +1640,6 @@ fn exact_carpet(
 mod tests {
     use super::*;
     use crate::acoustics::bands::BandGrid;
-
-    #[test]
-    fn f32_energies_match_exp_to_1e_6() {
-        let levels: Vec<f32> = (0..4001)
-            .map(|i| -150.0 + 0.1 * i as f32 + 0.0123)
-            .collect();
-        let mut out = vec![0.0; levels.len()];
-        energies_f32(&levels, &mut out);
-        for (&l, &e) in levels.iter().zip(&out) {
-            let want = 10f64.powf(l as f64 / 10.0);
-            assert!(
-                ((e as f64) / want - 1.0).abs() < 1e-5,
-                "{l} dB: {e} vs {want}"
-            );
-        }
-    }
-
-    /// The fast re-mapping equals the general one (up to f32) for shifts of either sign,
-    /// including shifts by more than a band and no shift.
-    #[test]
-    fn fast_remap_equals_the_general_remap() {
-        let bands = BandGrid::standard_50_to_10k();
-        let grid = RemapGrid::new(&bands);
-        let n = bands.len();
-        let levels: Vec<f64> = (0..n)
-            .map(|b| 80.0 + 12.0 * ((b as f64) * 0.7).sin() - 0.4 * b as f64)
-            .collect();
-        let mut s = FastRemapScratch::default();
-        let mut general = RemapScratch::default();
-        for factor in [0.62, 0.8, 0.95, 1.0, 1.0001, 1.07, 1.3, 1.9] {
-            let mut fast = vec![0.0f32; n];
-            assert!(remap_fast(&levels, &grid, factor, &mut s, &mut fast));
-            let mut want = vec![0.0; n];
-            remap_energies_into(&levels, &grid, factor, &mut general, &mut want);
-            for b in 0..n {
-                assert!(
-                    ((fast[b] as f64) / want[b] - 1.0).abs() < 2e-6,
-                    "factor {factor} band {b}: {} vs {}",
-                    fast[b],
-                    want[b]
-                );
-            }
-        }
-        // Missing bands, at the edge and inside: the same missing-data rule.
-        let mut missing = levels.clone();
-        missing[0] = f64::NAN;
-        missing[7] = f64::NAN;
-        missing[8] = f64::NAN;
-        for factor in [0.8, 0.97, 1.0, 1.05, 1.3] {
-            let mut fast = vec![0.0f32; n];
-            assert!(remap_fast(&missing, &grid, factor, &mut s, &mut fast));
-            let mut want = vec![0.0; n];
-            remap_energies_into(&missing, &grid, factor, &mut general, &mut want);
-            for b in 0..n {
-                if want[b].is_nan() {
-                    assert_eq!(fast[b], 0.0, "factor {factor} band {b}");
-                } else {
-                    assert!(
-                        ((fast[b] as f64) / want[b] - 1.0).abs() < 2e-6,
-                        "factor {factor} band {b}"
-                    );
-                }
-            }
-            assert!(want.iter().any(|x| x.is_nan()));
-        }
-    }
 
     #[test]
     fn polynomial_acos_is_within_2e_8_rad_of_the_library() {

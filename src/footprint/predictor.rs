@@ -52,8 +52,10 @@
 //! The example is in the [module above](super).
 
 use super::FootprintError;
-use super::tabulated::{FastTerms, RemapGrid, RemapScratch, energy, remap_energies_into};
+use super::tabulated::FastTerms;
 use crate::acoustics::bands::BandGrid;
+use crate::acoustics::doppler::{RemapGrid, RemapScratch, remap_energies_into};
+use crate::acoustics::levels::energy_from_db_exp as energy;
 use crate::acoustics::levels::{db_from_energy, energy_from_db};
 use crate::acoustics::weighting::band_a_weighting_db;
 use crate::database::Database;

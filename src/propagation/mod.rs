@@ -31,9 +31,9 @@
 
 pub mod rays;
 
-use crate::acoustics::bands::{Band, BandGrid, FIRST_INDEX, LAST_INDEX};
-use crate::acoustics::doppler::remap_band_energies;
-use crate::acoustics::levels::{db_from_energy, energy_from_db};
+use crate::acoustics::bands::BandGrid;
+use crate::acoustics::doppler::remap_levels_db;
+
 use crate::domain::atmosphere::Atmosphere;
 use crate::domain::atmosphere::Wind;
 use nalgebra::Vector3;
@@ -317,136 +317,6 @@ impl Propagator {
         }
         out
     }
-}
-
-/// Bands added on each side of the grid before a Doppler re-mapping (two bands cover
-/// |M_r| up to 0.37).
-pub const DOPPLER_PAD_BANDS: i32 = 2;
-
-/// The grid a Doppler re-mapping works on: `bands` extended by up to
-/// [`DOPPLER_PAD_BANDS`] bands on each side when it is contiguous (within the named bands
-/// 10 Hz..20 kHz), with the number of bands added below and above.
-pub fn doppler_padded_grid(bands: &BandGrid) -> (BandGrid, i32, i32) {
-    let contiguous = bands
-        .bands()
-        .windows(2)
-        .all(|w| w[1].index == w[0].index + 1);
-    let (Some(first), Some(last)) = (bands.bands().first(), bands.bands().last()) else {
-        return (bands.clone(), 0, 0);
-    };
-    let (first, last) = (first.index, last.index);
-    let below = if contiguous {
-        (first - FIRST_INDEX).clamp(0, DOPPLER_PAD_BANDS)
-    } else {
-        0
-    };
-    let above = if contiguous {
-        (LAST_INDEX - last).clamp(0, DOPPLER_PAD_BANDS)
-    } else {
-        0
-    };
-    let grid = if below + above > 0 {
-        BandGrid::contiguous(
-            Band {
-                index: first - below,
-            },
-            Band {
-                index: last + above,
-            },
-        )
-    } else {
-        bands.clone()
-    };
-    (grid, below, above)
-}
-
-/// The Doppler re-mapping's padded spectrum: `below` bands under the first band and
-/// `above` bands over the last, their levels extrapolated linearly in dB from the two edge
-/// bands (slope `L_edge − L_inner` limited to ±6 dB per band; flat when a neighbour is
-/// missing or the spectrum has one band), around `levels_db` itself. The padding rule of
-/// [`remap_levels_db`] (THEORY.md section 3.4), shared by the prediction's fast re-mappings.
-/// Empty for an empty spectrum.
-pub(crate) fn padded_levels_db(
-    levels_db: &[f64],
-    below: usize,
-    above: usize,
-) -> impl Iterator<Item = f64> + '_ {
-    let n = levels_db.len();
-    let slope = |inner: f64, edge: f64| {
-        let s = edge - inner;
-        if s.is_finite() {
-            s.clamp(-6.0, 6.0)
-        } else {
-            0.0
-        }
-    };
-    let (low, high) = if n > 1 {
-        (
-            slope(levels_db[1], levels_db[0]),
-            slope(levels_db[n - 2], levels_db[n - 1]),
-        )
-    } else {
-        (0.0, 0.0)
-    };
-    let (first, last) = match (levels_db.first(), levels_db.last()) {
-        (Some(&f), Some(&l)) => (f, l),
-        _ => (f64::NAN, f64::NAN),
-    };
-    let (below, above) = if n == 0 { (0, 0) } else { (below, above) };
-    (0..below)
-        .rev()
-        .map(move |k| first + low * (k + 1) as f64)
-        .chain(levels_db.iter().copied())
-        .chain((0..above).map(move |k| last + high * (k + 1) as f64))
-}
-
-/// Re-maps band levels in dB by the frequency factor `factor` with the energy-preserving
-/// band re-mapping ([`remap_band_energies`]).
-///
-/// Edges: the grid is first extended by [`DOPPLER_PAD_BANDS`] bands on each side, their
-/// levels extrapolated linearly in dB from the two edge bands, so that the edge bands
-/// receive the energy the shift brings in instead of losing it; the extension is cropped
-/// after the re-mapping. Missing data: a received band is missing (`NaN`) when more
-/// than half of its flat-spectrum weight comes from missing input bands.
-pub fn remap_levels_db(levels_db: &[f64], bands: &BandGrid, factor: f64) -> Vec<f64> {
-    if factor == 1.0 || levels_db.is_empty() {
-        return levels_db.to_vec();
-    }
-    let (grid, below, above) = doppler_padded_grid(bands);
-    let mut padded = Vec::with_capacity(grid.len());
-    padded.extend(padded_levels_db(
-        levels_db,
-        below.max(0) as usize,
-        above.max(0) as usize,
-    ));
-    let energies: Vec<f64> = padded
-        .iter()
-        .map(|&l| if l.is_nan() { 0.0 } else { energy_from_db(l) })
-        .collect();
-    let shifted = remap_band_energies(&energies, &grid, factor);
-    let any_missing = padded.iter().any(|l| l.is_nan());
-    let missing_share = any_missing.then(|| {
-        let widths: Vec<f64> = grid.bands().iter().map(|b| b.bandwidth_hz()).collect();
-        let mask: Vec<f64> = padded
-            .iter()
-            .zip(&widths)
-            .map(|(l, w)| if l.is_nan() { *w } else { 0.0 })
-            .collect();
-        let all = remap_band_energies(&widths, &grid, factor);
-        let missing = remap_band_energies(&mask, &grid, factor);
-        missing
-            .iter()
-            .zip(&all)
-            .map(|(m, a)| if *a > 0.0 { m / a } else { 1.0 })
-            .collect::<Vec<f64>>()
-    });
-    (below as usize..below as usize + levels_db.len())
-        .map(|i| match &missing_share {
-            Some(share) if share[i] > 0.5 => f64::NAN,
-            _ if shifted[i] > 0.0 => db_from_energy(shifted[i]),
-            _ => f64::NAN,
-        })
-        .collect()
 }
 
 #[cfg(test)]

@@ -8,15 +8,16 @@
 use super::analytic::{state, synthetic_database};
 use crate::interpolation::Rng;
 use hemiprint::acoustics::bands::BandGrid;
+use hemiprint::acoustics::doppler::{
+    RemapGrid, RemapScratch, remap_levels_db, remap_levels_db_into,
+};
 use hemiprint::acoustics::ground::{GroundBandModel, GroundGeometry};
 use hemiprint::domain::atmosphere::{Atmosphere, Wind};
 use hemiprint::effects::{EffectList, PropagationSetup};
 use hemiprint::footprint::metrics::receiver_metrics;
 use hemiprint::footprint::predictor::{PredictOptions, Predictor, Receiver};
-use hemiprint::footprint::tabulated::{
-    FastTerms, GroundTable, RemapGrid, RemapScratch, remap_levels_db_into,
-};
-use hemiprint::propagation::{PathGeometry, remap_levels_db};
+use hemiprint::footprint::tabulated::{FastTerms, GroundTable};
+use hemiprint::propagation::PathGeometry;
 use nalgebra::Vector3;
 
 fn uniform(rng: &mut Rng, lo: f64, hi: f64) -> f64 {
