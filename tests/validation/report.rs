@@ -1,6 +1,7 @@
 //! The report: summary.json fields, report.html with every figure, and the figures
-//! decoding in headless Chromium (skipped with a note when /usr/bin/chromium is absent;
-//! `.ci/run` installs it and sets HEMIPRINT_REQUIRE_CHROMIUM so that CI cannot skip).
+//! decoding in headless Chromium. Without /usr/bin/chromium the browser checks are skipped
+//! with a note naming the test, unless HEMIPRINT_REQUIRE_CHROMIUM is set: then they fail
+//! (`.ci/run` installs Chromium and sets the variable).
 
 use super::loo::{OffsetPredictor, constant_campaign};
 use hemiprint::effects::EffectList;
@@ -16,16 +17,26 @@ use std::process::Command;
 
 const CHROMIUM: &str = "/usr/bin/chromium";
 
-/// The DOM of `file` after load, from headless Chromium; `None` when it is not installed.
-fn dump_dom(file: &Path) -> Option<String> {
-    if !Path::new(CHROMIUM).exists() {
-        assert!(
-            std::env::var_os("HEMIPRINT_REQUIRE_CHROMIUM").is_none(),
-            "HEMIPRINT_REQUIRE_CHROMIUM is set but {CHROMIUM} is absent"
-        );
-        eprintln!("note: {CHROMIUM} is absent: the browser check is skipped (.ci/run installs it)");
-        return None;
+/// Whether the browser checks of `test` can run: true when Chromium is installed. When it
+/// is not, `test` fails if HEMIPRINT_REQUIRE_CHROMIUM is set, and is otherwise reported as
+/// skipped on stderr.
+fn chromium_available(test: &str) -> bool {
+    if Path::new(CHROMIUM).exists() {
+        return true;
     }
+    assert!(
+        std::env::var_os("HEMIPRINT_REQUIRE_CHROMIUM").is_none(),
+        "{test}: HEMIPRINT_REQUIRE_CHROMIUM is set but {CHROMIUM} is absent"
+    );
+    eprintln!(
+        "SKIPPED {test}: {CHROMIUM} is absent, the browser check did not run \
+         (set HEMIPRINT_REQUIRE_CHROMIUM to make this a failure; .ci/run installs it)"
+    );
+    false
+}
+
+/// The DOM of `file` after load, from headless Chromium (call after `chromium_available`).
+fn dump_dom(file: &Path) -> String {
     let profile = tempfile::tempdir().unwrap();
     let out = Command::new(CHROMIUM)
         .args([
@@ -49,7 +60,7 @@ fn dump_dom(file: &Path) -> Option<String> {
         "chromium: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    Some(String::from_utf8_lossy(&out.stdout).to_string())
+    String::from_utf8_lossy(&out.stdout).to_string()
 }
 
 #[test]
@@ -108,7 +119,8 @@ fn report_html_opens_in_chromium_with_every_figure_loaded() {
     let c = summary.comparison.as_ref().unwrap();
     assert_eq!(c.common_flyovers, 3);
     assert!(c.overall.iter().all(|r| (r.rms_ratio - 1.0).abs() < 1e-12));
-    if let Some(dom) = dump_dom(&html) {
+    if chromium_available("report_html_opens_in_chromium_with_every_figure_loaded") {
+        let dom = dump_dom(&html);
         assert_eq!(
             dom.matches("data-loaded=\"yes\"").count(),
             figures.len(),
@@ -122,6 +134,9 @@ fn report_html_opens_in_chromium_with_every_figure_loaded() {
 
 #[test]
 fn chromium_check_sees_a_figure_that_does_not_decode() {
+    if !chromium_available("chromium_check_sees_a_figure_that_does_not_decode") {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("bad.png");
     std::fs::write(&bad, b"\x89PNG\r\n\x1a\nnot a png at all").unwrap();
@@ -137,8 +152,7 @@ fn chromium_check_sees_a_figure_that_does_not_decode() {
         }],
     )
     .unwrap();
-    if let Some(dom) = dump_dom(&html) {
-        assert!(dom.contains("data-loaded=\"no\""), "{dom}");
-        assert!(dom.contains("data-figures-loaded=\"0\""));
-    }
+    let dom = dump_dom(&html);
+    assert!(dom.contains("data-loaded=\"no\""), "{dom}");
+    assert!(dom.contains("data-figures-loaded=\"0\""));
 }
