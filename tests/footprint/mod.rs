@@ -8,6 +8,7 @@
 
 mod analytic;
 mod carpet;
+mod carpet_compare;
 mod determinism;
 mod epnl;
 mod outputs;
