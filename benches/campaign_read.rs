@@ -1,6 +1,6 @@
-//! Reading a large campaign (issue 2 item 6): 200 flyovers x 40 microphones x 240 frames
-//! (1.92 M levels rows, 24 bands, 10 Hz tracks), generated deterministically with
-//! [`write_campaign`] into a temporary folder, then read with [`read_campaign`].
+//! Reading a large campaign: 200 flyovers x 40 microphones x 240 frames (1.92 M levels
+//! rows, 24 bands, 10 Hz tracks), generated deterministically with [`write_campaign`] into
+//! a temporary folder, then read with [`read_campaign`].
 //! Target: under 10 s on the project's 2-core machine. Results: `benches/README.md`.
 //!
 //! Run: `cargo bench --bench campaign_read` (set `HEMIPRINT_BENCH_FLIGHTS` for a smaller

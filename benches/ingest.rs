@@ -1,4 +1,4 @@
-//! Ingest (issue 5): back-propagating a 200-flyover x 40-microphone campaign (the synthetic
+//! Ingest: back-propagating a 200-flyover x 40-microphone campaign (the synthetic
 //! benchmark campaign of `benches/common`, in memory) into a database with the seed
 //! effects; and loading the resulting `.hemi` file. Targets: ingest <= 10 s, load <= 50 ms
 //! on the project's 2-core machine. Results: `benches/README.md`.
@@ -47,7 +47,7 @@ fn bench(c: &mut Criterion) {
     group.bench_function("load_database", |b| {
         b.iter(|| read_database(&path).unwrap())
     });
-    // The shipped default database (issue 5's load target is about this file).
+    // The shipped default database (the load target is about this file).
     let shipped = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("database/default.hemi");
     if shipped.exists() {
         group.bench_function("load_shipped_default_database", |b| {

@@ -1,4 +1,4 @@
-//! `wind-refraction` cost against straight rays (issue 8 item 5), criterion.
+//! `wind-refraction` cost against straight rays (target: within 5x), criterion.
 //!
 //! - `carpet/*`: one emission instant to a 101 x 101 carpet (100 m spacing, 10 km
 //!   square, microphones at 1.2 m) from three source heights (60, 150, 400 m): 30 603

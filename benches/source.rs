@@ -1,5 +1,5 @@
 //! Cost of one emission instant: the full spectrum of the EC135-like helicopter towards 40
-//! directions (issue 4: the virtual flight test calls this for every emission instant).
+//! directions (the virtual flight test calls this for every emission instant).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use hemiprint::acoustics::bands::BandGrid;

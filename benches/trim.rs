@@ -1,4 +1,4 @@
-//! Criterion benchmark of the trim: 1 M flight states per iteration (issue 3: < 1 s).
+//! Criterion benchmark of the trim: 1 M flight states per iteration (target: < 1 s).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use hemiprint::atmosphere::{Atmosphere, Wind};

@@ -1,6 +1,6 @@
-//! Validation (issue 7, "Done when"): leave-one-out of the default virtual campaign (200
-//! flyovers x 40 microphones), end to end, and where its time goes. Target: `hemiprint
-//! validate` <= 30 s on the project's 2-core machine, HTML report included. Results:
+//! Validation: leave-one-out of the default virtual campaign (200 flyovers x 40
+//! microphones), end to end, and where its time goes. Target: `hemiprint validate` <= 30 s
+//! on the project's 2-core machine, HTML report included. Results:
 //! `benches/README.md`, section "validation".
 //!
 //! Run: `cargo bench --bench validation`. A timed `main` (`harness = false`), not criterion:

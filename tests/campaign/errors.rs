@@ -1,6 +1,7 @@
-//! One test per bad-input case of FORMAT.md ("What a reader must do with bad input") and of
-//! issue 2 item 6: each asserts the error variant and the file:line:column or key that the
-//! message names.
+//! One test per bad-input case of FORMAT.md ("What a reader must do with bad input") and per
+//! further malformed input the reader must reject (non-finite and overflowing numbers, wrong
+//! TOML types, ids that disagree with their folder): each asserts the error variant and the
+//! file:line:column or key that the message names.
 
 use super::{error_after, fixture_copy, replace_once};
 use hemiprint::campaign::{CampaignError, read_campaign};

@@ -1,8 +1,8 @@
-//! Seeded mutation testing of the reader (issue 2 item 6): thousands of mutated campaign
-//! files (byte flips, truncations, inserted junk, swapped, deleted and duplicated lines,
-//! numbers replaced by special values) over the clean fixture. No input may panic, and
-//! every error must name a file of the campaign. The seed is fixed: a failure is
-//! reproducible, and is frozen as a named test in `regressions`.
+//! Seeded mutation testing of the reader: thousands of mutated campaign files (byte flips,
+//! truncations, inserted junk, swapped, deleted and duplicated lines, numbers replaced by
+//! special values) over the clean fixture. No input may panic, and every error must name a file
+//! of the campaign. The seed is fixed: a failure is reproducible, and is frozen as a named test
+//! in `regressions`.
 //!
 //! `mutation_millions` (ignored; run with
 //! `cargo test --release --test tests mutation_millions -- --ignored`) feeds the per-file

@@ -1,4 +1,4 @@
-//! Issue 3 items 6 and 7: `hemiprint fly` on every example, asserting its result.
+//! `hemiprint fly` on every example procedure, asserting its result.
 
 use crate::util::{hemiprint, root};
 use std::collections::HashMap;

@@ -1,4 +1,4 @@
-//! Issue 3 item 4: flyability and comfort (seed tool criteria).
+//! Flyability and comfort (seed tool criteria).
 
 use super::{trim_at, velocity_east};
 use hemiprint::atmosphere::Atmosphere;

@@ -1,5 +1,5 @@
-//! Flight mechanics (issue 3): trim against hand-derived cases, trajectories, the track
-//! differentiator, flyability, the procedure file and the examples.
+//! Flight mechanics: trim against hand-derived cases, trajectories, the track differentiator,
+//! flyability, the procedure file and the examples.
 
 mod differentiator;
 mod emission_instants;

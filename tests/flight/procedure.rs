@@ -1,4 +1,4 @@
-//! Issue 3 item 5: the procedure file and its errors.
+//! The procedure file and its errors.
 
 use hemiprint::campaign::model::Ground;
 use hemiprint::flight::procedure::{Carpet, Procedure, ProcedureError};

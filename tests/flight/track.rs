@@ -1,5 +1,4 @@
-//! Issue 3 item 3: a trajectory from a measured track, differentiated without amplifying
-//! tracking noise.
+//! A trajectory from a measured track, differentiated without amplifying tracking noise.
 //!
 //! Synthetic track: 10 Hz for 120 s, along x with acceleration a(t) = A sin(2π t / P),
 //! A = 1 m/s², P = 20 s; Gaussian noise of σ_v = 0.1 m/s on the velocities and σ_x = 0.3 m

@@ -1,4 +1,4 @@
-//! Issue 3 item 3: trajectories from control points.
+//! Trajectories from control points.
 
 use hemiprint::atmosphere::{Atmosphere, Wind};
 use hemiprint::constants::STANDARD_GRAVITY_M_S2 as G;

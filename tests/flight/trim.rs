@@ -1,4 +1,4 @@
-//! Issue 3 item 2: the trim against hand-derived cases.
+//! The trim against hand-derived cases.
 //!
 //! Hand derivations (EC135-like: R = 5.1 m, Ω = 41.36 rad/s so Ω R = 210.936 m/s,
 //! A = π R² = 81.7128 m², f = 1.1 m², σ = 0.07190; ISA sea level ρ = 101325 / (287.053 ·

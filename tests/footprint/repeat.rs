@@ -1,6 +1,6 @@
-//! A procedure that exactly repeats one flyover (its own measured track, the database
-//! including it) reproduces its measured SEL at its microphones: back- then
-//! forward-propagation through the whole runtime path (issue 6, "Done when").
+//! A procedure that exactly repeats one flyover (its own measured track, the database including
+//! it) reproduces its measured SEL at its microphones: back- then forward-propagation through
+//! the whole runtime path.
 
 use crate::util;
 use hemiprint::acoustics::levels::{a_weighted_level_db, sel_db};

@@ -35,7 +35,7 @@ fn wavenumber(f_hz: f64, c_m_s: f64) -> f64 {
 }
 
 /// For a linear profile the near-ground mean gradient is the gradient itself, so the
-/// radius is the former rule's `c(z_r)/|g|` (mean gradient between receiver and source),
+/// radius is `c(z_r)/|g|`, the same as from the mean gradient between receiver and source,
 /// independent of the frequency (to rounding, 1e-9 relative).
 #[test]
 fn linear_profile_keeps_the_former_radius() {

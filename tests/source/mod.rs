@@ -1,5 +1,5 @@
-//! Source physics (issue 4, item 1): Formulation 1A against Gutin's closed form, scaling
-//! laws, the Beddoes/FRAME-D wake, BVI trends and the EC135 sanity levels.
+//! Source physics: Formulation 1A against Gutin's closed form, scaling laws, the
+//! Beddoes/FRAME-D wake, BVI trends and the EC135 sanity levels.
 
 mod farassat;
 mod helpers;

@@ -1,4 +1,5 @@
-//! EC135-like sanity levels (issue 4 "Done when").
+//! EC135-like sanity levels: a level flyover below and a 6° descent louder forward-down by
+//! BVI (THEORY.md section 7, "Sanity").
 
 use super::helpers::a_weighting_db;
 use hemiprint::acoustics::bands::BandGrid;

@@ -1,7 +1,6 @@
-//! Attribution on synthetic residual tables with a planted dependence (issue 7 item 4):
-//! the planted variable ranks first with the explained fraction its variance share
-//! predicts, noise variables explain ~0, and a microphone id cannot explain noise that does
-//! not repeat across flyovers.
+//! Attribution on synthetic residual tables with a planted dependence: the planted variable
+//! ranks first with the explained fraction its variance share predicts, noise variables explain
+//! ~0, and a microphone id cannot explain noise that does not repeat across flyovers.
 
 use super::synthetic::{Shape, table, value};
 use hemiprint::effects::Variable;

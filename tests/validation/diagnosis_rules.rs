@@ -1,8 +1,8 @@
-//! The diagnosis rules beyond one-variable ranking, on synthetic residual tables with a
-//! planted dependence (issue 7 item 4): parsimony between nested variables, conditional
-//! fractions from joint cells with the top variable, and the flight-level permutation
-//! baseline of a variable that is nearly constant within each flyover. Each rule has a case
-//! where it must fire and one where it must not.
+//! The diagnosis rules beyond one-variable ranking, on synthetic residual tables with a planted
+//! dependence: parsimony between nested variables, conditional fractions from joint cells with
+//! the top variable, and the flight-level permutation baseline of a variable that is nearly
+//! constant within each flyover. Each rule has a case where it must fire and one where it must
+//! not.
 
 use super::synthetic::{Shape, table, value};
 use hemiprint::effects::Variable;

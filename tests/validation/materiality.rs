@@ -1,9 +1,8 @@
-//! The materiality floor of the attribution (THEORY.md section 12; issue 7 item 7, "no
-//! variable explains a significant share" in a clean campaign): a variable is significant
-//! only when the residual it explains, `sqrt(EF · var)`, reaches
-//! [`MATERIALITY_FLOOR_DB`] (0.5 dB rms), on top of the fraction and permutation tests.
-//! Planted cases on both sides of the floor, with the same explained fraction, so that
-//! only the absolute size decides.
+//! The materiality floor of the attribution (THEORY.md section 12; the reading of "no variable
+//! explains a significant share" in a clean campaign): a variable is significant only when the
+//! residual it explains, `sqrt(EF · var)`, reaches [`MATERIALITY_FLOOR_DB`] (0.5 dB rms), on
+//! top of the fraction and permutation tests. Planted cases on both sides of the floor, with
+//! the same explained fraction, so that only the absolute size decides.
 
 use super::synthetic::{Shape, table, value};
 use hemiprint::effects::Variable;

@@ -1,6 +1,6 @@
-//! Validation and diagnosis (issue 7): attribution on synthetic residual tables with a
-//! planted dependence, the leave-one-out comparison rule against an analytic predictor,
-//! the summary schema, and the HTML report in headless Chromium.
+//! Validation and diagnosis: attribution on synthetic residual tables with a planted
+//! dependence, the leave-one-out comparison rule against an analytic predictor, the summary
+//! schema, and the HTML report in headless Chromium.
 
 mod attribution;
 mod cli;

@@ -1,5 +1,5 @@
-//! `transient-wake` (issue 8, item 1): the equivalent quasi-steady alpha_TPP from the FRAME-D
-//! dynamic wake (Greenwood, Schmitz & Sickenberger, Appendix Eqs. 1-13, Fig. 9).
+//! `transient-wake`: the equivalent quasi-steady alpha_TPP from the FRAME-D dynamic wake
+//! (Greenwood, Schmitz & Sickenberger, Appendix Eqs. 1-13, Fig. 9).
 //!
 //! - `steady`: steady flight keeps its quasi-steady key (to 1e-6 deg), through the
 //!   catalog's key derivation, for procedures and tracks;
