@@ -47,7 +47,7 @@ fn quasi_steady(
 /// the job has it) for the example approach on the shipped default database, 2 s emission
 /// step, 9 x 5 carpet points over the example's carpet. Bounds from the release-mode study
 /// `examples/carpet_grid_study.rs` (0.5 s step, 31 x 15 points, 2° grid: SEL worst 0.11 dB;
-/// LAmax worst 0.10 dB; interior-direction LA worst 0.29 dB, RMS 0.03 dB) with a margin.
+/// LAmax worst 0.10 dB; LA RMS 0.05 dB over all paths; THEORY.md section 8 §4) with a margin.
 #[test]
 fn tabulated_carpet_matches_the_exact_predictor_on_the_default_database() {
     let c = compare(
