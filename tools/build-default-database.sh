@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Builds the shipped default emission database, database/default.hemi (issue 5 item 7):
+# Builds the shipped default emission database, database/default.hemi:
 #   1. generates the default virtual campaign (tools/virtual-flight-test/specs/default.toml,
 #      200 flyovers x 40 microphones, seed fixed in the spec: the same bytes on every run
 #      and at any thread count);

@@ -1,4 +1,4 @@
-//! Fuzz target for the campaign reader's per-file parsers (issue 2 item 6).
+//! Fuzz target for the campaign reader's per-file parsers.
 //!
 //! The input is split at `\0` bytes into up to six files of one campaign, in this order:
 //! `campaign.toml`, `helicopter.toml`, `microphones.csv`, `flight.toml`, `track.csv`,

@@ -1,5 +1,5 @@
 //! How well the quasi-steady keys of a measured track resolve a manoeuvre (THEORY.md
-//! section 5 "Trajectory from a measured track", section 9 §7): for every flyover of a
+//! section 5 "Trajectory from a measured track"; docs/decisions.md): for every flyover of a
 //! spec, the keys `(α_TPP, C_T)` that hemiprint derives from the written track (noisy
 //! positions and attitudes, velocities rounded to 1 mm/s) are compared at every track sample
 //! with the generator's truth keys (the trim of its exact 0.01 s kinematics), for several

@@ -1,4 +1,4 @@
-//! Issue 8 item 4 on a transient-wake spec, by flyover: leave-one-out SEL rms of the
+//! The transient-wake criterion on a transient-wake spec, by flyover: leave-one-out SEL rms of the
 //! manoeuvre flyovers (`pitch-up`, `roll`) and of the steady ones for `seed` and
 //! `seed,transient-wake`, the same with the truth's transient wake switched off (the
 //! wake-free floor), and the size of the truth's transient per manoeuvre flyover (measured
@@ -6,7 +6,7 @@
 //! the microphones). With `--no-twin`, each manoeuvre flyover is also predicted from a
 //! database without its reciprocal run (the flyover of the same family and parameters on
 //! the other heading), the test of whether the base model learns the transient from the
-//! twin. THEORY.md section 9 §7 tabulates its output.
+//! twin. docs/decisions.md, hidden-transient-wake tabulates its output.
 //!
 //! `cargo run --release -p virtual-flight-test --example wake_case -- [SPEC.toml] [SEED] [--no-twin]`
 use hemiprint::campaign::model::Campaign;

@@ -524,7 +524,7 @@ pub fn simulate_flyover(
     // choose the emission nodes whether or not the truth has the transient wake, so that
     // the truths with and without it share their nodes and differ by the wake alone (with
     // the rates only in the wake's truth, a manoeuvre got more nodes there, and the two
-    // truths' interpolations differed by up to 1.5 dB rms of SEL; THEORY.md section 9 §7).
+    // truths' interpolations differed by up to 1.5 dB rms of SEL; docs/decisions.md, hidden-transient-wake).
     let n = states.len();
     for (i, r) in rotor.iter_mut().enumerate() {
         let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));

@@ -5,7 +5,7 @@
 //! and the model's `predicted(with) − predicted(without)` (both on the truth-on campaign);
 //! a model effect that carries the truth's physics gives a positive correlation and a
 //! least-squares slope near 1. Used for `transient-wake` on the frames emitted during a
-//! manoeuvre (THEORY.md section 9 §7 item 9), where the SEL hides the transient.
+//! manoeuvre (docs/decisions.md, hidden-transient-wake), where the SEL hides the transient.
 
 use hemiprint::effects::Variable;
 use hemiprint::validation::loo::LooResult;

@@ -452,7 +452,7 @@ fn manoeuvring(r: &LooResult) -> impl Fn(&str) -> bool + '_ {
 
 /// Adding the effect does not worsen the flyovers it should not act on (steady support and
 /// slow pitch-ups) by more than 0.1 dB SEL rms. Measured at the spec's seed: 2.41 -> 2.39 dB
-/// (THEORY.md section 9 §7).
+/// (docs/decisions.md, hidden-transient-wake).
 #[test]
 fn adding_transient_wake_spares_the_steady_flyovers() {
     let (_, o) = case("transient-wake");
@@ -487,7 +487,7 @@ fn wake_free_base() -> &'static LooResult {
 /// integrates the FRAME-D wake on its own history grid). Measured at the spec's seed: 2621
 /// frames, correlation 0.44, slope 0.58, the truth's shift 1.19 dB rms and the model's
 /// 1.54. A model effect unrelated to the truth's (correlation ≈ 0) or of the wrong sign
-/// fails (THEORY.md section 9 §7).
+/// fails (docs/decisions.md, hidden-transient-wake).
 #[test]
 fn transient_wake_shifts_the_pulse_frames_as_the_truth_does() {
     let (_, o) = case("transient-wake");
