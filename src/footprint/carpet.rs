@@ -87,6 +87,7 @@ use crate::acoustics::spreading::spherical_spreading_db;
 use crate::domain::atmosphere::{Atmosphere, Wind};
 use crate::effects::KeyedInstant;
 use crate::geometry::frames::Directivity;
+use crate::interpolation::blend::LevelBlend;
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
@@ -554,7 +555,7 @@ struct FastNode {
     bands: usize,
     /// Bandwidths of the padded grid, Hz.
     widths: Vec<f32>,
-    sum_w: Vec<f32>,
+    blend: LevelBlend<f32>,
     padded: Vec<f32>,
     energies: Vec<f32>,
     /// Bandwidth of the padded bands without data, 0 for those with.
@@ -574,7 +575,7 @@ impl FastNode {
             above,
             bands,
             widths,
-            sum_w: vec![0.0; bands],
+            blend: LevelBlend::new(bands),
             padded: vec![0.0; len],
             energies: vec![0.0; len],
             missing: vec![0.0; len],
@@ -608,18 +609,11 @@ impl FastNode {
             return false;
         };
         let mid = &mut self.padded[below..below + n];
-        mid.iter_mut().for_each(|m| *m = 0.0);
-        self.sum_w.iter_mut().for_each(|m| *m = 0.0);
+        self.blend.clear();
         for (levels, w) in conditions {
-            for ((m, sw), &l) in mid.iter_mut().zip(self.sum_w.iter_mut()).zip(levels) {
-                let has = l.is_finite();
-                *m += if has { w * l } else { 0.0 };
-                *sw += if has { w } else { 0.0 };
-            }
+            self.blend.add(w, levels);
         }
-        for (m, &sw) in mid.iter_mut().zip(&self.sum_w) {
-            *m = if sw > 0.0 { *m / sw } else { f32::NAN };
-        }
+        self.blend.finish_into(mid);
         // Linear extrapolation from the edge bands, slope clamped (a non-finite slope
         // extrapolates flat; a missing edge band pads missing bands).
         let slope = |inner: f32, edge: f32| {
@@ -781,8 +775,7 @@ fn instant_tables(
     let mut fast = RemapScratchF32::default();
     let mut received = vec![0.0; n];
     let mut blended = vec![0.0; n];
-    let mut sum_w = vec![0.0; n];
-    let mut sum_wl = vec![0.0; n];
+    let mut across = LevelBlend::<f64>::new(n);
     let nodes = nu * nv;
     let stride = nb + 2;
     let mut grid = EmissionGrid {
@@ -859,20 +852,12 @@ fn instant_tables(
             } else {
                 // The across-condition half of the predictor's nested blend (its rule),
                 // with missing bands.
-                sum_w.iter_mut().for_each(|x| *x = 0.0);
-                sum_wl.iter_mut().for_each(|x| *x = 0.0);
+                across.clear();
                 for &(cg, wk) in &contributing {
                     let at = cg.node(i, j);
-                    for (b, &l) in cg.levels_db[at * n..(at + 1) * n].iter().enumerate() {
-                        if l.is_finite() {
-                            sum_w[b] += wk;
-                            sum_wl[b] += wk * l as f64;
-                        }
-                    }
+                    across.add(wk, &cg.levels_db[at * n..(at + 1) * n]);
                 }
-                for ((x, &sw), &swl) in blended.iter_mut().zip(&sum_w).zip(&sum_wl) {
-                    *x = if sw > 0.0 { swl / sw } else { f64::NAN };
-                }
+                across.finish_into(&mut blended);
                 if remap_energies_f32_into(&blended, predictor.remap_grid(), shift, &mut fast, out)
                 {
                     any = out.iter().any(|&x| x > 0.0);

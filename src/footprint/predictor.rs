@@ -65,6 +65,7 @@ use crate::effects::{EffectList, KeyedInstant, PropagationSetup};
 use crate::flight::state::FlightState;
 use crate::flight::trim::trim;
 use crate::geometry::frames::directivity_of_body_vector;
+use crate::interpolation::blend::LevelBlend;
 use crate::interpolation::directivity_index::{DirectionWeights, DirectivityIndex};
 use crate::interpolation::key_index::{KeyIndex, KeyWeights};
 use crate::propagation::{PathGeometry, Propagator};
@@ -213,8 +214,8 @@ struct PreparedInstant {
 pub(crate) struct Scratch {
     direction: DirectionWeights,
     hemi_db: Vec<f64>,
-    sum_w: Vec<f64>,
-    sum_wl: Vec<f64>,
+    within: LevelBlend<f64>,
+    across: LevelBlend<f64>,
     blended: Vec<f64>,
 }
 
@@ -288,8 +289,8 @@ impl Predictor {
         Scratch {
             direction: DirectionWeights::default(),
             hemi_db: vec![0.0; n],
-            sum_w: vec![0.0; n],
-            sum_wl: vec![0.0; n],
+            within: LevelBlend::new(n),
+            across: LevelBlend::new(n),
             blended: vec![0.0; n],
         }
     }
@@ -634,8 +635,8 @@ impl Predictor {
         let mut scratch = Scratch {
             direction: DirectionWeights::default(),
             hemi_db: vec![0.0; n],
-            sum_w: vec![0.0; n],
-            sum_wl: vec![0.0; n],
+            within: LevelBlend::new(n),
+            across: LevelBlend::new(n),
             blended: vec![0.0; n],
         };
         let mut level_db = vec![0.0; n];
@@ -766,8 +767,7 @@ impl Predictor {
         s: &mut Scratch,
     ) -> (f64, bool, f64) {
         let n = self.bands.len();
-        s.sum_w.iter_mut().for_each(|x| *x = 0.0);
-        s.sum_wl.iter_mut().for_each(|x| *x = 0.0);
+        s.across.clear();
         let mut ln_d_sum = 0.0;
         let mut ln_w = 0.0;
         let mut outside = false;
@@ -780,45 +780,24 @@ impl Predictor {
             hemi.index.locate_into(p, &mut s.direction);
             outside |= s.direction.outside;
             distance = distance.max(s.direction.distance_deg);
-            // Within the hemisphere: per band, weights renormalised over samples with data.
+            // Within the hemisphere, then across hemispheres: the one blend rule
+            // (interpolation::blend), each band's weights renormalised over data.
+            s.within.clear();
             let mut ln_d_h = 0.0;
             let mut w_h = 0.0;
-            for b in 0..n {
-                let mut sw = 0.0;
-                let mut swl = 0.0;
-                for &(i, w) in &s.direction.weights {
-                    let l = hemi.levels_db[i * n + b];
-                    if w > 0.0 && l.is_finite() {
-                        sw += w;
-                        swl += w * l;
-                    }
-                }
-                s.hemi_db[b] = if sw > 0.0 { swl / sw } else { f64::NAN };
-            }
             for &(i, w) in &s.direction.weights {
+                s.within.add(w, &hemi.levels_db[i * n..(i + 1) * n]);
                 ln_d_h += w * hemi.ln_doppler[i];
                 w_h += w;
             }
+            s.within.finish_into(&mut s.hemi_db);
             if w_h > 0.0 {
                 ln_d_sum += wk * ln_d_h / w_h;
                 ln_w += wk;
             }
-            // Across hemispheres: weights renormalised over hemispheres with data.
-            for b in 0..n {
-                let l = s.hemi_db[b];
-                if l.is_finite() {
-                    s.sum_w[b] += wk;
-                    s.sum_wl[b] += wk * l;
-                }
-            }
+            s.across.add(wk, &s.hemi_db);
         }
-        for b in 0..n {
-            s.blended[b] = if s.sum_w[b] > 0.0 {
-                s.sum_wl[b] / s.sum_w[b]
-            } else {
-                f64::NAN
-            };
-        }
+        s.across.finish_into(&mut s.blended);
         let ln_d = if ln_w > 0.0 { ln_d_sum / ln_w } else { 0.0 };
         (ln_d, outside, distance)
     }

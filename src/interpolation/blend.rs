@@ -27,6 +27,7 @@
 //! assert_eq!(l, vec![65.0, 50.0]); // the second band only has b's data
 //! ```
 
+use std::ops::{Add, AddAssign, Div, Mul};
 use thiserror::Error;
 
 /// Errors of the level interpolation.
@@ -83,23 +84,95 @@ pub fn interpolate_levels_db_into(
             });
         }
     }
-    for (b, slot) in out.iter_mut().enumerate() {
-        let mut sum_w = 0.0;
-        let mut sum_wl = 0.0;
-        for &(w, levels) in terms {
-            let l = levels[b];
-            if w > 0.0 && l.is_finite() {
-                sum_w += w;
-                sum_wl += w * l;
-            }
-        }
-        *slot = if sum_w > 0.0 {
-            sum_wl / sum_w
-        } else {
-            f64::NAN
-        };
+    let mut blend = LevelBlend::new(out.len());
+    for &(w, levels) in terms {
+        blend.add(w, levels);
     }
+    blend.finish_into(out);
     Ok(())
+}
+
+/// The floating-point types the blend runs in: `f64` in the exact prediction, `f32` in
+/// the carpet's per-instant emission grid.
+pub trait BlendFloat:
+    Copy + PartialOrd + Add<Output = Self> + Mul<Output = Self> + Div<Output = Self> + AddAssign
+{
+    /// 0.
+    const ZERO: Self;
+    /// Not a number: the level of a band without data.
+    const NAN: Self;
+    /// Neither NaN nor infinite.
+    fn is_finite(self) -> bool;
+}
+
+impl BlendFloat for f64 {
+    const ZERO: f64 = 0.0;
+    const NAN: f64 = f64::NAN;
+    fn is_finite(self) -> bool {
+        f64::is_finite(self)
+    }
+}
+
+impl BlendFloat for f32 {
+    const ZERO: f32 = 0.0;
+    const NAN: f32 = f32::NAN;
+    fn is_finite(self) -> bool {
+        f32::is_finite(self)
+    }
+}
+
+/// The blend rule of this module as running sums: per band `Σ w_i` and `Σ w_i L_{i,b}`
+/// over the terms with a positive weight and data in the band, then their quotient (NaN
+/// where no term had data). Every dB blend of the prediction — within a hemisphere over
+/// directions, across hemispheres or conditions with the key weights, in `f64` or `f32` —
+/// is this one. Terms may be added in any number; the sums are in the order they come.
+#[derive(Debug, Clone, Default)]
+pub struct LevelBlend<T> {
+    sum_w: Vec<T>,
+    sum_wl: Vec<T>,
+}
+
+impl<T: BlendFloat> LevelBlend<T> {
+    /// Empty sums over `bands` bands.
+    pub fn new(bands: usize) -> LevelBlend<T> {
+        LevelBlend {
+            sum_w: vec![T::ZERO; bands],
+            sum_wl: vec![T::ZERO; bands],
+        }
+    }
+
+    /// Back to empty sums (the band count kept).
+    pub fn clear(&mut self) {
+        self.sum_w.iter_mut().for_each(|x| *x = T::ZERO);
+        self.sum_wl.iter_mut().for_each(|x| *x = T::ZERO);
+    }
+
+    /// Adds the term `(weight, levels)`: each band whose level is finite, when `weight`
+    /// is positive (no branch per band, so that the loop vectorises; adding 0 leaves a
+    /// sum as it was).
+    #[inline]
+    pub fn add<L: Copy + Into<T>>(&mut self, weight: T, levels: &[L]) {
+        let positive = weight > T::ZERO;
+        for ((sw, swl), &l) in self
+            .sum_w
+            .iter_mut()
+            .zip(self.sum_wl.iter_mut())
+            .zip(levels)
+        {
+            let l: T = l.into();
+            let has = positive && l.is_finite();
+            *swl += if has { weight * l } else { T::ZERO };
+            *sw += if has { weight } else { T::ZERO };
+        }
+    }
+
+    /// The blended levels `Σ w L / Σ w` per band into `out` (NaN where no term had data).
+    #[inline]
+    pub fn finish_into(&self, out: &mut [T]) {
+        for ((o, &sw), &swl) in out.iter_mut().zip(&self.sum_w).zip(&self.sum_wl) {
+            *o = if sw > T::ZERO { swl / sw } else { T::NAN };
+        }
+    }
 }
 
 #[cfg(test)]
