@@ -11,7 +11,8 @@
 //! stratified medium, up to the table's linear interpolation.
 
 use super::{
-    Effect, EffectError, EffectInfo, PreparedPropagation, PropagationSetup, Stage, Variable,
+    Effect, EffectError, EffectInfo, PathTabulation, PreparedPropagation, PropagationSetup, Stage,
+    Variable,
 };
 use crate::acoustics::absorption::band_absorption_db_per_m;
 use crate::acoustics::bands::BandGrid;
@@ -29,6 +30,10 @@ pub const TABLE_TOP_M: f64 = 3000.0;
 pub struct AtmosphericAbsorption;
 
 impl Effect for AtmosphericAbsorption {
+    fn path_tabulation(&self) -> PathTabulation {
+        PathTabulation::Absorption
+    }
+
     fn info(&self) -> EffectInfo {
         EffectInfo {
             name: "atmospheric-absorption".into(),

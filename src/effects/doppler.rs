@@ -12,7 +12,8 @@
 //! spectrum with structure finer than a band. THEORY.md states the resulting error.
 
 use super::{
-    Effect, EffectError, EffectInfo, PreparedPropagation, PropagationSetup, Stage, Variable,
+    Effect, EffectError, EffectInfo, PathTabulation, PreparedPropagation, PropagationSetup, Stage,
+    Variable,
 };
 use crate::acoustics::doppler::doppler_frequency_factor;
 use crate::propagation::{PathGeometry, PathTerms};
@@ -22,6 +23,10 @@ use crate::propagation::{PathGeometry, PathTerms};
 pub struct Doppler;
 
 impl Effect for Doppler {
+    fn path_tabulation(&self) -> PathTabulation {
+        PathTabulation::Doppler
+    }
+
     fn info(&self) -> EffectInfo {
         EffectInfo {
             name: "doppler".into(),

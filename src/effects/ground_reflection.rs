@@ -4,7 +4,8 @@
 //! ([`crate::acoustics::ground::ground_effect_band_db`]).
 
 use super::{
-    Effect, EffectError, EffectInfo, PreparedPropagation, PropagationSetup, Stage, Variable,
+    Effect, EffectError, EffectInfo, PathTabulation, PreparedPropagation, PropagationSetup, Stage,
+    Variable,
 };
 use crate::acoustics::bands::Band;
 use crate::acoustics::ground::{GroundBandModel, GroundGeometry};
@@ -15,6 +16,10 @@ use crate::propagation::{PathGeometry, PathTerms};
 pub struct GroundReflection;
 
 impl Effect for GroundReflection {
+    fn path_tabulation(&self) -> PathTabulation {
+        PathTabulation::GroundReflection
+    }
+
     fn info(&self) -> EffectInfo {
         EffectInfo {
             name: "ground-reflection".into(),

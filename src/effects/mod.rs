@@ -273,10 +273,51 @@ pub enum EffectError {
     },
 }
 
+/// What the tabulated path kernel (the footprint carpet's straight-ray tables, THEORY.md
+/// section 8 §4) does with an effect's propagation stage. An effect declares it; no kernel
+/// keeps a list of effect names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PathTabulation {
+    /// The effect does not act on the path (key derivation or trim only): every kernel
+    /// carries it.
+    NotOnPath,
+    /// Spherical spreading `−20 lg(r / 1 m)` along the straight ray.
+    SphericalSpreading,
+    /// ISO 9613-1 absorption with the coefficients averaged over the straight ray's heights.
+    Absorption,
+    /// The band-averaged ground effect of the straight ray and its image.
+    GroundReflection,
+    /// The Doppler factor `1 / (1 − M_r)` of the straight ray.
+    Doppler,
+    /// Only the exact kernel ([`crate::propagation::Propagator`]) evaluates it.
+    ExactOnly,
+}
+
+/// The straight-ray terms the tabulated kernel evaluates for an effect list
+/// ([`EffectList::tabulated_terms`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct TabulatedTerms {
+    /// Spherical spreading.
+    pub spreading: bool,
+    /// Atmospheric absorption.
+    pub absorption: bool,
+    /// Ground reflection.
+    pub ground: bool,
+    /// Doppler factor.
+    pub doppler: bool,
+}
+
 /// A physical effect of the model.
 pub trait Effect: Send + Sync + fmt::Debug {
     /// The effect's description.
     fn info(&self) -> EffectInfo;
+
+    /// How the tabulated path kernel carries the effect (default: it cannot, the footprint
+    /// then runs the exact kernel). A key-derivation or trim-only effect returns
+    /// [`PathTabulation::NotOnPath`].
+    fn path_tabulation(&self) -> PathTabulation {
+        PathTabulation::ExactOnly
+    }
 
     /// Key-derivation stage: adjusts the trim options (default: nothing).
     fn configure_trim(&self, _options: &mut TrimOptions) {}
@@ -409,6 +450,23 @@ impl EffectList {
         self.effects.iter().map(|e| e.info().name).collect()
     }
 
+    /// The straight-ray terms of the tabulated path kernel that carry this list, or `None`
+    /// when an effect can only be evaluated by the exact kernel.
+    pub fn tabulated_terms(&self) -> Option<TabulatedTerms> {
+        let mut t = TabulatedTerms::default();
+        for e in &self.effects {
+            match e.path_tabulation() {
+                PathTabulation::NotOnPath => {}
+                PathTabulation::SphericalSpreading => t.spreading = true,
+                PathTabulation::Absorption => t.absorption = true,
+                PathTabulation::GroundReflection => t.ground = true,
+                PathTabulation::Doppler => t.doppler = true,
+                PathTabulation::ExactOnly => return None,
+            }
+        }
+        Some(t)
+    }
+
     /// True if the list holds the effect `name`.
     pub fn contains(&self, name: &str) -> bool {
         self.effects.iter().any(|e| e.info().name == name)
@@ -511,6 +569,26 @@ pub fn effects_acting_through(variable: Variable) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_tabulated_kernel_carries_what_each_effect_declares() {
+        let all = TabulatedTerms {
+            spreading: true,
+            absorption: true,
+            ground: true,
+            doppler: true,
+        };
+        assert_eq!(EffectList::seed().tabulated_terms(), Some(all));
+        // Key-only effects stay on the tabulated kernel; a refracted ray does not.
+        let full = EffectList::parse("seed,transient-wake").unwrap();
+        assert_eq!(full.tabulated_terms(), Some(all));
+        assert_eq!(
+            EffectList::parse("wind-trim").unwrap().tabulated_terms(),
+            Some(TabulatedTerms::default())
+        );
+        let refracted = EffectList::parse("seed,wind-refraction").unwrap();
+        assert_eq!(refracted.tabulated_terms(), None);
+    }
 
     #[test]
     fn presets_and_removal() {

@@ -5,7 +5,8 @@
 //! replaces the ray.
 
 use super::{
-    Effect, EffectError, EffectInfo, PreparedPropagation, PropagationSetup, Stage, Variable,
+    Effect, EffectError, EffectInfo, PathTabulation, PreparedPropagation, PropagationSetup, Stage,
+    Variable,
 };
 use crate::propagation::{PathGeometry, PathTerms};
 
@@ -14,6 +15,10 @@ use crate::propagation::{PathGeometry, PathTerms};
 pub struct SphericalSpreading;
 
 impl Effect for SphericalSpreading {
+    fn path_tabulation(&self) -> PathTabulation {
+        PathTabulation::SphericalSpreading
+    }
+
     fn info(&self) -> EffectInfo {
         EffectInfo {
             name: "spherical-spreading".into(),

@@ -51,7 +51,7 @@
 //! wake model for high resolution airloads" (1985) for Eq. 5; Leishman, *Principles of
 //! Helicopter Aerodynamics*, 2nd ed. (2006), Ch. 2 (Glauert inflow).
 
-use super::{Effect, EffectInfo, KeyContext, KeyedInstant, Stage, Variable};
+use super::{Effect, EffectInfo, KeyContext, KeyedInstant, PathTabulation, Stage, Variable};
 use crate::flight::inflow::inflow;
 use crate::flight::trajectory::Trajectory;
 use crate::flight::trim::{
@@ -738,6 +738,10 @@ impl TransientWake {
 }
 
 impl Effect for TransientWake {
+    fn path_tabulation(&self) -> PathTabulation {
+        PathTabulation::NotOnPath
+    }
+
     fn info(&self) -> EffectInfo {
         let c = &self.config;
         EffectInfo {

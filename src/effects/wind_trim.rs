@@ -3,13 +3,17 @@
 //! of wind on emission, mainly via its effect on the angle of attack of the main rotor tip
 //! path plane and the advance velocity").
 
-use super::{Effect, EffectInfo, Stage, TrimOptions, Variable};
+use super::{Effect, EffectInfo, PathTabulation, Stage, TrimOptions, Variable};
 
 /// The wind-trim effect.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct WindTrim;
 
 impl Effect for WindTrim {
+    fn path_tabulation(&self) -> PathTabulation {
+        PathTabulation::NotOnPath
+    }
+
     fn info(&self) -> EffectInfo {
         EffectInfo {
             name: "wind-trim".into(),

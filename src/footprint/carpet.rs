@@ -1,8 +1,8 @@
 //! The fast carpet kernel: per emission instant, everything that does not depend on the
 //! observer is tabulated once; per path only two table look-ups and a dot product remain.
 //!
-//! For the seed effects (those of [`super::tabulated::FAST_EFFECTS`]: straight rays, flat
-//! ground per receiver class) the received A-weighted energy of instant `i` at receiver
+//! For effect lists the tabulated kernel carries (each effect declares it,
+//! [`crate::effects::PathTabulation`]: straight rays, flat ground per receiver class) the received A-weighted energy of instant `i` at receiver
 //! `x_r` factorises into a function of the launch direction and a function of the distance
 //! (THEORY.md section 8 §6):
 //!

@@ -1,9 +1,10 @@
 //! The hot-loop form of the propagation terms for the footprint's receiver loop.
 //!
 //! [`crate::propagation::Propagator::terms`] is general (any effect list, a breakdown per
-//! effect, allocations per call). For the effects of the catalog that the seed model uses
-//! — `spherical-spreading`, `atmospheric-absorption`, `ground-reflection`, `doppler` (and
-//! the trim-only `wind-trim`) — [`FastTerms`] computes the same terms without allocation:
+//! effect, allocations per call). For effect lists whose every effect declares a
+//! straight-ray form ([`crate::effects::PathTabulation`]: spreading, absorption, ground,
+//! Doppler, or not on the path at all, as `wind-trim` and `transient-wake`) [`FastTerms`]
+//! computes the same terms without allocation:
 //!
 //! - spreading `−20 lg(r / 1 m)` and the straight ray at the speed of sound of the path's
 //!   mean height, as [`crate::propagation::Propagator::straight_ray`];
@@ -28,15 +29,6 @@ use crate::domain::atmosphere::Atmosphere;
 use crate::effects::EffectList;
 use crate::effects::atmospheric_absorption::AbsorptionTable;
 use rayon::prelude::*;
-
-/// Effects [`FastTerms`] reproduces.
-pub const FAST_EFFECTS: [&str; 5] = [
-    "spherical-spreading",
-    "atmospheric-absorption",
-    "ground-reflection",
-    "doppler",
-    "wind-trim",
-];
 
 /// Node spacing of [`GroundTable`] in `ln R2`.
 pub const GROUND_TABLE_STEP_LN_R: f64 = 0.05;
@@ -249,8 +241,9 @@ impl std::fmt::Debug for FastTerms {
 
 impl FastTerms {
     /// The fast form of `effects` for one atmosphere and the receiver classes `(flow
-    /// resistivity, height)`; `None` when the list holds an effect outside
-    /// [`FAST_EFFECTS`] or a ground model cannot be built. With `table_range = Some((r2
+    /// resistivity, height)`; `None` when an effect of the list can only be
+    /// evaluated exactly ([`crate::effects::PathTabulation::ExactOnly`]) or a ground model
+    /// cannot be built. With `table_range = Some((r2
     /// range, min cos))` the ground is tabulated per class.
     pub fn new(
         effects: &EffectList,
@@ -273,12 +266,8 @@ impl FastTerms {
         table_range: Option<((f64, f64), f64)>,
         height_sum_m: Option<(f64, f64)>,
     ) -> Option<FastTerms> {
-        let names = effects.names();
-        if names.iter().any(|n| !FAST_EFFECTS.contains(&n.as_str())) {
-            return None;
-        }
-        let has = |n: &str| names.iter().any(|m| m == n);
-        if has("doppler")
+        let terms = effects.tabulated_terms()?;
+        if terms.doppler
             && bands
                 .bands()
                 .windows(2)
@@ -288,7 +277,7 @@ impl FastTerms {
         }
         let c_ground = atmosphere.speed_of_sound_m_s();
         let mut grounds = Vec::new();
-        if has("ground-reflection") {
+        if terms.ground {
             for (i, &(sigma, h)) in classes.iter().enumerate() {
                 let model = GroundBandModel::new(bands.bands(), sigma, c_ground).ok()?;
                 let table = table_range
@@ -305,10 +294,11 @@ impl FastTerms {
         Some(FastTerms {
             bands: bands.len(),
             atmosphere: *atmosphere,
-            spreading: has("spherical-spreading"),
-            absorption: has("atmospheric-absorption")
+            spreading: terms.spreading,
+            absorption: terms
+                .absorption
                 .then(|| AbsorptionTable::new(bands, atmosphere)),
-            doppler: has("doppler"),
+            doppler: terms.doppler,
             grounds,
         })
     }

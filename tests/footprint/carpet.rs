@@ -220,6 +220,33 @@ fn tabulated_carpet_is_bit_identical_on_one_and_two_threads() {
     assert_eq!(bits(&one), bits(&run(2)));
 }
 
+/// A key-derivation effect (`transient-wake`) declares that it is not on the path, so the
+/// carpet keeps the tabulated kernel.
+#[test]
+fn a_key_only_effect_keeps_the_tabulated_kernel() {
+    use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+    let db = super::analytic::synthetic_database("spherical-spreading,transient-wake");
+    let predictor = Predictor::new(&db).unwrap();
+    let keyed = quasi_steady(&db, &timed_states(6, 1.0));
+    let receivers = [Receiver {
+        position_m: [0.0, 0.0, 1.2],
+        height_m: 1.2,
+        flow_resistivity_kpa_s_m2: 200.0,
+    }];
+    let c = predict_carpet(
+        &predictor,
+        &keyed,
+        2500.0,
+        &Atmosphere::default(),
+        &Wind::default(),
+        &receivers,
+        &CarpetOptions::default(),
+        &|_| {},
+    )
+    .unwrap();
+    assert_eq!(c.kernel, Kernel::Tabulated);
+}
+
 /// An effect list beyond the seed effects (here `wind-refraction`, whose rays bend and whose
 /// terms depend on azimuth) is not tabulated: the carpet falls back to the exact per-path
 /// predictor, says so, and gives its metrics.
