@@ -83,7 +83,6 @@ use crate::acoustics::doppler::{
 };
 use crate::acoustics::levels::db_from_energy;
 use crate::acoustics::levels::{energies_from_db_f32, energy_from_db_exp as energy};
-use crate::acoustics::spreading::spherical_spreading_db;
 use crate::domain::atmosphere::{Atmosphere, Wind};
 use crate::effects::KeyedInstant;
 use crate::geometry::frames::Directivity;
@@ -707,6 +706,7 @@ fn instant_tables(
     };
     let mut alpha = vec![0.0; n];
     let mut ground = vec![0.0; n];
+    let mut level = vec![0.0; n];
     let distance = classes
         .iter()
         .enumerate()
@@ -728,25 +728,22 @@ fn instant_tables(
             let mut valid = true;
             for (j, out) in energy_t.chunks_exact_mut(nb).enumerate() {
                 let r = lattice_node_m(first + j as u32);
-                let spreading = if terms.has_spreading() {
-                    -spherical_spreading_db(r.max(1e-3))
-                } else {
-                    0.0
-                };
-                let mut has_ground = true;
-                if terms.has_ground() {
-                    let horizontal = (r * r - dz * dz).max(0.0).sqrt();
-                    has_ground =
-                        terms.ground_db(class_index, source_height, h_r, horizontal, &mut ground);
-                } else {
-                    ground.iter_mut().for_each(|g| *g = 0.0);
-                }
-                if !has_ground {
+                let horizontal = (r * r - dz * dz).max(0.0).sqrt();
+                if !terms.level_terms_db(
+                    r,
+                    source_height,
+                    h_r,
+                    horizontal,
+                    class_index,
+                    &alpha,
+                    &mut ground,
+                    &mut level,
+                ) {
                     valid = false;
                     break;
                 }
                 for b in 0..n {
-                    let t = energy(spreading - alpha[b] * r + ground[b]);
+                    let t = energy(level[b]);
                     // Below 1e-30 (−300 dB) a term is nothing; keeps f32 out of subnormals.
                     out[b] = if t > 1e-30 { t as f32 } else { 0.0 };
                 }

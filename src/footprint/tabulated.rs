@@ -328,16 +328,6 @@ impl FastTerms {
         }
     }
 
-    /// The list holds `ground-reflection` (a receiver without a class then gets no data).
-    pub(crate) fn has_ground(&self) -> bool {
-        !self.grounds.is_empty()
-    }
-
-    /// The list holds `spherical-spreading`.
-    pub(crate) fn has_spreading(&self) -> bool {
-        self.spreading
-    }
-
     /// The list holds `doppler`.
     pub(crate) fn has_doppler(&self) -> bool {
         self.doppler
@@ -375,6 +365,52 @@ impl FastTerms {
         }
     }
 
+    /// The per-band level terms (dB) of a straight path of length `r_m` from a source
+    /// `source_height_m` above the receiver's ground to a membrane `receiver_height_m`
+    /// above it, `horizontal_m` apart, receiver class `class`, mean absorption `alpha`
+    /// (dB/m): spreading `−20 lg(r / 1 m)` − `ᾱ_b r` + the ground effect, into `level_db`
+    /// (`ground` is scratch of the band count). `false` when the list has ground
+    /// reflection and the receiver no class. The one form of the tabulated path terms: per
+    /// path in [`FastTerms::path`], per distance node in the carpet's tables.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub(crate) fn level_terms_db(
+        &self,
+        r_m: f64,
+        source_height_m: f64,
+        receiver_height_m: f64,
+        horizontal_m: f64,
+        class: Option<usize>,
+        alpha: &[f64],
+        ground: &mut [f64],
+        level_db: &mut [f64],
+    ) -> bool {
+        let spreading = if self.spreading {
+            -spherical_spreading_db(r_m.max(1e-3))
+        } else {
+            0.0
+        };
+        for (b, l) in level_db.iter_mut().enumerate().take(self.bands) {
+            *l = spreading - alpha[b] * r_m;
+        }
+        if self.grounds.is_empty() {
+            return true;
+        }
+        if !self.ground_db(
+            class,
+            source_height_m,
+            receiver_height_m,
+            horizontal_m,
+            ground,
+        ) {
+            return false;
+        }
+        for (l, x) in level_db.iter_mut().zip(ground.iter()) {
+            *l += x;
+        }
+        true
+    }
+
     /// The ray and per-band level terms of a path from `source` (velocity `velocity`) to
     /// `observer` (membrane `receiver_height_m` above its ground, receiver class `class`),
     /// with `alpha` the path's mean absorption coefficients; level terms into `level_db`.
@@ -404,26 +440,23 @@ impl FastTerms {
         let source_height = source[2] - ground_z;
         let mean_height = 0.5 * (source_height + receiver_height_m);
         let c = self.atmosphere.speed_of_sound_m_s_at(mean_height.max(0.0));
-        let spreading = if self.spreading {
-            -spherical_spreading_db(r.max(1e-3))
-        } else {
-            0.0
-        };
-        for (b, l) in level_db.iter_mut().enumerate().take(self.bands) {
-            *l = spreading - alpha[b] * r;
-        }
-        if !self.grounds.is_empty() {
-            let horizontal = d[0].hypot(d[1]);
-            let mut g = [0.0f64; 64];
-            let g = &mut g[..self.bands.min(64)];
-            let done = self.ground_db(class, source_height, receiver_height_m, horizontal, g);
-            if done && self.bands <= 64 {
-                for (l, x) in level_db.iter_mut().zip(g.iter()) {
-                    *l += x;
-                }
-            } else {
-                level_db.iter_mut().for_each(|l| *l = f64::NAN);
-            }
+        let mut g = [0.0f64; 64];
+        let g = &mut g[..self.bands.min(64)];
+        let horizontal = d[0].hypot(d[1]);
+        // Band counts above 64 (no such grid exists) would need a heap scratch for the ground.
+        let done = (self.grounds.is_empty() || self.bands <= 64)
+            && self.level_terms_db(
+                r,
+                source_height,
+                receiver_height_m,
+                horizontal,
+                class,
+                alpha,
+                g,
+                level_db,
+            );
+        if !done {
+            level_db.iter_mut().for_each(|l| *l = f64::NAN);
         }
         let doppler_factor = if self.doppler {
             let mach = (velocity[0] * e[0] + velocity[1] * e[1] + velocity[2] * e[2]) / c;
