@@ -55,6 +55,7 @@ use super::residuals::{
     FlyoverInfo, Grain, MicrophoneInfo, ResidualSample, ResidualTable, error_statistics,
     flight_type_of, standard_columns,
 };
+use crate::acoustics::doppler::doppler_frequency_factor;
 use crate::acoustics::levels::{db_from_energy, energy_from_db};
 use crate::acoustics::weighting::band_a_weighting_db;
 use crate::campaign::model::{Campaign, Flight};
@@ -1058,7 +1059,7 @@ impl Comparer<'_> {
                 }
                 Variable::Theta3 => d.theta3_deg,
                 Variable::Phi3 => d.phi3_deg,
-                Variable::DopplerFactor => doppler_factor(&v, &e, c),
+                Variable::DopplerFactor => doppler_frequency_factor(v.dot(&e) / c),
                 Variable::Microphone => m as f64,
                 Variable::GroundType => ground,
                 Variable::MicrophoneHeight => mic.height_m,
@@ -1097,13 +1098,6 @@ impl Comparer<'_> {
             })
             .collect()
     }
-}
-
-/// Doppler factor `D = 1/(1 − M_r)`, `M_r = v·e/c` the Mach number of the source towards
-/// the observer (`e` unit vector source → observer); `NaN` at or above `M_r = 1`.
-pub fn doppler_factor(velocity_m_s: &Vector3<f64>, e: &Vector3<f64>, c_m_s: f64) -> f64 {
-    let mr = velocity_m_s.dot(e) / c_m_s;
-    if mr < 1.0 { 1.0 / (1.0 - mr) } else { f64::NAN }
 }
 
 /// The sound exposure level of consecutive frames, `SEL = 10 lg(Σ 10^{L_i/10} Δt / T0)` dB,
@@ -1229,12 +1223,5 @@ mod tests {
         assert_eq!(frame_leq_energy(&t, &f, 3.2, 3.8), None);
         let nan = |k: usize| if k == 3 { f64::NAN } else { e[k] };
         assert_eq!(frame_leq_energy(&t, &nan, 1.5, 2.5), None);
-    }
-
-    #[test]
-    fn doppler_of_approach() {
-        let v = Vector3::new(34.0, 0.0, 0.0);
-        let d = doppler_factor(&v, &Vector3::x(), 340.0);
-        assert!((d - 1.0 / 0.9).abs() < 1e-12);
     }
 }
