@@ -9,7 +9,6 @@ mod footprint;
 mod interpolation;
 mod propagation;
 mod refraction;
-mod source;
 mod util;
 mod validation;
 mod wake;

@@ -9,11 +9,11 @@ use hemiprint::acoustics::levels::energy_sum_db;
 use hemiprint::acoustics::weighting::band_a_weighting_db;
 use hemiprint::domain::helicopter::Helicopter;
 use hemiprint::geometry::frames::Directivity;
-use hemiprint::source::emission::{
-    HelicopterSources, SourceOptions, emission_band_levels, quasi_steady_flight_state,
-};
 use hemiprint::source::frame_d::StateHistory;
 use nalgebra::Vector3;
+use rotor_radiation::emission::{
+    HelicopterSources, SourceOptions, emission_band_levels, quasi_steady_flight_state,
+};
 use std::time::Instant;
 
 fn la(levels: &[f64], aw: &[f64]) -> f64 {

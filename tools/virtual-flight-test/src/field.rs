@@ -23,10 +23,10 @@
 use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::geometry::frames::{Directivity, directivity_of_body_vector};
 use hemiprint::source::SourceError;
-use hemiprint::source::emission::{HelicopterSources, SourceOptions, emission_total_band_levels};
 use hemiprint::source::frame_d::StateHistory;
 use hemiprint::source::rotor::RotorOperatingState;
 use nalgebra::Vector3;
+use rotor_radiation::emission::{HelicopterSources, SourceOptions, emission_total_band_levels};
 use std::collections::BTreeMap;
 
 /// When a new state node is opened.

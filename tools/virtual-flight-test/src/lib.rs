@@ -33,8 +33,8 @@ pub mod truth_shift;
 
 use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::campaign::model::Campaign;
-use hemiprint::source::emission::{HelicopterSources, SourceOptions};
 use rayon::prelude::*;
+use rotor_radiation::emission::{HelicopterSources, SourceOptions};
 use simulate::{Context, SimulationError, normal};
 
 /// Why a campaign cannot be generated.

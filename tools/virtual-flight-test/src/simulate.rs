@@ -25,12 +25,12 @@ use hemiprint::domain::helicopter::Helicopter;
 use hemiprint::domain::{Microphone, TrackSample};
 use hemiprint::effects::atmospheric_absorption::AbsorptionTable;
 use hemiprint::flight::trim::trim;
-use hemiprint::source::emission::{HelicopterSources, SourceOptions};
 use hemiprint::source::frame_d::{StateHistory, StateSample};
 use hemiprint::source::rotor::RotorOperatingState;
 use nalgebra::{Vector2, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rotor_radiation::emission::{HelicopterSources, SourceOptions};
 
 /// Fine emission step of the propagation and the state history, s.
 pub const EMISSION_STEP_S: f64 = 0.1;

@@ -4,12 +4,12 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::domain::helicopter::Helicopter;
-use hemiprint::source::emission::{
+use hemiprint::source::frame_d::{StateHistory, StateSample};
+use nalgebra::Vector3;
+use rotor_radiation::emission::{
     HelicopterSources, SourceOptions, emission_band_levels, emission_total_band_levels,
     quasi_steady_flight_state,
 };
-use hemiprint::source::frame_d::{StateHistory, StateSample};
-use nalgebra::Vector3;
 use std::hint::black_box;
 
 fn directions(n: usize) -> Vec<Vector3<f64>> {

@@ -4,13 +4,13 @@
 use super::helpers::a_weighting_db;
 use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::domain::helicopter::Helicopter;
-use hemiprint::source::emission::{
+use hemiprint::source::frame_d::StateHistory;
+use nalgebra::Vector3;
+use rotor_radiation::emission::{
     EmissionSpectra, HelicopterSources, SourceOptions, emission_band_levels,
     quasi_steady_flight_state,
 };
-use hemiprint::source::frame_d::StateHistory;
-use hemiprint::source::spectrum::sum_levels_db;
-use nalgebra::Vector3;
+use rotor_radiation::spectrum::sum_levels_db;
 
 pub fn a_weighted(levels: &[f64], grid: &BandGrid) -> f64 {
     let w: Vec<f64> = levels

@@ -6,7 +6,7 @@
 //! main rotor turning clockwise seen from above (the reaction torque yaws the nose left). Its
 //! air velocity is the main hub's (the yaw rate's contribution is neglected), its inflow is
 //! Glauert's, its blades do not flap. The loads and radiation are those of
-//! [`super::blade_loads`] and [`super::farassat_1a`].
+//! [`crate::blade_loads`] and [`crate::farassat_1a`].
 //!
 //! Default geometry ([`TailRotor::ec135_fenestron_like`]): a ten-bladed, 1.0 m diameter
 //! shrouded fan turning at a 185 m/s tip speed, 5.9 m behind and 1.0 m below the main hub,
@@ -15,7 +15,7 @@
 //! fenestron) is **not** modelled: the result is the harmonic noise of an open rotor of the
 //! same size and loading.
 
-use super::rotor::{RotorGeometry, even_blade_offsets_rad};
+use hemiprint::source::rotor::{RotorGeometry, even_blade_offsets_rad};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 

@@ -7,10 +7,10 @@ use hemiprint::domain::helicopter::Helicopter;
 use hemiprint::source::beddoes_wake::{
     WakeDrivers, WakeParameters, beddoes_eq5_height_r, steady_vortex_position_r,
 };
-use hemiprint::source::emission::{HelicopterSources, SourceOptions, emission_band_levels};
 use hemiprint::source::frame_d::{StateHistory, StateSample, dynamic_vortex_position_r};
 use hemiprint::source::rotor::{RotorFrame, RotorGeometry, RotorOperatingState};
 use nalgebra::Vector3;
+use rotor_radiation::emission::{HelicopterSources, SourceOptions, emission_band_levels};
 use std::f64::consts::PI;
 
 fn rotor() -> RotorGeometry {

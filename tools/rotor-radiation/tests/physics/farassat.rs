@@ -3,11 +3,11 @@
 //! linearity in thrust.
 
 use super::helpers::bessel_j;
-use hemiprint::source::blade_loads::LoadTable;
-use hemiprint::source::blade_motion::{BladeElement, BladeMotion, blade_elements};
-use hemiprint::source::farassat_1a::{RadiationInputs, blade_signals, kinematics_table};
-use hemiprint::source::spectrum::{harmonic_coefficients_pair, rotor_coefficients};
 use nalgebra::Vector3;
+use rotor_radiation::blade_loads::LoadTable;
+use rotor_radiation::blade_motion::{BladeElement, BladeMotion, blade_elements};
+use rotor_radiation::farassat_1a::{RadiationInputs, blade_signals, kinematics_table};
+use rotor_radiation::spectrum::{harmonic_coefficients_pair, rotor_coefficients};
 use std::f64::consts::{PI, TAU};
 
 const OMEGA: f64 = 41.36;
@@ -125,7 +125,7 @@ fn rotating_compact_volume_harmonics_within_0_1_db() {
 /// Loading harmonics of a full EC135-like blade in forward flight (force on the fluid
 /// distributed along the span from a steady-load table scaled by `scale`) at distance `r`.
 fn forward_flight_loading(r: f64, scale: f64) -> Vec<f64> {
-    use hemiprint::source::blade_loads::{LoadInputs, steady_load_table};
+    use rotor_radiation::blade_loads::{LoadInputs, steady_load_table};
     let el = blade_elements(5.1, 0.2, 0.288, 0.12, 0.09, 12);
     let motion = BladeMotion {
         coning_rad: 0.04,

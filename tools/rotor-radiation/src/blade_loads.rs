@@ -23,7 +23,7 @@
 //! uniform, stall and compressibility are ignored, and the collective and cyclic pitch are not
 //! solved for (the circulation is prescribed instead).
 
-use super::blade_motion::{BladeElement, BladeMotion, unit_radius_kinematics};
+use crate::blade_motion::{BladeElement, BladeMotion, unit_radius_kinematics};
 use nalgebra::Vector3;
 use std::f64::consts::TAU;
 
@@ -191,7 +191,7 @@ pub fn rotor_torque_n_m(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::source::blade_motion::blade_elements;
+    use crate::blade_motion::blade_elements;
 
     fn inputs(mu: f64) -> LoadInputs {
         LoadInputs {

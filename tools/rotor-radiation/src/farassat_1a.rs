@@ -42,8 +42,8 @@
 //! source times over one revolution, each sample's observer time is found in closed form, and
 //! the pressures are interpolated (4-point Lagrange) onto a uniform observer-time grid.
 
-use super::blade_loads::LoadTable;
-use super::blade_motion::{BladeElement, BladeMotion, unit_radius_kinematics};
+use crate::blade_loads::LoadTable;
+use crate::blade_motion::{BladeElement, BladeMotion, unit_radius_kinematics};
 use nalgebra::Vector3;
 use std::f64::consts::{PI, TAU};
 
@@ -757,8 +757,8 @@ impl PaddedSamples {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::source::blade_loads::{LoadInputs, steady_load_table};
-    use crate::source::blade_motion::blade_elements;
+    use crate::blade_loads::{LoadInputs, steady_load_table};
+    use crate::blade_motion::blade_elements;
 
     /// A 12-station blade in forward flight with coning and flapping, its steady loads and
     /// an impulsive BVI-like load (a 3° wide pulse on the advancing side).

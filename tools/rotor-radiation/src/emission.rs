@@ -18,7 +18,7 @@
 //! ```
 //! use hemiprint::acoustics::bands::BandGrid;
 //! use hemiprint::domain::helicopter::Helicopter;
-//! use hemiprint::source::emission::{HelicopterSources, SourceOptions, emission_band_levels, quasi_steady_flight_state};
+//! use rotor_radiation::emission::{HelicopterSources, SourceOptions, emission_band_levels, quasi_steady_flight_state};
 //! use hemiprint::source::frame_d::StateHistory;
 //! use nalgebra::Vector3;
 //! let sources = HelicopterSources::of(&Helicopter::ec135_like());
@@ -33,24 +33,24 @@
 //! assert!(out.total_db[0].iter().all(|l| l.is_finite()));
 //! ```
 
-use super::SourceError;
-use super::beddoes_wake::{WakeDrivers, WakeParameters};
-use super::blade_loads::{LoadInputs, LoadTable, rotor_torque_n_m, steady_load_table};
-use super::blade_motion::{BladeElement, BladeMotion, blade_elements};
-use super::broadband::broadband_band_levels_db;
-use super::bvi::{BviInputs, bvi_load_table};
-use super::farassat_1a::{
+use crate::blade_loads::{LoadInputs, LoadTable, rotor_torque_n_m, steady_load_table};
+use crate::blade_motion::{BladeElement, BladeMotion, blade_elements};
+use crate::broadband::broadband_band_levels_db;
+use crate::bvi::{BviInputs, bvi_load_table};
+use crate::farassat_1a::{
     BladeSignals, CompactRadiator, KinematicsTable, RadiationInputs, kinematics_table,
 };
-use super::frame_d::{StateHistory, WakeGrid};
-use super::rotor::{
+use crate::spectrum::{harmonic_coefficients_pair, level_db, mean_square_pa2};
+use crate::tail_rotor::TailRotor;
+use hemiprint::acoustics::bands::BandGrid;
+use hemiprint::constants::STANDARD_GRAVITY_M_S2;
+use hemiprint::domain::helicopter::Helicopter;
+use hemiprint::source::SourceError;
+use hemiprint::source::beddoes_wake::{WakeDrivers, WakeParameters};
+use hemiprint::source::frame_d::{StateHistory, WakeGrid};
+use hemiprint::source::rotor::{
     RotorFrame, RotorGeometry, RotorOperatingState, coning_angle_rad, glauert_inflow_ratio,
 };
-use super::spectrum::{harmonic_coefficients_pair, level_db, mean_square_pa2};
-use super::tail_rotor::TailRotor;
-use crate::acoustics::bands::BandGrid;
-use crate::constants::STANDARD_GRAVITY_M_S2;
-use crate::domain::helicopter::Helicopter;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -730,8 +730,8 @@ pub fn quasi_steady_flight_state(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::source::farassat_1a::blade_signals;
-    use crate::source::spectrum::{band_mean_square_pa2, rotor_coefficients};
+    use crate::farassat_1a::blade_signals;
+    use crate::spectrum::{band_mean_square_pa2, rotor_coefficients};
 
     /// The straightforward formulation of [`rotor_band_ms`]: [`blade_signals`], both FFT
     /// pairs, rotor coefficients and the band search per harmonic.
@@ -902,7 +902,7 @@ mod tests {
                     let t = -2.0 + 0.1 * k as f64;
                     let mut s = base;
                     s.tpp_pitch_rate_rad_s = (15f64.to_radians() * (1.0 + t)).max(0.0);
-                    crate::source::frame_d::StateSample {
+                    hemiprint::source::frame_d::StateSample {
                         time_s: t,
                         state: s,
                     }

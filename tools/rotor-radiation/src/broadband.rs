@@ -20,8 +20,8 @@
 //! carries no directivity. The constant `k` and the shape are quoted from the secondary sources
 //! above, not re-derived.
 
-use super::rotor::RotorGeometry;
-use crate::acoustics::bands::BandGrid;
+use hemiprint::acoustics::bands::BandGrid;
+use hemiprint::source::rotor::RotorGeometry;
 
 /// `k` of Schlegel et al. in s⁶ ft⁻⁴ (imperial).
 pub const SCHLEGEL_K: f64 = 3.8e-27;
@@ -113,7 +113,7 @@ pub fn broadband_band_levels_db(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::domain::helicopter::Helicopter;
+    use hemiprint::domain::helicopter::Helicopter;
 
     #[test]
     fn schlegel_by_hand_for_the_ec135() {

@@ -9,8 +9,8 @@
 //! `10 lg(Σ 2|c_n|² / p_ref²)` over the harmonics inside its IEC 61260-1 edges
 //! `[f_1, f_2)` (ideal band filters).
 
-use crate::acoustics::bands::BandGrid;
-use crate::constants::REFERENCE_PRESSURE_PA;
+use hemiprint::acoustics::bands::BandGrid;
+use hemiprint::constants::REFERENCE_PRESSURE_PA;
 use num_complex::Complex64;
 use std::f64::consts::PI;
 
@@ -145,7 +145,7 @@ pub fn sum_levels_db(levels_db: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::acoustics::bands::Band;
+    use hemiprint::acoustics::bands::Band;
 
     #[test]
     fn fft_recovers_a_cosine_and_parseval() {
