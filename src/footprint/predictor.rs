@@ -351,21 +351,6 @@ impl Predictor {
         &self.effects
     }
 
-    /// Trims each state into keys (same trim and trim options as ingest) and locates the
-    /// key in the database's hull: the observer-independent part of [`Predictor::predict`].
-    /// Quasi-steady only: a caller with the flight's trajectory uses
-    /// [`EffectList::derive_keys`] and [`Predictor::locate_keys`] instead, so that
-    /// history-dependent key effects (`transient-wake`) apply.
-    pub fn instant_keys(
-        &self,
-        states: &[FlightState],
-        mass_kg: f64,
-        atmosphere: &Atmosphere,
-        wind: &Wind,
-    ) -> Vec<InstantKey> {
-        self.locate_keys(&self.quasi_steady(states, mass_kg, atmosphere, wind))
-    }
-
     /// The quasi-steady keys of `states`: the trim with the effect list's trim options.
     fn quasi_steady(
         &self,
@@ -419,7 +404,9 @@ impl Predictor {
     }
 
     /// Predicts what every receiver receives from every emission instant (module
-    /// documentation).
+    /// documentation), with the quasi-steady keys of `states` (the trim alone: an effect
+    /// that derives keys from the flight's history, such as `transient-wake`, needs the
+    /// trajectory; use [`EffectList::derive_keys`] and [`Predictor::predict_keyed`]).
     pub fn predict(
         &self,
         states: &[FlightState],
@@ -468,39 +455,9 @@ impl Predictor {
         })
     }
 
-    /// As [`Predictor::predict`], handing each receiver's prediction to `reduce` inside the
-    /// parallel loop (so that a carpet's band histories need not all be held at once); the
-    /// instants' keys are written to `instants`. Results in receiver order.
-    #[allow(clippy::too_many_arguments)]
-    pub fn predict_map<T, F>(
-        &self,
-        states: &[FlightState],
-        mass_kg: f64,
-        atmosphere: &Atmosphere,
-        wind: &Wind,
-        receivers: &[Receiver],
-        options: &PredictOptions,
-        instants: &mut Vec<InstantKey>,
-        reduce: F,
-    ) -> Result<Vec<T>, FootprintError>
-    where
-        T: Send,
-        F: Fn(usize, ReceiverPrediction) -> T + Sync + Send,
-    {
-        self.predict_map_keyed(
-            &self.quasi_steady(states, mass_kg, atmosphere, wind),
-            mass_kg,
-            atmosphere,
-            wind,
-            receivers,
-            options,
-            instants,
-            reduce,
-        )
-    }
-
-    /// As [`Predictor::predict_map`] for instants whose keys were derived with the flight's
-    /// history ([`EffectList::derive_keys`]: `keyed[i].state` is instant `i`).
+    /// As [`Predictor::predict_keyed`], handing each receiver's prediction to `reduce` inside
+    /// the parallel loop (so that a carpet's band histories need not all be held at once);
+    /// the instants' keys are written to `instants`. Results in receiver order.
     #[allow(clippy::too_many_arguments)]
     pub fn predict_map_keyed<T, F>(
         &self,
