@@ -315,10 +315,10 @@ pub enum CampaignError {
     },
 }
 
-impl CampaignError {
-    /// Where the problem is, for re-locating an error (the writer's read-back check).
-    pub(crate) fn location_mut(&mut self) -> &mut Location {
-        match self {
+/// The `at` of every variant (one list for both accessors).
+macro_rules! location_of {
+    ($error:expr) => {
+        match $error {
             CampaignError::Io { at, .. }
             | CampaignError::Encoding { at, .. }
             | CampaignError::Toml { at, .. }
@@ -339,31 +339,18 @@ impl CampaignError {
             | CampaignError::Unwritable { at, .. }
             | CampaignError::DestinationExists { at } => at,
         }
+    };
+}
+
+impl CampaignError {
+    /// Where the problem is, for re-locating an error (the writer's read-back check).
+    pub(crate) fn location_mut(&mut self) -> &mut Location {
+        location_of!(self)
     }
 
     /// Where the problem is.
     pub fn location(&self) -> &Location {
-        match self {
-            CampaignError::Io { at, .. }
-            | CampaignError::Encoding { at, .. }
-            | CampaignError::Toml { at, .. }
-            | CampaignError::MissingKey { at, .. }
-            | CampaignError::WrongType { at, .. }
-            | CampaignError::BadValue { at, .. }
-            | CampaignError::UnknownBand { at, .. }
-            | CampaignError::Header { at, .. }
-            | CampaignError::FieldCount { at, .. }
-            | CampaignError::Number { at, .. }
-            | CampaignError::UnknownMicrophone { at, .. }
-            | CampaignError::DuplicateMicrophone { at, .. }
-            | CampaignError::DuplicateFlight { at, .. }
-            | CampaignError::TimeNotIncreasing { at, .. }
-            | CampaignError::FlightIdMismatch { at, .. }
-            | CampaignError::BadGround { at, .. }
-            | CampaignError::Empty { at, .. }
-            | CampaignError::Unwritable { at, .. }
-            | CampaignError::DestinationExists { at } => at,
-        }
+        location_of!(self)
     }
 
     /// The file (or folder) the problem is in.

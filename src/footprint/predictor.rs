@@ -238,11 +238,7 @@ impl Predictor {
         }
         let conditions =
             emission_conditions(db.hemispheres.iter().map(|h| (h.keys, h.flight)), &pooling);
-        let keys: Vec<[f64; 3]> = conditions
-            .iter()
-            .map(|members| condition_key(members.iter().map(|&h| db.hemispheres[h].keys)))
-            .collect();
-        let key_index = KeyIndex::build(&keys)?;
+        let (key_index, keys) = condition_index(db, &conditions)?;
         let hemispheres = conditions
             .iter()
             .map(|members| prepare_condition(db, members, members[0]).map(Arc::new))
@@ -907,6 +903,18 @@ fn emission_conditions(
     out
 }
 
+/// The key of each condition (its members' mean key) and the 3-D index over them.
+fn condition_index(
+    db: &Database,
+    conditions: &[Vec<usize>],
+) -> Result<(KeyIndex, Vec<[f64; 3]>), FootprintError> {
+    let keys: Vec<[f64; 3]> = conditions
+        .iter()
+        .map(|members| condition_key(members.iter().map(|&h| db.hemispheres[h].keys)))
+        .collect();
+    Ok((KeyIndex::build(&keys)?, keys))
+}
+
 /// Key of an emission condition: the mean of its members' keys, in member order, as
 /// `k₀ + Σ (k_i − k₀) / n` so that bit-identical members give exactly their key.
 fn condition_key(mut members: impl Iterator<Item = [f64; 3]>) -> [f64; 3] {
@@ -1104,11 +1112,7 @@ impl PredictorParts {
             .enumerate()
             .map(|(c, cond)| (cond.members[0], c))
             .collect();
-        let keys: Vec<[f64; 3]> = present
-            .iter()
-            .map(|m| condition_key(m.iter().map(|&h| db.hemispheres[h].keys)))
-            .collect();
-        let key_index = KeyIndex::build(&keys)?;
+        let (key_index, keys) = condition_index(db, &present)?;
         let hemispheres = present
             .iter()
             .map(|members| {

@@ -294,6 +294,52 @@ pub fn cell_map_figure(
     Ok(())
 }
 
+/// A bin's standard error, dB (0 where it has none: a single flyover).
+fn standard_error_db(p: &CurvePoint) -> f64 {
+    if p.stderr_db.is_finite() {
+        p.stderr_db
+    } else {
+        0.0
+    }
+}
+
+/// The chart of a residual against one variable: `[caption, x label, y label]`, the axis
+/// ranges, the mesh.
+fn residual_chart<'a, 'b>(
+    root: &'a DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
+    [title, x_label, y_label]: [&str; 3],
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+    f: &impl Fn(String) -> ReportError,
+) -> Result<
+    ChartContext<
+        'a,
+        BitMapBackend<'b>,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    ReportError,
+> {
+    let mut chart = tryd!(
+        ChartBuilder::on(root)
+            .caption(title, (FONT_FAMILY, 20))
+            .margin(10)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1, y0..y1),
+        f
+    );
+    tryd!(
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .label_style((FONT_FAMILY, 14))
+            .draw(),
+        f
+    );
+    Ok(chart)
+}
+
 /// Draws residual curves of one variable: for each `(series name, points)` the mean error
 /// per bin with ± one standard error bars, against the bin mean (continuous) or the
 /// category index (categorical; labels on the axis are indices, names in the report's
@@ -316,32 +362,17 @@ pub fn curves_figure(
     );
     let (y0, y1) = padded_range(series.iter().flat_map(|s| {
         s.1.iter().filter(defined).flat_map(|p| {
-            let e = if p.stderr_db.is_finite() {
-                p.stderr_db
-            } else {
-                0.0
-            };
+            let e = standard_error_db(p);
             [p.mean_db - e, p.mean_db + e, 0.0]
         })
     }));
-    let mut chart = tryd!(
-        ChartBuilder::on(&root)
-            .caption(title, (FONT_FAMILY, 20))
-            .margin(10)
-            .x_label_area_size(45)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, y0..y1),
-        f
-    );
-    tryd!(
-        chart
-            .configure_mesh()
-            .x_desc(x_label)
-            .y_desc("mean error, predicted - measured (dB)")
-            .label_style((FONT_FAMILY, 14))
-            .draw(),
-        f
-    );
+    let mut chart = residual_chart(
+        &root,
+        [title, x_label, "mean error, predicted - measured (dB)"],
+        (x0, x1),
+        (y0, y1),
+        &f,
+    )?;
     let colors = [SERIES_COLOR, HIGHLIGHT_COLOR, SECONDARY_COLOR];
     for (k, (name, points)) in series.iter().enumerate() {
         let color = colors[k % colors.len()];
@@ -359,11 +390,7 @@ pub fn curves_figure(
         );
         tryd!(
             chart.draw_series(pts.iter().map(|p| {
-                let e = if p.stderr_db.is_finite() {
-                    p.stderr_db
-                } else {
-                    0.0
-                };
+                let e = standard_error_db(p);
                 PathElement::new(
                     [(p.x, p.mean_db - e), (p.x, p.mean_db + e)],
                     color.stroke_width(2),
@@ -393,36 +420,23 @@ pub fn binned_points_figure(
         .iter()
         .filter(|p| p.x.is_finite() && p.mean_db.is_finite())
         .collect();
-    let err = |p: &CurvePoint| {
-        if p.stderr_db.is_finite() {
-            p.stderr_db
-        } else {
-            0.0
-        }
-    };
+    let err = standard_error_db;
     let (x0, x1) = padded_range(pts.iter().map(|p| p.x));
     let (y0, y1) = padded_range(
         pts.iter()
             .flat_map(|p| [p.mean_db - 2.0 * err(p), p.mean_db + 2.0 * err(p), 0.0]),
     );
-    let mut chart = tryd!(
-        ChartBuilder::on(&root)
-            .caption(title, (FONT_FAMILY, 20))
-            .margin(10)
-            .x_label_area_size(45)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, y0..y1),
-        f
-    );
-    tryd!(
-        chart
-            .configure_mesh()
-            .x_desc(x_label)
-            .y_desc("partial residual, predicted - measured (dB)")
-            .label_style((FONT_FAMILY, 14))
-            .draw(),
-        f
-    );
+    let mut chart = residual_chart(
+        &root,
+        [
+            title,
+            x_label,
+            "partial residual, predicted - measured (dB)",
+        ],
+        (x0, x1),
+        (y0, y1),
+        &f,
+    )?;
     tryd!(
         chart.draw_series(std::iter::once(PathElement::new(
             [(x0, 0.0), (x1, 0.0)],
