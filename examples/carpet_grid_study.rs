@@ -5,7 +5,8 @@
 //! step, 31 x 15 points over its carpet, at emission-grid steps of 1°, 2° and 3°. Prints
 //! the LA differences per path (inside the directivity coverage and all paths within 40 dB
 //! of the point's LAmax), the SEL and LAmax differences per point, and the largest
-//! difference of a point's outside-direction fraction.
+//! difference of a point's outside-direction fraction; then the EPNL of the tabulated kernel
+//! against the exact kernel's.
 //!
 //! `cargo run --release --example carpet_grid_study` (a few minutes on 2 cores). The
 //! comparison is the one the test
@@ -37,4 +38,9 @@ fn main() {
             t0.elapsed().as_secs_f64()
         );
     }
+    let (points, worst, mean) = carpet_compare::compare_epnl(0.5, 31, 15);
+    println!(
+        "EPNL from the tabulated band histories against the exact kernel: {points} points, \
+         worst {worst:.3} dB, mean {mean:+.4} dB"
+    );
 }

@@ -1216,7 +1216,10 @@ pub fn predict_carpet(
     // instants in blocks: the block's tables are built (in parallel over its instants),
     // then every receiver chunk runs the block instant by instant over its receivers, so
     // one instant's tables serve a whole chunk from cache.
-    let super_chunk = (HISTORY_BUDGET_SLOTS / m.max(1)).max(RECEIVER_CHUNK);
+    // EPNL keeps every path's band energies too (n floats beside the 4-float slot).
+    let epnl = options.epnl_positions.is_some();
+    let slot_floats = if epnl { 4 + n } else { 4 };
+    let super_chunk = (HISTORY_BUDGET_SLOTS * 4 / (m.max(1) * slot_floats)).max(RECEIVER_CHUNK);
     let threads = rayon::current_num_threads().max(1);
     for group in order.chunks(super_chunk) {
         let count = group.len();
@@ -1233,14 +1236,28 @@ pub fn predict_carpet(
         let mut history = vec![[0.0f32; 4]; blocks * per_block];
         // Per receiver: the A-weighted energy of the largest instant so far and its bands.
         let stride = n + 1;
-        let mut running = if options.spectra {
+        let keep_bands = options.spectra || epnl;
+        let mut running = if keep_bands {
             vec![f32::NEG_INFINITY; count * stride]
         } else {
             Vec::new()
         };
+        // With EPNL, every path's band energies by instant block, `[block][receiver]
+        // [instant within the block][band]`; otherwise one unused float per receiver chunk.
+        let chunks = count.div_ceil(chunk);
+        let (band_block, band_chunk) = if epnl {
+            (per_block * n, chunk * INSTANT_BLOCK * n)
+        } else {
+            (chunks, 1)
+        };
+        let mut band_history = vec![0.0f32; blocks * band_block];
         // One block's tables, rebuilt in place block after block.
         let mut pool: Vec<Option<InstantTables>> = (0..INSTANT_BLOCK).map(|_| None).collect();
-        for (block, block_history) in history.chunks_mut(per_block).enumerate() {
+        for (block, (block_history, block_bands)) in history
+            .chunks_mut(per_block)
+            .zip(band_history.chunks_mut(band_block))
+            .enumerate()
+        {
             let first = block * INSTANT_BLOCK;
             let last = (first + INSTANT_BLOCK).min(m);
             pool[..last - first]
@@ -1248,10 +1265,10 @@ pub fn predict_carpet(
                 .enumerate()
                 .for_each(|(t, slot)| *slot = Some(build(first + t, slot.take())));
             let tables: Vec<&InstantTables> = pool[..last - first].iter().flatten().collect();
-            let run = |(k0, (h, spec)): (usize, (&mut [[f32; 4]], &mut [f32]))| {
+            let run = |(k0, (h, spec, eb)): (usize, ChunkViews)| {
                 let mut bands = vec![0.0f32; padded_bands(n)];
                 for (ti, tab) in tables.iter().enumerate() {
-                    if !options.spectra {
+                    if !keep_bands {
                         // Receivers in batches: first every path's geometry, then every
                         // path's look-ups, so that the independent chains of a batch
                         // overlap instead of running one path's latency after another's.
@@ -1277,37 +1294,38 @@ pub fn predict_carpet(
                     for (kk, slots) in h.chunks_exact_mut(INSTANT_BLOCK).enumerate() {
                         let at = k0 * chunk + kk;
                         let (position, class) = (&positions[at], group_class[at]);
-                        if options.spectra {
-                            bands.iter_mut().for_each(|b| *b = 0.0);
-                            let slot =
-                                path_sample(tab, class, position, &a_weighting, Some(&mut bands));
-                            let best = &mut spec[kk * stride..(kk + 1) * stride];
-                            if slot.la_energy > best[0] {
-                                best[0] = slot.la_energy;
-                                best[1..].copy_from_slice(&bands[..n]);
-                            }
-                            slots[ti] = slot.words();
-                        } else {
-                            slots[ti] =
-                                path_sample(tab, class, position, &a_weighting, None).words();
+                        bands.iter_mut().for_each(|b| *b = 0.0);
+                        let slot =
+                            path_sample(tab, class, position, &a_weighting, Some(&mut bands));
+                        let best = &mut spec[kk * stride..(kk + 1) * stride];
+                        if slot.la_energy > best[0] {
+                            best[0] = slot.la_energy;
+                            best[1..].copy_from_slice(&bands[..n]);
                         }
+                        if epnl {
+                            let at = (kk * INSTANT_BLOCK + ti) * n;
+                            eb[at..at + n].copy_from_slice(&bands[..n]);
+                        }
+                        slots[ti] = slot.words();
                     }
                 }
             };
-            if options.spectra {
+            if keep_bands {
                 block_history
                     .par_chunks_mut(chunk * INSTANT_BLOCK)
                     .zip(running.par_chunks_mut(chunk * stride))
+                    .zip(block_bands.par_chunks_mut(band_chunk))
                     .enumerate()
-                    .for_each(|(k0, (h, spec))| run((k0, (h, spec))));
+                    .for_each(|(k0, ((h, spec), eb))| run((k0, (h, spec, eb))));
             } else {
                 block_history
                     .par_chunks_mut(chunk * INSTANT_BLOCK)
                     .enumerate()
-                    .for_each(|(k0, h)| run((k0, (h, &mut []))));
+                    .for_each(|(k0, h)| run((k0, (h, &mut [], &mut []))));
             }
         }
         let history = &history;
+        let band_history = &band_history;
         let done: Vec<CarpetPoint> = (0..count)
             .into_par_iter()
             .map_init(PointScratch::default, |scratch, k| {
@@ -1316,6 +1334,14 @@ pub fn predict_carpet(
                     let (block, ti) = (i / INSTANT_BLOCK, i % INSTANT_BLOCK);
                     Slot::from_words(history[block * per_block + k * INSTANT_BLOCK + ti])
                 }));
+                if epnl {
+                    scratch.bands.clear();
+                    for i in 0..m {
+                        let (block, ti) = (i / INSTANT_BLOCK, i % INSTANT_BLOCK);
+                        let at = block * band_block + (k * INSTANT_BLOCK + ti) * n;
+                        scratch.bands.extend_from_slice(&band_history[at..at + n]);
+                    }
+                }
                 let point = carpet_point(
                     &keys,
                     scratch,
@@ -1331,29 +1357,7 @@ pub fn predict_carpet(
             points[r] = Some(point);
         }
     }
-    let mut points: Vec<CarpetPoint> = points.into_iter().flatten().collect();
-    if let Some(positions) = &options.epnl_positions {
-        // EPNL needs every instant's band spectrum: the exact per-path predictor.
-        let exact = exact_carpet(
-            predictor,
-            keyed,
-            mass_kg,
-            atmosphere,
-            wind,
-            receivers,
-            &CarpetOptions {
-                exact: true,
-                time_histories: false,
-                spectra: false,
-                epnl_positions: Some(positions.clone()),
-                ..options.clone()
-            },
-            &|_| {},
-        )?;
-        for (p, e) in points.iter_mut().zip(exact.points) {
-            p.metrics.epnl_db = e.metrics.epnl_db;
-        }
-    }
+    let points: Vec<CarpetPoint> = points.into_iter().flatten().collect();
     Ok(CarpetPrediction {
         kernel: Kernel::Tabulated,
         band_count: n,
@@ -1361,6 +1365,10 @@ pub fn predict_carpet(
         points,
     })
 }
+
+/// One receiver chunk's share of a block: its slots, its running loudest spectra, and (with
+/// EPNL) its band energies.
+type ChunkViews<'a> = (&'a mut [[f32; 4]], &'a mut [f32], &'a mut [f32]);
 
 /// Paths a super-chunk's history holds at most (16 bytes each: 256 MiB).
 const HISTORY_BUDGET_SLOTS: usize = 1 << 24;
@@ -1381,6 +1389,8 @@ struct PointScratch {
     oa: Vec<f64>,
     outside: Vec<bool>,
     dist: Vec<f64>,
+    /// With EPNL: the receiver's band energies, instant-major (the input).
+    bands: Vec<f32>,
 }
 
 /// A receiver's point from its history (`spectrum`: `[LA energy, bands...]` of its loudest
@@ -1399,6 +1409,7 @@ fn carpet_point(
         oa,
         outside,
         dist,
+        bands,
     } = scratch;
     let f = |x: f32| x as f64;
     reception_s.clear();
@@ -1426,7 +1437,19 @@ fn carpet_point(
         direction_outside: outside,
         direction_distance_deg: dist,
     };
-    let metrics = receiver_metrics_from_energies(keys, &history);
+    let mut metrics = receiver_metrics_from_energies(keys, &history);
+    if let Some(pos) = &options.epnl_positions {
+        // EPNL from the tabulated band history (ICAO Annex 16 App. 2, resampled at 0.5 s).
+        let keep = increasing_samples(reception_s);
+        let t: Vec<f64> = keep.iter().map(|&i| reception_s[i]).collect();
+        let levels: Vec<f64> = keep
+            .iter()
+            .flat_map(|&i| bands[i * n..(i + 1) * n].iter().map(|&x| band_db(x)))
+            .collect();
+        if let Some(e) = epnl_from_history(&t, &levels, n, pos) {
+            metrics.epnl_db = e.epnl_db;
+        }
+    }
     let (times, la_db) = if options.time_histories {
         let keep = increasing_samples(reception_s);
         (

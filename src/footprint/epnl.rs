@@ -237,6 +237,13 @@ pub fn tone_correction_factor_db(frequency_hz: f64, f_db: f64) -> f64 {
 /// The ten-step tone correction of a 24-band spectrum (App. 2 §4.3.1), starting at band
 /// `start` (0-based: 0 = 50 Hz for helicopters, 2 = 80 Hz for aeroplanes); bands below
 /// `start` take no part. `None` unless the spectrum has 24 bands and `start <= 21`.
+///
+/// *Departure*: a band without data, or below 0 dB re 20 µPa, enters as 0 dB. The procedure
+/// is written for measured spectra, whose bands never fall below the measurement's floor; a
+/// predicted spectrum's high bands far from the track fall to −100 dB or less under
+/// absorption, and the slopes between such bands would be read as tones (up to 6.7 dB of
+/// correction from bands that carry no noy). 0 dB is below every band's noy threshold
+/// (Table A2-3), so the floor changes no audible band.
 pub fn tone_correction(spl_db: &[f64], start: usize) -> Option<ToneCorrection> {
     const N: usize = 24;
     if spl_db.len() != N || start > N - 3 {
@@ -244,7 +251,7 @@ pub fn tone_correction(spl_db: &[f64], start: usize) -> Option<ToneCorrection> {
     }
     let spl: Vec<f64> = spl_db
         .iter()
-        .map(|&l| if l.is_finite() { l } else { 0.0 })
+        .map(|&l| if l.is_finite() { l.max(0.0) } else { 0.0 })
         .collect();
     let nan = f64::NAN;
     // Step 1: slopes from the band above the start band.

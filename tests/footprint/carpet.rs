@@ -2,7 +2,7 @@
 //! on the shipped default database, against a closed-form free field, and across thread
 //! counts.
 
-use super::carpet_compare::compare;
+use super::carpet_compare::{compare, compare_epnl};
 use hemiprint::effects::KeyedInstant;
 use hemiprint::footprint::carpet::{CarpetOptions, CarpetPrediction, Kernel, predict_carpet};
 use hemiprint::footprint::predictor::{PredictOptions, Predictor, Receiver};
@@ -298,4 +298,18 @@ fn effects_beyond_the_seed_set_fall_back_to_the_exact_predictor() {
         assert_eq!(p.metrics.sel_db.to_bits(), m.sel_db.to_bits());
         assert_eq!(p.metrics.lamax_db.to_bits(), m.lamax_db.to_bits());
     }
+}
+
+/// EPNL comes from the tabulated kernel's own band histories (no second, exact run) and
+/// agrees with the exact kernel's within the tabulated kernel's accuracy (THEORY.md section
+/// 8 §5).
+#[test]
+fn tabulated_epnl_matches_the_exact_kernel() {
+    let (count, worst, mean) = compare_epnl(1.0, 9, 5);
+    eprintln!(
+        "EPNL tabulated - exact over {count} points: worst {worst:.3} dB, mean {mean:+.4} dB"
+    );
+    assert!(count >= 40, "{count} points with an EPNL");
+    assert!(worst < 0.2, "worst EPNL difference {worst:.3} dB");
+    assert!(mean.abs() < 0.02, "mean EPNL difference {mean:+.4} dB");
 }

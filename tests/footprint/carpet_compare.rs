@@ -182,3 +182,43 @@ pub fn compare(step_s: f64, nx: usize, ny: usize, grid_step_deg: f64) -> Compari
         worst_outside_fraction: worst_outside,
     }
 }
+
+/// EPNL of the tabulated kernel (from its band histories) against the exact kernel's, on
+/// an `nx` x `ny` carpet: (points with an EPNL in both, worst |difference| dB, mean
+/// difference dB).
+pub fn compare_epnl(step_s: f64, nx: usize, ny: usize) -> (usize, f64, f64) {
+    let (predictor, keyed, p, receivers) = approach(step_s, nx, ny);
+    let positions = hemiprint::footprint::epnl::epnl_band_positions(predictor.bands());
+    assert!(positions.is_some(), "the default grid holds the EPNL bands");
+    let options = CarpetOptions {
+        epnl_positions: positions,
+        ..CarpetOptions::default()
+    };
+    let fast = carpet(&predictor, &keyed, &p, &receivers, &options);
+    assert_eq!(fast.kernel, Kernel::Tabulated);
+    let exact = carpet(
+        &predictor,
+        &keyed,
+        &p,
+        &receivers,
+        &CarpetOptions {
+            exact: true,
+            ..options
+        },
+    );
+    let (mut count, mut worst, mut sum) = (0usize, 0.0f64, 0.0);
+    for (f, e) in fast.points.iter().zip(&exact.points) {
+        let (a, b) = (f.metrics.epnl_db, e.metrics.epnl_db);
+        assert_eq!(
+            a.is_finite(),
+            b.is_finite(),
+            "EPNL defined in one kernel only"
+        );
+        if a.is_finite() {
+            count += 1;
+            worst = worst.max((a - b).abs());
+            sum += a - b;
+        }
+    }
+    (count, worst, sum / count.max(1) as f64)
+}

@@ -160,3 +160,21 @@ fn epnl_of_a_toneless_plateau_is_its_pnl() {
     let tc = tone_correction(&t, 0).unwrap();
     assert!((tc.f[17] - 10.0).abs() < 1e-9 && (tc.c_max - 10.0 / 3.0).abs() < 1e-9);
 }
+
+/// Bands below 0 dB (a predicted spectrum's absorbed high bands far from the track) enter
+/// the tone correction as 0 dB, as missing bands do: their slopes are not read as tones.
+#[test]
+fn bands_below_0_db_are_not_tones() {
+    let mut floor = [70.0; 24];
+    floor[19..].copy_from_slice(&[40.0, 0.0, 0.0, 0.0, 0.0]);
+    let mut tail = floor;
+    tail[20..].copy_from_slice(&[-50.0, -120.0, -200.0, -300.0]);
+    let mut missing = floor;
+    missing[21..].copy_from_slice(&[f64::NAN; 3]);
+    let a = tone_correction(&floor, 0).unwrap();
+    let b = tone_correction(&tail, 0).unwrap();
+    let c = tone_correction(&missing, 0).unwrap();
+    assert_eq!(a.c, b.c);
+    assert_eq!(a.c, c.c);
+    assert_eq!(a.c_max, b.c_max);
+}
