@@ -599,11 +599,12 @@ pub fn two_tap_remap_f32(
         let (upper, lower) = (&energies[lo + 1..lo + 1 + n], &energies[lo..lo + n]);
         let (w_upper, w_lower) = (&widths[lo + 1..lo + 1 + n], &widths[lo..lo + n]);
         let (m_upper, m_lower) = (&missing[lo + 1..lo + 1 + n], &missing[lo..lo + n]);
+        // Both taps inside the grid: `all` is a mean of two bandwidths, positive.
         for (b, o) in out.iter_mut().enumerate() {
             let x = a * upper[b] + (1.0 - a) * lower[b];
             let all = a * w_upper[b] + (1.0 - a) * w_lower[b];
             let m = a * m_upper[b] + (1.0 - a) * m_lower[b];
-            *o = if m / all > 0.5 || all.is_nan() || all <= 0.0 || x <= 0.0 || x.is_nan() {
+            *o = if m / all > 0.5 || x <= 0.0 || x.is_nan() {
                 0.0
             } else {
                 x
