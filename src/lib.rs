@@ -4,9 +4,13 @@
 //! hemispheres measured in flight tests, after the DLR PAVE / EC135 aeroacoustic-database
 //! tool (see `ARCHITECTURE.md` and `THEORY.md`).
 //!
-//! The modules follow the pipeline: [`campaign`] files are read; [`flight`] mechanics trims
-//! tracks and procedures into emission keys; [`acoustics`] holds the standards;
-//! [`propagation`] and [`effects`] move spectra between the 1 m sphere and the microphones.
+//! The modules follow the pipeline and its layers (ARCHITECTURE.md "Layers"): [`domain`]
+//! types; [`acoustics`] holds the standards; [`campaign`] files are read; [`flight`]
+//! mechanics trims tracks and procedures into emission keys; [`propagation`] and
+//! [`effects`] move spectra between the 1 m sphere and the microphones; [`database`] is
+//! built by ingest; [`footprint`] predicts; [`validation`] compares; [`report`] draws;
+//! [`app`] runs the jobs. The types and functions most programs start from are re-exported
+//! here.
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -27,3 +31,17 @@ pub mod propagation;
 pub mod report;
 pub mod source;
 pub mod validation;
+
+pub use app::footprint::run_footprint;
+pub use app::validate::validate;
+pub use campaign::{Campaign, CampaignError, read_campaign, write_campaign};
+pub use database::Database;
+pub use database::file::{read_database, write_database};
+pub use database::ingest::{IngestOptions, ingest};
+pub use domain::{Atmosphere, Ground, Helicopter, Microphone, TrackSample, Wind};
+pub use effects::{Effect, EffectList, PathTabulation};
+pub use flight::procedure::Procedure;
+pub use flight::trajectory::Trajectory;
+pub use footprint::carpet::{CarpetOptions, predict_carpet};
+pub use footprint::predictor::{Predictor, Receiver};
+pub use validation::loo::{LooOptions, run_loo};

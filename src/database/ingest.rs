@@ -12,7 +12,7 @@
 //!    background, and lie at most 1.5 frames apart); a band at or below `background_db`, or
 //!    missing, is no data (`NaN`), never a number;
 //! 3. the directivity `(θ3, φ3)` is that of the launch direction in the track's attitude;
-//! 4. the level terms of the effects are removed ([`Propagator::backward_levels`]); the
+//! 4. the level terms of the effects are removed ([`crate::propagation::Propagator::backward_levels`]); the
 //!    sample keeps its own Doppler factor, so that a prediction at the same path is exact
 //!    and a prediction at another path re-maps by the ratio of factors only (THEORY.md 3.4).
 //!

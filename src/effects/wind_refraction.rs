@@ -1,7 +1,7 @@
 //! `wind-refraction`: rays through the flight's wind and temperature profile instead of
 //! straight lines (the seed tool's stated future work).
 //!
-//! The effect replaces the path's straight [`Ray`] (it runs at order 0, before the level
+//! The effect replaces the path's straight [`crate::propagation::Ray`] (it runs at order 0, before the level
 //! terms): travel time, ray length (for absorption), ray-tube spreading (for
 //! `spherical-spreading`), launch direction at the source (for theta3/phi3 at ingest and
 //! in footprints) and the grazing angle at the ground all come from the eigenray between

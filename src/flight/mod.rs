@@ -5,7 +5,7 @@
 //! Data flow: a [`procedure::Procedure`] (or a measured track) becomes a
 //! [`trajectory::Trajectory`]; its [`state::FlightState`]s are trimmed by [`trim::trim`]
 //! into [`trim::EmissionKeys`] and the rest of [`trim::Trim`]; [`flyability`] checks them;
-//! [`fly`] writes the emission-parameter history and its plots.
+//! the `fly` job (`app::fly`) writes the emission-parameter history and its plots.
 
 pub mod bezier;
 pub mod density;

@@ -8,7 +8,7 @@
 //! - [`metrics`]: LA(t) → LAmax, SEL, SEL 10 dB-down, OASPL max, and coverage flags.
 //! - [`epnl`]: effective perceived noise level, ICAO Annex 16 Vol. I Appendix 2.
 //! - [`outputs`]: CSV, ESRI ASCII grid, GeoJSON iso-contours, JSON summary.
-//! - [`job`]: `hemiprint footprint PROCEDURE --out DIR [--db FILE.hemi]`.
+//! - the job, `hemiprint footprint PROCEDURE --out DIR [--db FILE.hemi]`, is `app::footprint`.
 //!
 //! ```no_run
 //! use hemiprint::database::file::read_database;

@@ -109,8 +109,10 @@ pub struct PredictOptions {
     pub tabulated_ground: bool,
 }
 
-/// How the path terms are computed.
-enum PathModel {
+/// The path kernel: how the path terms are computed, exactly through the effects or from
+/// their tabulated straight-ray forms (the choice the carpet makes by the same rule,
+/// [`crate::effects::EffectList::tabulated_terms`]).
+enum PathKernel {
     /// [`Propagator::terms`] per path: any effect list.
     Exact(Propagator),
     /// [`FastTerms`] for the seed effects, with the mean absorption per (instant, class).
@@ -483,7 +485,7 @@ impl Predictor {
                 ground_to_body: s.attitude.ground_to_body(),
             })
             .collect();
-        let paths = self.path_model(&prepared, atmosphere, wind, receivers, options)?;
+        let paths = self.path_kernel(&prepared, atmosphere, wind, receivers, options)?;
         let out = receivers
             .par_iter()
             .enumerate()
@@ -498,14 +500,14 @@ impl Predictor {
 
     /// The path terms of a prediction: [`FastTerms`] when the effect list allows it, the
     /// general [`Propagator`] otherwise.
-    fn path_model(
+    fn path_kernel(
         &self,
         instants: &[PreparedInstant],
         atmosphere: &Atmosphere,
         wind: &Wind,
         receivers: &[Receiver],
         options: &PredictOptions,
-    ) -> Result<PathModel, FootprintError> {
+    ) -> Result<PathKernel, FootprintError> {
         let mut classes: Vec<(f64, f64, f64)> = Vec::new();
         for r in receivers {
             let c = (
@@ -547,7 +549,7 @@ impl Predictor {
                         );
                     }
                 }
-                Ok(PathModel::Fast {
+                Ok(PathKernel::Fast {
                     terms,
                     classes,
                     alpha,
@@ -561,7 +563,7 @@ impl Predictor {
                     wind,
                     flow_resistivities_kpa_s_m2: &grounds,
                 };
-                Ok(PathModel::Exact(self.effects.propagator(&setup)?))
+                Ok(PathKernel::Exact(self.effects.propagator(&setup)?))
             }
         }
     }
@@ -570,7 +572,7 @@ impl Predictor {
     fn predict_receiver(
         &self,
         instants: &[PreparedInstant],
-        paths: &PathModel,
+        paths: &PathKernel,
         receiver: &Receiver,
         options: &PredictOptions,
     ) -> ReceiverPrediction {
@@ -597,16 +599,16 @@ impl Predictor {
         let mut remap = RemapScratch::default();
         let observer = Vector3::from(receiver.position_m);
         let class = match paths {
-            PathModel::Fast { classes, .. } => classes.iter().position(|c| {
+            PathKernel::Fast { classes, .. } => classes.iter().position(|c| {
                 c.0 == receiver.flow_resistivity_kpa_s_m2
                     && c.1 == receiver.height_m
                     && c.2 == receiver.position_m[2] - receiver.height_m
             }),
-            PathModel::Exact(_) => None,
+            PathKernel::Exact(_) => None,
         };
         for (k, inst) in instants.iter().enumerate() {
             let (travel_time_s, launch, doppler_factor) = match paths {
-                PathModel::Exact(propagator) => {
+                PathKernel::Exact(propagator) => {
                     let path = PathGeometry::new(
                         inst.position_m,
                         inst.velocity_m_s,
@@ -622,7 +624,7 @@ impl Predictor {
                         terms.doppler_factor,
                     )
                 }
-                PathModel::Fast {
+                PathKernel::Fast {
                     terms,
                     classes,
                     alpha,

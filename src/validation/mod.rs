@@ -16,7 +16,7 @@
 //! - [`summary`]: the `summary.json` document (schema in `docs/validation.md`);
 //! - [`compare`]: `--effects A --versus B`;
 //! - [`core`]: the footprint predictor as the runner's prediction core;
-//! - [`run`]: the `validate` job (read, validate, write `summary.json` and `report.html`).
+//! - the `validate` job (read, validate, write `summary.json` and `report.html`) is `app::validate`.
 //!
 //! Figures and the HTML report are drawn by `report::validation` and
 //! `report::html`; this module only returns numbers.
