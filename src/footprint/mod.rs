@@ -29,6 +29,7 @@
 //! Annex 16 Vol. I (2017), Appendix 2; THEORY.md section 8.
 
 pub mod carpet;
+pub mod emission;
 pub mod epnl;
 pub mod metrics;
 pub mod outputs;

@@ -52,6 +52,10 @@
 //! The example is in the [module above](super).
 
 use super::FootprintError;
+pub use super::emission::ConditionPooling;
+use super::emission::{
+    PreparedHemisphere, condition_index, emission_conditions, prepare_condition,
+};
 use super::tabulated::FastTerms;
 use crate::acoustics::bands::BandGrid;
 use crate::acoustics::doppler::{RemapGrid, RemapScratch, remap_energies_into};
@@ -66,7 +70,7 @@ use crate::flight::state::FlightState;
 use crate::flight::trim::trim;
 use crate::geometry::frames::directivity_of_body_vector;
 use crate::interpolation::blend::LevelBlend;
-use crate::interpolation::directivity_index::{DirectionWeights, DirectivityIndex};
+use crate::interpolation::directivity_index::DirectionWeights;
 use crate::interpolation::key_index::{KeyIndex, KeyWeights};
 use crate::propagation::{PathGeometry, Propagator};
 use nalgebra::{Matrix3, Vector3};
@@ -171,16 +175,6 @@ pub struct Prediction {
     pub instants: Vec<InstantKey>,
     /// One per receiver, in input order.
     pub receivers: Vec<ReceiverPrediction>,
-}
-
-/// A hemisphere ready for the hot loop.
-#[derive(Debug, Clone)]
-struct PreparedHemisphere {
-    index: DirectivityIndex,
-    /// Sample-major `f64` levels, NaN = no data.
-    levels_db: Vec<f64>,
-    /// `ln D_s` per sample.
-    ln_doppler: Vec<f64>,
 }
 
 /// The prediction core of one database (module documentation).
@@ -756,240 +750,6 @@ impl Predictor {
         let ln_d = if ln_w > 0.0 { ln_d_sum / ln_w } else { 0.0 };
         (ln_d, outside, distance)
     }
-}
-
-/// Cell sizes, in physical key units, of the grid that pools database hemispheres into
-/// emission conditions (module documentation; THEORY.md section 8 §1).
-///
-/// Hemispheres whose keys `(α_TPP, C_T, μ)` fall in the same cell `⌊α/Δα⌋, ⌊C_T/ΔC_T⌋,
-/// ⌊μ/Δμ⌋` (of the same flyover, with [`ConditionPooling::per_flight`]) form one condition
-/// whose key is the mean of its members' keys; hemispheres with bit-identical keys always
-/// pool; a size of 0 on an axis pools only bit-identical values of that key, so
-/// [`ConditionPooling::NONE`] pools only bit-identical keys. The cells are fixed in physical units (not in the key index's
-/// normalised units) so that they do not move when a leave-one-out fold drops a flyover.
-///
-/// ```
-/// use hemiprint::footprint::predictor::ConditionPooling;
-/// let p = ConditionPooling::default();
-/// assert_eq!(p.alpha_deg, 1.0);
-/// assert!(p.per_flight);
-/// assert!(ConditionPooling::NONE.check().is_ok());
-/// assert!(ConditionPooling { alpha_deg: -1.0, ..p }.check().is_err());
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct ConditionPooling {
-    /// Cell size on α_TPP, degrees (0: bit-identical values only).
-    pub alpha_deg: f64,
-    /// Cell size on C_T, dimensionless (0: bit-identical values only).
-    pub thrust_coefficient: f64,
-    /// Cell size on μ, dimensionless (0: bit-identical values only).
-    pub advance_ratio: f64,
-    /// Pool only the instants of one flyover (the seed's "several instants … during a
-    /// flyover"); hemispheres of different flyovers still pool when their keys are
-    /// bit-identical (a repeated flyover).
-    pub per_flight: bool,
-}
-
-impl ConditionPooling {
-    /// Bit-identical keys only (the predictor before pooling).
-    pub const NONE: ConditionPooling = ConditionPooling {
-        alpha_deg: 0.0,
-        thrust_coefficient: 0.0,
-        advance_ratio: 0.0,
-        per_flight: false,
-    };
-
-    /// The default, chosen by measurement on virtual campaigns (THEORY.md section 8 §1):
-    /// α_TPP 1°, C_T 2·10⁻⁴, μ 0.01, within each flyover.
-    pub const DEFAULT: ConditionPooling = ConditionPooling {
-        alpha_deg: 1.0,
-        thrust_coefficient: 2e-4,
-        advance_ratio: 0.01,
-        per_flight: true,
-    };
-
-    /// Errors unless every cell size is finite and non-negative.
-    pub fn check(&self) -> Result<(), FootprintError> {
-        let sizes = [self.alpha_deg, self.thrust_coefficient, self.advance_ratio];
-        if sizes.iter().all(|x| x.is_finite() && *x >= 0.0) {
-            Ok(())
-        } else {
-            Err(FootprintError::Input(format!(
-                "condition pooling cells {sizes:?}: expected finite sizes >= 0"
-            )))
-        }
-    }
-
-    /// The cell of `keys`: per axis `(true, ⌊x/Δ⌋)` when the size is positive and the
-    /// quotient representable, `(false, bits of x)` otherwise (bit-identical values).
-    fn cell(&self, keys: [f64; 3]) -> [(bool, u64); 3] {
-        let sizes = [self.alpha_deg, self.thrust_coefficient, self.advance_ratio];
-        let mut out = [(false, 0u64); 3];
-        for a in 0..3 {
-            let q = (keys[a] / sizes[a]).floor();
-            out[a] = if sizes[a] > 0.0 && q.is_finite() && q.abs() < 9.0e15 {
-                (true, (q as i64) as u64)
-            } else {
-                (false, keys[a].to_bits())
-            };
-        }
-        out
-    }
-}
-
-impl Default for ConditionPooling {
-    fn default() -> Self {
-        ConditionPooling::DEFAULT
-    }
-}
-
-/// Groups hemispheres `(keys, flight)` (indexed by their position) into emission
-/// conditions: one per occupied pooling cell (per flyover with
-/// [`ConditionPooling::per_flight`]), cells sharing a bit-identical key joined; conditions
-/// in order of their first member, members in index order. A flight test repeating a condition, or a steady flyover whose instants trim
-/// alike, gives one condition whose samples are merged into one directivity index, so that
-/// a direction is interpolated among all the measured directions of that condition instead
-/// of the condition's hemispheres being averaged in dB (THEORY.md section 8 §1).
-fn emission_conditions(
-    hemispheres: impl Iterator<Item = ([f64; 3], u32)>,
-    pooling: &ConditionPooling,
-) -> Vec<Vec<usize>> {
-    use std::collections::HashMap;
-    // Groups by (cell, flight if per flight), then bit-identical keys of different groups
-    // joined (union-find, the root the group met first), so that they always pool.
-    let mut parent: Vec<usize> = Vec::new();
-    let mut members: Vec<Vec<usize>> = Vec::new();
-    let mut by_cell: HashMap<([(bool, u64); 3], u32), usize> = HashMap::new();
-    let mut by_bits: HashMap<[u64; 3], usize> = HashMap::new();
-    fn root(parent: &mut [usize], mut g: usize) -> usize {
-        while parent[g] != g {
-            parent[g] = parent[parent[g]];
-            g = parent[g];
-        }
-        g
-    }
-    for (h, (keys, flight)) in hemispheres.enumerate() {
-        let f = if pooling.per_flight { flight } else { u32::MAX };
-        let g = *by_cell.entry((pooling.cell(keys), f)).or_insert_with(|| {
-            parent.push(members.len());
-            members.push(Vec::new());
-            members.len() - 1
-        });
-        members[g].push(h);
-        match by_bits.entry(keys.map(f64::to_bits)) {
-            std::collections::hash_map::Entry::Occupied(o) => {
-                let (a, b) = (root(&mut parent, *o.get()), root(&mut parent, g));
-                let (lo, hi) = (a.min(b), a.max(b));
-                parent[hi] = lo;
-            }
-            std::collections::hash_map::Entry::Vacant(v) => {
-                v.insert(g);
-            }
-        }
-    }
-    // Groups are created in order of their first member, so a root precedes the groups
-    // joined to it; members merged in index order.
-    let mut out: Vec<Vec<usize>> = Vec::new();
-    let mut slot: Vec<Option<usize>> = vec![None; members.len()];
-    for (g, group) in members.iter().enumerate() {
-        let r = root(&mut parent, g);
-        let k = *slot[r].get_or_insert_with(|| {
-            out.push(Vec::new());
-            out.len() - 1
-        });
-        out[k].extend_from_slice(group);
-    }
-    for m in &mut out {
-        m.sort_unstable();
-    }
-    out
-}
-
-/// The key of each condition (its members' mean key) and the 3-D index over them.
-fn condition_index(
-    db: &Database,
-    conditions: &[Vec<usize>],
-) -> Result<(KeyIndex, Vec<[f64; 3]>), FootprintError> {
-    let keys: Vec<[f64; 3]> = conditions
-        .iter()
-        .map(|members| condition_key(members.iter().map(|&h| db.hemispheres[h].keys)))
-        .collect();
-    Ok((KeyIndex::build(&keys)?, keys))
-}
-
-/// Key of an emission condition: the mean of its members' keys, in member order, as
-/// `k₀ + Σ (k_i − k₀) / n` so that bit-identical members give exactly their key.
-fn condition_key(mut members: impl Iterator<Item = [f64; 3]>) -> [f64; 3] {
-    let Some(first) = members.next() else {
-        return [f64::NAN; 3];
-    };
-    let mut sum = [0.0; 3];
-    let mut n = 1.0;
-    for k in members {
-        for a in 0..3 {
-            sum[a] += k[a] - first[a];
-        }
-        n += 1.0;
-    }
-    [0, 1, 2].map(|a| first[a] + sum[a] / n)
-}
-
-/// The directivity index, `f64` levels and `ln D_s` of the condition made of the database
-/// hemispheres `members` (their samples in member order); errors name hemisphere `label`.
-fn prepare_condition(
-    db: &Database,
-    members: &[usize],
-    label: usize,
-) -> Result<PreparedHemisphere, FootprintError> {
-    let n = db.bands.len();
-    let samples: Vec<&crate::database::DirectivitySample> = members
-        .iter()
-        .flat_map(|&h| db.hemispheres[h].samples.iter())
-        .collect();
-    let points: Vec<[f64; 2]> = samples
-        .iter()
-        .map(|s| {
-            crate::geometry::frames::Directivity {
-                theta3_deg: s.theta3_deg as f64,
-                phi3_deg: s.phi3_deg as f64,
-            }
-            .plane_point()
-        })
-        .collect();
-    let index =
-        DirectivityIndex::build(&points).map_err(|source| FootprintError::DirectivityIndex {
-            hemisphere: label,
-            source,
-        })?;
-    let mut levels_db = Vec::with_capacity(samples.len() * n);
-    for s in &samples {
-        if s.levels_db.len() != n {
-            return Err(FootprintError::Input(format!(
-                "hemisphere {label}: a sample has {} levels for {n} bands",
-                s.levels_db.len()
-            )));
-        }
-        levels_db.extend(s.levels_db.iter().map(|&l| {
-            let l = l as f64;
-            if l.is_finite() { l } else { f64::NAN }
-        }));
-    }
-    let ln_doppler = samples
-        .iter()
-        .map(|s| {
-            let d = s.doppler_factor as f64;
-            if d.is_finite() && d > 0.0 {
-                d.ln()
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    Ok(PreparedHemisphere {
-        index,
-        levels_db,
-        ln_doppler,
-    })
 }
 
 /// The emission conditions of one database prepared once, from which the predictor of
