@@ -44,17 +44,21 @@
 //! unit vector (positive downwind), the crosswind the wind at the source height projected
 //! on the horizontal unit vector to the right of the ground track. The support variables
 //! are the distance of the normalised key to the nearest stored hemisphere of the
-//! leave-one-out database (normalised key units, [`KeyNormalisation`]) and the predictor's
+//! leave-one-out database (normalised key units, [`crate::interpolation::key_index::KeyNormalisation`]) and the predictor's
 //! outside-hull flag. A band sample's atmospheric attenuation is the flight's ISO 9613-1
 //! band coefficient averaged over the heights of that straight line times its length
 //! ([`AbsorptionTable::mean_alpha`]); the sideslip towards the microphone is the sideslip
 //! times the H2 component of the line's unit vector in the measured attitude.
 
 use super::ValidationError;
+pub use super::frames::sel_of_frames_db;
+use super::frames::{bracket, frame_leq_energy};
 use super::residuals::{
     FlyoverInfo, Grain, MicrophoneInfo, ResidualSample, ResidualTable, error_statistics,
     flight_type_of, standard_columns,
 };
+use super::support::KeySupport;
+pub use super::support::{KEY_DENSITY_RADIUS, MISS_DISTANCE_CELL};
 use crate::acoustics::doppler::doppler_frequency_factor;
 use crate::acoustics::levels::{db_from_energy, energy_from_db};
 use crate::acoustics::weighting::band_a_weighting_db;
@@ -70,7 +74,6 @@ use crate::flight::state::FlightState;
 use crate::flight::trajectory::EmissionRefinement;
 use crate::flight::trajectory::Trajectory;
 use crate::geometry::frames::directivity_of_ground_vector;
-use crate::interpolation::key_index::KeyNormalisation;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -472,119 +475,6 @@ fn ground_labels(campaign: &Campaign) -> Vec<String> {
         }
     }
     out
-}
-
-/// Nearest-neighbour distance in normalised key space, brute force over a sorted axis.
-struct KeySupport {
-    normalisation: KeyNormalisation,
-    /// Normalised keys sorted by the first coordinate.
-    keys: Vec<[f64; 3]>,
-    /// The flyover of each key of `keys`.
-    flights: Vec<u32>,
-}
-
-/// Cells `(α_TPP deg, C_T, μ)` at whose centres [`Variable::MissDistance`] is evaluated:
-/// a tenth of the default pooling cells (`1°, 2·10⁻⁴, 0.01`).
-pub const MISS_DISTANCE_CELL: [f64; 3] = [0.1, 2e-5, 1e-3];
-
-/// Radius of [`Variable::KeyDensity`], normalised key units (a tenth of the half-range
-/// of each key over the database).
-pub const KEY_DENSITY_RADIUS: f64 = 0.1;
-
-impl KeySupport {
-    /// The support of a database's hemisphere keys (with their flyovers) and their
-    /// normalisation.
-    fn new(keys: &[[f64; 3]], flights: &[u32], normalisation: KeyNormalisation) -> KeySupport {
-        let mut keyed: Vec<([f64; 3], u32)> = keys
-            .iter()
-            .zip(flights.iter().chain(std::iter::repeat(&u32::MAX)))
-            .map(|(&k, &f)| (normalisation.normalised_key(k), f))
-            .collect();
-        keyed.sort_by(|a, b| a.0[0].total_cmp(&b.0[0]).then(a.1.cmp(&b.1)));
-        KeySupport {
-            normalisation,
-            keys: keyed.iter().map(|k| k.0).collect(),
-            flights: keyed.iter().map(|k| k.1).collect(),
-        }
-    }
-
-    /// The weighted rms distance, normalised units, of the keys an interpolation drew on
-    /// from `key` ([`Variable::KeySpan`]); `NaN` without weight.
-    fn span(&self, key: [f64; 3], drawn: &[([f64; 3], f64)]) -> f64 {
-        let q = self.normalisation.normalised_key(key);
-        let (mut sw, mut swd) = (0.0, 0.0);
-        for &(k, w) in drawn {
-            if w > 0.0 {
-                let n = self.normalisation.normalised_key(k);
-                sw += w;
-                swd += w * (0..3).map(|d| (n[d] - q[d]).powi(2)).sum::<f64>();
-            }
-        }
-        if sw > 0.0 {
-            (swd / sw).sqrt()
-        } else {
-            f64::NAN
-        }
-    }
-
-    /// Number of distinct flyovers with a key within `radius` (normalised units) of `key`.
-    fn flyovers_within(&self, key: [f64; 3], radius: f64) -> f64 {
-        let q = self.normalisation.normalised_key(key);
-        if !q.iter().all(|x| x.is_finite()) {
-            return f64::NAN;
-        }
-        let lo = self.keys.partition_point(|k| k[0] < q[0] - radius);
-        let hi = self.keys.partition_point(|k| k[0] <= q[0] + radius);
-        let mut seen: Vec<u32> = (lo..hi)
-            .filter(|&i| {
-                (0..3)
-                    .map(|d| (self.keys[i][d] - q[d]).powi(2))
-                    .sum::<f64>()
-                    <= radius * radius
-            })
-            .map(|i| self.flights[i])
-            .collect();
-        seen.sort_unstable();
-        seen.dedup();
-        seen.len() as f64
-    }
-
-    /// Distance of `key` to the nearest stored key, normalised units.
-    fn distance(&self, key: [f64; 3]) -> f64 {
-        self.nearest(key).map_or(f64::NAN, |(d2, _)| d2.sqrt())
-    }
-
-    /// The squared distance to the nearest stored key and the offset `key − nearest`,
-    /// normalised units (the first of equally near keys in sorted order).
-    fn nearest(&self, key: [f64; 3]) -> Option<(f64, [f64; 3])> {
-        let q = self.normalisation.normalised_key(key);
-        if !q.iter().all(|x| x.is_finite()) || self.keys.is_empty() {
-            return None;
-        }
-        let start = self.keys.partition_point(|k| k[0] < q[0]);
-        let mut best = f64::INFINITY;
-        let mut at = [f64::NAN; 3];
-        let d2 = |k: &[f64; 3]| (0..3).map(|i| (k[i] - q[i]).powi(2)).sum::<f64>();
-        for k in &self.keys[start..] {
-            if (k[0] - q[0]).powi(2) > best {
-                break;
-            }
-            if d2(k) < best {
-                best = d2(k);
-                at = *k;
-            }
-        }
-        for k in self.keys[..start].iter().rev() {
-            if (k[0] - q[0]).powi(2) > best {
-                break;
-            }
-            if d2(k) < best {
-                best = d2(k);
-                at = *k;
-            }
-        }
-        Some((best, [q[0] - at[0], q[1] - at[1], q[2] - at[2]]))
-    }
 }
 
 /// One flyover: assemble, predict, compare. Errors are the reason it is skipped.
@@ -1098,93 +988,6 @@ impl Comparer<'_> {
             })
             .collect()
     }
-}
-
-/// The sound exposure level of consecutive frames, `SEL = 10 lg(Σ 10^{L_i/10} Δt / T0)` dB,
-/// `Δt = frame_s`, `T0 = 1 s` (ISO 1996-1:2016, 3.9: each frame's Leq held over its
-/// duration). Non-finite frames carry no energy; `NaN` when none is finite.
-pub fn sel_of_frames_db(la_db: &[f64], frame_s: f64) -> f64 {
-    let e: f64 = la_db
-        .iter()
-        .filter(|l| l.is_finite())
-        .map(|&l| energy_from_db(l))
-        .sum();
-    if e > 0.0 && frame_s > 0.0 {
-        db_from_energy(e * frame_s)
-    } else {
-        f64::NAN
-    }
-}
-
-/// The mean energy `(1/|W|) ∫_W e(t) dt` of a reception history over the frame
-/// `W = [t0, t1) ∩ [times[0], times[n−1]]`, with `e` linear between the instants (the
-/// interpolation of [`bracket`]): the prediction of a `levels.csv` row, which FORMAT.md
-/// defines as the Leq over `[t − frame_s/2, t + frame_s/2)`. A frame reaching past the
-/// first or last reception time is averaged over the part covered. `None` when the frame
-/// centre is not bracketed, the times do not increase, or an energy it needs is not finite.
-fn frame_leq_energy(times: &[f64], e: &dyn Fn(usize) -> f64, t0: f64, t1: f64) -> Option<f64> {
-    let (i_mid, _) = bracket(times, 0.5 * (t0 + t1))?;
-    if t1.partial_cmp(&t0) != Some(std::cmp::Ordering::Greater) {
-        let (i, f) = bracket(times, t0)?;
-        let (e0, e1) = (e(i), e(i + 1));
-        return (e0.is_finite() && e1.is_finite()).then_some((1.0 - f) * e0 + f * e1);
-    }
-    let n = times.len();
-    let (lo, hi) = (t0.max(times[0]), t1.min(times[n - 1]));
-    // Segments [times[k], times[k+1]] overlapping [lo, hi], found from the centre outward.
-    let mut first = i_mid;
-    while first > 0 && times[first] > lo {
-        first -= 1;
-    }
-    let mut last = i_mid;
-    while last + 1 < n - 1 && times[last + 1] < hi {
-        last += 1;
-    }
-    let (mut integral, mut covered) = (0.0, 0.0);
-    for k in first..=last {
-        let (a, b) = (times[k], times[k + 1]);
-        if b.partial_cmp(&a) != Some(std::cmp::Ordering::Greater) {
-            return None;
-        }
-        let (x0, x1) = (a.max(lo), b.min(hi));
-        if x1 <= x0 {
-            continue;
-        }
-        let (e0, e1) = (e(k), e(k + 1));
-        if !(e0.is_finite() && e1.is_finite()) {
-            return None;
-        }
-        let at = |x: f64| e0 + (e1 - e0) * (x - a) / (b - a);
-        integral += 0.5 * (at(x0) + at(x1)) * (x1 - x0);
-        covered += x1 - x0;
-    }
-    (covered > 0.0).then(|| integral / covered)
-}
-
-/// The instants `(i, fraction)` with `times[i] <= t <= times[i + 1]` and
-/// `fraction = (t − times[i]) / (times[i + 1] − times[i])`; `None` outside or for times that
-/// do not increase there.
-fn bracket(times: &[f64], t: f64) -> Option<(usize, f64)> {
-    if times.len() < 2 || !t.is_finite() {
-        return None;
-    }
-    let k = times.partition_point(|&x| x <= t);
-    let i = if k == 0 {
-        return None;
-    } else if k >= times.len() {
-        if (times[times.len() - 1] - t).abs() < 1e-9 {
-            times.len() - 2
-        } else {
-            return None;
-        }
-    } else {
-        k - 1
-    };
-    let (a, b) = (times[i], times[i + 1]);
-    if b.partial_cmp(&a) != Some(std::cmp::Ordering::Greater) {
-        return None;
-    }
-    Some((i, ((t - a) / (b - a)).clamp(0.0, 1.0)))
 }
 
 #[cfg(test)]

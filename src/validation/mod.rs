@@ -30,9 +30,11 @@ pub mod attribution;
 pub mod compare;
 pub mod core;
 pub mod diagnosis;
+mod frames;
 pub mod loo;
 pub mod residuals;
 pub mod summary;
+mod support;
 
 /// Why validation fails.
 #[derive(Debug, thiserror::Error)]
