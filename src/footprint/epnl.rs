@@ -238,7 +238,11 @@ pub fn tone_correction_factor_db(frequency_hz: f64, f_db: f64) -> f64 {
 /// `start` (0-based: 0 = 50 Hz for helicopters, 2 = 80 Hz for aeroplanes); bands below
 /// `start` take no part. `None` unless the spectrum has 24 bands and `start <= 21`.
 ///
-/// *Departure*: a band without data, or below 0 dB re 20 µPa, enters as 0 dB. The procedure
+/// The procedure runs over the bands with data: from the first to the last band above 0 dB
+/// at or after `start` (a band missing at an edge, as 10 kHz far from the track, is not a
+/// 0 dB cliff beside a tone).
+///
+/// *Departure*: inside that range, a band without data, or below 0 dB re 20 µPa, enters as 0 dB. The procedure
 /// is written for measured spectra, whose bands never fall below the measurement's floor; a
 /// predicted spectrum's high bands far from the track fall to −100 dB or less under
 /// absorption, and the slopes between such bands would be read as tones (up to 6.7 dB of
@@ -254,15 +258,45 @@ pub fn tone_correction(spl_db: &[f64], start: usize) -> Option<ToneCorrection> {
         .map(|&l| if l.is_finite() { l.max(0.0) } else { 0.0 })
         .collect();
     let nan = f64::NAN;
+    // The procedure runs over the bands with data: from the first to the last band above
+    // 0 dB at or after `start` (a band missing at an edge of the spectrum would otherwise
+    // be a 0 dB cliff read as a tone next to it).
+    let has_data = |l: f64| l.is_finite() && l > 0.0;
+    let first = (start..N).find(|&i| has_data(spl_db[i]));
+    let last = (start..N).rev().find(|&i| has_data(spl_db[i]));
+    let (start, n_top) = match (first, last) {
+        (Some(a), Some(b)) if b >= a + 2 => (a, b + 1),
+        _ => {
+            // Fewer than three bands with data: no tone can be identified.
+            return Some(ToneCorrection {
+                slope: vec![nan; N],
+                slope_change: vec![nan; N],
+                spl_prime: spl.clone(),
+                slope_prime: vec![nan; N],
+                slope_bar: vec![nan; N],
+                spl_double_prime: vec![nan; N],
+                f: vec![0.0; N],
+                c: vec![0.0; N],
+                c_max: 0.0,
+            });
+        }
+    };
+    tone_procedure(&spl, start, n_top)
+}
+
+/// Steps 1-10 of the tone correction on bands `start..n_top` of `spl` (24 levels, dB).
+fn tone_procedure(spl: &[f64], start: usize, n_top: usize) -> Option<ToneCorrection> {
+    const N: usize = 24;
+    let nan = f64::NAN;
     // Step 1: slopes from the band above the start band.
     let mut s = vec![nan; N];
-    for i in start + 1..N {
+    for i in start + 1..n_top {
         s[i] = spl[i] - spl[i - 1];
     }
     // Steps 2-3: encircle slope changes > 5 dB and the SPL they point at.
     let mut ds = vec![nan; N];
     let mut encircled = [false; N];
-    for i in start + 2..N {
+    for i in start + 2..n_top {
         ds[i] = (s[i] - s[i - 1]).abs();
         if ds[i] > 5.0 {
             if s[i] > 0.0 && s[i] > s[i - 1] {
@@ -273,39 +307,39 @@ pub fn tone_correction(spl_db: &[f64], start: usize) -> Option<ToneCorrection> {
         }
     }
     // Step 4: new levels SPL'.
-    let mut sp = spl.clone();
-    for i in start..N {
+    let mut sp = spl.to_vec();
+    for i in start..n_top {
         if encircled[i] {
-            sp[i] = if i + 1 < N {
+            sp[i] = if i + 1 < n_top {
                 0.5 * (spl[i - 1] + spl[i + 1])
             } else {
-                spl[N - 2] + s[N - 2]
+                spl[n_top - 2] + s[n_top - 2]
             };
         }
     }
     // Step 5: new slopes S', with S'(start) = S'(start+1) and an imaginary 25th band.
     let mut s_prime = [nan; N + 1];
-    for i in start + 1..N {
+    for i in start + 1..n_top {
         s_prime[i] = sp[i] - sp[i - 1];
     }
     s_prime[start] = s_prime[start + 1];
-    s_prime[N] = s_prime[N - 1];
+    s_prime[n_top] = s_prime[n_top - 1];
     // Step 6: mean of three adjacent slopes, bands start..23.
     let mut s_bar = vec![nan; N];
-    for i in start..N - 1 {
+    for i in start..n_top - 1 {
         s_bar[i] = (s_prime[i] + s_prime[i + 1] + s_prime[i + 2]) / 3.0;
     }
     // Step 7: final background levels SPL''.
     let mut spp = vec![nan; N];
     spp[start] = spl[start];
-    for i in start + 1..N {
+    for i in start + 1..n_top {
         spp[i] = spp[i - 1] + s_bar[i - 1];
     }
     // Steps 8-10.
     let mut f = vec![0.0; N];
     let mut c = vec![0.0; N];
     let mut c_max: f64 = 0.0;
-    for i in start..N {
+    for i in start..n_top {
         let d = spl[i] - spp[i];
         f[i] = if d >= 1.5 { d } else { 0.0 };
         c[i] = tone_correction_factor_db(EPNL_BANDS_HZ[i], f[i]);
@@ -370,7 +404,19 @@ pub fn epnl(spectra: &[Vec<f64>], start: usize) -> Option<Epnl> {
         pnl.push(perceived_noise_level_pndb(s));
         c.push(tone_correction(s, start)?.c_max);
     }
-    let pnlt: Vec<f64> = pnl.iter().zip(&c).map(|(p, c)| p + c).collect();
+    epnl_of_records(&pnl, &c)
+}
+
+/// EPNL of 0.5 s records from their perceived noise levels `pnl_pndb` and tone corrections
+/// `c_db` (`C_max` per record): `PNLT = PNL + C`, PNLTM with the band-sharing adjustment,
+/// the duration correction over the 10 dB-down period of the unadjusted records (App. 2
+/// §4.4-4.6). `None` for mismatched lengths or no finite record.
+pub fn epnl_of_records(pnl_pndb: &[f64], c_db: &[f64]) -> Option<Epnl> {
+    if pnl_pndb.len() != c_db.len() {
+        return None;
+    }
+    let c = c_db;
+    let pnlt: Vec<f64> = pnl_pndb.iter().zip(c).map(|(p, c)| p + c).collect();
     let (km, &peak) = pnlt
         .iter()
         .enumerate()
@@ -383,8 +429,11 @@ pub fn epnl(spectra: &[Vec<f64>], start: usize) -> Option<Epnl> {
         0.0
     };
     let pnltm = peak + band_sharing;
-    // The duration sum uses the unadjusted PNLT records and the adjusted PNLTM (§4.5.1).
-    let d = duration_correction_db(&pnlt, pnltm);
+    // The 10 dB-down period and the duration sum come from the unadjusted records and
+    // their unadjusted peak; the band-sharing adjustment is then added through PNLTM.
+    // (With D taken against the adjusted PNLTM, `PNLTM + D` would cancel the adjustment
+    // and the higher threshold could shorten the period: the adjustment would lower EPNL.)
+    let d = duration_correction_db(&pnlt, peak);
     Some(Epnl {
         epnl_db: pnltm + d,
         pnltm_db: pnltm,

@@ -7,8 +7,8 @@
 
 use crate::util;
 use hemiprint::footprint::epnl::{
-    EPNL_BANDS_HZ, NOY_TABLE, duration_correction_db, epnl, noy, perceived_noise_level_pndb,
-    tone_correction, tone_correction_factor_db,
+    EPNL_BANDS_HZ, NOY_TABLE, duration_correction_db, epnl, epnl_of_records, noy,
+    perceived_noise_level_pndb, tone_correction, tone_correction_factor_db,
 };
 
 fn value(s: &str) -> Option<f64> {
@@ -177,4 +177,59 @@ fn bands_below_0_db_are_not_tones() {
     assert_eq!(a.c, b.c);
     assert_eq!(a.c, c.c);
     assert_eq!(a.c_max, b.c_max);
+}
+
+/// A band missing at either edge of a smooth spectrum (10 kHz or 50 Hz below background
+/// far from the track) is no tone: the procedure runs over the bands with data.
+#[test]
+fn a_missing_edge_band_is_no_tone() {
+    let flat = [70.0; 24];
+    assert_eq!(tone_correction(&flat, 0).unwrap().c_max, 0.0);
+    let mut top = flat;
+    top[23] = f64::NAN;
+    assert_eq!(tone_correction(&top, 0).unwrap().c_max, 0.0);
+    let mut bottom = flat;
+    bottom[0] = f64::NAN;
+    assert_eq!(tone_correction(&bottom, 0).unwrap().c_max, 0.0);
+    // A real tone is still found with an edge band missing.
+    let mut tone = top;
+    tone[12] = 80.0;
+    assert!(tone_correction(&tone, 0).unwrap().c_max > 1.0);
+}
+
+/// The band-sharing adjustment raises EPNL by its own amount (App. 2 §4.4.2): the 10 dB-down
+/// period and the duration sum are those of the unadjusted records.
+#[test]
+fn band_sharing_adds_to_epnl() {
+    // 21 records: a PNL peak of 100 PNdB at record 10 over 95 PNdB, no tone at the peak,
+    // 3 dB tones on the four records around it: PNLT 98, 98, 100, 98, 98.
+    let pnl: Vec<f64> = (0..21)
+        .map(|k| if k == 10 { 100.0 } else { 95.0 })
+        .collect();
+    let c: Vec<f64> = (0..21)
+        .map(|k| {
+            if (8..=12).contains(&k) && k != 10 {
+                3.0
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let e = epnl_of_records(&pnl, &c).unwrap();
+    // Band sharing: the mean C of the five records (2.4 dB) replaces C(k_M) = 0.
+    assert!((e.band_sharing_db - 2.4).abs() < 1e-12);
+    assert!((e.pnltm_db - 102.4).abs() < 1e-12);
+    // Unadjusted: every record is within 10 dB of 100, so D sums all 21.
+    let sum: f64 = pnl
+        .iter()
+        .zip(&c)
+        .map(|(p, c)| 10f64.powf((p + c) / 10.0))
+        .sum();
+    let unadjusted = 10.0 * (0.05 * sum).log10();
+    assert!(
+        (e.epnl_db - (unadjusted + 2.4)).abs() < 1e-9,
+        "EPNL {} against {}",
+        e.epnl_db,
+        unadjusted + 2.4
+    );
 }
