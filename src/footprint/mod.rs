@@ -31,6 +31,7 @@
 pub mod carpet;
 pub mod emission;
 pub mod epnl;
+mod kernel;
 pub mod metrics;
 pub mod outputs;
 pub mod predictor;

@@ -23,8 +23,9 @@
 //! 1. **Per instant (observer-independent):** trim → keys `(α_TPP, C_T, μ)`; locate the key
 //!    once in the key index (up to four hemispheres and their weights `w_k`, outside-hull
 //!    flag and projection distance); the ground → body rotation of the state's attitude.
-//! 2. **Per instant × receiver:** the path terms [`Propagator::terms`] (the same function
-//!    ingest back-propagated with); the directivity `(θ3, φ3)` of the ray's launch direction
+//! 2. **Per instant × receiver:** the path terms of the path kernel (`kernel.rs`: the
+//!    exact `Propagator::terms` that ingest back-propagated with, or its tabulated form
+//!    when every effect has one); the directivity `(θ3, φ3)` of the ray's launch direction
 //!    in the state's attitude; for each hemisphere `k` with `w_k > 0` the direction's
 //!    weights `v_{k,s}` on its samples (outside flag and distance); then the blend (below),
 //!    the Doppler re-mapping and the level terms. Reception time `t_r = τ + T`.
@@ -41,8 +42,8 @@
 //! `ln D_s` with the same nested weights (without the per-band renormalisation), giving
 //! `D̄`, and the blended spectrum is re-mapped once by `D/D̄`. At a sample's own path
 //! (weight 1 on that sample) `D̄ = D_s` and the result is exactly
-//! [`Propagator::forward_from_sample`]; elsewhere the two differ by the non-commutation of
-//! a dB blend with a band re-mapping of ratio `D_a/D_b` between neighbouring samples, a
+//! [`crate::propagation::Propagator::forward_from_sample`]; elsewhere the two differ by the
+//! non-commutation of a dB blend with a band re-mapping of ratio `D_a/D_b` between neighbouring samples, a
 //! second-order term (THEORY.md section 8 §2).
 //!
 //! Determinism: the receiver loop is a rayon `par_iter().map().collect()`, each receiver
@@ -56,7 +57,7 @@ pub use super::emission::ConditionPooling;
 use super::emission::{
     PreparedHemisphere, condition_index, emission_conditions, prepare_condition,
 };
-use super::tabulated::FastTerms;
+use super::kernel::{ChosenKernel, PathKernel, PathSample, choose_path_kernel};
 use crate::acoustics::bands::BandGrid;
 use crate::acoustics::doppler::{RemapGrid, RemapScratch, remap_energies_into};
 use crate::acoustics::levels::energy_from_db_exp as energy;
@@ -65,14 +66,13 @@ use crate::acoustics::weighting::band_a_weighting_db;
 use crate::database::Database;
 use crate::domain::Microphone;
 use crate::domain::atmosphere::{Atmosphere, Wind};
-use crate::effects::{EffectList, KeyedInstant, PropagationSetup};
+use crate::effects::{EffectList, KeyedInstant};
 use crate::flight::state::FlightState;
 use crate::flight::trim::trim;
 use crate::geometry::frames::directivity_of_body_vector;
 use crate::interpolation::blend::LevelBlend;
 use crate::interpolation::directivity_index::DirectionWeights;
 use crate::interpolation::key_index::{KeyIndex, KeyWeights};
-use crate::propagation::{PathGeometry, Propagator};
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -111,22 +111,6 @@ pub struct PredictOptions {
     /// incidence) instead of evaluating it per path (THEORY.md section 8 §4: the footprint
     /// job's default; validation keeps the exact form).
     pub tabulated_ground: bool,
-}
-
-/// The path kernel: how the path terms are computed, exactly through the effects or from
-/// their tabulated straight-ray forms (the choice the carpet makes by the same rule,
-/// [`crate::effects::EffectList::tabulated_terms`]).
-enum PathKernel {
-    /// [`Propagator::terms`] per path: any effect list.
-    Exact(Propagator),
-    /// [`FastTerms`] for the seed effects, with the mean absorption per (instant, class).
-    Fast {
-        terms: FastTerms,
-        /// Receiver classes (σ, h_r, ground z).
-        classes: Vec<(f64, f64, f64)>,
-        /// `alpha[(instant * classes + class) * bands + band]`, dB/m.
-        alpha: Vec<f64>,
-    },
 }
 
 /// The observer-independent part of one emission instant.
@@ -479,94 +463,54 @@ impl Predictor {
                 ground_to_body: s.attitude.ground_to_body(),
             })
             .collect();
-        let paths = self.path_kernel(&prepared, atmosphere, wind, receivers, options)?;
-        let out = receivers
-            .par_iter()
-            .enumerate()
-            .map(|(i, r)| {
-                let p = self.predict_receiver(&prepared, &paths, r, options);
-                reduce(i, p)
-            })
-            .collect();
+        let positions: Vec<Vector3<f64>> = prepared.iter().map(|p| p.position_m).collect();
+        let kernel = choose_path_kernel(
+            &self.effects,
+            &self.bands,
+            &positions,
+            atmosphere,
+            wind,
+            receivers,
+            options.tabulated_ground,
+        )?;
+        let out = match &kernel {
+            ChosenKernel::Exact(paths) => {
+                self.predict_receivers(&prepared, paths, receivers, options, &reduce)
+            }
+            ChosenKernel::Tabulated(paths) => {
+                self.predict_receivers(&prepared, paths, receivers, options, &reduce)
+            }
+        };
         *instants = keys;
         Ok(out)
     }
 
-    /// The path terms of a prediction: [`FastTerms`] when the effect list allows it, the
-    /// general [`Propagator`] otherwise.
-    fn path_kernel(
+    /// Every receiver's histories through `reduce`, in receiver order (a rayon
+    /// `par_iter().map().collect()`: bit-identical for any thread count).
+    fn predict_receivers<K: PathKernel, T, F>(
         &self,
         instants: &[PreparedInstant],
-        atmosphere: &Atmosphere,
-        wind: &Wind,
+        paths: &K,
         receivers: &[Receiver],
         options: &PredictOptions,
-    ) -> Result<PathKernel, FootprintError> {
-        let mut classes: Vec<(f64, f64, f64)> = Vec::new();
-        for r in receivers {
-            let c = (
-                r.flow_resistivity_kpa_s_m2,
-                r.height_m,
-                r.position_m[2] - r.height_m,
-            );
-            if !classes.contains(&c) && classes.len() < MAX_RECEIVER_CLASSES {
-                classes.push(c);
-            }
-        }
-        let mut ground_classes: Vec<(f64, f64)> = Vec::new();
-        for r in receivers {
-            let g = (r.flow_resistivity_kpa_s_m2, r.height_m);
-            if !ground_classes.contains(&g) {
-                ground_classes.push(g);
-            }
-        }
-        let range = options
-            .tabulated_ground
-            .then(|| table_range(instants, receivers));
-        match FastTerms::new(
-            &self.effects,
-            &self.bands,
-            atmosphere,
-            &ground_classes,
-            range,
-        ) {
-            Some(terms) => {
-                let n = self.bands.len();
-                let mut alpha = vec![0.0; instants.len() * classes.len() * n];
-                for (k, inst) in instants.iter().enumerate() {
-                    for (c, class) in classes.iter().enumerate() {
-                        let at = (k * classes.len() + c) * n;
-                        terms.mean_absorption_db_per_m(
-                            class.1,
-                            inst.position_m.z - class.2,
-                            &mut alpha[at..at + n],
-                        );
-                    }
-                }
-                Ok(PathKernel::Fast {
-                    terms,
-                    classes,
-                    alpha,
-                })
-            }
-            None => {
-                let grounds: Vec<f64> = ground_classes.iter().map(|g| g.0).collect();
-                let setup = PropagationSetup {
-                    bands: &self.bands,
-                    atmosphere,
-                    wind,
-                    flow_resistivities_kpa_s_m2: &grounds,
-                };
-                Ok(PathKernel::Exact(self.effects.propagator(&setup)?))
-            }
-        }
+        reduce: &F,
+    ) -> Vec<T>
+    where
+        T: Send,
+        F: Fn(usize, ReceiverPrediction) -> T + Sync + Send,
+    {
+        receivers
+            .par_iter()
+            .enumerate()
+            .map(|(i, r)| reduce(i, self.predict_receiver(instants, paths, r, options)))
+            .collect()
     }
 
     /// One receiver's histories (sequential; the same code for any thread).
-    fn predict_receiver(
+    fn predict_receiver<K: PathKernel>(
         &self,
         instants: &[PreparedInstant],
-        paths: &PathKernel,
+        paths: &K,
         receiver: &Receiver,
         options: &PredictOptions,
     ) -> ReceiverPrediction {
@@ -591,71 +535,20 @@ impl Predictor {
         let mut level_db = vec![0.0; n];
         let mut received = vec![0.0; n];
         let mut remap = RemapScratch::default();
-        let observer = Vector3::from(receiver.position_m);
-        let class = match paths {
-            PathKernel::Fast { classes, .. } => classes.iter().position(|c| {
-                c.0 == receiver.flow_resistivity_kpa_s_m2
-                    && c.1 == receiver.height_m
-                    && c.2 == receiver.position_m[2] - receiver.height_m
-            }),
-            PathKernel::Exact(_) => None,
-        };
+        let class = paths.receiver_class(receiver);
         for (k, inst) in instants.iter().enumerate() {
-            let (travel_time_s, launch, doppler_factor) = match paths {
-                PathKernel::Exact(propagator) => {
-                    let path = PathGeometry::new(
-                        inst.position_m,
-                        inst.velocity_m_s,
-                        observer,
-                        receiver.height_m,
-                        receiver.flow_resistivity_kpa_s_m2,
-                    );
-                    let terms = propagator.terms(&path);
-                    level_db.copy_from_slice(&terms.level_db);
-                    (
-                        terms.ray.travel_time_s,
-                        Vector3::from(terms.ray.launch_direction),
-                        terms.doppler_factor,
-                    )
-                }
-                PathKernel::Fast {
-                    terms,
-                    classes,
-                    alpha,
-                } => {
-                    let ground_class =
-                        terms.class_of(receiver.flow_resistivity_kpa_s_m2, receiver.height_m);
-                    let own_alpha;
-                    let alpha_k: &[f64] = match class {
-                        Some(c) => &alpha[(k * classes.len() + c) * n..][..n],
-                        None => {
-                            let mut a = vec![0.0; n];
-                            let ground_z = receiver.position_m[2] - receiver.height_m;
-                            terms.mean_absorption_db_per_m(
-                                receiver.height_m,
-                                inst.position_m.z - ground_z,
-                                &mut a,
-                            );
-                            own_alpha = a;
-                            &own_alpha
-                        }
-                    };
-                    let p = terms.path(
-                        [inst.position_m.x, inst.position_m.y, inst.position_m.z],
-                        [
-                            inst.velocity_m_s.x,
-                            inst.velocity_m_s.y,
-                            inst.velocity_m_s.z,
-                        ],
-                        receiver.position_m,
-                        receiver.height_m,
-                        ground_class,
-                        alpha_k,
-                        &mut level_db,
-                    );
-                    (p.travel_time_s, Vector3::from(p.launch), p.doppler_factor)
-                }
-            };
+            let PathSample {
+                travel_time_s,
+                launch,
+                doppler_factor,
+            } = paths.path(
+                k,
+                &inst.position_m,
+                &inst.velocity_m_s,
+                receiver,
+                class,
+                &mut level_db,
+            );
             let d = directivity_of_body_vector(&(inst.ground_to_body * launch));
             let (ln_d, outside, distance) =
                 self.blend(&inst.key.weights, d.plane_point(), &mut scratch);
@@ -895,45 +788,6 @@ impl PredictorParts {
             .collect();
         Predictor::assemble(db, (key_index, keys), hemispheres, members, self.pooling)
     }
-}
-
-/// Receiver classes (ground, height, ground elevation) with precomputed absorption; a
-/// receiver beyond them computes its own.
-const MAX_RECEIVER_CLASSES: usize = 64;
-
-/// Image-path lengths and incidence cosines the paths of a prediction can take (bounds
-/// from the receivers' bounding box), for the ground table.
-fn table_range(instants: &[PreparedInstant], receivers: &[Receiver]) -> ((f64, f64), f64) {
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    let (mut g0, mut g1, mut h0, mut h1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for r in receivers {
-        x0 = x0.min(r.position_m[0]);
-        x1 = x1.max(r.position_m[0]);
-        y0 = y0.min(r.position_m[1]);
-        y1 = y1.max(r.position_m[1]);
-        let g = r.position_m[2] - r.height_m;
-        g0 = g0.min(g);
-        g1 = g1.max(g);
-        h0 = h0.min(r.height_m);
-        h1 = h1.max(r.height_m);
-    }
-    super::tabulated::image_path_range(
-        instants.iter().map(|inst| inst.position_m),
-        (x0, x1),
-        (y0, y1),
-        (g0, g1),
-        (h0, h1),
-    )
 }
 
 /// Checks the inputs of a prediction (mass, states, receivers); crate-internal.
