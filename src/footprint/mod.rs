@@ -34,6 +34,7 @@ pub mod epnl;
 mod kernel;
 pub mod metrics;
 pub mod outputs;
+mod parts;
 pub mod predictor;
 pub mod tabulated;
 

@@ -58,6 +58,7 @@ use super::emission::{
     PreparedHemisphere, condition_index, emission_conditions, prepare_condition,
 };
 use super::kernel::{ChosenKernel, PathKernel, PathSample, choose_path_kernel};
+pub use super::parts::PredictorParts;
 use crate::acoustics::bands::BandGrid;
 use crate::acoustics::doppler::{RemapGrid, RemapScratch, remap_energies_into};
 use crate::acoustics::levels::energy_from_db_exp as energy;
@@ -228,7 +229,7 @@ impl Predictor {
 
     /// The predictor from its built indices; the effect list is rebuilt from the
     /// database's (last, as [`Predictor::new`] always did, so the first error is the same).
-    fn assemble(
+    pub(super) fn assemble(
         db: &Database,
         (key_index, keys): (KeyIndex, Vec<[f64; 3]>),
         hemispheres: Vec<Arc<PreparedHemisphere>>,
@@ -642,151 +643,6 @@ impl Predictor {
         s.across.finish_into(&mut s.blended);
         let ln_d = if ln_w > 0.0 { ln_d_sum / ln_w } else { 0.0 };
         (ln_d, outside, distance)
-    }
-}
-
-/// The emission conditions of one database prepared once, from which the predictor of
-/// that database without some of its flights is built without re-triangulating the
-/// directions (leave-one-out: one fold per held-out flyover).
-///
-/// [`PredictorParts::without_flights`] returns, bit for bit, the predictor that
-/// [`Predictor::new`] builds on the database with those flights' hemispheres removed: the
-/// hemispheres left are grouped afresh with the same pooling (the cells are fixed in
-/// physical key units, so only a join of bit-identical keys through a removed hemisphere
-/// can differ), the conditions taken in the order of their first hemisphere, a condition
-/// whose members are exactly those of a whole-database condition reuses its prepared
-/// directivity index, any other is rebuilt from its samples with the mean key of its
-/// members, and the key index is built over the keys left (its normalisation depends on
-/// them). What a fold then costs is the key index and the conditions it shared with the
-/// held-out flights (none when pooling within flyovers, unless a key is bit-identical).
-///
-/// ```
-/// # use hemiprint::footprint::predictor::{Predictor, PredictorParts};
-/// # fn fold(db: hemiprint::database::Database) -> Result<(), hemiprint::footprint::FootprintError> {
-/// let parts = PredictorParts::new(db);
-/// let without_first = parts.without_flights(&[0])?;
-/// # Ok(()) }
-/// ```
-#[derive(Debug)]
-pub struct PredictorParts {
-    database: Database,
-    pooling: ConditionPooling,
-    /// `Err` when the pooling is invalid (every fold then reports it).
-    conditions: Result<Vec<PartCondition>, String>,
-}
-
-/// One emission condition of the whole database.
-#[derive(Debug)]
-struct PartCondition {
-    /// Indices into the whole database's hemispheres.
-    members: Vec<usize>,
-    /// `None` when preparing it failed: a fold holding it rebuilds it, so that the fold
-    /// reports the error `Predictor::new` would.
-    prepared: Option<Arc<PreparedHemisphere>>,
-}
-
-impl PredictorParts {
-    /// Prepares every emission condition of `database` (directivity indices, levels;
-    /// parallel over conditions, deterministic). Never fails: a condition that cannot be
-    /// prepared makes the predictors of the folds holding it fail instead.
-    pub fn new(database: Database) -> PredictorParts {
-        PredictorParts::with_pooling(database, ConditionPooling::default())
-    }
-
-    /// As [`PredictorParts::new`] with the emission conditions formed by `pooling`: the
-    /// folds are then [`Predictor::with_pooling`] on the fold's database (an invalid
-    /// pooling makes every fold fail with its error).
-    pub fn with_pooling(database: Database, pooling: ConditionPooling) -> PredictorParts {
-        let conditions = pooling.check().map_err(|e| e.to_string()).map(|()| {
-            emission_conditions(
-                database.hemispheres.iter().map(|h| (h.keys, h.flight)),
-                &pooling,
-            )
-            .into_par_iter()
-            .map(|members| {
-                let prepared = prepare_condition(&database, &members, members[0])
-                    .ok()
-                    .map(Arc::new);
-                PartCondition { members, prepared }
-            })
-            .collect()
-        });
-        PredictorParts {
-            database,
-            pooling,
-            conditions,
-        }
-    }
-
-    /// The whole database.
-    pub fn database(&self) -> &Database {
-        &self.database
-    }
-
-    /// The predictor of the database without the hemispheres of `flights` (indices into
-    /// `database().flights`), identical to [`Predictor::new`] on that database; its
-    /// [`Predictor::condition_hemispheres`] index the hemispheres left, in order.
-    pub fn without_flights(&self, flights: &[u32]) -> Result<Predictor, FootprintError> {
-        let db = &self.database;
-        let conditions = self
-            .conditions
-            .as_ref()
-            .map_err(|e| FootprintError::Input(e.clone()))?;
-        // Index of each hemisphere left in the reduced database (None: removed).
-        let mut left = 0usize;
-        let reduced: Vec<Option<usize>> = db
-            .hemispheres
-            .iter()
-            .map(|h| {
-                (!flights.contains(&h.flight)).then(|| {
-                    left += 1;
-                    left - 1
-                })
-            })
-            .collect();
-        if left == 0 {
-            return Err(FootprintError::EmptyDatabase);
-        }
-        // The conditions of the hemispheres left, grouped afresh (a join of bit-identical
-        // keys may have gone with the held-out flights), as whole-database indices; a
-        // condition whose members are all left reuses its prepared directivity.
-        let whole_of: Vec<usize> = (0..db.hemispheres.len())
-            .filter(|&h| reduced[h].is_some())
-            .collect();
-        let present: Vec<Vec<usize>> = emission_conditions(
-            whole_of
-                .iter()
-                .map(|&h| (db.hemispheres[h].keys, db.hemispheres[h].flight)),
-            &self.pooling,
-        )
-        .into_iter()
-        .map(|m| m.into_iter().map(|i| whole_of[i]).collect())
-        .collect();
-        let by_first: std::collections::HashMap<usize, usize> = conditions
-            .iter()
-            .enumerate()
-            .map(|(c, cond)| (cond.members[0], c))
-            .collect();
-        let (key_index, keys) = condition_index(db, &present)?;
-        let hemispheres = present
-            .iter()
-            .map(|members| {
-                let whole = by_first.get(&members[0]).map(|&c| &conditions[c]);
-                match whole {
-                    Some(PartCondition {
-                        members: m,
-                        prepared: Some(p),
-                    }) if m == members => Ok(Arc::clone(p)),
-                    _ => prepare_condition(db, members, reduced[members[0]].unwrap_or(0))
-                        .map(Arc::new),
-                }
-            })
-            .collect::<Result<Vec<_>, FootprintError>>()?;
-        let members = present
-            .into_iter()
-            .map(|m| m.into_iter().filter_map(|h| reduced[h]).collect())
-            .collect();
-        Predictor::assemble(db, (key_index, keys), hemispheres, members, self.pooling)
     }
 }
 
