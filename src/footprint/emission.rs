@@ -18,6 +18,9 @@ pub(crate) struct PreparedHemisphere {
     pub(crate) levels_db: Vec<f64>,
     /// `ln D_s` per sample.
     pub(crate) ln_doppler: Vec<f64>,
+    /// The database flight of the condition's first member (whole-database index): the
+    /// direction fill takes its directions from other flights' conditions.
+    pub(crate) flight: u32,
 }
 
 /// Cell sizes, in physical key units, of the grid that pools database hemispheres into
@@ -251,5 +254,111 @@ pub(crate) fn prepare_condition(
         index,
         levels_db,
         ln_doppler,
+        flight: db.hemispheres[members[0]].flight,
     })
+}
+
+/// The rule that fills a condition's directions outside its own coverage from the
+/// conditions nearest to it in key space (THEORY.md section 8 §2, "Directions across
+/// hemispheres").
+///
+/// A hemisphere is measured only in the directions its microphones saw; a direction
+/// beyond that coverage (late in a recording, θ3 towards the horizon) would otherwise be
+/// projected onto the coverage edge, although other flights of nearby keys, flown at
+/// other heights or lateral offsets, did measure it. For condition `c` and plane direction
+/// `p` at distance `d_c(p)` (degrees) outside its coverage, with fades
+/// `b = clamp(1 − d/δ, 0, 1)` (1 inside a coverage):
+///
+/// - the neighbours' coverage at `p`, `C = max_j b_j`, and their blend `N(p)` with weights
+///   `g_j b_j / Σ g_k b_k` (`g_j` the key-distance weights below);
+/// - the condition's value `E(p) = b_c E_c + (1 − b_c) [C N(p) + (1 − C) E_c]`, blended by
+///   the one rule of [`crate::interpolation::blend`] (weights `ω_c = b_c + (1 − b_c)(1 − C)`
+///   on the own, possibly projected, value and `ω_j = (1 − b_c) C g_j b_j / Σ g_k b_k` on
+///   each neighbour's; they sum to 1); `ln D_s` with the same weights; the remaining
+///   extrapolation distance `Σ ω d`.
+///
+/// Every weight is continuous in `p` (where `N` changes its members their weight is 0, and
+/// where `C` falls to 0 the neighbours' total weight does), inside the own coverage the
+/// value is `c`'s own, a direction covered by a neighbour takes it over one fade width, and
+/// a direction no neighbour covers keeps `c`'s projection.
+///
+/// The fill neighbours of `c` are the [`FILL_NEIGHBOURS`] conditions of other flights
+/// nearest to `c` in the key index's normalised space, with inverse-square weights
+/// `g_j ∝ 1/(r_j² + r₀²)` summing to 1. A direction whose extrapolated share
+/// `e = Σ ω (1 − b)` exceeds [`DirectionFill::EXTRAPOLATED_SHARE`] is flagged as outside
+/// the coverage (without neighbours: more than half a fade width outside its own).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct DirectionFill;
+
+impl DirectionFill {
+    /// Fade width `δ` of a coverage edge in the directivity plane, degrees: a direction
+    /// this far outside a hemisphere's coverage no longer takes the hemisphere's own
+    /// projection when a neighbour covers it (about the spacing of an array's microphones
+    /// seen from a flyover at 100-150 m).
+    pub(crate) const FADE_DEG: f64 = 10.0;
+    /// Extrapolated share `e = Σ ω (1 − b)` of a direction's value (each contribution
+    /// counted by how far it lies into its fade, 0 inside a coverage, 1 a fade width out)
+    /// above which the direction counts as extrapolated in the coverage flags: more than
+    /// half. `e` is continuous in the direction, so the tabulated carpet's nearest-node
+    /// flag agrees with the per-path one except within a grid cell of where `e` = ½.
+    pub(crate) const EXTRAPOLATED_SHARE: f64 = 0.5;
+    /// Distance `r₀` (normalised key units) that keeps the weight of a neighbour at the
+    /// same key finite.
+    pub(crate) const R0: f64 = 0.02;
+
+    /// Fade `b = clamp(1 − d/δ, 0, 1)` of a direction `d` degrees outside a coverage.
+    pub(crate) fn fade(distance_deg: f64) -> f64 {
+        (1.0 - distance_deg / Self::FADE_DEG).clamp(0.0, 1.0)
+    }
+}
+
+/// How many other-flight conditions a condition's directions are filled from.
+pub(crate) const FILL_NEIGHBOURS: usize = 8;
+
+/// The fill neighbours of every condition (see [`DirectionFill`]): for condition `c`, up
+/// to [`FILL_NEIGHBOURS`] `(condition, g)` of other flights, nearest first in `normalised`
+/// key distance (ties by index), `g` summing to 1.
+pub(crate) fn fill_neighbours(normalised: &[[f64; 3]], flights: &[u32]) -> Vec<Vec<(u32, f64)>> {
+    use rstar::RTree;
+    use rstar::primitives::GeomWithData;
+    let tree: RTree<GeomWithData<[f64; 3], usize>> = RTree::bulk_load(
+        normalised
+            .iter()
+            .enumerate()
+            .map(|(i, &k)| GeomWithData::new(k, i))
+            .collect(),
+    );
+    normalised
+        .iter()
+        .enumerate()
+        .map(|(c, &key)| {
+            let mut near: Vec<(f64, usize)> = Vec::with_capacity(FILL_NEIGHBOURS + 1);
+            // Nearest first; collect one distance shell past the K-th so that ties at the
+            // K-th distance are broken by index, not by the tree's order.
+            for n in tree.nearest_neighbor_iter_with_distance_2(key) {
+                let (j, d2) = (n.0.data, n.1);
+                let full = match FILL_NEIGHBOURS.checked_sub(1) {
+                    Some(last) => near.get(last).is_some_and(|kth| d2 > kth.0),
+                    None => true,
+                };
+                if full {
+                    break;
+                }
+                if flights[j] != flights[c] {
+                    near.push((d2, j));
+                    near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                }
+            }
+            near.truncate(FILL_NEIGHBOURS);
+            let w: Vec<f64> = near
+                .iter()
+                .map(|&(d2, _)| 1.0 / (d2 + DirectionFill::R0 * DirectionFill::R0))
+                .collect();
+            let total: f64 = w.iter().sum();
+            near.iter()
+                .zip(&w)
+                .map(|(&(_, j), &wj)| (j as u32, wj / total))
+                .collect()
+        })
+        .collect()
 }

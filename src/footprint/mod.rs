@@ -31,6 +31,8 @@
 pub mod carpet;
 pub mod emission;
 pub mod epnl;
+#[cfg(test)]
+mod fill_tests;
 mod kernel;
 pub mod metrics;
 pub mod outputs;

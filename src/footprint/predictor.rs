@@ -27,8 +27,10 @@
 //!    exact `Propagator::terms` that ingest back-propagated with, or its tabulated form
 //!    when every effect has one); the directivity `(θ3, φ3)` of the ray's launch direction
 //!    in the state's attitude; for each hemisphere `k` with `w_k > 0` the direction's
-//!    weights `v_{k,s}` on its samples (outside flag and distance); then the blend (below),
-//!    the Doppler re-mapping and the level terms. Reception time `t_r = τ + T`.
+//!    weights `v_{k,s}` on its samples, a direction outside the condition's coverage taken
+//!    from the conditions of other flights nearest in key space that cover it
+//!    ([`super::emission`]'s direction fill, THEORY.md section 8 §2); then the blend
+//!    (below), the Doppler re-mapping and the level terms. Reception time `t_r = τ + T`.
 //!
 //! **Blend (documented rule, [`crate::interpolation::blend`]):** per band, within each
 //! hemisphere first (weights `v_{k,s}` renormalised over the samples that have data for
@@ -55,7 +57,8 @@
 use super::FootprintError;
 pub use super::emission::ConditionPooling;
 use super::emission::{
-    PreparedHemisphere, condition_index, emission_conditions, prepare_condition,
+    DirectionFill, FILL_NEIGHBOURS, PreparedHemisphere, condition_index, emission_conditions,
+    fill_neighbours, prepare_condition,
 };
 use super::kernel::{ChosenKernel, PathKernel, PathSample, choose_path_kernel};
 pub use super::parts::PredictorParts;
@@ -178,6 +181,8 @@ pub struct Predictor {
     keys: Vec<[f64; 3]>,
     /// The pooling the conditions were formed with.
     pooling: ConditionPooling,
+    /// Each condition's direction-fill neighbours `(condition, g)` ([`DirectionFill`]).
+    fill: Vec<Vec<(u32, f64)>>,
     effects: EffectList,
     helicopter: crate::domain::helicopter::Helicopter,
 }
@@ -195,6 +200,12 @@ struct PreparedInstant {
 pub(crate) struct Scratch {
     direction: DirectionWeights,
     hemi_db: Vec<f64>,
+    /// A fill neighbour's own value, and the blend of the fill.
+    neighbour_db: Vec<f64>,
+    fill: LevelBlend<f64>,
+    /// The fill neighbours' located direction weights and fades.
+    neighbours: Vec<DirectionWeights>,
+    fades: Vec<f64>,
     within: LevelBlend<f64>,
     across: LevelBlend<f64>,
     blended: Vec<f64>,
@@ -242,7 +253,14 @@ impl Predictor {
         } else {
             EffectList::parse(&names.join(","))?
         };
+        let normalised: Vec<[f64; 3]> = keys
+            .iter()
+            .map(|&k| key_index.normalisation().normalised_key(k))
+            .collect();
+        let flights: Vec<u32> = hemispheres.iter().map(|h| h.flight).collect();
+        let fill = fill_neighbours(&normalised, &flights);
         Ok(Predictor {
+            fill,
             a_weighting_db: band_a_weighting_db(&db.bands)
                 .iter()
                 .map(|&a| energy_from_db(a))
@@ -266,6 +284,10 @@ impl Predictor {
         Scratch {
             direction: DirectionWeights::default(),
             hemi_db: vec![0.0; n],
+            neighbour_db: vec![0.0; n],
+            fill: LevelBlend::new(n),
+            neighbours: vec![DirectionWeights::default(); FILL_NEIGHBOURS],
+            fades: vec![0.0; FILL_NEIGHBOURS],
             within: LevelBlend::new(n),
             across: LevelBlend::new(n),
             blended: vec![0.0; n],
@@ -274,16 +296,18 @@ impl Predictor {
 
     /// The nested dB blend of the emission in plane direction `p` for key weights
     /// `key_weights` (the hot loop's own rule, module documentation): the blended band
-    /// levels (NaN = no data), `ln D̄`, the outside flag and the largest projection distance
-    /// (deg). Crate-internal, for the tabulated carpet kernel.
+    /// levels (NaN = no data), `ln D̄`, the largest extrapolated share `e` of a
+    /// contributing condition ([`DirectionFill`]; the direction counts as outside the
+    /// coverage when `e >` [`DirectionFill::EXTRAPOLATED_SHARE`]) and the largest remaining
+    /// extrapolation distance (deg). Crate-internal, for the tabulated carpet kernel.
     pub(crate) fn blend_direction<'s>(
         &self,
         key_weights: &[(usize, f64)],
         p: [f64; 2],
         scratch: &'s mut Scratch,
-    ) -> (&'s [f64], f64, bool, f64) {
-        let (ln_d, outside, distance) = self.blend(key_weights, p, scratch);
-        (&scratch.blended, ln_d, outside, distance)
+    ) -> (&'s [f64], f64, f64, f64) {
+        let (ln_d, extrapolated, distance) = self.blend(key_weights, p, scratch);
+        (&scratch.blended, ln_d, extrapolated, distance)
     }
 
     /// The padded band grid of the Doppler re-mapping (crate-internal).
@@ -529,6 +553,10 @@ impl Predictor {
         let mut scratch = Scratch {
             direction: DirectionWeights::default(),
             hemi_db: vec![0.0; n],
+            neighbour_db: vec![0.0; n],
+            fill: LevelBlend::new(n),
+            neighbours: vec![DirectionWeights::default(); FILL_NEIGHBOURS],
+            fades: vec![0.0; FILL_NEIGHBOURS],
             within: LevelBlend::new(n),
             across: LevelBlend::new(n),
             blended: vec![0.0; n],
@@ -551,8 +579,9 @@ impl Predictor {
                 &mut level_db,
             );
             let d = directivity_of_body_vector(&(inst.ground_to_body * launch));
-            let (ln_d, outside, distance) =
+            let (ln_d, extrapolated, distance) =
                 self.blend(&inst.key.weights, d.plane_point(), &mut scratch);
+            let outside = extrapolated > DirectionFill::EXTRAPOLATED_SHARE;
             let ratio = doppler_factor / ln_d.exp();
             // Band energies of the Doppler-re-mapped emission (NaN = no data), then the
             // level terms as energy factors.
@@ -601,48 +630,126 @@ impl Predictor {
     }
 
     /// Nested dB blend of the emission in plane direction `p` over the key's hemispheres
-    /// into `scratch.blended`; returns the blended `ln D̄`, whether the direction fell outside
-    /// any contributing hemisphere, and the largest projection distance (degrees).
-    fn blend(
-        &self,
-        key_weights: &[(usize, f64)],
-        p: [f64; 2],
-        s: &mut Scratch,
-    ) -> (f64, bool, f64) {
-        let n = self.bands.len();
+    /// into `scratch.blended`, each hemisphere's directions filled across conditions
+    /// ([`DirectionFill`]); returns the blended `ln D̄`, the largest extrapolated share `e`
+    /// of a contributing condition, and the largest remaining extrapolation distance
+    /// (degrees).
+    fn blend(&self, key_weights: &[(usize, f64)], p: [f64; 2], s: &mut Scratch) -> (f64, f64, f64) {
         s.across.clear();
         let mut ln_d_sum = 0.0;
         let mut ln_w = 0.0;
-        let mut outside = false;
         let mut distance: f64 = 0.0;
+        let mut extrapolated: f64 = 0.0;
         for &(h, wk) in key_weights {
             if wk <= 0.0 {
                 continue;
             }
-            let hemi = &self.hemispheres[h];
-            hemi.index.locate_into(p, &mut s.direction);
-            outside |= s.direction.outside;
-            distance = distance.max(s.direction.distance_deg);
-            // Within the hemisphere, then across hemispheres: the one blend rule
-            // (interpolation::blend), each band's weights renormalised over data.
-            s.within.clear();
-            let mut ln_d_h = 0.0;
-            let mut w_h = 0.0;
-            for &(i, w) in &s.direction.weights {
-                s.within.add(w, &hemi.levels_db[i * n..(i + 1) * n]);
-                ln_d_h += w * hemi.ln_doppler[i];
-                w_h += w;
-            }
-            s.within.finish_into(&mut s.hemi_db);
+            let (ln_d_h, w_h, d_h, e_h) = self.filled_condition(h, p, s);
+            distance = distance.max(d_h);
+            extrapolated = extrapolated.max(e_h);
             if w_h > 0.0 {
                 ln_d_sum += wk * ln_d_h / w_h;
                 ln_w += wk;
             }
+            // Across hemispheres: the one blend rule (interpolation::blend), each band's
+            // weights renormalised over data.
             s.across.add(wk, &s.hemi_db);
         }
         s.across.finish_into(&mut s.blended);
         let ln_d = if ln_w > 0.0 { ln_d_sum / ln_w } else { 0.0 };
-        (ln_d, outside, distance)
+        (ln_d, extrapolated, distance)
+    }
+
+    /// Condition `h`'s emission at plane direction `p`, its directions filled across
+    /// conditions ([`DirectionFill`]), into `s.hemi_db`: `(Σ ω ln D, Σ ω` over the weights
+    /// that carry `ln D`, remaining extrapolation distance `Σ ω d` in degrees, extrapolated
+    /// share `e = Σ ω (1 − b)`).
+    fn filled_condition(&self, h: usize, p: [f64; 2], s: &mut Scratch) -> (f64, f64, f64, f64) {
+        self.hemispheres[h].index.locate_into(p, &mut s.direction);
+        let d_h = if s.direction.outside {
+            s.direction.distance_deg
+        } else {
+            0.0
+        };
+        let e_h = 1.0 - DirectionFill::fade(d_h);
+        let (ln_d_h, w_h) = self.own_condition(h, &s.direction, &mut s.within, &mut s.hemi_db);
+        if d_h <= 0.0 || self.fill[h].is_empty() {
+            return (ln_d_h, w_h, d_h, e_h);
+        }
+        // The neighbours' fades at p: their coverage C = max b_j, and Σ g_j b_j.
+        let fill = &self.fill[h];
+        let (mut coverage, mut g_sum) = (0.0f64, 0.0);
+        for (k, &(j, g)) in fill.iter().enumerate() {
+            let located = &mut s.neighbours[k];
+            self.hemispheres[j as usize].index.locate_into(p, located);
+            let b = if located.outside {
+                DirectionFill::fade(located.distance_deg)
+            } else {
+                1.0
+            };
+            s.fades[k] = b;
+            coverage = coverage.max(b);
+            g_sum += g * b;
+        }
+        if coverage <= 0.0 {
+            return (ln_d_h, w_h, d_h, e_h);
+        }
+        let b_h = DirectionFill::fade(d_h);
+        let own = b_h + (1.0 - b_h) * (1.0 - coverage);
+        s.fill.clear();
+        s.fill.add(own, &s.hemi_db);
+        let (mut ln_sum, mut ln_weight) = (0.0, 0.0);
+        if w_h > 0.0 {
+            ln_sum += own * ln_d_h / w_h;
+            ln_weight += own;
+        }
+        let mut d_sum = own * d_h;
+        let mut extrapolated = own * (1.0 - b_h);
+        for (k, &(j, g)) in fill.iter().enumerate() {
+            let b = s.fades[k];
+            if b <= 0.0 {
+                continue;
+            }
+            let w = (1.0 - b_h) * coverage * g * b / g_sum;
+            let located = &s.neighbours[k];
+            let (ln_d_j, w_j) =
+                self.own_condition(j as usize, located, &mut s.within, &mut s.neighbour_db);
+            s.fill.add(w, &s.neighbour_db);
+            if w_j > 0.0 {
+                ln_sum += w * ln_d_j / w_j;
+                ln_weight += w;
+            }
+            if located.outside {
+                d_sum += w * located.distance_deg;
+                extrapolated += w * (1.0 - b);
+            }
+        }
+        s.fill.finish_into(&mut s.hemi_db);
+        (ln_sum, ln_weight, d_sum, extrapolated)
+    }
+
+    /// Condition `h`'s own blend over its samples with the located direction weights
+    /// `direction` (the one blend rule, each band renormalised over the samples with data)
+    /// into `out`: `(Σ v ln D_s, Σ v)`.
+    fn own_condition(
+        &self,
+        h: usize,
+        direction: &DirectionWeights,
+        within: &mut LevelBlend<f64>,
+        out: &mut [f64],
+    ) -> (f64, f64) {
+        let n = self.bands.len();
+        let hemi = &self.hemispheres[h];
+        within.clear();
+        let mut ln_d = 0.0;
+        let mut w_sum = 0.0;
+        for &(i, w) in &direction.weights {
+            within.add(w, &hemi.levels_db[i * n..(i + 1) * n]);
+            ln_d += w * hemi.ln_doppler[i];
+            w_sum += w;
+        }
+        within.finish_into(out);
+        (ln_d, w_sum)
     }
 }
 

@@ -17,8 +17,9 @@
 //!   straight ray, in energy units. Tabulated on a regular grid of spacing
 //!   [`DEFAULT_GRID_STEP_DEG`] over the bounding box of the directions under which the
 //!   instant sees the receivers, bilinear between nodes. Each node also carries the
-//!   coverage flag (outside a contributing hemisphere) and its projection distance; a path
-//!   takes those of its nearest node.
+//!   extrapolated share `e` of its value and the remaining extrapolation distance (the
+//!   predictor's direction fill across conditions); a path is flagged outside the coverage
+//!   when its bilinear `e` exceeds ½ and takes the distance of its nearest node.
 //! - `T_{i,c,b}(r)`: spherical spreading `r⁻²`, the absorption `10^{−ᾱ_b r/10}` with the
 //!   mean coefficients of the instant's source height and the class's receiver height,
 //!   and the ground effect of the class (the ground table of [`super::tabulated`]) at the

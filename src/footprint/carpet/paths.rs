@@ -2,6 +2,7 @@
 //! grid cell) and its band energies.
 
 use super::*;
+use crate::footprint::emission::DirectionFill;
 
 /// `acos x` in rad by Abramowitz & Stegun (1964) Eq. 4.4.46: `√(1 − x) Σ a_k x^k`
 /// (degree 7, |error| ≤ 2e-8 rad on `0 ≤ x ≤ 1`), `π − acos(−x)` below 0; `x` clamped to
@@ -140,7 +141,15 @@ pub(super) fn path_energies(
         fu * fv,
     ];
     let nearest = rec[usize::from(fu >= 0.5) + 2 * usize::from(fv >= 0.5)];
-    let coverage = nearest[nb];
+    // The extrapolated share, bilinear over the nodes (it is continuous in the
+    // direction); the distance of the nearest node.
+    let e: f32 = w
+        .iter()
+        .zip(&rec)
+        .map(|(wk, x)| wk * extrapolated_share(x[nb + 1]))
+        .sum();
+    let outside = f64::from(e) > DirectionFill::EXTRAPOLATED_SHARE;
+    let coverage = coverage_word(outside, f64::from(nearest[nb]));
     let no_data = Slot {
         travel_s,
         la_energy: f32::NAN,

@@ -13,10 +13,10 @@ pub(super) struct EmissionGrid {
     pub(super) nv: usize,
     /// Node records of `padded + 2` values, node `iv * nu + iu`: the received-frame band
     /// energies before the path terms (0 where a band has no data, and in the padding up
-    /// to [`padded_bands`]), then the coverage word (the largest projection distance in
-    /// deg, negated minus one when the direction lies outside a contributing hemisphere's
-    /// coverage: `−(d + 1)`), then 1 when some band has data, 0 otherwise. One record per
-    /// node keeps a path's look-ups in few cache lines.
+    /// to [`padded_bands`]), then the largest remaining extrapolation distance in deg,
+    /// then the data word ([`data_word`]: whether some band has data, and `e`, the largest
+    /// extrapolated share of a contributing condition, [`DirectionFill`]). One record per node keeps a
+    /// path's look-ups in few cache lines.
     pub(super) records: Vec<f32>,
     /// Record length, `padded + 2`.
     pub(super) stride: usize,
@@ -32,7 +32,23 @@ pub(super) fn padded_bands(bands: usize) -> usize {
     bands.div_ceil(LANES) * LANES
 }
 
-/// The coverage word of a node record.
+/// The data word of a node record: `1 + e` when some band has data (> 0), `−e` otherwise
+/// (≤ 0), with `e ∈ [0, 1]` the extrapolated share.
+pub(super) fn data_word(any: bool, extrapolated: f32) -> f32 {
+    if any {
+        1.0 + extrapolated
+    } else {
+        -extrapolated
+    }
+}
+
+/// The extrapolated share `e` of a data word ([`data_word`]).
+#[inline]
+pub(super) fn extrapolated_share(word: f32) -> f32 {
+    if word > 0.0 { word - 1.0 } else { -word }
+}
+
+/// The coverage word of a path's slot.
 pub(super) fn coverage_word(outside: bool, distance_deg: f64) -> f32 {
     if outside {
         -(distance_deg as f32) - 1.0
@@ -85,7 +101,8 @@ pub(super) struct ConditionGrid {
     pub(super) levels_db: Vec<f32>,
     /// Blended `ln D_s` of the node.
     pub(super) ln_doppler: Vec<f32>,
-    pub(super) outside: Vec<bool>,
+    /// Extrapolated share `e` of the node's value ([`DirectionFill`]).
+    pub(super) extrapolated: Vec<f32>,
     pub(super) distance_deg: Vec<f32>,
 }
 
@@ -102,7 +119,7 @@ impl ConditionGrid {
             lattice,
             levels_db: vec![f32::NAN; nodes * n],
             ln_doppler: vec![0.0; nodes],
-            outside: vec![false; nodes],
+            extrapolated: vec![0.0; nodes],
             distance_deg: vec![0.0; nodes],
         };
         let mut scratch = predictor.blend_scratch();
@@ -117,13 +134,13 @@ impl ConditionGrid {
                 if (p[0] * p[0] + p[1] * p[1]).sqrt() > 180.0 + GRID_MARGIN_CELLS * step_deg {
                     continue;
                 }
-                let (levels, ln_d, outside, dist) =
+                let (levels, ln_d, extrapolated, dist) =
                     predictor.blend_direction(&weights, p, &mut scratch);
                 for (o, &l) in g.levels_db[node * n..(node + 1) * n].iter_mut().zip(levels) {
                     *o = l as f32;
                 }
                 g.ln_doppler[node] = ln_d as f32;
-                g.outside[node] = outside;
+                g.extrapolated[node] = extrapolated as f32;
                 g.distance_deg[node] = dist as f32;
             }
         }
@@ -637,10 +654,10 @@ pub(super) fn instant_tables(
                 continue;
             }
             let (mut ln_d_sum, mut ln_w) = (0.0, 0.0);
-            let (mut outside, mut dist) = (false, 0.0f64);
+            let (mut extrapolated, mut dist) = (0.0f32, 0.0f64);
             for &(cg, wk) in &contributing {
                 let at = cg.node(i, j);
-                outside |= cg.outside[at];
+                extrapolated = extrapolated.max(cg.extrapolated[at]);
                 dist = dist.max(cg.distance_deg[at] as f64);
                 ln_d_sum += wk * cg.ln_doppler[at] as f64;
                 ln_w += wk;
@@ -701,8 +718,8 @@ pub(super) fn instant_tables(
                     }
                 }
             }
-            meta[0] = coverage_word(outside, dist);
-            meta[1] = if any { 1.0 } else { 0.0 };
+            meta[0] = dist as f32;
+            meta[1] = data_word(any, extrapolated);
         }
     }
     InstantTables {
