@@ -11,7 +11,7 @@
 //! - the estimate is linear, `ŷ'_i = Σ_j w_j y_j`, `w = e_1ᵀ (XᵀX)⁻¹ Xᵀ`, and a polynomial
 //!   of degree ≤ `p` is differentiated exactly;
 //! - **noise gain**: for white noise of standard deviation `σ`, `sd(ŷ') = σ G`,
-//!   `G = sqrt([(XᵀX)⁻¹]_11) = sqrt(Σ w_j²)` ([`slope_weights`]). On a uniform grid of step
+//!   `G = sqrt([(XᵀX)⁻¹]_11) = sqrt(Σ w_j²)` ([`local_fit`]). On a uniform grid of step
 //!   `Δt` with `M` samples each side and `p = 2`, `G = 1/(Δt sqrt(Σ k²))`,
 //!   `Σ k² = M(M+1)(2M+1)/3` (`M = 10`, `Δt = 0.1 s`: 0.36 per s; `M = 2`: 3.16 per s,
 //!   against 7.1 per s for a central difference);
@@ -238,15 +238,6 @@ pub fn noise_sigma(t: &[f64], y: &[f64]) -> f64 {
     sigma.max(floor)
 }
 
-/// The slope weights `w` of the local polynomial of `degree` fitted at `t0` to samples at
-/// `t` (`ŷ'(t0) = Σ w_j y_j`) and the noise gain `G = sqrt([(XᵀX)⁻¹]_11)` (module
-/// documentation). Fewer samples than `degree + 1`, or degenerate times, give the chord
-/// weights of the window's end samples (zero weights for a single sample).
-pub fn slope_weights(t: &[f64], t0: f64, degree: usize) -> (Vec<f64>, f64) {
-    let fit = local_fit(t, t0, degree.clamp(1, 4));
-    (fit.weights, fit.noise_gain)
-}
-
 /// A local fit's slope weights and noise gain.
 struct LocalFit {
     weights: Vec<f64>,
@@ -434,7 +425,10 @@ mod tests {
     #[test]
     fn uniform_quadratic_noise_gain_is_the_closed_form() {
         let t: Vec<f64> = (0..21).map(|i| 0.1 * i as f64).collect();
-        let (w, g) = slope_weights(&t, 1.0, 2);
+        let LocalFit {
+            weights: w,
+            noise_gain: g,
+        } = local_fit(&t, 1.0, 2);
         let sum_k2 = 10.0 * 11.0 * 21.0 / 3.0;
         let closed = 1.0 / (0.1 * f64::sqrt(sum_k2));
         assert!((g - closed).abs() < 1e-9 * closed, "{g} vs {closed}");

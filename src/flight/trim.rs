@@ -169,12 +169,6 @@ pub fn thrust_coefficient(
     thrust_n / (density_kg_m3 * disk_area_m2 * tip_speed_m_s * tip_speed_m_s)
 }
 
-/// Advance ratio `μ = |V_a| cos α_TPP / (Ω R)`: the edgewise (in-plane) airspeed over the
-/// tip speed (Leishman 2006, Ch. 2).
-pub fn advance_ratio(airspeed_m_s: f64, alpha_tpp_deg: f64, tip_speed_m_s: f64) -> f64 {
-    airspeed_m_s * alpha_tpp_deg.to_radians().cos() / tip_speed_m_s
-}
-
 /// Free-stream inflow ratio `λ_∞ = n · V_a / (Ω R)` (downward through the disk positive;
 /// `μ tan α` in Leishman's sign, Ch. 2).
 pub fn freestream_inflow_ratio(
@@ -183,11 +177,6 @@ pub fn freestream_inflow_ratio(
     tip_speed_m_s: f64,
 ) -> f64 {
     tpp_normal.dot(air_velocity_m_s) / tip_speed_m_s
-}
-
-/// Load factor `n = |a + g e_z| / g` (the seed's comfort variable, in g).
-pub fn load_factor(acceleration_m_s2: &Vector3<f64>) -> f64 {
-    specific_force_m_s2(acceleration_m_s2).norm() / STANDARD_GRAVITY_M_S2
 }
 
 /// Flight-path angle of a velocity, `atan2(V_z, |V_horizontal|)` in degrees; 0 for a zero
