@@ -6,7 +6,7 @@ use hemiprint::acoustics::absorption::band_absorption_db_per_m;
 use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::acoustics::faddeeva::faddeeva;
 use hemiprint::acoustics::ground::{GroundBandModel, GroundGeometry, ground_effect_band_db};
-use hemiprint::domain::atmosphere::Atmosphere;
+use hemiprint::domain::Atmosphere;
 use num_complex::Complex64;
 use std::hint::black_box;
 

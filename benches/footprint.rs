@@ -16,12 +16,11 @@
 //! iteration as CPU time, which the process's user time is not: rayon's idle workers spin).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use hemiprint::campaign::reader::read_campaign;
-use hemiprint::database::ingest::{IngestOptions, ingest};
+use hemiprint::campaign::read_campaign;
+use hemiprint::database::{IngestOptions, ingest};
 use hemiprint::effects::{EffectList, KeyContext};
-use hemiprint::flight::procedure::Procedure;
-use hemiprint::footprint::carpet::{CarpetOptions, predict_carpet};
-use hemiprint::footprint::predictor::{Predictor, Receiver};
+use hemiprint::flight::Procedure;
+use hemiprint::footprint::{CarpetOptions, Predictor, Receiver, predict_carpet};
 use std::path::{Path, PathBuf};
 
 fn procedure(nx: usize) -> Procedure {

@@ -9,8 +9,7 @@ mod common;
 
 use common::synthetic_campaign;
 use criterion::{Criterion, criterion_group, criterion_main};
-use hemiprint::database::file::{read_database, write_database};
-use hemiprint::database::ingest::{IngestOptions, ingest};
+use hemiprint::database::{IngestOptions, ingest, read_database, write_database};
 use hemiprint::effects::EffectList;
 use std::time::Duration;
 

@@ -9,9 +9,9 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use hemiprint::interpolation::delaunay3::Tetrahedralization;
-use hemiprint::interpolation::directivity_index::{DirectionWeights, DirectivityIndex};
-use hemiprint::interpolation::key_index::{KeyIndex, KeyWeights};
+use hemiprint::interpolation::{
+    DirectionWeights, DirectivityIndex, KeyIndex, KeyWeights, Tetrahedralization,
+};
 
 struct Rng(u64);
 

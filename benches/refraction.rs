@@ -11,7 +11,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::{Atmosphere, Wind};
 use hemiprint::effects::wind_refraction::{AZIMUTH_NODES, node_along_wind};
 use hemiprint::effects::{EffectList, PropagationSetup};
 use hemiprint::propagation::{PathGeometry, Propagator};

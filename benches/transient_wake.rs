@@ -5,10 +5,9 @@
 //! "transient-wake".
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
-use hemiprint::domain::helicopter::Helicopter;
+use hemiprint::domain::{Atmosphere, Helicopter, Wind};
 use hemiprint::effects::{EffectList, KeyContext};
-use hemiprint::flight::trajectory::{ControlPoint, Trajectory, TrimContext};
+use hemiprint::flight::{ControlPoint, Trajectory, TrimContext};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {

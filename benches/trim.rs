@@ -1,10 +1,8 @@
 //! Criterion benchmark of the trim: 1 M flight states per iteration (target: < 1 s).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
-use hemiprint::domain::helicopter::Helicopter;
-use hemiprint::flight::state::FlightState;
-use hemiprint::flight::trim::trim;
+use hemiprint::domain::{Atmosphere, Helicopter, Wind};
+use hemiprint::flight::{FlightState, trim};
 use nalgebra::Vector3;
 use std::hint::black_box;
 

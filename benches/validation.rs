@@ -22,16 +22,14 @@
 //!    flyover splits the fold's CPU time into key index (`without_flights`) and prediction
 //!    (`predict_keyed`).
 
-use hemiprint::campaign::reader::read_campaign;
-use hemiprint::database::ingest::{IngestOptions, assemble, ingest_flights};
+use hemiprint::campaign::read_campaign;
+use hemiprint::database::{IngestOptions, assemble, ingest_flights};
 use hemiprint::effects::{EffectList, KeyContext};
-use hemiprint::flight::trajectory::Trajectory;
-use hemiprint::footprint::predictor::{PredictOptions, PredictorParts, Receiver};
-use hemiprint::validation::attribution::AttributionOptions;
-use hemiprint::validation::core::FootprintCore;
-use hemiprint::validation::loo::{LooOptions, run_loo_on_parts};
-use hemiprint::validation::residuals::Grain;
-use hemiprint::validation::summary::summarise;
+use hemiprint::flight::Trajectory;
+use hemiprint::footprint::{PredictOptions, PredictorParts, Receiver};
+use hemiprint::validation::{
+    AttributionOptions, FootprintCore, Grain, LooOptions, run_loo_on_parts, summarise,
+};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -184,7 +182,7 @@ fn main() {
         &campaign.name,
         Grain::La,
         &AttributionOptions::default(),
-        &hemiprint::validation::diagnosis::DiagnosisOptions::default(),
+        &hemiprint::validation::DiagnosisOptions::default(),
         None,
     )
     .expect("summary");
@@ -193,8 +191,7 @@ fn main() {
     let t = Instant::now();
     let report_dir = out.path().join("phases");
     std::fs::create_dir_all(&report_dir).expect("report folder");
-    hemiprint::report::validation::write_validation_report(&report_dir, &summary, &loo, None)
-        .expect("report");
+    hemiprint::report::write_validation_report(&report_dir, &summary, &loo, None).expect("report");
     let reported = t.elapsed();
     cpu.push(cpu_seconds().0);
     let total = read + ingested + folds + summarised + reported;

@@ -14,6 +14,7 @@
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+#![warn(unnameable_types)]
 
 pub mod acoustics;
 pub mod app;
@@ -32,16 +33,11 @@ pub mod report;
 pub mod source;
 pub mod validation;
 
-pub use app::footprint::run_footprint;
-pub use app::validate::validate;
+pub use app::{run_footprint, validate};
 pub use campaign::{Campaign, CampaignError, read_campaign, write_campaign};
-pub use database::Database;
-pub use database::file::{read_database, write_database};
-pub use database::ingest::{IngestOptions, ingest};
+pub use database::{Database, IngestOptions, ingest, read_database, write_database};
 pub use domain::{Atmosphere, Ground, Helicopter, Microphone, TrackSample, Wind};
 pub use effects::{Effect, EffectList, PathTabulation};
-pub use flight::procedure::Procedure;
-pub use flight::trajectory::Trajectory;
-pub use footprint::carpet::{CarpetOptions, predict_carpet};
-pub use footprint::predictor::{Predictor, Receiver};
-pub use validation::loo::{LooOptions, run_loo};
+pub use flight::{Procedure, Trajectory};
+pub use footprint::{CarpetOptions, Predictor, Receiver, predict_carpet};
+pub use validation::{LooOptions, run_loo};

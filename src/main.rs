@@ -44,7 +44,7 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
         /// The database.
-        #[arg(long, default_value = hemiprint::app::footprint::DEFAULT_DATABASE)]
+        #[arg(long, default_value = hemiprint::app::DEFAULT_DATABASE)]
         db: PathBuf,
         /// No progress bar.
         #[arg(long)]
@@ -90,11 +90,11 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             json,
             allow_unflyable,
         } => {
-            let options = hemiprint::app::fly::FlyOptions {
+            let options = hemiprint::app::FlyOptions {
                 json,
                 allow_unflyable,
             };
-            match hemiprint::app::fly::fly(&procedure, &out, options) {
+            match hemiprint::app::fly(&procedure, &out, options) {
                 Ok(outcome) => {
                     print!("{}", outcome.summary);
                     for f in &outcome.files {
@@ -102,7 +102,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     }
                     Ok(ExitCode::SUCCESS)
                 }
-                Err(e @ hemiprint::app::fly::FlyError::Unflyable { .. }) => {
+                Err(e @ hemiprint::app::FlyError::Unflyable { .. }) => {
                     eprintln!("error: {e}");
                     eprintln!("nothing written; use --allow-unflyable to compute anyway");
                     Ok(ExitCode::from(EXIT_UNFLYABLE))
@@ -117,12 +117,12 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             quiet,
             exact,
         } => {
-            let options = hemiprint::app::footprint::FootprintOptions {
+            let options = hemiprint::app::FootprintOptions {
                 database: db,
                 quiet,
                 exact,
             };
-            let outcome = hemiprint::app::footprint::run_footprint(&procedure, &out, &options)?;
+            let outcome = hemiprint::app::run_footprint(&procedure, &out, &options)?;
             let s = &outcome.summary;
             println!(
                 "{}: {} emission instants, {} receivers; max SEL {:.1} dB(A), max LAmax {:.1} dB(A)",

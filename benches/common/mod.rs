@@ -5,9 +5,7 @@
 
 use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::campaign::{Campaign, Flight, Levels};
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
-use hemiprint::domain::helicopter::Helicopter;
-use hemiprint::domain::{Ground, Microphone, TrackSample};
+use hemiprint::domain::{Atmosphere, Ground, Helicopter, Microphone, TrackSample, Wind};
 
 pub const MICROPHONES: usize = 40;
 pub const FRAMES: usize = 240;

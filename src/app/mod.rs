@@ -2,8 +2,17 @@
 //! `propagate`, `validate`). Each job reads its inputs, calls the physics modules (which
 //! return numbers), and is the only caller of [`crate::report`] and of the output writers.
 
-pub mod fly;
-pub mod footprint;
-pub mod inspect;
-pub mod propagate;
-pub mod validate;
+mod fly;
+mod footprint;
+mod inspect;
+mod propagate;
+mod validate;
+
+pub use fly::{EmissionRow, FlightHistory, FlyError, FlyOptions, FlyOutcome, fly};
+pub use footprint::{
+    CoverageSummary, DEFAULT_DATABASE, FootprintJobError, FootprintOptions, FootprintOutcome,
+    FootprintSummary, run_footprint,
+};
+pub use inspect::{InspectPlotError, write_plots};
+pub use propagate::{BandRow, PropagationInput, PropagationReport, calculate};
+pub use validate::{ValidateOptions, ValidateOutcome, validate};

@@ -5,10 +5,10 @@
 //! ([`CampaignError`]); [`write_campaign`] writes one deterministically and atomically.
 //! The per-file parsers (`parse_*`) are public for ingest and the fuzz target.
 
-pub mod error;
-pub mod model;
-pub mod reader;
-pub mod writer;
+pub(crate) mod error;
+pub(crate) mod model;
+pub(crate) mod reader;
+mod writer;
 
 pub use error::{CampaignError, CampaignWarning, Location, Place};
 pub use model::{Campaign, Flight, Levels};

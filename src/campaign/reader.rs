@@ -9,10 +9,8 @@
 //! ```
 //! use hemiprint::campaign::{read_campaign, write_campaign, Campaign};
 //! # use hemiprint::campaign::{Flight, Levels};
-//! # use hemiprint::domain::{Ground, Microphone, TrackSample};
+//! # use hemiprint::domain::{Atmosphere, Ground, Helicopter, Microphone, TrackSample, Wind};
 //! # use hemiprint::acoustics::bands::BandGrid;
-//! # use hemiprint::domain::atmosphere::{Atmosphere, Wind};
-//! # use hemiprint::domain::helicopter::Helicopter;
 //! # let bands = BandGrid::from_nominal_hz(&[50.0, 63.0]).unwrap();
 //! # let mut levels = Levels::new(2);
 //! # levels.push(1.5, 0, &[60.25, f32::NAN]);

@@ -3,10 +3,8 @@
 
 use anyhow::Context;
 use clap::Args;
-use hemiprint::campaign::reader::read_campaign;
-use hemiprint::database::file::{read_database, write_database};
-use hemiprint::database::ingest::{IngestOptions, ingest};
-use hemiprint::database::inspect::summarise;
+use hemiprint::campaign::read_campaign;
+use hemiprint::database::{IngestOptions, ingest, read_database, summarise, write_database};
 use hemiprint::effects::EffectList;
 use std::path::PathBuf;
 
@@ -102,7 +100,7 @@ pub fn run_inspect(args: &InspectArgs) -> anyhow::Result<()> {
     let db = read_database(&args.database)?;
     let summary = summarise(&db);
     if let Some(dir) = &args.plots {
-        let files = hemiprint::app::inspect::write_plots(&db, dir, args.hemisphere)?;
+        let files = hemiprint::app::write_plots(&db, dir, args.hemisphere)?;
         for f in files {
             eprintln!("wrote {}", f.display());
         }

@@ -1,12 +1,11 @@
 //! `hemiprint propagate`: argument parsing and printing around
-//! [`hemiprint::app::propagate`].
+//! [`hemiprint::app::calculate`].
 
 use anyhow::{Context, bail};
 use clap::Args;
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::app::propagate::{PropagationInput, calculate};
-use hemiprint::domain::Ground;
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+use hemiprint::app::{PropagationInput, calculate};
+use hemiprint::domain::{Atmosphere, Ground, Wind};
 use hemiprint::effects::EffectList;
 use nalgebra::Vector3;
 use std::path::PathBuf;

@@ -3,13 +3,11 @@
 
 use anyhow::Context;
 use clap::Args;
-use hemiprint::app::validate::{ValidateOptions, validate};
-use hemiprint::campaign::reader::read_campaign;
-use hemiprint::database::ingest::IngestOptions;
-use hemiprint::footprint::predictor::ConditionPooling;
-use hemiprint::validation::loo::LooOptions;
-use hemiprint::validation::residuals::Grain;
-use hemiprint::validation::summary::SCHEMA;
+use hemiprint::app::{ValidateOptions, validate};
+use hemiprint::campaign::read_campaign;
+use hemiprint::database::IngestOptions;
+use hemiprint::footprint::ConditionPooling;
+use hemiprint::validation::{Grain, LooOptions, SCHEMA};
 use std::path::PathBuf;
 
 /// Arguments of `hemiprint validate`.

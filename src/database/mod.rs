@@ -1,11 +1,23 @@
 //! The emission database: hemispheres of band spectra on the 1 m sphere around the rotor
 //! hub, in the helicopter frame, keyed by (alpha_TPP, C_T, mu) (DESIGN.md).
 //!
-//! [`file`] writes and reads the `.hemi` file (bincode with a checked header).
+//! [`write_database`] and [`read_database`] write and read the `.hemi` file (bincode with a
+//! checked header); [`ingest`] builds a database from a campaign; [`summarise`] describes one.
 
+// `file` is public only while the doc test of `footprint/carpet` names
+// `database::file::read_database`; users take the re-exports below.
 pub mod file;
-pub mod ingest;
-pub mod inspect;
+pub(crate) mod ingest;
+mod inspect;
+
+pub use file::{
+    DatabaseFileError, FORMAT_VERSION, MAGIC, decode, encode, read_database, write_database,
+};
+pub use ingest::{
+    FlightHemispheres, IngestError, IngestOptions, UncoveredRow, assemble,
+    campaign_flow_resistivities, ingest, ingest_flights,
+};
+pub use inspect::{DatabaseSummary, FlightCount, KeyRange, summarise};
 
 use crate::acoustics::bands::BandGrid;
 use crate::domain::Microphone;

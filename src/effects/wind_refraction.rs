@@ -6,7 +6,7 @@
 //! `spherical-spreading`), launch direction at the source (for theta3/phi3 at ingest and
 //! in footprints) and the grazing angle at the ground all come from the eigenray between
 //! source and microphone in the effective sound-speed profile
-//! `c_eff(z) = c(T(z)) + u(z) cos ψ` ([`crate::propagation::rays`]). Where no eigenray
+//! `c_eff(z) = c(T(z)) + u(z) cos ψ` ([`crate::propagation::Eigenray`]). Where no eigenray
 //! exists (upward refraction: upwind, or a temperature lapse) the microphone is in an
 //! acoustic shadow: the ray is continued from the limiting ray, flagged with
 //! `ray.shadow = true`, and a per-band shadow attenuation ([`shadow_attenuation_db`]) is
@@ -23,7 +23,7 @@
 //!
 //! ```
 //! use hemiprint::acoustics::bands::BandGrid;
-//! use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+//! use hemiprint::domain::{Atmosphere, Wind};
 //! use hemiprint::effects::{EffectList, PropagationSetup};
 //! use hemiprint::propagation::{PathGeometry, Propagator};
 //! use nalgebra::Vector3;

@@ -15,7 +15,7 @@
 //! (Piegl & Tiller, *The NURBS Book*, 2nd ed., Springer 1997, Algorithm A2.2 / Eq. 3.8).
 //!
 //! ```
-//! use hemiprint::flight::bezier::BSpline;
+//! use hemiprint::flight::BSpline;
 //! let s = BSpline::clamped_uniform(vec![vec![0.0], vec![1.0], vec![2.0], vec![3.0]]).unwrap();
 //! // Control points on a line at equal spacing give a curve linear in the parameter.
 //! let (u0, u1) = s.domain();

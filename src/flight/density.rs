@@ -12,8 +12,8 @@
 //! Humidity is neglected (moist air is lighter by < 1 % at 30 °C, 100 %).
 //!
 //! ```
-//! use hemiprint::domain::atmosphere::Atmosphere;
-//! use hemiprint::flight::density::air_density_at_height_kg_m3;
+//! use hemiprint::domain::Atmosphere;
+//! use hemiprint::flight::air_density_at_height_kg_m3;
 //! let isa = Atmosphere { temperature_lapse_k_per_m: -0.0065, ..Atmosphere::default() };
 //! // ISO 2533:1975 Table: 1.1117 kg/m³ at 1000 m.
 //! assert!((air_density_at_height_kg_m3(&isa, 1000.0) - 1.1117).abs() < 2e-4);

@@ -13,8 +13,8 @@
 //! - **Load factor** outside 0.7 g .. 1.3 g (comfort): `|a + g e_z| / g`.
 //!
 //! ```
-//! use hemiprint::flight::flyability::vrs_plane_speeds_m_s;
-//! use hemiprint::geometry::frames::Attitude;
+//! use hemiprint::flight::vrs_plane_speeds_m_s;
+//! use hemiprint::geometry::Attitude;
 //! use nalgebra::Vector3;
 //! // Level attitude heading north, sinking at 5 m/s while drifting north at 3 m/s.
 //! let (horizontal, descent) = vrs_plane_speeds_m_s(&Attitude::default(), &Vector3::new(0.0, 3.0, -5.0));

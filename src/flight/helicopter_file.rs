@@ -3,7 +3,7 @@
 //! helicopter's extra properties.
 //!
 //! ```
-//! use hemiprint::domain::helicopter::Helicopter;
+//! use hemiprint::domain::Helicopter;
 //! let text = r#"
 //! name = "EC135-like"
 //! rotor_radius_m = 5.1

@@ -41,7 +41,7 @@
 //! cannot diverge and never returns NaN for finite input.
 //!
 //! ```
-//! use hemiprint::flight::inflow::inflow;
+//! use hemiprint::flight::inflow;
 //! // Hover: λ = λ_h = sqrt(C_T / 2).
 //! let s = inflow(0.006, 0.0, 0.0);
 //! assert!((s.inflow_ratio - (0.003f64).sqrt()).abs() < 1e-12);

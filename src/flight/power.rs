@@ -19,7 +19,7 @@
 //! the main rotor alone (the seed tool uses the engine torque of both rotors).
 //!
 //! ```
-//! use hemiprint::flight::power::profile_power_w;
+//! use hemiprint::flight::profile_power_w;
 //! // σ C_d0 / 8 · ρ A V_tip³ in hover.
 //! let p0 = profile_power_w(1.225, 81.713, 210.936, 0.0719, 0.008, 0.0);
 //! assert!((p0 - 0.0719 * 0.008 / 8.0 * 1.225 * 81.713 * 210.936f64.powi(3)).abs() < 1e-6);

@@ -37,7 +37,7 @@
 //! Gasser-Sroka-Jennen-Steinmetz pseudo-residuals ([`noise_sigma`]).
 //!
 //! ```
-//! use hemiprint::flight::smoothing::{adaptive_derivatives, smoothed_derivatives, AdaptiveWindow};
+//! use hemiprint::flight::{adaptive_derivatives, smoothed_derivatives, AdaptiveWindow};
 //! let t: Vec<f64> = (0..50).map(|i| 0.1 * i as f64).collect();
 //! let y: Vec<f64> = t.iter().map(|&t| 3.0 * t * t - t).collect();
 //! let d = smoothed_derivatives(&t, &y, 0.5);

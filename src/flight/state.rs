@@ -6,7 +6,7 @@
 //! helicopter frame H (H1 nose, H2 starboard, H3 down).
 //!
 //! ```
-//! use hemiprint::flight::state::FlightState;
+//! use hemiprint::flight::FlightState;
 //! use nalgebra::Vector3;
 //! let s = FlightState::steady(Vector3::new(0.0, 0.0, 150.0), Vector3::new(40.0, 0.0, 0.0));
 //! assert_eq!(s.acceleration_m_s2, Vector3::zeros());

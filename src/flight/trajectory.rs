@@ -36,9 +36,8 @@
 //! linearly between samples. The measured attitude is kept.
 //!
 //! ```
-//! use hemiprint::domain::atmosphere::{Atmosphere, Wind};
-//! use hemiprint::domain::helicopter::Helicopter;
-//! use hemiprint::flight::trajectory::{ControlPoint, TrimContext, Trajectory};
+//! use hemiprint::domain::{Atmosphere, Helicopter, Wind};
+//! use hemiprint::flight::{ControlPoint, TrimContext, Trajectory};
 //! let cp = |x: f64, z: f64, v: f64| ControlPoint { x_m: x, y_m: 0.0, z_m: z, v_m_s: v };
 //! let ctx = TrimContext::new(Helicopter::ec135_like(), 2550.0, Atmosphere::default(), None);
 //! let path = Trajectory::from_control_points(&[cp(0.0, 100.0, 40.0), cp(2000.0, 100.0, 40.0)], &ctx).unwrap();
@@ -380,7 +379,7 @@ impl Trajectory {
     }
 
     /// A trajectory from a measured track, with accelerations and Euler-angle rates from
-    /// `differentiator` ([`crate::flight::smoothing`]).
+    /// `differentiator` ([`crate::flight::Differentiator`]).
     pub fn from_track_with_differentiator(
         samples: &[TrackSample],
         differentiator: &Differentiator,

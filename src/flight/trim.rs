@@ -26,10 +26,8 @@
 //! - zero ground speed: ground flight-path angle 0; pure vertical motion gives ±90°.
 //!
 //! ```
-//! use hemiprint::domain::atmosphere::Atmosphere;
-//! use hemiprint::domain::helicopter::Helicopter;
-//! use hemiprint::flight::state::FlightState;
-//! use hemiprint::flight::trim::trim;
+//! use hemiprint::domain::{Atmosphere, Helicopter};
+//! use hemiprint::flight::{FlightState, trim};
 //! use nalgebra::Vector3;
 //! let h = Helicopter::ec135_like();
 //! let level = FlightState::steady(Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.0, 60.0, 0.0));

@@ -28,13 +28,25 @@
 //! References: DLR seed paper (noise emission spheres, interpolation and propagation); ICAO
 //! Annex 16 Vol. I (2017), Appendix 2; THEORY.md section 8.
 
+// `epnl` (ICAO Annex 16 Appendix 2) is a namespace of its own, like a standard in
+// `acoustics`. `carpet`, `metrics`, `outputs`, `predictor` and `tabulated` are public only
+// while doc tests and doc links in their own files name these paths; users take the
+// re-exports below.
 pub mod carpet;
-pub mod emission;
+mod emission;
 pub mod epnl;
 pub mod metrics;
 pub mod outputs;
 pub mod predictor;
 pub mod tabulated;
+
+pub use carpet::{CarpetOptions, CarpetPrediction, DEFAULT_GRID_STEP_DEG, Kernel, predict_carpet};
+pub use metrics::{ReceiverMetrics, receiver_metrics};
+pub use outputs::{GridGeometry, esri_ascii_grid, geojson_contours};
+pub use predictor::{
+    ConditionPooling, PredictOptions, Prediction, Predictor, PredictorParts, Receiver,
+};
+pub use tabulated::{FastPath, FastTerms, GroundTable};
 
 use crate::effects::EffectError;
 use crate::interpolation::directivity_index::DirectivityIndexError;

@@ -12,7 +12,7 @@
 //! Lewis & Johnson, *Aircraft Control and Simulation*, 3rd ed., 2016, Eq. 1.3-20).
 //!
 //! ```
-//! use hemiprint::geometry::frames::{Attitude, directivity_of_ground_vector};
+//! use hemiprint::geometry::{Attitude, directivity_of_ground_vector};
 //! use nalgebra::Vector3;
 //! let level_east = Attitude::from_degrees(0.0, 0.0, 90.0);
 //! let d = directivity_of_ground_vector(&level_east, &Vector3::new(0.0, 0.0, -100.0));

@@ -8,7 +8,7 @@
 //! found by a bracketed Newton iteration (safeguarded by bisection), which always converges.
 //!
 //! ```
-//! use hemiprint::geometry::retarded::{SampledPath, emission_time_s, reception_time_s};
+//! use hemiprint::geometry::{SampledPath, emission_time_s, reception_time_s};
 //! use nalgebra::Vector3;
 //! // A source flying east at 50 m/s, 100 m up, observed from the origin.
 //! let t: Vec<f64> = (0..=100).map(|i| i as f64 * 0.5).collect();

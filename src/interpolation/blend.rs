@@ -20,7 +20,7 @@
 //! hemisphere whose band came out NaN drops out of that band and the others share its weight.
 //!
 //! ```
-//! use hemiprint::interpolation::blend::interpolate_levels_db;
+//! use hemiprint::interpolation::interpolate_levels_db;
 //! let a = [60.0, f64::NAN];
 //! let b = [70.0, 50.0];
 //! let l = interpolate_levels_db(&[(0.5, &a[..]), (0.5, &b[..])], 2).unwrap();

@@ -34,7 +34,7 @@
 //! (see [`crate::interpolation::key_index`]).
 //!
 //! ```
-//! use hemiprint::interpolation::delaunay3::{Tetrahedralization, PointLocation};
+//! use hemiprint::interpolation::{Tetrahedralization, PointLocation};
 //! let cube: Vec<[f64; 3]> = (0..8)
 //!     .map(|i| [(i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64])
 //!     .collect();

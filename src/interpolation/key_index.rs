@@ -32,7 +32,7 @@
 //! which takes a few tens of milliseconds for 3000 keys (benches/README.md).
 //!
 //! ```
-//! use hemiprint::interpolation::key_index::KeyIndex;
+//! use hemiprint::interpolation::KeyIndex;
 //! // Eight hemispheres at the corners of a box in (alpha_TPP deg, C_T, mu).
 //! let keys: Vec<[f64; 3]> = (0..8)
 //!     .map(|i| [-4.0 + 8.0 * (i & 1) as f64, 0.004 + 0.002 * ((i >> 1) & 1) as f64,

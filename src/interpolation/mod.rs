@@ -3,32 +3,41 @@
 //!
 //! The seed tool's double interpolation (DLR paper, section on noise emission spheres): the
 //! emission key `(α_TPP, C_T, μ)` is located in a 3-D Delaunay tetrahedralization of the
-//! database's normalised keys ([`key_index`], built on [`delaunay3`]), giving up to four
-//! hemispheres and their barycentric weights; for each of them, the emission direction is
-//! located in a 2-D Delaunay triangulation of its measured directions in the directivity plane
-//! ([`directivity_index`]), giving up to three samples; band levels are then interpolated
-//! linearly in dB with the missing-data rule of [`blend`]. Outside either hull the query is
-//! projected onto the hull and flagged with its distance.
+//! database's normalised keys ([`KeyIndex`], built on [`Tetrahedralization`]), giving up to
+//! four hemispheres and their barycentric weights; for each of them, the emission direction
+//! is located in a 2-D Delaunay triangulation of its measured directions in the directivity
+//! plane ([`DirectivityIndex`]), giving up to three samples; band levels are then
+//! interpolated linearly in dB with the missing-data rule of [`interpolate_levels_db`].
+//! Outside either hull the query is projected onto the hull and flagged with its distance.
 //!
 //! ```
-//! use hemiprint::interpolation::{blend, directivity_index::DirectivityIndex};
+//! use hemiprint::interpolation::{DirectivityIndex, interpolate_levels_db};
 //! let dirs = DirectivityIndex::build(&[[0.0, 0.0], [40.0, 0.0], [0.0, 40.0]]).unwrap();
 //! let spectra = [[70.0, 60.0], [74.0, f64::NAN], [66.0, 62.0]];
 //! let w = dirs.locate([10.0, 10.0]);
 //! let terms: Vec<(f64, &[f64])> = w.weights.iter().map(|&(i, wi)| (wi, &spectra[i][..])).collect();
-//! let levels = blend::interpolate_levels_db(&terms, 2).unwrap();
+//! let levels = interpolate_levels_db(&terms, 2).unwrap();
 //! assert!((levels[0] - 70.0).abs() < 1e-12);
 //! ```
 //!
-//! Files: [`delaunay3`] (Bowyer-Watson on exact predicates), [`key_index`],
-//! [`directivity_index`], [`blend`], [`projection`] (nearest points on edges and facets);
-//! `planar` and `line` hold the 2-D and 1-D rules shared by both indices. The theory is in
+//! Files: `delaunay3.rs` (Bowyer-Watson on exact predicates), `key_index.rs`,
+//! `directivity_index.rs`, `blend.rs`, `projection.rs` (nearest points on edges and facets);
+//! `planar.rs` and `line.rs` hold the 2-D and 1-D rules shared by both indices. The theory is in
 //! THEORY.md, "Interpolation".
 
+// `blend` and `directivity_index` are public only while a doc test
+// (`directivity_index.rs`) and a doc link (`footprint/predictor.rs`) name these paths; users
+// take the re-exports below.
 pub mod blend;
-pub mod delaunay3;
+mod delaunay3;
 pub mod directivity_index;
-pub mod key_index;
+pub(crate) mod key_index;
 mod line;
 mod planar;
-pub mod projection;
+mod projection;
+
+pub use blend::{BlendError, interpolate_levels_db, interpolate_levels_db_into};
+pub use delaunay3::{Delaunay3Error, MAX_COORDINATE, PointLocation, Tetrahedralization};
+pub use directivity_index::{DirectionWeights, DirectivityIndex, DirectivityIndexError};
+pub use key_index::{KeyIndex, KeyIndexError, KeyNormalisation, KeyWeights};
+pub use projection::nearest_point_on_triangle;

@@ -5,7 +5,7 @@
 //! weights of that point in the edge's or facet's vertices.
 //!
 //! ```
-//! use hemiprint::interpolation::projection::nearest_point_on_triangle;
+//! use hemiprint::interpolation::nearest_point_on_triangle;
 //! let (q, w) = nearest_point_on_triangle(
 //!     [2.0, 0.25, 0.25],
 //!     [[1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [1.0, 0.0, 1.0]],

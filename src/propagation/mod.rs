@@ -14,7 +14,7 @@
 //!
 //! ```
 //! use hemiprint::acoustics::bands::BandGrid;
-//! use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+//! use hemiprint::domain::{Atmosphere, Wind};
 //! use hemiprint::effects::{EffectList, PropagationSetup};
 //! use hemiprint::propagation::{PathGeometry, Propagator};
 //! use nalgebra::Vector3;
@@ -29,7 +29,12 @@
 //! assert!((terms.level_db[0] + 40.0).abs() < 1e-12); // 20 log10(100 m / 1 m)
 //! ```
 
-pub mod rays;
+pub(crate) mod rays;
+
+pub use rays::{
+    Arrival, Eigenray, Endpoints, Profile, RayError, Search, effective_levels_m, ray_tube_area_m2,
+    ray_tube_spreading_loss_db,
+};
 
 use crate::acoustics::bands::BandGrid;
 use crate::acoustics::doppler::remap_levels_db;

@@ -20,7 +20,7 @@
 //! effect).
 //!
 //! ```
-//! use hemiprint::propagation::rays::{Endpoints, Profile, Search};
+//! use hemiprint::propagation::{Endpoints, Profile, Search};
 //! // Uniform medium: the eigenray is the straight line.
 //! let profile = Profile::linear(340.0, 0.0, 1000.0).unwrap();
 //! let ends = Endpoints::new(&profile, 100.0, 0.0).unwrap();

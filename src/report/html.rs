@@ -2,7 +2,7 @@
 //! one file opens in any browser, offline, mailed or moved.
 //!
 //! ```
-//! use hemiprint::report::html::{base64, escape};
+//! use hemiprint::report::{base64, escape};
 //! assert_eq!(base64(b"Man"), "TWFu");
 //! assert_eq!(base64(b"Ma"), "TWE=");
 //! assert_eq!(escape("a<b & \"c\""), "a&lt;b &amp; &quot;c&quot;");

@@ -1,11 +1,13 @@
 //! Reports: numbers into pictures. Physics modules return numbers; this module draws them
 //! (PNG via plotters with the embedded DejaVu font, so no system font library is needed).
 //!
-//! - [`style`]: font registration and the shared look;
-//! - [`flight`]: the three figures of the `fly` job (seed tool Figs. 7, 9 and 10);
-//! - [`footprint`]: SEL and LAmax maps of the `footprint` job;
-//! - [`validation`]: the figures of a validation run (seed Figs. 14-17, residual views);
-//! - [`html`]: the self-contained HTML report.
+//! - `style.rs`: font registration and the shared look;
+//! - `flight.rs`: the three figures of the `fly` job (seed tool Figs. 7, 9 and 10);
+//! - `database.rs`: key coverage and hemisphere directivity of `inspect --plots`;
+//! - `footprint.rs`: SEL and LAmax maps of the `footprint` job;
+//! - `validation.rs`: the figures of a validation run (seed Figs. 14-17, residual views) and
+//!   [`write_validation_report`];
+//! - `html.rs`: the self-contained HTML report ([`write_html`]).
 
 /// `?` for a drawing call: maps the backend's error into a [`ReportError`] with `$f`.
 macro_rules! tryd {
@@ -14,12 +16,15 @@ macro_rules! tryd {
     };
 }
 
-pub mod database;
-pub mod flight;
-pub mod footprint;
-pub mod html;
-pub mod style;
-pub mod validation;
+pub(crate) mod database;
+pub(crate) mod flight;
+pub(crate) mod footprint;
+mod html;
+mod style;
+pub(crate) mod validation;
+
+pub use html::{HtmlFigure, HtmlTable, base64, escape, write_html};
+pub use validation::write_validation_report;
 
 /// A figure could not be drawn or written.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

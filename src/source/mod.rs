@@ -1,6 +1,8 @@
 //! The rotor and its wake as the `transient-wake` effect needs them: the rotor geometry and
-//! operating state in the rotor frame ([`rotor`]), the Beddoes prescribed wake
-//! ([`beddoes_wake`]) and its FRAME-D dynamic extension ([`frame_d`]).
+//! operating state in the rotor frame (`rotor.rs`: [`RotorGeometry`], [`RotorOperatingState`]),
+//! the Beddoes prescribed wake (`beddoes_wake.rs`: [`WakeParameters`],
+//! [`steady_vortex_position_r`]) and its FRAME-D dynamic extension (`frame_d.rs`:
+//! [`StateHistory`], [`dynamic_vortex_position_r`]).
 //!
 //! The rotor's noise radiation (Farassat 1A, blade loads, BVI, broadband, tail rotor) that
 //! the virtual flight test writes its campaigns with lives in its own crate,
@@ -9,9 +11,19 @@
 //! References: Beddoes, "A Wake Model for High Resolution Airloads" (1985); the seed paper's
 //! FRAME-D (Greenwood, Schmitz & Sickenberger, Appendix); see `THEORY.md section 7`.
 
-pub mod beddoes_wake;
-pub mod frame_d;
-pub mod rotor;
+pub(crate) mod beddoes_wake;
+pub(crate) mod frame_d;
+pub(crate) mod rotor;
+
+pub use beddoes_wake::{
+    LongitudinalInflow, WakeDrivers, WakeParameters, beddoes_eq5_height_r, core_radius_r,
+    steady_vortex_position_r, vatistas_swirl_velocity_m_s, vortex_circulation_m2_s,
+};
+pub use frame_d::{StateHistory, StateSample, WakeGrid, dynamic_vortex_position_r};
+pub use rotor::{
+    RotorFrame, RotorGeometry, RotorOperatingState, coning_angle_rad, even_blade_offsets_rad,
+    glauert_inflow_ratio,
+};
 
 /// Errors of the source models.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -35,8 +35,10 @@
 //!
 //! ```
 //! use hemiprint::effects::Variable;
-//! use hemiprint::validation::attribution::{attribute, AttributionOptions};
-//! use hemiprint::validation::residuals::*;
+//! use hemiprint::validation::{
+//!     AttributionOptions, FlyoverInfo, Grain, ResidualSample, ResidualTable, VariableColumn,
+//!     attribute,
+//! };
 //! // 20 flyovers x 50 frames; residual = 2 dB * sign(pitch rate).
 //! let mut t = ResidualTable::default();
 //! t.variables = vec![VariableColumn::continuous(Variable::PitchRate, "deg/s"),

@@ -3,19 +3,21 @@
 //! where the model fails, how much of it is database support, which variable explains the
 //! rest and which effects act through it, and the before/after of two effect lists.
 //!
-//! - [`loo`]: the leave-one-out runner (ingest once, assemble without each flyover,
-//!   predict it at its own microphones from its measured track, compare on the measured
-//!   frames);
-//! - [`residuals`]: residual samples at every grain with their candidate variables, and
-//!   their statistics;
-//! - [`diagnosis`]: the verdict: how much of the error is database support (against the
-//!   in-sample run) and where, then the physical variables ranked jointly on what support
-//!   does not explain;
-//! - [`attribution`]: the one-variable view, each variable's cross-flyover explained
-//!   variance alone;
-//! - [`summary`]: the `summary.json` document (schema in `docs/validation.md`);
-//! - [`compare`]: `--effects A --versus B`;
-//! - [`core`]: the footprint predictor as the runner's prediction core;
+//! - `loo.rs` ([`run_loo`]): the leave-one-out runner (ingest once, assemble without each
+//!   flyover, predict it at its own microphones from its measured track, compare on the
+//!   measured frames);
+//! - `residuals.rs` ([`ResidualTable`]): residual samples at every grain with their
+//!   candidate variables, and their statistics;
+//! - `diagnosis.rs` ([`diagnose_with_in_sample`]): the verdict: how much of the error is
+//!   database support (against the in-sample run) and where, then the physical variables
+//!   ranked jointly on what support does not explain;
+//! - `attribution.rs` ([`attribute`]): the one-variable view, each variable's cross-flyover
+//!   explained variance alone;
+//! - `summary.rs` ([`summarise`]): the `summary.json` document (schema in
+//!   `docs/validation.md`);
+//! - `compare.rs` ([`compare()`]): `--effects A --versus B`;
+//! - `core.rs` ([`FootprintCore`], [`PooledCore`]): the footprint predictor as the runner's
+//!   prediction core;
 //! - the `validate` job (read, validate, write `summary.json` and `report.html`) is `app::validate`.
 //!
 //! Figures and the HTML report are drawn by `report::validation` and
@@ -26,15 +28,39 @@
 //! Sect. 7.10 (cross-validation; grouped folds keep a fit from being scored on its own
 //! flyover).
 
-pub mod attribution;
-pub mod compare;
-pub mod core;
-pub mod diagnosis;
+pub(crate) mod attribution;
+pub(crate) mod compare;
+pub(crate) mod core;
+pub(crate) mod diagnosis;
 mod frames;
-pub mod loo;
-pub mod residuals;
-pub mod summary;
+pub(crate) mod loo;
+pub(crate) mod residuals;
+pub(crate) mod summary;
 mod support;
+
+pub use self::core::{FootprintCore, PooledCore};
+pub use attribution::{
+    Attribution, AttributionOptions, CurvePoint, MATERIALITY_FLOOR_DB, NO_EFFECT_NOTE,
+    PairAttribution, VariableAttribution, attribute, explained_rms_db,
+};
+pub use compare::{BeforeAfter, Comparison, VariableBeforeAfter, compare};
+pub use diagnosis::{
+    Diagnosis, DiagnosisOptions, GrainShare, InSampleSupport, MIN_SUPPORT_SCALE_DB, RankedUnit,
+    Role, SupportRegion, SupportVerdict, TermImportance, diagnose, diagnose_with_in_sample,
+    role_of,
+};
+pub use loo::{
+    FlyoverPredictor, FlyoverRequest, FoldPredictor, Folds, InstantSupport, LooOptions, LooResult,
+    PredictedFlyover, ReceivedHistory, SkippedFlyover, run_loo, run_loo_on_parts,
+};
+pub use residuals::{
+    ErrorStatistics, FlyoverInfo, Grain, MicrophoneInfo, ResidualSample, ResidualTable,
+    VariableColumn, VariableKind, error_statistics, flight_type_of, standard_columns,
+};
+pub use summary::{
+    AttributionEntry, Cell, CellMap, GrainAttribution, GrainStatistics, GroupStatistics, InSample,
+    InSampleRow, SCHEMA, Summary, WhereItFails, summarise,
+};
 
 /// Why validation fails.
 #[derive(Debug, thiserror::Error)]

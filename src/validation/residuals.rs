@@ -12,7 +12,7 @@
 //! category index.
 //!
 //! ```
-//! use hemiprint::validation::residuals::{error_statistics, ErrorStatistics};
+//! use hemiprint::validation::{error_statistics, ErrorStatistics};
 //! let s = error_statistics(&[1.0, -1.0, 1.0, -1.0]);
 //! assert_eq!(s.count, 4);
 //! assert!((s.mean_db - 0.0).abs() < 1e-12 && (s.rms_db - 1.0).abs() < 1e-12);

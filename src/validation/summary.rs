@@ -186,7 +186,7 @@ pub struct Summary {
     #[serde(default)]
     pub condition_pooling: Option<crate::footprint::predictor::ConditionPooling>,
     /// The diagnosis: the support verdict, then the physical variables ranked jointly on
-    /// what support does not explain ([`crate::validation::diagnosis`]); the verdict of
+    /// what support does not explain ([`crate::validation::Diagnosis`]); the verdict of
     /// `hemiprint diagnose`. Absent in summaries written before it existed, or when it could
     /// not be made (fewer than three flyovers).
     #[serde(default)]

@@ -6,7 +6,7 @@ use hemiprint::acoustics::absorption::{
 };
 use hemiprint::acoustics::bands::{Band, BandGrid};
 use hemiprint::constants::CELSIUS_TO_KELVIN_K;
-use hemiprint::domain::atmosphere::Atmosphere;
+use hemiprint::domain::Atmosphere;
 
 struct Row {
     t_c: f64,

@@ -1,12 +1,11 @@
 //! The emission database: ingest by back-propagation, the `.hemi` file, `check()`.
 
 use crate::util;
-use hemiprint::campaign::reader::read_campaign;
-use hemiprint::database::file::{
-    DatabaseFileError, FORMAT_VERSION, MAGIC, decode, encode, read_database, write_database,
+use hemiprint::campaign::read_campaign;
+use hemiprint::database::{
+    Database, DatabaseFileError, DirectivitySample, FORMAT_VERSION, IngestOptions, MAGIC, assemble,
+    decode, encode, ingest, ingest_flights, read_database, write_database,
 };
-use hemiprint::database::ingest::{IngestOptions, assemble, ingest, ingest_flights};
-use hemiprint::database::{Database, DirectivitySample};
 use hemiprint::effects::{EffectList, PropagationSetup};
 use hemiprint::propagation::{PathGeometry, Propagator};
 use nalgebra::Vector3;

@@ -8,7 +8,7 @@
 //! one follows the pulse.
 
 use super::track::Gauss;
-use hemiprint::flight::smoothing::{
+use hemiprint::flight::{
     AdaptiveWindow, adaptive_derivatives, noise_sigma, polynomial_derivatives, smoothed_derivatives,
 };
 use std::f64::consts::PI;

@@ -5,7 +5,7 @@
 
 use super::track::Gauss;
 use hemiprint::domain::TrackSample;
-use hemiprint::flight::trajectory::{EmissionRefinement, Trajectory};
+use hemiprint::flight::{EmissionRefinement, Trajectory};
 
 /// 10 Hz level track at 55 m/s along x for 40 s, pitch `pitch(t)` degrees; tracking noise
 /// 0.1 m on positions and 0.05° on attitudes (the virtual flight test's), velocities exact.

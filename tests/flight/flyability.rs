@@ -2,12 +2,10 @@
 
 use super::{trim_at, velocity_east};
 use hemiprint::constants::STANDARD_GRAVITY_M_S2 as G;
-use hemiprint::domain::atmosphere::Atmosphere;
-use hemiprint::domain::helicopter::Helicopter;
-use hemiprint::flight::flyability::{ViolationKind, check_flyability};
-use hemiprint::flight::state::FlightState;
-use hemiprint::flight::trajectory::{ControlPoint, Trajectory, TrimContext};
-use hemiprint::flight::trim::{Trim, trim};
+use hemiprint::domain::{Atmosphere, Helicopter};
+use hemiprint::flight::{
+    ControlPoint, FlightState, Trajectory, Trim, TrimContext, ViolationKind, check_flyability, trim,
+};
 use nalgebra::Vector3;
 
 fn check_one(state: FlightState, t: Trim) -> Vec<ViolationKind> {
@@ -44,7 +42,7 @@ fn vrs_is_judged_in_the_helicopter_frame() {
     let t = trim_at(2550.0, v, Vector3::zeros());
     let level = level_state(v);
     let mut nose_up = level;
-    nose_up.attitude = hemiprint::geometry::frames::Attitude::from_degrees(0.0, 10.0, 0.0);
+    nose_up.attitude = hemiprint::geometry::Attitude::from_degrees(0.0, 10.0, 0.0);
     assert!(!check_one(level, t).contains(&ViolationKind::VortexRingState));
     assert!(check_one(nose_up, t).contains(&ViolationKind::VortexRingState));
 }
@@ -83,7 +81,7 @@ fn autorotation_climb_angle_and_load_factor_limits() {
     assert!(check_one(level_state(v), trim_at(2550.0, v, Vector3::zeros())).is_empty());
 }
 
-fn fly(points: &[ControlPoint]) -> hemiprint::flight::flyability::FlyabilityReport {
+fn fly(points: &[ControlPoint]) -> hemiprint::flight::FlyabilityReport {
     let h = Helicopter::ec135_like();
     let ctx = TrimContext::new(h.clone(), 2550.0, Atmosphere::default(), None);
     let path = Trajectory::from_control_points(points, &ctx).unwrap();

@@ -10,10 +10,8 @@ mod track;
 mod trajectory;
 mod trim;
 
-use hemiprint::domain::atmosphere::Atmosphere;
-use hemiprint::domain::helicopter::Helicopter;
-use hemiprint::flight::state::FlightState;
-use hemiprint::flight::trim::{Trim, trim};
+use hemiprint::domain::{Atmosphere, Helicopter};
+use hemiprint::flight::{FlightState, Trim, trim};
 use nalgebra::Vector3;
 
 /// ISA sea level, no lapse: ρ = 1.225 kg/m³.

@@ -1,7 +1,7 @@
 //! The procedure file and its errors.
 
 use hemiprint::domain::Ground;
-use hemiprint::flight::procedure::{Carpet, Procedure, ProcedureError};
+use hemiprint::flight::{Carpet, Procedure, ProcedureError};
 use std::path::PathBuf;
 
 fn examples() -> PathBuf {

@@ -10,7 +10,7 @@
 //! rms. A central finite difference would have σ_v / (√2 Δt) = 0.71 m/s² of noise.
 
 use hemiprint::domain::TrackSample;
-use hemiprint::flight::trajectory::{Trajectory, TrajectoryError};
+use hemiprint::flight::{Trajectory, TrajectoryError};
 use std::f64::consts::PI;
 
 /// xorshift64* with Box-Muller: a deterministic Gaussian generator for tests.

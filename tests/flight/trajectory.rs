@@ -1,10 +1,8 @@
 //! Trajectories from control points.
 
 use hemiprint::constants::STANDARD_GRAVITY_M_S2 as G;
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
-use hemiprint::domain::helicopter::Helicopter;
-use hemiprint::flight::trajectory::{ControlPoint, Trajectory, TrajectoryError, TrimContext};
-use hemiprint::flight::trim::trim;
+use hemiprint::domain::{Atmosphere, Helicopter, Wind};
+use hemiprint::flight::{ControlPoint, Trajectory, TrajectoryError, TrimContext, trim};
 use nalgebra::Vector3;
 
 fn cp(x: f64, z: f64, v: f64) -> ControlPoint {

@@ -11,11 +11,8 @@
 
 use super::{sea_level, trim_at, velocity_east};
 use hemiprint::constants::STANDARD_GRAVITY_M_S2 as G;
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
-use hemiprint::domain::helicopter::Helicopter;
-use hemiprint::flight::inflow::InflowRegime;
-use hemiprint::flight::state::FlightState;
-use hemiprint::flight::trim::trim;
+use hemiprint::domain::{Atmosphere, Helicopter, Wind};
+use hemiprint::flight::{FlightState, InflowRegime, trim};
 use nalgebra::Vector3;
 use proptest::prelude::*;
 
@@ -240,7 +237,7 @@ fn density_at_altitude_follows_the_lapse() {
 fn sideslip_is_the_angle_of_the_air_from_the_right() {
     // Heading north, flying north-east at 45° to the nose: β = +45° (air from the right).
     let mut s = FlightState::steady(Vector3::zeros(), Vector3::new(30.0, 30.0, 0.0));
-    s.attitude = hemiprint::geometry::frames::Attitude::from_degrees(0.0, 0.0, 0.0);
+    s.attitude = hemiprint::geometry::Attitude::from_degrees(0.0, 0.0, 0.0);
     let t = trim(&Helicopter::ec135_like(), M, &sea_level(), None, &s);
     assert!((t.sideslip_deg - 45.0).abs() < 1e-9, "{}", t.sideslip_deg);
 }

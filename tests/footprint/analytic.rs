@@ -6,15 +6,12 @@ use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::database::{
     Database, DatabaseMeta, DirectivitySample, EmissionState, FlightRecord, Hemisphere,
 };
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
-use hemiprint::domain::helicopter::Helicopter;
-use hemiprint::domain::{Ground, Microphone};
+use hemiprint::domain::{Atmosphere, Ground, Helicopter, Microphone, Wind};
 use hemiprint::effects::EffectList;
-use hemiprint::flight::state::FlightState;
-use hemiprint::flight::trim::trim;
-use hemiprint::footprint::predictor::{PredictOptions, Predictor, Receiver};
-use hemiprint::geometry::frames::{Directivity, directivity_of_ground_vector};
-use hemiprint::interpolation::key_index::KeyNormalisation;
+use hemiprint::flight::{FlightState, trim};
+use hemiprint::footprint::{PredictOptions, Predictor, Receiver};
+use hemiprint::geometry::{Directivity, directivity_of_ground_vector};
+use hemiprint::interpolation::KeyNormalisation;
 use nalgebra::Vector3;
 
 /// The field: band `b` level in dB at key `k` (raw) and plane point `(u, v)` (degrees).

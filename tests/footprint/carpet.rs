@@ -4,11 +4,12 @@
 
 use super::carpet_compare::{compare, compare_epnl};
 use hemiprint::effects::KeyedInstant;
-use hemiprint::footprint::carpet::{CarpetOptions, CarpetPrediction, Kernel, predict_carpet};
-use hemiprint::footprint::predictor::{PredictOptions, Predictor, Receiver};
+use hemiprint::footprint::{
+    CarpetOptions, CarpetPrediction, Kernel, PredictOptions, Predictor, Receiver, predict_carpet,
+};
 
 /// `count` instants of the analytic level flight every `step_s`, with their times.
-fn timed_states(count: usize, step_s: f64) -> Vec<hemiprint::flight::state::FlightState> {
+fn timed_states(count: usize, step_s: f64) -> Vec<hemiprint::flight::FlightState> {
     (0..count)
         .map(|i| {
             let t = i as f64 * step_s;
@@ -22,15 +23,15 @@ fn timed_states(count: usize, step_s: f64) -> Vec<hemiprint::flight::state::Flig
 /// Quasi-steady keyed instants of `states` (the trim ingest uses, no wind).
 fn quasi_steady(
     db: &hemiprint::database::Database,
-    states: &[hemiprint::flight::state::FlightState],
+    states: &[hemiprint::flight::FlightState],
 ) -> Vec<KeyedInstant> {
     states
         .iter()
         .map(|s| {
-            let t = hemiprint::flight::trim::trim(
+            let t = hemiprint::flight::trim(
                 &db.helicopter,
                 2500.0,
-                &hemiprint::domain::atmosphere::Atmosphere::default(),
+                &hemiprint::domain::Atmosphere::default(),
                 None,
                 s,
             );
@@ -50,12 +51,7 @@ fn quasi_steady(
 /// LAmax worst 0.10 dB; LA RMS 0.05 dB over all paths; THEORY.md section 8 §4) with a margin.
 #[test]
 fn tabulated_carpet_matches_the_exact_predictor_on_the_default_database() {
-    let c = compare(
-        2.0,
-        9,
-        5,
-        hemiprint::footprint::carpet::DEFAULT_GRID_STEP_DEG,
-    );
+    let c = compare(2.0, 9, 5, hemiprint::footprint::DEFAULT_GRID_STEP_DEG);
     eprintln!(
         "{} interior paths: LA worst {:.3} rms {:.4}; {} paths: worst {:.3} rms {:.4}; SEL worst {:.3} mean {:.4}; LAmax worst {:.3} mean {:.4}",
         c.paths,
@@ -88,7 +84,7 @@ fn tabulated_carpet_matches_the_exact_predictor_on_the_default_database() {
 #[test]
 fn constant_emission_gives_the_closed_form_free_field_level() {
     use hemiprint::acoustics::weighting::band_a_weighting_db;
-    use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+    use hemiprint::domain::{Atmosphere, Wind};
     use hemiprint::effects::atmospheric_absorption::AbsorptionTable;
     let mut db = super::analytic::synthetic_database("spherical-spreading,atmospheric-absorption");
     let l0 = |b: usize| 95.0 - 0.5 * b as f64;
@@ -157,7 +153,7 @@ fn constant_emission_gives_the_closed_form_free_field_level() {
 /// Bit-identical carpets (metrics, LA(t), spectra) on rayon pools of 1 and 2 threads.
 #[test]
 fn tabulated_carpet_is_bit_identical_on_one_and_two_threads() {
-    use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+    use hemiprint::domain::{Atmosphere, Wind};
     let db = super::analytic::synthetic_database("seed");
     let predictor = Predictor::new(&db).unwrap();
     let states = timed_states(20, 0.5);
@@ -224,7 +220,7 @@ fn tabulated_carpet_is_bit_identical_on_one_and_two_threads() {
 /// carpet keeps the tabulated kernel.
 #[test]
 fn a_key_only_effect_keeps_the_tabulated_kernel() {
-    use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+    use hemiprint::domain::{Atmosphere, Wind};
     let db = super::analytic::synthetic_database("spherical-spreading,transient-wake");
     let predictor = Predictor::new(&db).unwrap();
     let keyed = quasi_steady(&db, &timed_states(6, 1.0));
@@ -252,8 +248,8 @@ fn a_key_only_effect_keeps_the_tabulated_kernel() {
 /// predictor, says so, and gives its metrics.
 #[test]
 fn effects_beyond_the_seed_set_fall_back_to_the_exact_predictor() {
-    use hemiprint::domain::atmosphere::{Atmosphere, Wind};
-    use hemiprint::footprint::metrics::receiver_metrics;
+    use hemiprint::domain::{Atmosphere, Wind};
+    use hemiprint::footprint::receiver_metrics;
     let db = super::analytic::synthetic_database("spherical-spreading,wind-refraction");
     let predictor = Predictor::new(&db).unwrap();
     let states = timed_states(6, 1.0);

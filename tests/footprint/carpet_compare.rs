@@ -4,11 +4,12 @@
 //! and that `examples/carpet_grid_study.rs` (the grid-spacing study behind
 //! `DEFAULT_GRID_STEP_DEG`, THEORY.md section 8 §4) prints, one code for both.
 
-use hemiprint::database::file::read_database;
+use hemiprint::database::read_database;
 use hemiprint::effects::{KeyContext, KeyedInstant};
-use hemiprint::flight::procedure::Procedure;
-use hemiprint::footprint::carpet::{CarpetOptions, CarpetPrediction, Kernel, predict_carpet};
-use hemiprint::footprint::predictor::{PredictOptions, Predictor, Receiver};
+use hemiprint::flight::Procedure;
+use hemiprint::footprint::{
+    CarpetOptions, CarpetPrediction, Kernel, PredictOptions, Predictor, Receiver, predict_carpet,
+};
 
 /// The example approach on the default database, every `step_s` seconds, onto an
 /// `nx` x `ny` carpet over the example's own carpet extent.

@@ -1,8 +1,8 @@
 //! Results are bit-identical for any thread count (rayon pools of 1 and 2 threads).
 
 use super::analytic::{state, synthetic_database};
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
-use hemiprint::footprint::predictor::{PredictOptions, Prediction, Predictor, Receiver};
+use hemiprint::domain::{Atmosphere, Wind};
+use hemiprint::footprint::{PredictOptions, Prediction, Predictor, Receiver};
 
 fn bits(p: &Prediction) -> Vec<u64> {
     let mut out = Vec::new();

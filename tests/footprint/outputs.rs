@@ -3,7 +3,7 @@
 //! written on bad input.
 
 use crate::util;
-use hemiprint::footprint::outputs::{GridGeometry, esri_ascii_grid, geojson_contours};
+use hemiprint::footprint::{GridGeometry, esri_ascii_grid, geojson_contours};
 use std::path::Path;
 
 const PROCEDURE: &str = r#"

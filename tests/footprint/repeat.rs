@@ -4,18 +4,17 @@
 
 use crate::util;
 use hemiprint::acoustics::levels::{a_weighted_level_db, sel_db};
-use hemiprint::campaign::reader::read_campaign;
-use hemiprint::database::ingest::{IngestOptions, ingest};
+use hemiprint::campaign::read_campaign;
+use hemiprint::database::{IngestOptions, ingest};
 use hemiprint::effects::EffectList;
-use hemiprint::flight::trajectory::Trajectory;
-use hemiprint::footprint::metrics::receiver_metrics;
-use hemiprint::footprint::predictor::{PredictOptions, Predictor, Receiver};
+use hemiprint::flight::Trajectory;
+use hemiprint::footprint::{PredictOptions, Predictor, Receiver, receiver_metrics};
 
 /// Measured SEL of microphone `m` of `flight` from its own frames whose centres lie in
 /// `[t0, t1]` (bands at or below the background are no data, as at ingest).
 fn measured_sel(
-    campaign: &hemiprint::campaign::model::Campaign,
-    flight: &hemiprint::campaign::model::Flight,
+    campaign: &hemiprint::campaign::Campaign,
+    flight: &hemiprint::campaign::Flight,
     m: usize,
     t0: f64,
     t1: f64,

@@ -12,11 +12,11 @@ use hemiprint::acoustics::doppler::{
     RemapGrid, RemapScratch, remap_levels_db, remap_levels_db_into,
 };
 use hemiprint::acoustics::ground::{GroundBandModel, GroundGeometry};
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::{Atmosphere, Wind};
 use hemiprint::effects::{EffectList, PropagationSetup};
-use hemiprint::footprint::metrics::receiver_metrics;
-use hemiprint::footprint::predictor::{PredictOptions, Predictor, Receiver};
-use hemiprint::footprint::tabulated::{FastTerms, GroundTable};
+use hemiprint::footprint::{
+    FastTerms, GroundTable, PredictOptions, Predictor, Receiver, receiver_metrics,
+};
 use hemiprint::propagation::PathGeometry;
 use nalgebra::Vector3;
 

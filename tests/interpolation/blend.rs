@@ -1,7 +1,8 @@
 //! Levels in dB with missing data, combined with the indices' weights.
 
-use hemiprint::interpolation::blend::{interpolate_levels_db, interpolate_levels_db_into};
-use hemiprint::interpolation::directivity_index::DirectivityIndex;
+use hemiprint::interpolation::{
+    DirectivityIndex, interpolate_levels_db, interpolate_levels_db_into,
+};
 
 /// A linear field in the directivity plane with one vertex missing a band: the band is
 /// interpolated from the remaining vertices with renormalised weights, here an explicit

@@ -3,7 +3,7 @@
 
 use std::collections::HashSet;
 
-use hemiprint::interpolation::delaunay3::Tetrahedralization;
+use hemiprint::interpolation::Tetrahedralization;
 use robust::{Coord, Coord3D, insphere, orient2d, orient3d};
 
 fn c3(p: &[f64; 3]) -> Coord3D<f64> {

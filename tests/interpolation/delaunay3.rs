@@ -1,6 +1,6 @@
 //! The 3-D Delaunay tetrahedralization on random, grid, duplicate-laden and degenerate sets.
 
-use hemiprint::interpolation::delaunay3::{Delaunay3Error, PointLocation, Tetrahedralization};
+use hemiprint::interpolation::{Delaunay3Error, PointLocation, Tetrahedralization};
 use proptest::prelude::*;
 
 use super::checks::{
@@ -269,7 +269,7 @@ proptest! {
 /// real flight-test keys have.
 #[test]
 fn normalised_grid_keys_nearly_cospherical() {
-    use hemiprint::interpolation::key_index::KeyNormalisation;
+    use hemiprint::interpolation::KeyNormalisation;
     let mut keys = Vec::new();
     for i in 0..12 {
         for j in 0..12 {

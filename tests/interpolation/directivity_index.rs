@@ -1,9 +1,7 @@
 //! The directivity index on analytic fields in the directivity plane.
 
-use hemiprint::geometry::frames::Directivity;
-use hemiprint::interpolation::directivity_index::{
-    DirectionWeights, DirectivityIndex, DirectivityIndexError,
-};
+use hemiprint::geometry::Directivity;
+use hemiprint::interpolation::{DirectionWeights, DirectivityIndex, DirectivityIndexError};
 use proptest::prelude::*;
 
 use super::Rng;

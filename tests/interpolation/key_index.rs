@@ -1,6 +1,6 @@
 //! The key index on analytic fields, outside-hull projections and degenerate databases.
 
-use hemiprint::interpolation::key_index::{KeyIndex, KeyNormalisation, KeyWeights};
+use hemiprint::interpolation::{KeyIndex, KeyNormalisation, KeyWeights};
 use proptest::prelude::*;
 use rayon::prelude::*;
 

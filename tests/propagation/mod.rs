@@ -2,8 +2,9 @@
 
 use crate::util;
 use hemiprint::acoustics::bands::{Band, BandGrid};
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
-use hemiprint::domain::{CONCRETE_FLOW_RESISTIVITY_KPA_S_M2, GRASS_FLOW_RESISTIVITY_KPA_S_M2};
+use hemiprint::domain::{
+    Atmosphere, CONCRETE_FLOW_RESISTIVITY_KPA_S_M2, GRASS_FLOW_RESISTIVITY_KPA_S_M2, Wind,
+};
 use hemiprint::effects::{EffectList, PropagationSetup};
 use hemiprint::propagation::{PathGeometry, Propagator};
 use nalgebra::Vector3;

@@ -1,7 +1,7 @@
 //! The ray tracer against closed forms.
 
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
-use hemiprint::propagation::rays::{Endpoints, Profile, Search};
+use hemiprint::domain::{Atmosphere, Wind};
+use hemiprint::propagation::{Endpoints, Profile, Search};
 
 /// Travel time between `(0, z1)` and `(r, z2)` in the linear profile `c = |g| |z − z_c|`
 /// (virtual origin `z_c = −c0/g`): the hyperbolic distance of the half-plane model,
@@ -23,7 +23,7 @@ fn circle_launch_angle_rad(c0: f64, g: f64, z1: f64, z2: f64, r: f64) -> f64 {
     (g.signum() * xc).atan2((z1 - zc).abs())
 }
 
-fn found(ends: &Endpoints, r: f64) -> hemiprint::propagation::rays::Eigenray {
+fn found(ends: &Endpoints, r: f64) -> hemiprint::propagation::Eigenray {
     match ends.eigenray(r) {
         Search::Found(e) => e,
         other => panic!("no eigenray at {r} m: {other:?}"),

@@ -1,10 +1,9 @@
 //! The `wind-refraction` effect through the propagator.
 
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::{Atmosphere, Wind};
 use hemiprint::effects::{EffectList, PropagationSetup};
-use hemiprint::propagation::rays::{Endpoints, Profile, Search};
-use hemiprint::propagation::{PathGeometry, PathTerms, Propagator};
+use hemiprint::propagation::{Endpoints, PathGeometry, PathTerms, Profile, Propagator, Search};
 use nalgebra::Vector3;
 
 fn propagator(effects: &str, atmosphere: &Atmosphere, wind: &Wind) -> Propagator {

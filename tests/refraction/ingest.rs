@@ -2,11 +2,11 @@
 //! are not back-propagated into the hemispheres (`src/database/ingest.rs`, "Shadow rule").
 
 use crate::util;
-use hemiprint::campaign::reader::read_campaign;
-use hemiprint::database::ingest::{IngestOptions, campaign_flow_resistivities, ingest_flights};
-use hemiprint::domain::atmosphere::Wind;
+use hemiprint::campaign::read_campaign;
+use hemiprint::database::{IngestOptions, campaign_flow_resistivities, ingest_flights};
+use hemiprint::domain::Wind;
 use hemiprint::effects::{EffectList, PropagationSetup};
-use hemiprint::flight::trajectory::Trajectory;
+use hemiprint::flight::Trajectory;
 use hemiprint::propagation::PathGeometry;
 
 /// The foreign fixture campaign (tracks from 1.7 km out, microphones 60-400 m off the

@@ -2,13 +2,12 @@
 //! creeping mode lives (THEORY.md section 10 §5), against closed forms.
 
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::{Atmosphere, Wind};
 use hemiprint::effects::wind_refraction::{
     AIRY_DERIVATIVE_FIRST_ZERO, SHADOW_CAP_DB, shadow_curvature_radius_m, shadow_mode_height_m,
 };
 use hemiprint::effects::{EffectList, PropagationSetup};
-use hemiprint::propagation::PathGeometry;
-use hemiprint::propagation::rays::Profile;
+use hemiprint::propagation::{PathGeometry, Profile};
 use nalgebra::Vector3;
 
 /// The hidden wind-refraction campaign's wind: 12 m/s at 10 m, shear exponent 0.35, from

@@ -4,8 +4,7 @@
 
 use super::synthetic::{Shape, table, value};
 use hemiprint::effects::Variable;
-use hemiprint::validation::attribution::{AttributionOptions, NO_EFFECT_NOTE, attribute};
-use hemiprint::validation::residuals::Grain;
+use hemiprint::validation::{AttributionOptions, Grain, NO_EFFECT_NOTE, attribute};
 
 const SHAPE: Shape = Shape {
     flyovers: 30,

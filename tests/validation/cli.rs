@@ -3,15 +3,13 @@
 //! predicted from a database that holds its own hemispheres reproduces its measurements.
 
 use crate::util;
-use hemiprint::campaign::reader::read_campaign;
-use hemiprint::database::Database;
-use hemiprint::database::ingest::{IngestOptions, assemble, ingest_flights};
+use hemiprint::campaign::read_campaign;
+use hemiprint::database::{Database, IngestOptions, assemble, ingest_flights};
 use hemiprint::effects::EffectList;
-use hemiprint::validation::core::FootprintCore;
-use hemiprint::validation::loo::{
-    FlyoverPredictor, FlyoverRequest, LooOptions, PredictedFlyover, run_loo,
+use hemiprint::validation::{
+    FlyoverPredictor, FlyoverRequest, FootprintCore, Grain, LooOptions, PredictedFlyover,
+    error_statistics, run_loo,
 };
-use hemiprint::validation::residuals::{Grain, error_statistics};
 
 /// The footprint core on the full database (the held-out flyover put back).
 struct WithItself(Database);

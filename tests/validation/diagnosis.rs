@@ -5,12 +5,9 @@
 
 use super::synthetic::Rng;
 use hemiprint::effects::Variable;
-use hemiprint::validation::diagnosis::{
-    DiagnosisOptions, Role, diagnose, diagnose_with_in_sample, role_of,
-};
-use hemiprint::validation::residuals::{
-    FlyoverInfo, Grain, MicrophoneInfo, ResidualSample, ResidualTable, VariableKind,
-    standard_columns,
+use hemiprint::validation::{
+    DiagnosisOptions, FlyoverInfo, Grain, MicrophoneInfo, ResidualSample, ResidualTable, Role,
+    VariableKind, diagnose, diagnose_with_in_sample, role_of, standard_columns,
 };
 
 const FLYOVERS: usize = 40;

@@ -6,8 +6,7 @@
 
 use super::synthetic::{Shape, table, value};
 use hemiprint::effects::Variable;
-use hemiprint::validation::attribution::{AttributionOptions, attribute};
-use hemiprint::validation::residuals::Grain;
+use hemiprint::validation::{AttributionOptions, Grain, attribute};
 
 const SHAPE: Shape = Shape {
     flyovers: 30,
@@ -17,15 +16,15 @@ const SHAPE: Shape = Shape {
 };
 
 fn find(
-    a: &hemiprint::validation::attribution::Attribution,
+    a: &hemiprint::validation::Attribution,
     v: Variable,
-) -> &hemiprint::validation::attribution::VariableAttribution {
+) -> &hemiprint::validation::VariableAttribution {
     a.ranking.iter().find(|x| x.variable_id == v).unwrap()
 }
 
 /// Sets microphone height to a per-microphone constant (a function of the microphone id, as
 /// in a real campaign): 0.01 m on even microphones, 1.2 m on odd ones, like the ground.
-fn heights_per_microphone(t: &mut hemiprint::validation::residuals::ResidualTable) {
+fn heights_per_microphone(t: &mut hemiprint::validation::ResidualTable) {
     let c = t.column(Variable::MicrophoneHeight).unwrap();
     for s in &mut t.samples {
         s.values[c] = if s.mic % 2 == 0 { 0.01 } else { 1.2 };

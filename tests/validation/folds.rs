@@ -6,19 +6,16 @@
 //! and two threads.
 
 use crate::util;
-use hemiprint::app::validate::{ValidateOptions, validate};
-use hemiprint::campaign::Campaign;
-use hemiprint::campaign::reader::read_campaign;
-use hemiprint::database::Database;
-use hemiprint::database::ingest::{IngestOptions, assemble, ingest_flights};
+use hemiprint::app::{ValidateOptions, validate};
+use hemiprint::campaign::{Campaign, read_campaign};
+use hemiprint::database::{Database, IngestOptions, assemble, ingest_flights};
 use hemiprint::effects::EffectList;
-use hemiprint::flight::trajectory::Trajectory;
-use hemiprint::footprint::predictor::{
+use hemiprint::flight::Trajectory;
+use hemiprint::footprint::{
     ConditionPooling, PredictOptions, Prediction, Predictor, PredictorParts, Receiver,
 };
-use hemiprint::validation::core::FootprintCore;
-use hemiprint::validation::loo::{
-    FlyoverPredictor, FlyoverRequest, LooOptions, PredictedFlyover, run_loo,
+use hemiprint::validation::{
+    FlyoverPredictor, FlyoverRequest, FootprintCore, LooOptions, PredictedFlyover, run_loo,
 };
 use std::sync::OnceLock;
 
@@ -148,7 +145,7 @@ fn folds_are_bit_identical(
     c: &Campaign,
     effects: &EffectList,
     options: &IngestOptions,
-    parts: &[hemiprint::database::ingest::FlightHemispheres],
+    parts: &[hemiprint::database::FlightHemispheres],
     whole: &Database,
     pooling: ConditionPooling,
 ) {
@@ -299,7 +296,7 @@ fn versus_puts_the_before_after_of_both_lists_in_the_summary() {
     )
     .unwrap();
     let b = run_loo(&c, &EffectList::seed(), &FootprintCore, &loo).unwrap();
-    let expected = hemiprint::validation::compare::compare(
+    let expected = hemiprint::validation::compare(
         &a,
         &b,
         options.attribution_grain,

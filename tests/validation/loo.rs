@@ -7,18 +7,13 @@
 
 use crate::util;
 use hemiprint::acoustics::weighting::band_a_weighting_db;
-use hemiprint::campaign::Campaign;
-use hemiprint::campaign::reader::read_campaign;
+use hemiprint::campaign::{Campaign, read_campaign};
 use hemiprint::database::Database;
 use hemiprint::effects::{EffectList, Variable};
-use hemiprint::validation::ValidationError;
-use hemiprint::validation::attribution::AttributionOptions;
-use hemiprint::validation::loo::{
-    FlyoverPredictor, FlyoverRequest, InstantSupport, LooOptions, PredictedFlyover,
-    ReceivedHistory, run_loo,
+use hemiprint::validation::{
+    AttributionOptions, FlyoverPredictor, FlyoverRequest, Grain, InstantSupport, LooOptions,
+    PredictedFlyover, ReceivedHistory, SCHEMA, ValidationError, run_loo, summarise,
 };
-use hemiprint::validation::residuals::Grain;
-use hemiprint::validation::summary::{SCHEMA, summarise};
 use std::sync::OnceLock;
 
 /// The measured constant spectrum of microphone `m`, band `b`; band 23 (10 kHz) is below
@@ -193,7 +188,7 @@ fn every_residual_equals_the_planted_offset_at_every_grain() {
         &campaign.name,
         Grain::La,
         &AttributionOptions::default(),
-        &hemiprint::validation::diagnosis::DiagnosisOptions::default(),
+        &hemiprint::validation::DiagnosisOptions::default(),
         None,
     )
     .unwrap();

@@ -6,10 +6,9 @@
 
 use super::synthetic::{Shape, table, value};
 use hemiprint::effects::Variable;
-use hemiprint::validation::attribution::{
-    AttributionOptions, MATERIALITY_FLOOR_DB, attribute, explained_rms_db,
+use hemiprint::validation::{
+    AttributionOptions, Grain, MATERIALITY_FLOOR_DB, attribute, explained_rms_db,
 };
-use hemiprint::validation::residuals::Grain;
 
 const SHAPE: Shape = Shape {
     flyovers: 30,
@@ -20,11 +19,7 @@ const SHAPE: Shape = Shape {
 
 /// `r = a · sign(pitch rate) + s · N(0, 1)`: the planted term's variance share is
 /// `a² / (a² + s²)` and its rms is `a`.
-fn planted(
-    amplitude_db: f64,
-    noise_db: f64,
-    seed: u64,
-) -> hemiprint::validation::attribution::Attribution {
+fn planted(amplitude_db: f64, noise_db: f64, seed: u64) -> hemiprint::validation::Attribution {
     let t = table(&SHAPE, Grain::La, seed, |rng, _, _, v, t| {
         amplitude_db * value(t, v, Variable::PitchRate).signum() + noise_db * rng.normal()
     });

@@ -5,13 +5,8 @@
 
 use super::loo::{OffsetPredictor, constant_campaign};
 use hemiprint::effects::EffectList;
-use hemiprint::report::html::{HtmlFigure, write_html};
-use hemiprint::report::validation::write_validation_report;
-use hemiprint::validation::attribution::AttributionOptions;
-use hemiprint::validation::compare::compare;
-use hemiprint::validation::loo::{LooOptions, run_loo};
-use hemiprint::validation::residuals::Grain;
-use hemiprint::validation::summary::summarise;
+use hemiprint::report::{HtmlFigure, write_html, write_validation_report};
+use hemiprint::validation::{AttributionOptions, Grain, LooOptions, compare, run_loo, summarise};
 use std::path::Path;
 use std::process::Command;
 
@@ -79,7 +74,7 @@ fn report_html_opens_in_chromium_with_every_figure_loaded() {
         &campaign.name,
         Grain::La,
         &attribution,
-        &hemiprint::validation::diagnosis::DiagnosisOptions::default(),
+        &hemiprint::validation::DiagnosisOptions::default(),
         None,
     )
     .unwrap();

@@ -2,7 +2,7 @@
 //! residual a planted function of some of them plus Gaussian noise.
 
 use hemiprint::effects::Variable;
-use hemiprint::validation::residuals::{
+use hemiprint::validation::{
     FlyoverInfo, Grain, MicrophoneInfo, ResidualSample, ResidualTable, VariableKind,
     standard_columns,
 };

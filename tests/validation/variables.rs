@@ -6,10 +6,9 @@
 
 use super::loo::{OffsetPredictor, constant_campaign};
 use crate::util;
-use hemiprint::domain::atmosphere::Wind;
+use hemiprint::domain::Wind;
 use hemiprint::effects::{EffectList, Variable};
-use hemiprint::validation::loo::{LooOptions, run_loo};
-use hemiprint::validation::residuals::Grain;
+use hemiprint::validation::{Grain, LooOptions, run_loo};
 
 /// ISO 9613-1:1993 Table 1 at (`t_c`, `rh`, `f_hz`), dB/km, from the transcription in
 /// `tests/data`.

@@ -12,19 +12,16 @@
 //! that, and `THEORY.md section 9` discusses it.
 
 use hemiprint::constants::STANDARD_GRAVITY_M_S2;
-use hemiprint::domain::TrackSample;
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
-use hemiprint::domain::helicopter::Helicopter;
+use hemiprint::domain::{Atmosphere, Helicopter, TrackSample, Wind};
 use hemiprint::effects::transient_wake::{
     RootOutcome, TppHistory, TransientWake, TransientWakeConfig, WakeKeyResult,
     equivalent_alpha_tpp,
 };
 use hemiprint::effects::{Effect, EffectList, KeyContext, KeyedInstant};
-use hemiprint::flight::state::FlightState;
-use hemiprint::flight::trajectory::Trajectory;
-use hemiprint::flight::trim::{fuselage_attitude, trim};
-use hemiprint::source::frame_d::{StateHistory, StateSample};
-use hemiprint::source::rotor::{RotorFrame, RotorGeometry, RotorOperatingState};
+use hemiprint::flight::{FlightState, Trajectory, fuselage_attitude, trim};
+use hemiprint::source::{
+    RotorFrame, RotorGeometry, RotorOperatingState, StateHistory, StateSample,
+};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 
@@ -300,7 +297,7 @@ fn tpp_pitch_rate_moves_each_element_by_q_over_omega_times_its_mean_aft_position
     // element, independent of the inflow (which sees the same in-plane positions).
     let rotor = rotor();
     let config = TransientWakeConfig {
-        wake: hemiprint::source::beddoes_wake::WakeParameters::beddoes_original(),
+        wake: hemiprint::source::WakeParameters::beddoes_original(),
         ..TransientWakeConfig::default()
     };
     for (speed, q) in [(60.0, 0.3), (40.0, -0.5)] {
@@ -388,7 +385,7 @@ fn tpp_roll_rate_lowers_the_vortices_on_the_side_that_rises() {
     // Δz = ∓(p/Ω) φ sin ψ_v, minus for a clockwise rotor (advancing side = port, y_A = −H2),
     // plus for a counter-clockwise one (advancing side = starboard).
     let config = TransientWakeConfig {
-        wake: hemiprint::source::beddoes_wake::WakeParameters::beddoes_original(),
+        wake: hemiprint::source::WakeParameters::beddoes_original(),
         ..TransientWakeConfig::default()
     };
     for ccw in [false, true] {

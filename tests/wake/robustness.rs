@@ -1,10 +1,8 @@
 //! No NaN for any finite history; the cost per emission instant.
 
-use hemiprint::domain::TrackSample;
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
-use hemiprint::domain::helicopter::Helicopter;
+use hemiprint::domain::{Atmosphere, Helicopter, TrackSample, Wind};
 use hemiprint::effects::{EffectList, KeyContext};
-use hemiprint::flight::trajectory::Trajectory;
+use hemiprint::flight::Trajectory;
 use proptest::prelude::*;
 
 fn derive(samples: &[TrackSample], wind: &Wind, step_s: f64) -> Vec<[f64; 3]> {

@@ -1,10 +1,8 @@
 //! Steady flight: the dynamic wake is the steady one, so the key is the quasi-steady key.
 
-use hemiprint::domain::TrackSample;
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
-use hemiprint::domain::helicopter::Helicopter;
+use hemiprint::domain::{Atmosphere, Helicopter, TrackSample, Wind};
 use hemiprint::effects::{EffectList, KeyContext};
-use hemiprint::flight::trajectory::{ControlPoint, Trajectory, TrimContext};
+use hemiprint::flight::{ControlPoint, Trajectory, TrimContext};
 
 fn keys_with_and_without(
     trajectory: &Trajectory,

@@ -3,8 +3,8 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::domain::helicopter::Helicopter;
-use hemiprint::source::frame_d::{StateHistory, StateSample};
+use hemiprint::domain::Helicopter;
+use hemiprint::source::{StateHistory, StateSample};
 use nalgebra::Vector3;
 use rotor_radiation::emission::{
     HelicopterSources, SourceOptions, emission_band_levels, emission_total_band_levels,

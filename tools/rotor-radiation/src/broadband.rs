@@ -21,7 +21,7 @@
 //! above, not re-derived.
 
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::source::rotor::RotorGeometry;
+use hemiprint::source::RotorGeometry;
 
 /// `k` of Schlegel et al. in s⁶ ft⁻⁴ (imperial).
 pub const SCHLEGEL_K: f64 = 3.8e-27;
@@ -113,7 +113,7 @@ pub fn broadband_band_levels_db(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use hemiprint::domain::helicopter::Helicopter;
+    use hemiprint::domain::Helicopter;
 
     #[test]
     fn schlegel_by_hand_for_the_ec135() {

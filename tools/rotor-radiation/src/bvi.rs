@@ -3,7 +3,7 @@
 //! loading term.
 //!
 //! For every azimuth of the reference blade, the tip-vortex filaments of all blades (the wake
-//! grid of [`hemiprint::source::frame_d`], sampled along the age) are straight segments. The upwash they
+//! grid of [`hemiprint::source::WakeGrid`], sampled along the age) are straight segments. The upwash they
 //! induce at each blade element follows from the Biot-Savart law of a straight segment with the
 //! Vatistas `n = 2` core of Eq. (17) (`1/d → d/(r_c⁴ + d⁴)^{1/2}`), circulation from Eqs.
 //! (15-16) at the release azimuth and core radius from Eq. (14) at the segment's age. Only the
@@ -25,9 +25,9 @@
 
 use crate::blade_loads::LoadTable;
 use crate::blade_motion::{BladeElement, BladeMotion, unit_radius_kinematics};
-use hemiprint::source::beddoes_wake::{WakeParameters, core_radius_r, vortex_circulation_m2_s};
-use hemiprint::source::frame_d::WakeGrid;
-use hemiprint::source::rotor::RotorGeometry;
+use hemiprint::source::{
+    RotorGeometry, WakeGrid, WakeParameters, core_radius_r, vortex_circulation_m2_s,
+};
 use nalgebra::Vector3;
 use std::f64::consts::{PI, TAU};
 
@@ -265,9 +265,8 @@ mod tests {
     use super::*;
     use crate::blade_motion::blade_elements;
     use crate::blade_motion::element_kinematics;
-    use hemiprint::domain::helicopter::Helicopter;
-    use hemiprint::source::frame_d::{StateHistory, StateSample};
-    use hemiprint::source::rotor::RotorOperatingState;
+    use hemiprint::domain::Helicopter;
+    use hemiprint::source::{RotorOperatingState, StateHistory, StateSample};
     use nalgebra::Matrix3;
 
     /// The straightforward formulation (azimuth-major loops, filament points through
@@ -465,8 +464,7 @@ mod tests {
         let b = Vector3::new(1e4, 0.0, 0.0);
         for &d in &[0.01, 0.05, 0.3] {
             let w = segment_upwash_m_s(&Vector3::new(0.0, -d, 0.0), &a, &b, 10.0, 0.05);
-            let expect =
-                -hemiprint::source::beddoes_wake::vatistas_swirl_velocity_m_s(10.0, d, 0.05);
+            let expect = -hemiprint::source::vatistas_swirl_velocity_m_s(10.0, d, 0.05);
             assert!((w - expect).abs() < 1e-6 * expect.abs(), "{w} {expect}");
         }
     }

@@ -17,9 +17,9 @@
 //!
 //! ```
 //! use hemiprint::acoustics::bands::BandGrid;
-//! use hemiprint::domain::helicopter::Helicopter;
+//! use hemiprint::domain::Helicopter;
 //! use rotor_radiation::emission::{HelicopterSources, SourceOptions, emission_band_levels, quasi_steady_flight_state};
-//! use hemiprint::source::frame_d::StateHistory;
+//! use hemiprint::source::StateHistory;
 //! use nalgebra::Vector3;
 //! let sources = HelicopterSources::of(&Helicopter::ec135_like());
 //! let state = quasi_steady_flight_state(&sources.main_rotor, 2700.0, 60.0, 0.0, 1.1, 1.225, 340.3);
@@ -44,12 +44,10 @@ use crate::spectrum::{harmonic_coefficients_pair, level_db, mean_square_pa2};
 use crate::tail_rotor::TailRotor;
 use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::constants::STANDARD_GRAVITY_M_S2;
-use hemiprint::domain::helicopter::Helicopter;
-use hemiprint::source::SourceError;
-use hemiprint::source::beddoes_wake::{WakeDrivers, WakeParameters};
-use hemiprint::source::frame_d::{StateHistory, WakeGrid};
-use hemiprint::source::rotor::{
-    RotorFrame, RotorGeometry, RotorOperatingState, coning_angle_rad, glauert_inflow_ratio,
+use hemiprint::domain::Helicopter;
+use hemiprint::source::{
+    RotorFrame, RotorGeometry, RotorOperatingState, SourceError, StateHistory, WakeDrivers,
+    WakeGrid, WakeParameters, coning_angle_rad, glauert_inflow_ratio,
 };
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -902,7 +900,7 @@ mod tests {
                     let t = -2.0 + 0.1 * k as f64;
                     let mut s = base;
                     s.tpp_pitch_rate_rad_s = (15f64.to_radians() * (1.0 + t)).max(0.0);
-                    hemiprint::source::frame_d::StateSample {
+                    hemiprint::source::StateSample {
                         time_s: t,
                         state: s,
                     }

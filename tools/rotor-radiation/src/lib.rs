@@ -9,8 +9,8 @@
 //! - main-rotor **thickness and loading** harmonics: Farassat Formulation 1A for compact blade
 //!   elements with prescribed motion and blade-element loads ([`farassat_1a`],
 //!   [`blade_motion`], [`blade_loads`]), harmonics and bands in [`spectrum`];
-//! - **blade-vortex interaction**: the Beddoes prescribed wake ([`hemiprint::source::beddoes_wake`]) with the
-//!   FRAME-D dynamic extension ([`hemiprint::source::frame_d`]), impulsive loads from the vortex-induced upwash
+//! - **blade-vortex interaction**: the Beddoes prescribed wake ([`hemiprint::source::WakeParameters`]) with the
+//!   FRAME-D dynamic extension ([`hemiprint::source::dynamic_vortex_position_r`]), impulsive loads from the vortex-induced upwash
 //!   with the indicial response ([`bvi`]), radiated by the 1A loading term;
 //! - **broadband** vortex noise from the Schlegel, King & Mull (1966) scaling ([`broadband`]);
 //! - **tail-rotor** harmonics with the same compact 1A machinery ([`tail_rotor`]);

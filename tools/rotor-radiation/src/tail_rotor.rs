@@ -15,7 +15,7 @@
 //! fenestron) is **not** modelled: the result is the harmonic noise of an open rotor of the
 //! same size and loading.
 
-use hemiprint::source::rotor::{RotorGeometry, even_blade_offsets_rad};
+use hemiprint::source::{RotorGeometry, even_blade_offsets_rad};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 

@@ -7,9 +7,9 @@
 use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::acoustics::levels::energy_sum_db;
 use hemiprint::acoustics::weighting::band_a_weighting_db;
-use hemiprint::domain::helicopter::Helicopter;
-use hemiprint::geometry::frames::Directivity;
-use hemiprint::source::frame_d::StateHistory;
+use hemiprint::domain::Helicopter;
+use hemiprint::geometry::Directivity;
+use hemiprint::source::StateHistory;
 use nalgebra::Vector3;
 use rotor_radiation::emission::{
     HelicopterSources, SourceOptions, emission_band_levels, quasi_steady_flight_state,

@@ -18,16 +18,13 @@
 
 use hemiprint::acoustics::levels::energy_sum_db;
 use hemiprint::acoustics::weighting::band_a_weighting_db;
-use hemiprint::campaign::model::Campaign;
-use hemiprint::campaign::reader::read_campaign;
-use hemiprint::campaign::writer::write_campaign;
-use hemiprint::effects::EffectList;
-use hemiprint::effects::Variable;
-use hemiprint::footprint::predictor::ConditionPooling;
-use hemiprint::validation::attribution::{AttributionOptions, attribute};
-use hemiprint::validation::core::PooledCore;
-use hemiprint::validation::loo::{LooOptions, LooResult, run_loo};
-use hemiprint::validation::residuals::{Grain, error_statistics};
+use hemiprint::campaign::{Campaign, read_campaign, write_campaign};
+use hemiprint::effects::{EffectList, Variable};
+use hemiprint::footprint::ConditionPooling;
+use hemiprint::validation::{
+    AttributionOptions, Grain, LooOptions, LooResult, PooledCore, attribute, error_statistics,
+    run_loo,
+};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;

@@ -14,9 +14,7 @@
 //! differentiator resolves the manoeuvres (rms |Δα| below half that of the fixed ±1 s one)
 //! without adding more than 0.05° rms of noise in steady flight.
 
-use hemiprint::flight::smoothing::{AdaptiveWindow, Differentiator};
-use hemiprint::flight::trajectory::Trajectory;
-use hemiprint::flight::trim::trim;
+use hemiprint::flight::{AdaptiveWindow, Differentiator, Trajectory, trim};
 use virtual_flight_test::kinematics::{Manoeuvre, STEP_S};
 use virtual_flight_test::simulate::{FlyoverTruth, flyover_truth};
 use virtual_flight_test::spec::CampaignSpec;

@@ -9,16 +9,14 @@
 //! twin. docs/decisions.md, hidden-transient-wake tabulates its output.
 //!
 //! `cargo run --release -p virtual-flight-test --example wake_case -- [SPEC.toml] [SEED] [--no-twin]`
-use hemiprint::campaign::model::Campaign;
-use hemiprint::campaign::reader::read_campaign;
-use hemiprint::campaign::writer::write_campaign;
-use hemiprint::database::ingest::ingest_flights;
+use hemiprint::campaign::{Campaign, read_campaign, write_campaign};
+use hemiprint::database::ingest_flights;
 use hemiprint::effects::EffectList;
-use hemiprint::footprint::predictor::ConditionPooling;
-use hemiprint::validation::attribution::{AttributionOptions, attribute};
-use hemiprint::validation::core::PooledCore;
-use hemiprint::validation::loo::{LooOptions, LooResult, run_loo_on_parts};
-use hemiprint::validation::residuals::{Grain, error_statistics, flight_type_of};
+use hemiprint::footprint::ConditionPooling;
+use hemiprint::validation::{
+    AttributionOptions, Grain, LooOptions, LooResult, PooledCore, attribute, error_statistics,
+    flight_type_of, run_loo_on_parts,
+};
 use std::collections::HashMap;
 use virtual_flight_test::truth_shift::{
     FrameKey, ShiftAgreement, in_pulse, pulse_frames, shift_agreement,
@@ -278,7 +276,7 @@ fn twinless_errors(
     campaign: &Campaign,
     effects: &EffectList,
     pooling: &PooledCore,
-    parts: &[hemiprint::database::ingest::FlightHemispheres],
+    parts: &[hemiprint::database::FlightHemispheres],
 ) -> Vec<(String, f64)> {
     let mut out = Vec::new();
     for f in &campaign.flights {

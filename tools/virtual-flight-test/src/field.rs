@@ -21,10 +21,8 @@
 //! tail-rotor part and the rest, so that the `sideslip` truth can act on the tail rotor.
 
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::geometry::frames::{Directivity, directivity_of_body_vector};
-use hemiprint::source::SourceError;
-use hemiprint::source::frame_d::StateHistory;
-use hemiprint::source::rotor::RotorOperatingState;
+use hemiprint::geometry::{Directivity, directivity_of_body_vector};
+use hemiprint::source::{RotorOperatingState, SourceError, StateHistory};
 use nalgebra::Vector3;
 use rotor_radiation::emission::{HelicopterSources, SourceOptions, emission_total_band_levels};
 use std::collections::BTreeMap;

@@ -13,11 +13,9 @@
 //!   an S-turn with bank angle ≈ atan(a_lat / g).
 
 use hemiprint::constants::STANDARD_GRAVITY_M_S2;
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
-use hemiprint::domain::helicopter::Helicopter;
-use hemiprint::flight::state::FlightState;
-use hemiprint::flight::trim::{fuselage_attitude, trim};
-use hemiprint::geometry::frames::{Attitude, heading_unit_vector};
+use hemiprint::domain::{Atmosphere, Helicopter, Wind};
+use hemiprint::flight::{FlightState, fuselage_attitude, trim};
+use hemiprint::geometry::{Attitude, heading_unit_vector};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -251,7 +249,7 @@ fn attitude_rates(states: &mut [FlightState]) {
             unwrap(attitudes[b].pitch_rad - attitudes[a].pitch_rad) / dt,
             unwrap(attitudes[b].heading_rad - attitudes[a].heading_rad) / dt,
         );
-        states[i].angular_rate_rad_s = hemiprint::flight::trajectory::body_rates_rad_s(
+        states[i].angular_rate_rad_s = hemiprint::flight::body_rates_rad_s(
             attitudes[i].roll_rad,
             attitudes[i].pitch_rad,
             &euler,

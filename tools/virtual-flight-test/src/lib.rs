@@ -18,7 +18,7 @@
 //! use virtual_flight_test::{generate, spec::CampaignSpec};
 //! let spec = CampaignSpec::read(std::path::Path::new("specs/small.toml")).unwrap();
 //! let campaign = generate(&spec, |_| {}).unwrap();
-//! hemiprint::campaign::writer::write_campaign(&campaign, std::path::Path::new("out")).unwrap();
+//! hemiprint::campaign::write_campaign(&campaign, std::path::Path::new("out")).unwrap();
 //! ```
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -32,7 +32,7 @@ pub mod spec;
 pub mod truth_shift;
 
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::campaign::model::Campaign;
+use hemiprint::campaign::Campaign;
 use rayon::prelude::*;
 use rotor_radiation::emission::{HelicopterSources, SourceOptions};
 use simulate::{Context, SimulationError, normal};

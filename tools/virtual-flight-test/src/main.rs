@@ -44,7 +44,7 @@ fn run(args: Args) -> anyhow::Result<()> {
     let campaign = virtual_flight_test::generate(&spec, |_| bar.inc(1))?;
     bar.finish();
     let simulated = start.elapsed();
-    hemiprint::campaign::writer::write_campaign(&campaign, &args.out)
+    hemiprint::campaign::write_campaign(&campaign, &args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
     let rows: usize = campaign.flights.iter().map(|f| f.levels.len()).sum();
     eprintln!(

@@ -61,7 +61,7 @@
 //! assert!(shadow_attenuation_db(50.0) < 25.0 + 1e-9); // turbulent saturation
 //! ```
 
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::{Atmosphere, Wind};
 use nalgebra::{Vector2, Vector3};
 
 /// Gauss-Legendre sub-intervals in height per ray leg.

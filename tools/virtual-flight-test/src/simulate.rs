@@ -19,14 +19,11 @@ use crate::spec::{CampaignSpec, FlyoverPlan};
 use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::acoustics::doppler::remap_levels_db;
 use hemiprint::acoustics::ground::{GroundBandModel, GroundGeometry};
-use hemiprint::campaign::model::{Flight, Levels};
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
-use hemiprint::domain::helicopter::Helicopter;
-use hemiprint::domain::{Microphone, TrackSample};
+use hemiprint::campaign::{Flight, Levels};
+use hemiprint::domain::{Atmosphere, Helicopter, Microphone, TrackSample, Wind};
 use hemiprint::effects::atmospheric_absorption::AbsorptionTable;
-use hemiprint::flight::trim::trim;
-use hemiprint::source::frame_d::{StateHistory, StateSample};
-use hemiprint::source::rotor::RotorOperatingState;
+use hemiprint::flight::trim;
+use hemiprint::source::{RotorOperatingState, StateHistory, StateSample};
 use nalgebra::{Vector2, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -396,10 +393,8 @@ pub fn flown_helicopter(ctx: &Context, plan: &FlyoverPlan, conditions: &Conditio
     let per_km = ctx.spec.truth.rotor_speed_per_km;
     let mut h = ctx.helicopter.clone();
     if per_km != 0.0 {
-        let rho = hemiprint::flight::density::air_density_at_height_kg_m3(
-            &conditions.truth,
-            plan.path.height_m,
-        );
+        let rho =
+            hemiprint::flight::air_density_at_height_kg_m3(&conditions.truth, plan.path.height_m);
         h.rotor_speed_rad_s = scheduled_rotor_speed_rad_s(h.rotor_speed_rad_s, rho, per_km);
     }
     h

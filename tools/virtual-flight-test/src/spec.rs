@@ -5,7 +5,7 @@ use crate::field::NodeTolerances;
 use crate::kinematics::{Manoeuvre, PathSpec};
 use crate::layout::LayoutSpec;
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::domain::helicopter::Helicopter;
+use hemiprint::domain::Helicopter;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 

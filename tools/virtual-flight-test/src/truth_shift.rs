@@ -8,8 +8,7 @@
 //! manoeuvre (docs/decisions.md, hidden-transient-wake), where the SEL hides the transient.
 
 use hemiprint::effects::Variable;
-use hemiprint::validation::loo::LooResult;
-use hemiprint::validation::residuals::{Grain, ResidualSample};
+use hemiprint::validation::{Grain, LooResult, ResidualSample};
 use std::collections::HashMap;
 
 /// A frame: (flyover id, microphone index, frame centre in ms).

@@ -5,9 +5,7 @@
 
 use hemiprint::acoustics::levels::{energy_sum_db, sel_db};
 use hemiprint::acoustics::weighting::band_a_weighting_db;
-use hemiprint::campaign::model::{Campaign, Flight};
-use hemiprint::campaign::reader::read_campaign;
-use hemiprint::campaign::writer::write_campaign;
+use hemiprint::campaign::{Campaign, Flight, read_campaign, write_campaign};
 use std::path::{Path, PathBuf};
 use virtual_flight_test::kinematics::Manoeuvre;
 use virtual_flight_test::layout::{LayoutSpec, MicrophoneSpec};

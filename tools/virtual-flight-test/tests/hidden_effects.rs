@@ -17,16 +17,13 @@
 //!
 //! Run with `cargo test --release -p virtual-flight-test --test hidden_effects`.
 
-use hemiprint::campaign::reader::read_campaign;
-use hemiprint::campaign::writer::write_campaign;
+use hemiprint::campaign::{read_campaign, write_campaign};
 use hemiprint::effects::{EffectList, Variable};
-use hemiprint::footprint::predictor::ConditionPooling;
-use hemiprint::validation::attribution::{
-    Attribution, AttributionOptions, NO_EFFECT_NOTE, attribute,
+use hemiprint::footprint::ConditionPooling;
+use hemiprint::validation::{
+    Attribution, AttributionOptions, Grain, LooOptions, LooResult, NO_EFFECT_NOTE, PooledCore,
+    attribute, error_statistics, run_loo,
 };
-use hemiprint::validation::core::PooledCore;
-use hemiprint::validation::loo::{LooOptions, LooResult, run_loo};
-use hemiprint::validation::residuals::{Grain, error_statistics};
 use std::path::Path;
 use std::sync::OnceLock;
 use virtual_flight_test::truth_shift::shift_agreement;
@@ -148,7 +145,7 @@ fn case_pooled(name: &str, pooling: ConditionPooling) -> (&'static Case, &'stati
 }
 
 /// The campaign of `spec`, generated, written and read back as a user's would be.
-fn campaign_of(spec: &CampaignSpec) -> hemiprint::campaign::model::Campaign {
+fn campaign_of(spec: &CampaignSpec) -> hemiprint::campaign::Campaign {
     let generated = generate(spec, |_| {}).unwrap();
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("campaign");
@@ -293,13 +290,12 @@ fn clean_campaign_has_a_small_error_and_no_dominant_variable() {
 }
 
 /// The variables of an attribution that describe physics, not the database's support
-/// ([`hemiprint::validation::diagnosis::role_of`]), in rank order.
-fn physical(a: &Attribution) -> Vec<&hemiprint::validation::attribution::VariableAttribution> {
+/// ([`hemiprint::validation::role_of`]), in rank order.
+fn physical(a: &Attribution) -> Vec<&hemiprint::validation::VariableAttribution> {
     a.ranking
         .iter()
         .filter(|v| {
-            hemiprint::validation::diagnosis::role_of(v.variable_id)
-                == hemiprint::validation::diagnosis::Role::Physical
+            hemiprint::validation::role_of(v.variable_id) == hemiprint::validation::Role::Physical
         })
         .collect()
 }
@@ -387,9 +383,9 @@ fn hidden_spreading_is_found_through_the_distance() {
     // One variable at a time, the distance and its proxy, the 2 kHz attenuation along the
     // path (a multiple of it), share the first places; the joint diagnosis groups them.
     assert_top(o, &[Variable::Distance, Variable::HighBandAttenuation]);
-    let d = hemiprint::validation::diagnosis::diagnose(
+    let d = hemiprint::validation::diagnose(
         &o.base.table,
-        &hemiprint::validation::diagnosis::DiagnosisOptions::default(),
+        &hemiprint::validation::DiagnosisOptions::default(),
     )
     .unwrap();
     let top = &d.ranking[0];
@@ -586,7 +582,7 @@ fn adding_wind_refraction_halves_the_sel_error() {
 /// `seed` and the diagnosis with both.
 struct Subtle {
     loo: LooResult,
-    diagnosis: hemiprint::validation::diagnosis::Diagnosis,
+    diagnosis: hemiprint::validation::Diagnosis,
 }
 
 fn subtle(name: &str) -> Subtle {
@@ -608,10 +604,10 @@ fn subtle(name: &str) -> Subtle {
         .unwrap()
     };
     let (loo, in_sample) = (run(false), run(true));
-    let diagnosis = hemiprint::validation::diagnosis::diagnose_with_in_sample(
+    let diagnosis = hemiprint::validation::diagnose_with_in_sample(
         &loo.table,
         &in_sample.table,
-        &hemiprint::validation::diagnosis::DiagnosisOptions::default(),
+        &hemiprint::validation::DiagnosisOptions::default(),
     )
     .unwrap();
     eprintln!(

@@ -5,7 +5,7 @@
 //! Run with `cargo test --release -p virtual-flight-test --test shadow`.
 
 use hemiprint::constants::{GAS_CONSTANT_DRY_AIR_J_KG_K, HEAT_CAPACITY_RATIO_AIR};
-use hemiprint::domain::atmosphere::{Atmosphere, Wind};
+use hemiprint::domain::{Atmosphere, Wind};
 use nalgebra::{Vector2, Vector3};
 use virtual_flight_test::rays::{
     AIRY_AI_PRIME_ZEROS, Medium, SHADOW_BOUNDARY_LOSS_DB, SHADOW_SATURATION_DB, airy_ai_prime,

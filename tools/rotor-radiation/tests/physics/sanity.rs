@@ -3,8 +3,8 @@
 
 use super::helpers::a_weighting_db;
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::domain::helicopter::Helicopter;
-use hemiprint::source::frame_d::StateHistory;
+use hemiprint::domain::Helicopter;
+use hemiprint::source::StateHistory;
 use nalgebra::Vector3;
 use rotor_radiation::emission::{
     EmissionSpectra, HelicopterSources, SourceOptions, emission_band_levels,

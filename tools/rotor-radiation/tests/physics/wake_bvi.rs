@@ -3,12 +3,11 @@
 
 use super::sanity::a_weighted;
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::domain::helicopter::Helicopter;
-use hemiprint::source::beddoes_wake::{
-    WakeDrivers, WakeParameters, beddoes_eq5_height_r, steady_vortex_position_r,
+use hemiprint::domain::Helicopter;
+use hemiprint::source::{
+    RotorFrame, RotorGeometry, RotorOperatingState, StateHistory, StateSample, WakeDrivers,
+    WakeParameters, beddoes_eq5_height_r, dynamic_vortex_position_r, steady_vortex_position_r,
 };
-use hemiprint::source::frame_d::{StateHistory, StateSample, dynamic_vortex_position_r};
-use hemiprint::source::rotor::{RotorFrame, RotorGeometry, RotorOperatingState};
 use nalgebra::Vector3;
 use rotor_radiation::emission::{HelicopterSources, SourceOptions, emission_band_levels};
 use std::f64::consts::PI;
