@@ -34,6 +34,17 @@ pub struct HtmlTable {
     pub rows: Vec<Vec<String>>,
 }
 
+impl HtmlTable {
+    /// A table titled `title` with the column names `header`.
+    pub fn new(title: impl Into<String>, header: &[&str], rows: Vec<Vec<String>>) -> HtmlTable {
+        HtmlTable {
+            title: title.into(),
+            header: header.iter().map(|s| s.to_string()).collect(),
+            rows,
+        }
+    }
+}
+
 /// Base64 of `bytes` with padding (RFC 4648, section 4).
 pub fn base64(bytes: &[u8]) -> String {
     const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";

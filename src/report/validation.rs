@@ -630,14 +630,17 @@ fn la_series_of(result: &LooResult, best: usize) -> Option<(String, Vec<LaSeries
 fn diagnosis_tables(d: &Diagnosis, in_sample: Option<&InSample>) -> Vec<HtmlTable> {
     let mut out = Vec::new();
     if let Some(i) = in_sample {
-        out.push(HtmlTable {
-            title: "Support: in-sample (each flyover's own hemispheres in the database) beside leave-one-out".into(),
-            header: ["grain", "rms leave-one-out dB", "rms in-sample dB", "mean leave-one-out", "mean in-sample"]
-                .iter()
-                .map(|s| s.to_string())
-                .collect(),
-            rows: i
-                .overall
+        out.push(HtmlTable::new(
+            "Support: in-sample (each flyover's own hemispheres in the database) beside \
+             leave-one-out",
+            &[
+                "grain",
+                "rms leave-one-out dB",
+                "rms in-sample dB",
+                "mean leave-one-out",
+                "mean in-sample",
+            ],
+            i.overall
                 .iter()
                 .chain(&i.sel_per_flight_type)
                 .map(|r| {
@@ -650,16 +653,16 @@ fn diagnosis_tables(d: &Diagnosis, in_sample: Option<&InSample>) -> Vec<HtmlTabl
                     ]
                 })
                 .collect(),
-        });
+        ));
     }
     let (keys, directions) = match &d.support.in_sample {
         Some(i) => (&i.key_regions, &i.direction_regions),
         None => (&d.support.key_regions, &d.support.direction_regions),
     };
     for (what, regions) in [("key", keys), ("direction", directions)] {
-        out.push(HtmlTable {
-            title: format!("Support by {what} region: {}", d.support.sentence),
-            header: [
+        out.push(HtmlTable::new(
+            format!("Support by {what} region: {}", d.support.sentence),
+            &[
                 "region",
                 "support rms dB",
                 "mean error dB",
@@ -667,11 +670,8 @@ fn diagnosis_tables(d: &Diagnosis, in_sample: Option<&InSample>) -> Vec<HtmlTabl
                 "samples",
                 "flyovers",
                 "what to fly",
-            ]
-            .iter()
-            .map(|s| s.to_string())
-            .collect(),
-            rows: regions
+            ],
+            regions
                 .iter()
                 .map(|r| {
                     vec![
@@ -685,11 +685,11 @@ fn diagnosis_tables(d: &Diagnosis, in_sample: Option<&InSample>) -> Vec<HtmlTabl
                     ]
                 })
                 .collect(),
-        });
+        ));
     }
-    out.push(HtmlTable {
-        title: format!("Diagnosis beyond support: {}", d.statistic),
-        header: [
+    out.push(HtmlTable::new(
+        format!("Diagnosis beyond support: {}", d.statistic),
+        &[
             "rank",
             "variable [collinear proxies]",
             "explained rms dB",
@@ -698,12 +698,8 @@ fn diagnosis_tables(d: &Diagnosis, in_sample: Option<&InSample>) -> Vec<HtmlTabl
             "significant",
             "effects",
             "flyovers carrying it",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect(),
-        rows: d
-            .ranking
+        ],
+        d.ranking
             .iter()
             .enumerate()
             .map(|(k, u)| {
@@ -724,7 +720,7 @@ fn diagnosis_tables(d: &Diagnosis, in_sample: Option<&InSample>) -> Vec<HtmlTabl
                 ]
             })
             .collect(),
-    });
+    ));
     out
 }
 
@@ -753,14 +749,10 @@ fn sel_points(result: &LooResult) -> Vec<SelPoint> {
 }
 
 fn stats_table(title: &str, rows: &[GroupStatistics]) -> HtmlTable {
-    HtmlTable {
-        title: title.into(),
-        header: ["group", "count", "mean dB", "rms dB", "p95 |e| dB"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect(),
-        rows: rows
-            .iter()
+    HtmlTable::new(
+        title,
+        &["group", "count", "mean dB", "rms dB", "p95 |e| dB"],
+        rows.iter()
             .map(|r| {
                 vec![
                     r.group.clone(),
@@ -771,7 +763,7 @@ fn stats_table(title: &str, rows: &[GroupStatistics]) -> HtmlTable {
                 ]
             })
             .collect(),
-    }
+    )
 }
 
 /// How many top variables get a residual-curve figure.
@@ -1043,26 +1035,22 @@ pub fn write_validation_report(
             .collect::<Vec<_>>(),
     ));
     if let Some(c) = &summary.comparison {
-        tables.push(HtmlTable {
-            title: format!(
+        tables.push(HtmlTable::new(
+            format!(
                 "Before ({}) / after ({}), {} common flyovers",
                 c.before_effects.join(","),
                 c.after_effects.join(","),
                 c.common_flyovers
             ),
-            header: [
+            &[
                 "grain or group",
                 "rms before dB",
                 "rms after dB",
                 "ratio",
                 "mean before",
                 "mean after",
-            ]
-            .iter()
-            .map(|s| s.to_string())
-            .collect(),
-            rows: c
-                .overall
+            ],
+            c.overall
                 .iter()
                 .chain(&c.per_flight_type)
                 .map(|r| {
@@ -1086,26 +1074,23 @@ pub fn write_validation_report(
                     ]
                 }))
                 .collect(),
-        });
+        ));
     }
-    tables.push(HtmlTable {
-        title: format!(
+    tables.push(HtmlTable::new(
+        format!(
             "Attribution ({} grain): {}",
             summary.attribution_grain.name(),
             summary.attribution_statistic
         ),
-        header: [
+        &[
             "rank",
             "variable",
             "explained fraction",
             "permutation baseline",
             "significant",
             "effects",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect(),
-        rows: summary
+        ],
+        summary
             .attribution
             .iter()
             .enumerate()
@@ -1120,7 +1105,7 @@ pub fn write_validation_report(
                 ]
             })
             .collect(),
-    });
+    ));
     for g in &summary.statistics {
         tables.push(stats_table(
             &format!("{} per flight type", g.grain.name()),
@@ -1140,15 +1125,15 @@ pub fn write_validation_report(
         &[w.inside_hull.clone(), w.outside_hull.clone()],
     ));
     if !summary.skipped.is_empty() {
-        tables.push(HtmlTable {
-            title: "Flyovers not validated".into(),
-            header: vec!["flyover".into(), "reason".into()],
-            rows: summary
+        tables.push(HtmlTable::new(
+            "Flyovers not validated",
+            &["flyover", "reason"],
+            summary
                 .skipped
                 .iter()
                 .map(|s| vec![s.id.clone(), s.reason.clone()])
                 .collect(),
-        });
+        ));
     }
     let html = dir.join("report.html");
     let title = format!(
