@@ -42,6 +42,11 @@ impl Campaign {
     pub fn flight(&self, id: &str) -> Option<&Flight> {
         self.flights.iter().find(|f| f.id == id)
     }
+
+    /// The first of `ids` that names no flyover of the campaign.
+    pub fn unknown_flight<'a>(&self, ids: &'a [String]) -> Option<&'a String> {
+        ids.iter().find(|id| self.flight(id).is_none())
+    }
 }
 
 /// One flyover.

@@ -439,12 +439,10 @@ fn check_options(campaign: &Campaign, options: &IngestOptions) -> Result<(), Ing
             options.emission_step_s
         )));
     }
-    for id in &options.exclude {
-        if campaign.flight(id).is_none() {
-            return Err(IngestError::UnknownExclude(id.clone()));
-        }
+    match campaign.unknown_flight(&options.exclude) {
+        Some(id) => Err(IngestError::UnknownExclude(id.clone())),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// Assembles a database from ingested flyovers, leaving out `exclude` (leave-one-out

@@ -312,12 +312,10 @@ pub fn check_options(campaign: &Campaign, options: &LooOptions) -> Result<(), Va
             "leave-one-out builds its own exclusions; ingest.exclude must be empty".into(),
         ));
     }
-    for id in &options.flights {
-        if campaign.flight(id).is_none() {
-            return Err(ValidationError::UnknownFlight(id.clone()));
-        }
+    match campaign.unknown_flight(&options.flights) {
+        Some(id) => Err(ValidationError::UnknownFlight(id.clone())),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// As [`run_loo`], with the flyovers already ingested with `effects`.
