@@ -456,31 +456,23 @@ impl Endpoints {
                 }
                 dir = -dir;
                 turns += 1;
-                if k == self.receiver {
-                    return Some(self.arrival(
-                        launch_angle_rad,
-                        p,
-                        (x, t, s),
-                        scaled_derivative,
-                        dir,
-                        turns,
-                    ));
+            } else {
+                let sb = sine_abs(p, cb);
+                let (dx, dt, ds) = segment(p, h, ca, cb, sa, sb);
+                x += dx;
+                t += dt;
+                s += ds;
+                // Δx = p h (ca + cb)/(σa + σb), dσ/dp = −p c²/σ.
+                let ssum = sa + sb;
+                if ssum > 0.0 {
+                    let base = h * (ca + cb) / ssum;
+                    scaled_derivative += base * sin_s * sin_r
+                        + p * p * base / ssum * (ca * ca * inv(k, sa) + cb * cb * inv(next, sb));
                 }
-                continue;
+                k = next;
             }
-            let sb = sine_abs(p, cb);
-            let (dx, dt, ds) = segment(p, h, ca, cb, sa, sb);
-            x += dx;
-            t += dt;
-            s += ds;
-            // Δx = p h (ca + cb)/(σa + σb), dσ/dp = −p c²/σ.
-            let ssum = sa + sb;
-            if ssum > 0.0 {
-                let base = h * (ca + cb) / ssum;
-                scaled_derivative += base * sin_s * sin_r
-                    + p * p * base / ssum * (ca * ca * inv(k, sa) + cb * cb * inv(next, sb));
-            }
-            k = next;
+            // A turn brings the ray back to level `k`, a crossing takes it to the next level:
+            // either way it may now be at the receiver.
             if k == self.receiver {
                 return Some(self.arrival(
                     launch_angle_rad,
