@@ -237,6 +237,20 @@ pub struct KeyContext<'a> {
     pub wind: &'a Wind,
 }
 
+impl KeyContext<'_> {
+    /// The quasi-steady trim of `state` in this flight, with its wind when `use_wind`
+    /// ([`TrimOptions::use_wind`]).
+    pub fn trim(&self, state: &FlightState, use_wind: bool) -> Trim {
+        trim(
+            self.helicopter,
+            self.mass_kg,
+            self.atmosphere,
+            use_wind.then_some(self.wind),
+            state,
+        )
+    }
+}
+
 /// The flight state, trim and keys of one emission instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KeyedInstant {
@@ -500,19 +514,12 @@ impl EffectList {
         trajectory: &Trajectory,
         times_s: &[f64],
     ) -> Vec<KeyedInstant> {
-        let options = self.trim_options();
-        let wind = options.use_wind.then_some(context.wind);
+        let use_wind = self.trim_options().use_wind;
         let mut instants: Vec<KeyedInstant> = times_s
             .iter()
             .map(|&t| {
                 let state = trajectory.state_at(t);
-                let trim = trim(
-                    context.helicopter,
-                    context.mass_kg,
-                    context.atmosphere,
-                    wind,
-                    &state,
-                );
+                let trim = context.trim(&state, use_wind);
                 KeyedInstant {
                     state,
                     trim,

@@ -55,7 +55,7 @@ use super::{Effect, EffectInfo, KeyContext, KeyedInstant, PathTabulation, Stage,
 use crate::flight::inflow::inflow;
 use crate::flight::trajectory::Trajectory;
 use crate::flight::trim::{
-    Trim, ZERO_AIRSPEED_M_S, freestream_inflow_ratio, tpp_angle_of_attack_deg, trim,
+    Trim, ZERO_AIRSPEED_M_S, freestream_inflow_ratio, tpp_angle_of_attack_deg,
 };
 use crate::source::SourceError;
 use crate::source::beddoes_wake::{
@@ -555,7 +555,6 @@ pub fn rotor_history(
     let dt = TAU / omega / config.history_samples_per_revolution as f64;
     let span_s = config.max_age_deg.to_radians() / omega;
     let back = (span_s / dt).ceil() as i64 + 1;
-    let wind = use_wind.then_some(context.wind);
     // k = -back-1 ..= 1 (one extra sample each side for the central differences).
     let times: Vec<f64> = (-back - 1..=1).map(|k| time_s + k as f64 * dt).collect();
     // The TPP turns with the measured fuselage attitude (FRAME-D's inputs are the measured
@@ -569,13 +568,7 @@ pub fn rotor_history(
                 *at_time
             } else {
                 let state = trajectory.state_at(t);
-                let quasi_steady = trim(
-                    context.helicopter,
-                    context.mass_kg,
-                    context.atmosphere,
-                    wind,
-                    &state,
-                );
+                let quasi_steady = context.trim(&state, use_wind);
                 match config.tpp_history {
                     TppHistory::ForceBalance => quasi_steady,
                     TppHistory::Attitude => attitude_trim(
