@@ -334,13 +334,6 @@ pub fn ingest_flight(
         if high_samples < options.min_samples {
             continue;
         }
-        let v = state.velocity_m_s;
-        let speed = v.norm();
-        let along = if speed > 0.0 {
-            state.acceleration_m_s2.dot(&v) / speed
-        } else {
-            0.0
-        };
         let rates = state.angular_rate_rad_s;
         hemispheres.push(Hemisphere {
             flight: 0,
@@ -348,7 +341,7 @@ pub fn ingest_flight(
             keys,
             state: EmissionState {
                 position_m: state.position_m.into(),
-                velocity_m_s: v.into(),
+                velocity_m_s: state.velocity_m_s.into(),
                 attitude_deg: [
                     state.attitude.roll_rad.to_degrees(),
                     state.attitude.pitch_rad.to_degrees(),
@@ -356,7 +349,7 @@ pub fn ingest_flight(
                 ],
                 airspeed_m_s: trimmed.airspeed_m_s,
                 flight_path_angle_deg: trimmed.flight_path_angle_air_deg,
-                acceleration_along_m_s2: along,
+                acceleration_along_m_s2: state.acceleration_along_m_s2(),
                 load_factor: trimmed.load_factor,
                 body_rate_deg_s: [
                     rates.x.to_degrees(),

@@ -57,4 +57,15 @@ impl FlightState {
     pub fn horizontal_ground_speed_m_s(&self) -> f64 {
         self.velocity_m_s.x.hypot(self.velocity_m_s.y)
     }
+
+    /// Acceleration along the ground velocity, `a · V_g / |V_g|`, m/s² (0 at rest).
+    pub fn acceleration_along_m_s2(&self) -> f64 {
+        let v = self.velocity_m_s;
+        let speed = v.norm();
+        if speed > 0.0 {
+            self.acceleration_m_s2.dot(&v) / speed
+        } else {
+            0.0
+        }
+    }
 }

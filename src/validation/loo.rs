@@ -885,12 +885,6 @@ impl Comparer<'_> {
         let e = if r > 0.0 { to_mic / r } else { Vector3::z() };
         let c = atmosphere.speed_of_sound_m_s();
         let v = state.velocity_m_s;
-        let speed = v.norm();
-        let along = if speed > 0.0 {
-            state.acceleration_m_s2.dot(&v) / speed
-        } else {
-            0.0
-        };
         let mid_z = 0.5 * (state.position_m.z + mic.position_m().z).max(0.0);
         let wind_mid = wind.velocity_at_m_s(mid_z);
         let wind_src = wind.velocity_at_m_s(state.position_m.z.max(0.0));
@@ -923,7 +917,7 @@ impl Comparer<'_> {
                 Variable::AdvanceRatio => instant.keys.advance_ratio,
                 Variable::Airspeed => trim.airspeed_m_s,
                 Variable::FlightPathAngle => trim.flight_path_angle_air_deg,
-                Variable::Acceleration => along,
+                Variable::Acceleration => state.acceleration_along_m_s2(),
                 Variable::LoadFactor => trim.load_factor,
                 Variable::PitchRate => rates.y.to_degrees(),
                 Variable::RollRate => rates.x.to_degrees(),
