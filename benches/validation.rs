@@ -239,12 +239,7 @@ fn main() {
         key_index += t.elapsed();
         let trajectory = Trajectory::from_track(&flight.track).expect("track");
         let times = trajectory.emission_times(ingest.emission_step_s);
-        let context = KeyContext {
-            helicopter: &campaign.helicopter,
-            mass_kg: flight.mass_kg,
-            atmosphere: &flight.atmosphere,
-            wind: &flight.wind,
-        };
+        let context = KeyContext::of_flight(&campaign, flight);
         let keyed = effects.derive_keys(&context, &trajectory, &times);
         let t = Instant::now();
         let p = rayon::ThreadPoolBuilder::new()

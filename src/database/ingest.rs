@@ -254,12 +254,7 @@ pub fn ingest_flight(
         .map(|m| m.position_m())
         .collect();
 
-    let context = KeyContext {
-        helicopter: &campaign.helicopter,
-        mass_kg: flight.mass_kg,
-        atmosphere: &flight.atmosphere,
-        wind: &flight.wind,
-    };
+    let context = KeyContext::of_flight(campaign, flight);
     let times = trajectory.emission_times(options.emission_step_s);
     let instants = effects.derive_keys(&context, &trajectory, &times);
     let mut hemispheres = Vec::new();

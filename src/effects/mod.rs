@@ -29,6 +29,7 @@ pub mod transient_wake;
 pub mod wind_refraction;
 pub mod wind_trim;
 
+use crate::campaign::{Campaign, Flight};
 use crate::domain::atmosphere::{Atmosphere, Wind};
 use crate::domain::helicopter::Helicopter;
 use crate::flight::state::FlightState;
@@ -237,7 +238,17 @@ pub struct KeyContext<'a> {
     pub wind: &'a Wind,
 }
 
-impl KeyContext<'_> {
+impl<'a> KeyContext<'a> {
+    /// The context of the measured flyover `flight` of `campaign`.
+    pub fn of_flight(campaign: &'a Campaign, flight: &'a Flight) -> KeyContext<'a> {
+        KeyContext {
+            helicopter: &campaign.helicopter,
+            mass_kg: flight.mass_kg,
+            atmosphere: &flight.atmosphere,
+            wind: &flight.wind,
+        }
+    }
+
     /// The quasi-steady trim of `state` in this flight, with its wind when `use_wind`
     /// ([`TrimOptions::use_wind`]).
     pub fn trim(&self, state: &FlightState, use_wind: bool) -> Trim {

@@ -498,12 +498,7 @@ fn validate_flyover(
     if times.len() < 2 {
         return Err("track shorter than two emission steps".into());
     }
-    let context = KeyContext {
-        helicopter: &campaign.helicopter,
-        mass_kg: flight.mass_kg,
-        atmosphere: &flight.atmosphere,
-        wind: &flight.wind,
-    };
+    let context = KeyContext::of_flight(campaign, flight);
     let instants = effects.derive_keys(&context, &trajectory, &times);
     let states: Vec<FlightState> = instants.iter().map(|i| i.state).collect();
     let request = FlyoverRequest {

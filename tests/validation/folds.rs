@@ -69,12 +69,7 @@ fn predict_held_out(c: &Campaign, effects: &EffectList, p: &Predictor, id: &str)
     let f = c.flight(id).unwrap();
     let trajectory = Trajectory::from_track(&f.track).unwrap();
     let times = trajectory.emission_times(0.5);
-    let context = hemiprint::effects::KeyContext {
-        helicopter: &c.helicopter,
-        mass_kg: f.mass_kg,
-        atmosphere: &f.atmosphere,
-        wind: &f.wind,
-    };
+    let context = hemiprint::effects::KeyContext::of_flight(c, f);
     let keyed = effects.derive_keys(&context, &trajectory, &times);
     let receivers: Vec<Receiver> = c
         .microphones
