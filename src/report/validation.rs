@@ -91,24 +91,18 @@ pub fn la_time_figure(file: &Path, title: &str, series: &[LaSeries]) -> Result<(
     for (panel, s) in panels.iter().zip(series.iter().take(4)) {
         let (t0, t1) = padded_range(s.frames.iter().map(|p| p.0));
         let (l0, l1) = padded_range(s.frames.iter().flat_map(|p| [p.1, p.2]));
-        let mut chart = tryd!(
-            ChartBuilder::on(panel)
-                .caption(format!("microphone {}", s.microphone), (FONT_FAMILY, 20))
-                .margin(10)
-                .x_label_area_size(40)
-                .y_label_area_size(55)
-                .build_cartesian_2d(t0..t1, l0..l1),
-            f
-        );
-        tryd!(
-            chart
-                .configure_mesh()
-                .x_desc("reception time (s)")
-                .y_desc("LA (dB)")
-                .label_style((FONT_FAMILY, 14))
-                .draw(),
-            f
-        );
+        let mut chart = chart_with_mesh(
+            panel,
+            [
+                &format!("microphone {}", s.microphone),
+                "reception time (s)",
+                "LA (dB)",
+            ],
+            (t0, t1),
+            (l0, l1),
+            &PANEL_CHART,
+            &f,
+        )?;
         let measured = s.frames.iter().map(|p| (p.0, p.1));
         tryd!(
             chart
@@ -177,24 +171,18 @@ pub fn sel_maps_figure(file: &Path, title: &str, points: &[SelPoint]) -> Result<
             1 => format!("predicted SEL ({lo:.1} .. {hi:.1} dB)"),
             _ => format!("predicted - measured (±{span:.1} dB)"),
         };
-        let mut chart = tryd!(
-            ChartBuilder::on(panel)
-                .caption(caption, (FONT_FAMILY, 18))
-                .margin(10)
-                .x_label_area_size(40)
-                .y_label_area_size(55)
-                .build_cartesian_2d(x0..x1, y0..y1),
-            f
-        );
-        tryd!(
-            chart
-                .configure_mesh()
-                .x_desc("x east (m)")
-                .y_desc("y north (m)")
-                .label_style((FONT_FAMILY, 13))
-                .draw(),
-            f
-        );
+        let mut chart = chart_with_mesh(
+            panel,
+            [&caption, "x east (m)", "y north (m)"],
+            (x0, x1),
+            (y0, y1),
+            &ChartSizes {
+                caption: 18,
+                labels: 13,
+                ..PANEL_CHART
+            },
+            &f,
+        )?;
         tryd!(
             chart.draw_series(points.iter().filter_map(|p| {
                 let v = match k {
@@ -257,27 +245,21 @@ pub fn cell_map_figure(
     let dy = step(cells.iter().map(|c| c.y).collect());
     let dx = if dx.is_finite() { dx } else { (x1 - x0) / 12.0 };
     let dy = if dy.is_finite() { dy } else { (y1 - y0) / 12.0 };
-    let mut chart = tryd!(
-        ChartBuilder::on(&root)
-            .caption(
-                format!("{title} (colour ±{span:.1} dB, red = over-predicted)"),
-                (FONT_FAMILY, 20)
-            )
-            .margin(10)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x0 - dx / 2.0..x1 + dx / 2.0, y0 - dy / 2.0..y1 + dy / 2.0),
-        f
-    );
-    tryd!(
-        chart
-            .configure_mesh()
-            .x_desc(x_label)
-            .y_desc(y_label)
-            .label_style((FONT_FAMILY, 14))
-            .draw(),
-        f
-    );
+    let mut chart = chart_with_mesh(
+        &root,
+        [
+            &format!("{title} (colour ±{span:.1} dB, red = over-predicted)"),
+            x_label,
+            y_label,
+        ],
+        (x0 - dx / 2.0, x1 + dx / 2.0),
+        (y0 - dy / 2.0, y1 + dy / 2.0),
+        &ChartSizes {
+            y_label_area: 70,
+            ..SINGLE_CHART
+        },
+        &f,
+    )?;
     tryd!(
         chart.draw_series(cells.iter().map(|c| {
             Rectangle::new(
@@ -303,13 +285,37 @@ fn standard_error_db(p: &CurvePoint) -> f64 {
     }
 }
 
-/// The chart of a residual against one variable: `[caption, x label, y label]`, the axis
-/// ranges, the mesh.
-fn residual_chart<'a, 'b>(
+/// Font and label-area sizes of a chart, px.
+struct ChartSizes {
+    caption: u32,
+    x_label_area: u32,
+    y_label_area: u32,
+    labels: u32,
+}
+
+/// The sizes of a chart that is one panel of several.
+const PANEL_CHART: ChartSizes = ChartSizes {
+    caption: 20,
+    x_label_area: 40,
+    y_label_area: 55,
+    labels: 14,
+};
+
+/// The sizes of a chart alone in its figure.
+const SINGLE_CHART: ChartSizes = ChartSizes {
+    caption: 20,
+    x_label_area: 45,
+    y_label_area: 60,
+    labels: 14,
+};
+
+/// A chart on `root`: `[caption, x label, y label]`, the axis ranges, the mesh.
+fn chart_with_mesh<'a, 'b>(
     root: &'a DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
     [title, x_label, y_label]: [&str; 3],
     (x0, x1): (f64, f64),
     (y0, y1): (f64, f64),
+    sizes: &ChartSizes,
     f: &impl Fn(String) -> ReportError,
 ) -> Result<
     ChartContext<
@@ -321,10 +327,10 @@ fn residual_chart<'a, 'b>(
 > {
     let mut chart = tryd!(
         ChartBuilder::on(root)
-            .caption(title, (FONT_FAMILY, 20))
+            .caption(title, (FONT_FAMILY, sizes.caption))
             .margin(10)
-            .x_label_area_size(45)
-            .y_label_area_size(60)
+            .x_label_area_size(sizes.x_label_area)
+            .y_label_area_size(sizes.y_label_area)
             .build_cartesian_2d(x0..x1, y0..y1),
         f
     );
@@ -333,7 +339,7 @@ fn residual_chart<'a, 'b>(
             .configure_mesh()
             .x_desc(x_label)
             .y_desc(y_label)
-            .label_style((FONT_FAMILY, 14))
+            .label_style((FONT_FAMILY, sizes.labels))
             .draw(),
         f
     );
@@ -366,11 +372,12 @@ pub fn curves_figure(
             [p.mean_db - e, p.mean_db + e, 0.0]
         })
     }));
-    let mut chart = residual_chart(
+    let mut chart = chart_with_mesh(
         &root,
         [title, x_label, "mean error, predicted - measured (dB)"],
         (x0, x1),
         (y0, y1),
+        &SINGLE_CHART,
         &f,
     )?;
     let colors = [SERIES_COLOR, HIGHLIGHT_COLOR, SECONDARY_COLOR];
@@ -426,7 +433,7 @@ pub fn binned_points_figure(
         pts.iter()
             .flat_map(|p| [p.mean_db - 2.0 * err(p), p.mean_db + 2.0 * err(p), 0.0]),
     );
-    let mut chart = residual_chart(
+    let mut chart = chart_with_mesh(
         &root,
         [
             title,
@@ -435,6 +442,7 @@ pub fn binned_points_figure(
         ],
         (x0, x1),
         (y0, y1),
+        &SINGLE_CHART,
         &f,
     )?;
     tryd!(
