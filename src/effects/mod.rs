@@ -29,6 +29,7 @@ pub mod transient_wake;
 pub mod wind_refraction;
 pub mod wind_trim;
 
+use crate::campaign::{Campaign, Flight};
 use crate::domain::atmosphere::{Atmosphere, Wind};
 use crate::domain::helicopter::Helicopter;
 use crate::flight::state::FlightState;
@@ -235,6 +236,30 @@ pub struct KeyContext<'a> {
     pub atmosphere: &'a Atmosphere,
     /// The flight's wind (whether the trim uses it is up to the effects).
     pub wind: &'a Wind,
+}
+
+impl<'a> KeyContext<'a> {
+    /// The context of the measured flyover `flight` of `campaign`.
+    pub fn of_flight(campaign: &'a Campaign, flight: &'a Flight) -> KeyContext<'a> {
+        KeyContext {
+            helicopter: &campaign.helicopter,
+            mass_kg: flight.mass_kg,
+            atmosphere: &flight.atmosphere,
+            wind: &flight.wind,
+        }
+    }
+
+    /// The quasi-steady trim of `state` in this flight, with its wind when `use_wind`
+    /// ([`TrimOptions::use_wind`]).
+    pub fn trim(&self, state: &FlightState, use_wind: bool) -> Trim {
+        trim(
+            self.helicopter,
+            self.mass_kg,
+            self.atmosphere,
+            use_wind.then_some(self.wind),
+            state,
+        )
+    }
 }
 
 /// The flight state, trim and keys of one emission instant.
@@ -500,19 +525,12 @@ impl EffectList {
         trajectory: &Trajectory,
         times_s: &[f64],
     ) -> Vec<KeyedInstant> {
-        let options = self.trim_options();
-        let wind = options.use_wind.then_some(context.wind);
+        let use_wind = self.trim_options().use_wind;
         let mut instants: Vec<KeyedInstant> = times_s
             .iter()
             .map(|&t| {
                 let state = trajectory.state_at(t);
-                let trim = trim(
-                    context.helicopter,
-                    context.mass_kg,
-                    context.atmosphere,
-                    wind,
-                    &state,
-                );
+                let trim = context.trim(&state, use_wind);
                 KeyedInstant {
                     state,
                     trim,

@@ -6,7 +6,7 @@
 //! helicopter frame H (H1 nose, H2 starboard, H3 down).
 //!
 //! ```
-//! use hemiprint::flight::state::FlightState;
+//! use hemiprint::flight::FlightState;
 //! use nalgebra::Vector3;
 //! let s = FlightState::steady(Vector3::new(0.0, 0.0, 150.0), Vector3::new(40.0, 0.0, 0.0));
 //! assert_eq!(s.acceleration_m_s2, Vector3::zeros());
@@ -56,5 +56,16 @@ impl FlightState {
     /// Horizontal ground speed `sqrt(V_x² + V_y²)`, m/s.
     pub fn horizontal_ground_speed_m_s(&self) -> f64 {
         self.velocity_m_s.x.hypot(self.velocity_m_s.y)
+    }
+
+    /// Acceleration along the ground velocity, `a · V_g / |V_g|`, m/s² (0 at rest).
+    pub fn acceleration_along_m_s2(&self) -> f64 {
+        let v = self.velocity_m_s;
+        let speed = v.norm();
+        if speed > 0.0 {
+            self.acceleration_m_s2.dot(&v) / speed
+        } else {
+            0.0
+        }
     }
 }

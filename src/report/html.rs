@@ -2,7 +2,7 @@
 //! one file opens in any browser, offline, mailed or moved.
 //!
 //! ```
-//! use hemiprint::report::html::{base64, escape};
+//! use hemiprint::report::{base64, escape};
 //! assert_eq!(base64(b"Man"), "TWFu");
 //! assert_eq!(base64(b"Ma"), "TWE=");
 //! assert_eq!(escape("a<b & \"c\""), "a&lt;b &amp; &quot;c&quot;");
@@ -32,6 +32,17 @@ pub struct HtmlTable {
     pub header: Vec<String>,
     /// Rows of cells.
     pub rows: Vec<Vec<String>>,
+}
+
+impl HtmlTable {
+    /// A table titled `title` with the column names `header`.
+    pub fn new(title: impl Into<String>, header: &[&str], rows: Vec<Vec<String>>) -> HtmlTable {
+        HtmlTable {
+            title: title.into(),
+            header: header.iter().map(|s| s.to_string()).collect(),
+            rows,
+        }
+    }
 }
 
 /// Base64 of `bytes` with padding (RFC 4648, section 4).

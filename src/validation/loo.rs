@@ -312,12 +312,10 @@ pub fn check_options(campaign: &Campaign, options: &LooOptions) -> Result<(), Va
             "leave-one-out builds its own exclusions; ingest.exclude must be empty".into(),
         ));
     }
-    for id in &options.flights {
-        if campaign.flight(id).is_none() {
-            return Err(ValidationError::UnknownFlight(id.clone()));
-        }
+    match campaign.unknown_flight(&options.flights) {
+        Some(id) => Err(ValidationError::UnknownFlight(id.clone())),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// As [`run_loo`], with the flyovers already ingested with `effects`.
@@ -500,12 +498,7 @@ fn validate_flyover(
     if times.len() < 2 {
         return Err("track shorter than two emission steps".into());
     }
-    let context = KeyContext {
-        helicopter: &campaign.helicopter,
-        mass_kg: flight.mass_kg,
-        atmosphere: &flight.atmosphere,
-        wind: &flight.wind,
-    };
+    let context = KeyContext::of_flight(campaign, flight);
     let instants = effects.derive_keys(&context, &trajectory, &times);
     let states: Vec<FlightState> = instants.iter().map(|i| i.state).collect();
     let request = FlyoverRequest {
@@ -887,12 +880,6 @@ impl Comparer<'_> {
         let e = if r > 0.0 { to_mic / r } else { Vector3::z() };
         let c = atmosphere.speed_of_sound_m_s();
         let v = state.velocity_m_s;
-        let speed = v.norm();
-        let along = if speed > 0.0 {
-            state.acceleration_m_s2.dot(&v) / speed
-        } else {
-            0.0
-        };
         let mid_z = 0.5 * (state.position_m.z + mic.position_m().z).max(0.0);
         let wind_mid = wind.velocity_at_m_s(mid_z);
         let wind_src = wind.velocity_at_m_s(state.position_m.z.max(0.0));
@@ -925,7 +912,7 @@ impl Comparer<'_> {
                 Variable::AdvanceRatio => instant.keys.advance_ratio,
                 Variable::Airspeed => trim.airspeed_m_s,
                 Variable::FlightPathAngle => trim.flight_path_angle_air_deg,
-                Variable::Acceleration => along,
+                Variable::Acceleration => state.acceleration_along_m_s2(),
                 Variable::LoadFactor => trim.load_factor,
                 Variable::PitchRate => rates.y.to_degrees(),
                 Variable::RollRate => rates.x.to_degrees(),
