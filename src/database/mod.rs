@@ -4,9 +4,7 @@
 //! [`write_database`] and [`read_database`] write and read the `.hemi` file (bincode with a
 //! checked header); [`ingest`] builds a database from a campaign; [`summarise`] describes one.
 
-// `file` is public only while the doc test of `footprint/carpet` names
-// `database::file::read_database`; users take the re-exports below.
-pub mod file;
+pub(crate) mod file;
 pub(crate) mod ingest;
 mod inspect;
 

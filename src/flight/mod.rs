@@ -13,9 +13,7 @@ pub(crate) mod flyability;
 mod helicopter_file;
 pub(crate) mod inflow;
 mod power;
-// `procedure` is public only while the doc test of `footprint/carpet` names
-// `flight::procedure::Procedure`; users take the re-exports below.
-pub mod procedure;
+pub(crate) mod procedure;
 mod smoothing;
 pub(crate) mod state;
 mod toml_input;
@@ -31,7 +29,7 @@ pub use flyability::{
 pub use helicopter_file::{DEFAULT_SHAFT_TILT_DEG, HelicopterFileError};
 pub use inflow::{InflowRegime, InflowSolution, inflow};
 pub use power::{Power, profile_power_w};
-pub use procedure::{Carpet, Procedure, ProcedureError};
+pub use procedure::{Carpet, GridCarpet, Outputs, Procedure, ProcedureError};
 pub use smoothing::{
     AdaptiveWindow, DEFAULT_HALF_WINDOW_S, Differentiator, adaptive_derivatives, noise_sigma,
     polynomial_derivatives, smoothed_derivatives,

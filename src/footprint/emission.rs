@@ -34,7 +34,7 @@ pub(crate) struct PreparedHemisphere {
 /// normalised units) so that they do not move when a leave-one-out fold drops a flyover.
 ///
 /// ```
-/// use hemiprint::footprint::predictor::ConditionPooling;
+/// use hemiprint::footprint::ConditionPooling;
 /// let p = ConditionPooling::default();
 /// assert_eq!(p.alpha_deg, 1.0);
 /// assert!(p.per_flight);

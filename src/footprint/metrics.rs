@@ -11,7 +11,7 @@
 //! direction outside the coverage of a contributing hemisphere) is reported per receiver.
 //!
 //! ```
-//! use hemiprint::footprint::metrics::sel_weights_s;
+//! use hemiprint::footprint::sel_weights_s;
 //! assert_eq!(sel_weights_s(&[0.0, 1.0, 3.0]), vec![0.5, 1.5, 1.0]);
 //! ```
 

@@ -1,19 +1,19 @@
 //! Footprints of new procedures: the prediction core, the noise metrics, the outputs and
 //! the `footprint` job (DESIGN.md "The pipeline").
 //!
-//! - [`predictor`]: [`predictor::Predictor`] interpolates the database's emission at every
+//! - `predictor`: [`Predictor`] interpolates the database's emission at every
 //!   emission instant of a procedure (key in the 3-D Delaunay index, direction in each
 //!   hemisphere's 2-D index, dB blending with missing data) and propagates it forward to
 //!   every receiver with the database's own effect list. Reused by validation.
-//! - [`metrics`]: LA(t) → LAmax, SEL, SEL 10 dB-down, OASPL max, and coverage flags.
+//! - `metrics`: LA(t) → LAmax, SEL, SEL 10 dB-down, OASPL max, and coverage flags.
 //! - [`epnl`]: effective perceived noise level, ICAO Annex 16 Vol. I Appendix 2.
-//! - [`outputs`]: CSV, ESRI ASCII grid, GeoJSON iso-contours, JSON summary.
+//! - `outputs`: CSV, ESRI ASCII grid, GeoJSON iso-contours, JSON summary.
 //! - the job, `hemiprint footprint PROCEDURE --out DIR [--db FILE.hemi]`, is `app::footprint`.
 //!
 //! ```no_run
-//! use hemiprint::database::file::read_database;
-//! use hemiprint::footprint::predictor::{Predictor, PredictOptions, Receiver};
-//! use hemiprint::flight::procedure::Procedure;
+//! use hemiprint::database::read_database;
+//! use hemiprint::footprint::{Predictor, PredictOptions, Receiver};
+//! use hemiprint::flight::Procedure;
 //! let db = read_database(std::path::Path::new("database/default.hemi")).unwrap();
 //! let predictor = Predictor::new(&db).unwrap();
 //! let procedure = Procedure::from_file(std::path::Path::new("examples/level_flyover.toml")).unwrap();
@@ -29,26 +29,27 @@
 //! Annex 16 Vol. I (2017), Appendix 2; THEORY.md section 8.
 
 // `epnl` (ICAO Annex 16 Appendix 2) is a namespace of its own, like a standard in
-// `acoustics`. `carpet`, `metrics`, `outputs`, `predictor` and `tabulated` are public only
-// while doc tests and doc links in their own files name these paths; users take the
-// re-exports below.
-pub mod carpet;
+// `acoustics`; users take the rest from the re-exports below.
+pub(crate) mod carpet;
 mod emission;
 pub mod epnl;
 #[cfg(test)]
 mod fill_tests;
 mod kernel;
-pub mod metrics;
-pub mod outputs;
+pub(crate) mod metrics;
+pub(crate) mod outputs;
 mod parts;
-pub mod predictor;
-pub mod tabulated;
+pub(crate) mod predictor;
+pub(crate) mod tabulated;
 
-pub use carpet::{CarpetOptions, CarpetPrediction, DEFAULT_GRID_STEP_DEG, Kernel, predict_carpet};
-pub use metrics::{ReceiverMetrics, receiver_metrics};
+pub use carpet::{
+    CarpetOptions, CarpetPoint, CarpetPrediction, DEFAULT_GRID_STEP_DEG, Kernel, predict_carpet,
+};
+pub use metrics::{ReceiverMetrics, receiver_metrics, sel_weights_s};
 pub use outputs::{GridGeometry, esri_ascii_grid, geojson_contours};
 pub use predictor::{
-    ConditionPooling, PredictOptions, Prediction, Predictor, PredictorParts, Receiver,
+    ConditionPooling, InstantKey, PredictOptions, Prediction, Predictor, PredictorParts, Receiver,
+    ReceiverPrediction,
 };
 pub use tabulated::{FastPath, FastTerms, GroundTable};
 

@@ -17,7 +17,7 @@
 //!   the carpet's frame (x east, y north).
 //!
 //! ```
-//! use hemiprint::footprint::outputs::{esri_ascii_grid, GridGeometry};
+//! use hemiprint::footprint::{esri_ascii_grid, GridGeometry};
 //! let g = GridGeometry { x_min_m: 0.0, y_min_m: 0.0, dx_m: 10.0, dy_m: 10.0, nx: 2, ny: 2 };
 //! let text = esri_ascii_grid(&g, &[1.0, 2.0, 3.0, f64::NAN]);
 //! assert!(text.starts_with("ncols 2\nnrows 2\n"));

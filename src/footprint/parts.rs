@@ -28,7 +28,7 @@ use std::sync::Arc;
 /// held-out flights (none when pooling within flyovers, unless a key is bit-identical).
 ///
 /// ```
-/// # use hemiprint::footprint::predictor::{Predictor, PredictorParts};
+/// # use hemiprint::footprint::{Predictor, PredictorParts};
 /// # fn fold(db: hemiprint::database::Database) -> Result<(), hemiprint::footprint::FootprintError> {
 /// let parts = PredictorParts::new(db);
 /// let without_first = parts.without_flights(&[0])?;

@@ -16,7 +16,7 @@
 //! the mean in dB of the duplicates; every weight refers to a real sample index.
 //!
 //! ```
-//! use hemiprint::interpolation::directivity_index::DirectivityIndex;
+//! use hemiprint::interpolation::DirectivityIndex;
 //! let idx = DirectivityIndex::build(&[[0.0, 0.0], [60.0, 0.0], [0.0, 60.0]]).unwrap();
 //! let w = idx.locate([15.0, 15.0]);
 //! assert!(!w.outside);

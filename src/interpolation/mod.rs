@@ -25,12 +25,9 @@
 //! `planar.rs` and `line.rs` hold the 2-D and 1-D rules shared by both indices. The theory is in
 //! THEORY.md, "Interpolation".
 
-// `blend` and `directivity_index` are public only while a doc test
-// (`directivity_index.rs`) and a doc link (`footprint/predictor.rs`) name these paths; users
-// take the re-exports below.
-pub mod blend;
+pub(crate) mod blend;
 mod delaunay3;
-pub mod directivity_index;
+pub(crate) mod directivity_index;
 pub(crate) mod key_index;
 mod line;
 mod planar;

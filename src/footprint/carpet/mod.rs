@@ -47,11 +47,11 @@
 //! [`Kernel::Exact`].
 //!
 //! ```no_run
-//! use hemiprint::database::file::read_database;
+//! use hemiprint::database::read_database;
 //! use hemiprint::effects::KeyContext;
-//! use hemiprint::flight::procedure::Procedure;
-//! use hemiprint::footprint::carpet::{CarpetOptions, predict_carpet};
-//! use hemiprint::footprint::predictor::{Predictor, Receiver};
+//! use hemiprint::flight::Procedure;
+//! use hemiprint::footprint::{CarpetOptions, predict_carpet};
+//! use hemiprint::footprint::{Predictor, Receiver};
 //! let db = read_database(std::path::Path::new("database/default.hemi")).unwrap();
 //! let predictor = Predictor::new(&db).unwrap();
 //! let p = Procedure::from_file(std::path::Path::new("examples/approach_6deg_decel.toml")).unwrap();
