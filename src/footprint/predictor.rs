@@ -195,8 +195,8 @@ struct PreparedInstant {
     ground_to_body: Matrix3<f64>,
 }
 
-/// Scratch buffers of one receiver's loop (also the scratch of the crate-internal
-/// [`Predictor::blend_direction`]).
+/// Scratch buffers of one receiver's loop and of the crate-internal
+/// [`Predictor::blend_direction`] ([`Predictor::blend_scratch`]).
 pub(crate) struct Scratch {
     direction: DirectionWeights,
     hemi_db: Vec<f64>,
@@ -277,8 +277,8 @@ impl Predictor {
         })
     }
 
-    /// Scratch buffers for [`Predictor::blend_direction`] (crate-internal, for the
-    /// tabulated carpet kernel).
+    /// Scratch buffers of the blend (the receiver loop's, and the tabulated carpet
+    /// kernel's for [`Predictor::blend_direction`]).
     pub(crate) fn blend_scratch(&self) -> Scratch {
         let n = self.bands.len();
         Scratch {
@@ -550,17 +550,7 @@ impl Predictor {
             direction_distance_deg: Vec::with_capacity(m),
             doppler_factor: Vec::with_capacity(m),
         };
-        let mut scratch = Scratch {
-            direction: DirectionWeights::default(),
-            hemi_db: vec![0.0; n],
-            neighbour_db: vec![0.0; n],
-            fill: LevelBlend::new(n),
-            neighbours: vec![DirectionWeights::default(); FILL_NEIGHBOURS],
-            fades: vec![0.0; FILL_NEIGHBOURS],
-            within: LevelBlend::new(n),
-            across: LevelBlend::new(n),
-            blended: vec![0.0; n],
-        };
+        let mut scratch = self.blend_scratch();
         let mut level_db = vec![0.0; n];
         let mut received = vec![0.0; n];
         let mut remap = RemapScratch::default();

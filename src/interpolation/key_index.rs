@@ -487,10 +487,18 @@ impl KeyIndex {
                 (d > 0.0, d)
             }
         };
+        // A key within rounding of the hull (a single-condition database queried with its
+        // own members' keys, a key on a degenerate support's plane or line) is on it.
+        let outside = outside && d > ON_HULL_TOLERANCE;
         out.outside_hull = outside;
-        out.projection_distance = d;
+        out.projection_distance = if outside { d } else { 0.0 };
     }
 }
+
+/// Distance from the hull, in normalised key units, within which a key counts as on the
+/// hull (inside): rounding of the trim and of the normalisation, far below any physical key
+/// resolution (1e-9 of the [-1, 1] range; in the raw unit of a zero-range coordinate).
+pub const ON_HULL_TOLERANCE: f64 = 1e-9;
 
 fn c3(p: [f64; 3]) -> robust::Coord3D<f64> {
     robust::Coord3D {

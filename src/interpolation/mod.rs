@@ -36,5 +36,5 @@ mod projection;
 pub use blend::{BlendError, interpolate_levels_db, interpolate_levels_db_into};
 pub use delaunay3::{Delaunay3Error, MAX_COORDINATE, PointLocation, Tetrahedralization};
 pub use directivity_index::{DirectionWeights, DirectivityIndex, DirectivityIndexError};
-pub use key_index::{KeyIndex, KeyIndexError, KeyNormalisation, KeyWeights};
+pub use key_index::{KeyIndex, KeyIndexError, KeyNormalisation, KeyWeights, ON_HULL_TOLERANCE};
 pub use projection::nearest_point_on_triangle;

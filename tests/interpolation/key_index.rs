@@ -285,6 +285,30 @@ fn colinear_and_single_key_databases() {
     assert!(!w.outside_hull && w.weights == vec![(0, 0.5), (1, 0.5)]);
     let w = single.locate([4.0, 0.005, 0.1]);
     assert!(w.outside_hull && (w.projection_distance - 3.0).abs() < 1e-12);
+    // Within rounding of the single key (a trim's last bits): on it, not outside.
+    let w = single.locate([1.0 + 1e-14, 0.005 + 1e-17, 0.1 - 1e-15]);
+    assert!(!w.outside_hull && w.projection_distance == 0.0, "{w:?}");
+    let w = single.locate([1.0 + 1e-6, 0.005, 0.1]);
+    assert!(w.outside_hull && (w.projection_distance - 1e-6).abs() < 1e-15);
+}
+
+#[test]
+fn a_key_within_rounding_of_the_hull_is_inside() {
+    let keys: Vec<[f64; 3]> = (0..8)
+        .map(|i| {
+            [
+                -4.0 + 8.0 * (i & 1) as f64,
+                0.004 + 0.002 * ((i >> 1) & 1) as f64,
+                0.1 + 0.1 * ((i >> 2) & 1) as f64,
+            ]
+        })
+        .collect();
+    let index = KeyIndex::build(&keys).unwrap();
+    // 1e-12 beyond the alpha = 4 face: normalised 2.5e-13 out.
+    let w = index.locate([4.0 + 1e-12, 0.005, 0.15]);
+    assert!(!w.outside_hull && w.projection_distance == 0.0);
+    let w = index.locate([4.0 + 1e-6, 0.005, 0.15]);
+    assert!(w.outside_hull && (w.projection_distance - 2.5e-7).abs() < 1e-12);
 }
 
 #[test]
