@@ -22,8 +22,8 @@ fn main() {
         let c = carpet_compare::compare(0.5, 31, 15, step);
         println!(
             "grid {step} deg: {} interior paths, LA worst {:.3} rms {:.4} dB; all {} paths: \
-             worst {:.3} rms {:.4}; SEL worst {:.3} mean {:.4}; LAmax worst {:.3} mean {:.4}; \
-             outside-direction fraction worst difference {:.3} ({:.1} s)",
+             worst {:.3} rms {:.4}; SEL worst {:.3} mean {:.4}; LAmax worst {:.3} mean {:.4} \
+             (points mostly from measured directions: {:.3}); outside-direction fraction worst difference {:.3} ({:.1} s)",
             c.paths,
             c.worst_la_db,
             c.rms_la_db,
@@ -34,6 +34,7 @@ fn main() {
             c.mean_sel_db,
             c.worst_lamax_db,
             c.mean_lamax_db,
+            c.worst_lamax_covered_db,
             c.worst_outside_fraction,
             t0.elapsed().as_secs_f64()
         );

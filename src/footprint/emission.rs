@@ -18,6 +18,8 @@ pub(crate) struct PreparedHemisphere {
     pub(crate) levels_db: Vec<f64>,
     /// `ln D_s` per sample.
     pub(crate) ln_doppler: Vec<f64>,
+    /// Directivity-plane point of each sample, degrees.
+    pub(crate) points: Vec<[f64; 2]>,
     /// The database flight of the condition's first member (whole-database index): the
     /// direction fill takes its directions from other flights' conditions.
     pub(crate) flight: u32,
@@ -254,6 +256,7 @@ pub(crate) fn prepare_condition(
         index,
         levels_db,
         ln_doppler,
+        points,
         flight: db.hemispheres[members[0]].flight,
     })
 }
@@ -269,18 +272,23 @@ pub(crate) fn prepare_condition(
 /// `p` at distance `d_c(p)` (degrees) outside its coverage, with fades
 /// `b = clamp(1 − d/δ, 0, 1)` (1 inside a coverage):
 ///
-/// - the neighbours' coverage at `p`, `C = max_j b_j`, and their blend `N(p)` with weights
-///   `g_j b_j / Σ g_k b_k` (`g_j` the key-distance weights below);
-/// - the condition's value `E(p) = b_c E_c + (1 − b_c) [C N(p) + (1 − C) E_c]`, blended by
-///   the one rule of [`crate::interpolation::blend`] (weights `ω_c = b_c + (1 − b_c)(1 − C)`
-///   on the own, possibly projected, value and `ω_j = (1 − b_c) C g_j b_j / Σ g_k b_k` on
-///   each neighbour's; they sum to 1); `ln D_s` with the same weights; the remaining
-///   extrapolation distance `Σ ω d`.
+/// - `q`: the point of `c`'s coverage edge its projection takes (the own value there,
+///   `E_c(q)`, is what the projection alone would give);
+/// - each neighbour's term `E_c(q) + E_j(p) − E_j(q)`: the neighbour supplies the change of
+///   the directivity from the edge to `p`, the level stays `c`'s own (a neighbour at
+///   another key, or flown on another day, differs in level more than in shape);
+/// - fades `b_j = min(b_j(p), b_j(q))`, the neighbours' coverage `C = max_j b_j`, their
+///   weights `g_j b_j / Σ g_k b_k` (`g_j` the key-distance weights below);
+/// - the value: weights `ω_c = b_c + (1 − b_c)(1 − C)` on `E_c` (own, possibly projected)
+///   and `ω_j = (1 − b_c) C g_j b_j / Σ g_k b_k` on each neighbour's term (they sum to 1),
+///   blended by the one rule of [`crate::interpolation::blend`]; `ln D_s` likewise; the
+///   remaining extrapolation distance `Σ ω d`, the extrapolated share `e = Σ ω (1 − b)`.
 ///
-/// Every weight is continuous in `p` (where `N` changes its members their weight is 0, and
-/// where `C` falls to 0 the neighbours' total weight does), inside the own coverage the
-/// value is `c`'s own, a direction covered by a neighbour takes it over one fade width, and
-/// a direction no neighbour covers keeps `c`'s projection.
+/// Every weight is continuous in `p` (where the neighbours' blend changes its members
+/// their weight is 0, and where `C` falls to 0 the neighbours' total weight does), inside
+/// the own coverage the value is `c`'s own, a direction covered by a neighbour takes its
+/// directivity over one fade width, and a direction no neighbour covers keeps `c`'s
+/// projection.
 ///
 /// The fill neighbours of `c` are the [`FILL_NEIGHBOURS`] conditions of other flights
 /// nearest to `c` in the key index's normalised space, with inverse-square weights

@@ -14,13 +14,14 @@ use crate::domain::{Ground, Microphone};
 use crate::effects::EffectList;
 use crate::interpolation::key_index::KeyNormalisation;
 
-/// A hemisphere of `flight` at `keys`, `level_db` in every band, sampled on θ3 = 0..=`theta_max`
-/// in 10° steps and φ3 every 15° (φ3 = 0 included).
+/// A hemisphere of `flight` at `keys`, `level_db + slope · u` in every band (`u` = θ3 cos φ3,
+/// degrees: a field linear in the directivity plane, which the triangulation reproduces),
+/// sampled on θ3 = 0..=`theta_max` in 10° steps and φ3 every 15° (φ3 = 0 included).
 fn hemisphere(
     flight: u32,
     keys: [f64; 3],
     theta_max: u32,
-    level_db: f32,
+    (level_db, slope): (f32, f32),
     bands: usize,
 ) -> Hemisphere {
     let mut samples = Vec::new();
@@ -29,14 +30,16 @@ fn hemisphere(
             if theta == 0 && ip > 0 {
                 continue;
             }
+            let phi = -180.0 + ip as f32 * 15.0;
+            let u = theta as f32 * phi.to_radians().cos();
             samples.push(DirectivitySample {
                 theta3_deg: theta as f32,
-                phi3_deg: -180.0 + ip as f32 * 15.0,
+                phi3_deg: phi,
                 mic: 0,
                 reception_s: 0.0,
                 distance_m: 100.0,
                 doppler_factor: 1.0,
-                levels_db: vec![level_db; bands],
+                levels_db: vec![level_db + slope * u; bands],
             });
         }
     }
@@ -98,12 +101,12 @@ fn database(hemispheres: Vec<Hemisphere>) -> Database {
 }
 
 /// Condition A (flight 0) covers θ3 <= 40° at 80 dB; condition B (flight 1, another key)
-/// covers θ3 <= 80° at 70 dB.
+/// covers θ3 <= 80° at 70 − 0.2 u dB.
 fn two_conditions() -> Predictor {
     let n = BandGrid::standard_50_to_10k().len();
     let db = database(vec![
-        hemisphere(0, [2.0, 0.006, 0.20], 40, 80.0, n),
-        hemisphere(1, [4.0, 0.007, 0.25], 80, 70.0, n),
+        hemisphere(0, [2.0, 0.006, 0.20], 40, (80.0, 0.0), n),
+        hemisphere(1, [4.0, 0.007, 0.25], 80, (70.0, -0.2), n),
     ]);
     Predictor::new(&db).unwrap()
 }
@@ -138,21 +141,24 @@ fn a_direction_on_the_coverage_boundary_is_inside() {
 }
 
 #[test]
-fn beyond_a_fade_width_a_covering_neighbour_gives_the_value() {
-    // d_A = 20° > δ: b_A = 0, C = b_B = 1, so ω_A = 0 and ω_B = 1.
+fn beyond_a_fade_width_a_covering_neighbour_gives_the_directivity() {
+    // d_A = 20° > δ: b_A = 0, C = b_B = 1, so ω_A = 0 and ω_B = 1: A's edge value at
+    // q = (40, 0) plus B's change from q to p, 80 − 0.2 (60 − 40) = 76 dB (B's own level,
+    // 58 dB there, does not enter).
     let (l, e, d) = at(&two_conditions(), 60.0);
     assert!(
-        (l - 70.0).abs() < 1e-9 && e.abs() < 1e-12 && d.abs() < 1e-12,
+        (l - 76.0).abs() < 1e-4 && e.abs() < 1e-12 && d.abs() < 1e-12,
         "{l} {e} {d}"
     );
 }
 
 #[test]
 fn in_the_fade_zone_the_value_is_the_weighted_blend() {
-    // d_A = 5° = δ/2: b_A = ½, C = 1, ω_A = ω_B = ½; the dB blend is 75 dB; e = ½ · ½.
+    // d_A = 5° = δ/2: b_A = ½, C = 1, ω_A = ω_B = ½: ½ 80 + ½ (80 − 0.2 · 5) = 79.5 dB;
+    // e = ½ · ½.
     let u = 40.0 + 0.5 * DirectionFill::FADE_DEG;
     let (l, e, d) = at(&two_conditions(), u);
-    assert!((l - 75.0).abs() < 1e-9, "{l}");
+    assert!((l - 79.5).abs() < 1e-4, "{l}");
     assert!((e - 0.25).abs() < 1e-9 && (d - 2.5).abs() < 1e-9, "{e} {d}");
 }
 
@@ -175,8 +181,9 @@ fn the_filled_value_is_continuous_in_the_direction() {
     while u < 120.0 {
         u += 0.05;
         let l = at(&p, u).0;
-        // The steepest part: 10 dB over one fade width, 0.05 dB per 0.05°.
-        assert!((l - last).abs() <= 0.06, "jump {last} -> {l} at u = {u}");
+        // The steepest part: beyond B's edge (u > 80°) the fill's 8 dB of B's change fades
+        // out over one fade width, 0.8 dB/°, 0.04 dB per 0.05° step.
+        assert!((l - last).abs() <= 0.041, "jump {last} -> {l} at u = {u}");
         last = l;
     }
 }
@@ -188,7 +195,7 @@ fn a_single_condition_has_no_fill_and_projects() {
         0,
         [2.0, 0.006, 0.20],
         40,
-        80.0,
+        (80.0, 0.0),
         n,
     )]))
     .unwrap();
@@ -206,8 +213,8 @@ fn conditions_of_the_same_flight_are_not_fill_neighbours() {
     // B of flight 0 as well: A keeps its projection at 60°.
     let n = BandGrid::standard_50_to_10k().len();
     let p = Predictor::new(&database(vec![
-        hemisphere(0, [2.0, 0.006, 0.20], 40, 80.0, n),
-        hemisphere(0, [4.0, 0.007, 0.25], 80, 70.0, n),
+        hemisphere(0, [2.0, 0.006, 0.20], 40, (80.0, 0.0), n),
+        hemisphere(0, [4.0, 0.007, 0.25], 80, (70.0, -0.2), n),
     ]))
     .unwrap();
     let (l, _, d) = at(&p, 60.0);

@@ -202,9 +202,11 @@ pub(crate) struct Scratch {
     hemi_db: Vec<f64>,
     /// A fill neighbour's own value, and the blend of the fill.
     neighbour_db: Vec<f64>,
+    neighbour_q_db: Vec<f64>,
     fill: LevelBlend<f64>,
-    /// The fill neighbours' located direction weights and fades.
+    /// The fill neighbours' located direction weights at p and at q, and fades.
     neighbours: Vec<DirectionWeights>,
+    neighbours_q: Vec<DirectionWeights>,
     fades: Vec<f64>,
     within: LevelBlend<f64>,
     across: LevelBlend<f64>,
@@ -285,8 +287,10 @@ impl Predictor {
             direction: DirectionWeights::default(),
             hemi_db: vec![0.0; n],
             neighbour_db: vec![0.0; n],
+            neighbour_q_db: vec![0.0; n],
             fill: LevelBlend::new(n),
             neighbours: vec![DirectionWeights::default(); FILL_NEIGHBOURS],
+            neighbours_q: vec![DirectionWeights::default(); FILL_NEIGHBOURS],
             fades: vec![0.0; FILL_NEIGHBOURS],
             within: LevelBlend::new(n),
             across: LevelBlend::new(n),
@@ -666,17 +670,30 @@ impl Predictor {
         if d_h <= 0.0 || self.fill[h].is_empty() {
             return (ln_d_h, w_h, d_h, e_h);
         }
-        // The neighbours' fades at p: their coverage C = max b_j, and Σ g_j b_j.
+        // The own value there is the projection onto the coverage edge, at q.
+        let hemi = &self.hemispheres[h];
+        let q = s.direction.weights.iter().fold([0.0, 0.0], |acc, &(i, w)| {
+            [
+                acc[0] + w * hemi.points[i][0],
+                acc[1] + w * hemi.points[i][1],
+            ]
+        });
+        // The neighbours' fades at p and at q (b_j the smaller): their coverage
+        // C = max b_j, and Σ g_j b_j.
         let fill = &self.fill[h];
         let (mut coverage, mut g_sum) = (0.0f64, 0.0);
         for (k, &(j, g)) in fill.iter().enumerate() {
-            let located = &mut s.neighbours[k];
-            self.hemispheres[j as usize].index.locate_into(p, located);
-            let b = if located.outside {
-                DirectionFill::fade(located.distance_deg)
-            } else {
-                1.0
+            let index = &self.hemispheres[j as usize].index;
+            index.locate_into(p, &mut s.neighbours[k]);
+            index.locate_into(q, &mut s.neighbours_q[k]);
+            let fade = |w: &DirectionWeights| {
+                if w.outside {
+                    DirectionFill::fade(w.distance_deg)
+                } else {
+                    1.0
+                }
             };
+            let b = fade(&s.neighbours[k]).min(fade(&s.neighbours_q[k]));
             s.fades[k] = b;
             coverage = coverage.max(b);
             g_sum += g * b;
@@ -688,9 +705,10 @@ impl Predictor {
         let own = b_h + (1.0 - b_h) * (1.0 - coverage);
         s.fill.clear();
         s.fill.add(own, &s.hemi_db);
+        let ln_own = if w_h > 0.0 { ln_d_h / w_h } else { 0.0 };
         let (mut ln_sum, mut ln_weight) = (0.0, 0.0);
         if w_h > 0.0 {
-            ln_sum += own * ln_d_h / w_h;
+            ln_sum += own * ln_own;
             ln_weight += own;
         }
         let mut d_sum = own * d_h;
@@ -701,18 +719,29 @@ impl Predictor {
                 continue;
             }
             let w = (1.0 - b_h) * coverage * g * b / g_sum;
-            let located = &s.neighbours[k];
-            let (ln_d_j, w_j) =
-                self.own_condition(j as usize, located, &mut s.within, &mut s.neighbour_db);
+            let j = j as usize;
+            let (ln_p, w_p) =
+                self.own_condition(j, &s.neighbours[k], &mut s.within, &mut s.neighbour_db);
+            let (ln_q, w_q) =
+                self.own_condition(j, &s.neighbours_q[k], &mut s.within, &mut s.neighbour_q_db);
+            // The neighbour's change from q to p on the own edge value (NaN where a band
+            // has no data at either: the term then carries nothing in that band).
+            for ((x, &at_q), &own_q) in s
+                .neighbour_db
+                .iter_mut()
+                .zip(&s.neighbour_q_db)
+                .zip(&s.hemi_db)
+            {
+                *x = own_q + (*x - at_q);
+            }
             s.fill.add(w, &s.neighbour_db);
-            if w_j > 0.0 {
-                ln_sum += w * ln_d_j / w_j;
+            if w_h > 0.0 && w_p > 0.0 && w_q > 0.0 {
+                ln_sum += w * (ln_own + ln_p / w_p - ln_q / w_q);
                 ln_weight += w;
             }
-            if located.outside {
-                d_sum += w * located.distance_deg;
-                extrapolated += w * (1.0 - b);
-            }
+            let d_j = |l: &DirectionWeights| if l.outside { l.distance_deg } else { 0.0 };
+            d_sum += w * d_j(&s.neighbours[k]).max(d_j(&s.neighbours_q[k]));
+            extrapolated += w * (1.0 - b);
         }
         s.fill.finish_into(&mut s.hemi_db);
         (ln_sum, ln_weight, d_sum, extrapolated)

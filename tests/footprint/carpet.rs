@@ -48,7 +48,9 @@ fn quasi_steady(
 /// the job has it) for the example approach on the shipped default database, 2 s emission
 /// step, 9 x 5 carpet points over the example's carpet. Bounds from the release-mode study
 /// `examples/carpet_grid_study.rs` (0.5 s step, 31 x 15 points, 2° grid: SEL worst 0.11 dB;
-/// LAmax worst 0.10 dB; LA RMS 0.05 dB over all paths; THEORY.md section 8 §4) with a margin.
+/// LAmax worst 0.10 dB; LA RMS 0.05 dB over all paths; THEORY.md section 8 §4) with a margin;
+/// with the direction fill across conditions the far points, every direction extrapolated,
+/// differ in LAmax by up to 0.25 dB (this test's 9 x 5 points), and have their own bound.
 #[test]
 fn tabulated_carpet_matches_the_exact_predictor_on_the_default_database() {
     let c = compare(2.0, 9, 5, hemiprint::footprint::DEFAULT_GRID_STEP_DEG);
@@ -68,7 +70,15 @@ fn tabulated_carpet_matches_the_exact_predictor_on_the_default_database() {
     assert!(c.all_paths > 3000);
     assert!(c.worst_sel_db <= 0.2, "SEL worst {}", c.worst_sel_db);
     assert!(c.mean_sel_db <= 0.02, "SEL mean {}", c.mean_sel_db);
-    assert!(c.worst_lamax_db <= 0.2, "LAmax worst {}", c.worst_lamax_db);
+    // LAmax within 0.2 dB where the exposure is mostly from measured directions; at the
+    // far points, whose every direction is extrapolated (LAmax 30-45 dB below the peak),
+    // the grid's bilinear form of the directivity taken across conditions: 0.3 dB.
+    assert!(
+        c.worst_lamax_covered_db <= 0.2,
+        "LAmax worst (covered) {}",
+        c.worst_lamax_covered_db
+    );
+    assert!(c.worst_lamax_db <= 0.3, "LAmax worst {}", c.worst_lamax_db);
     assert!(c.all_rms_la_db <= 0.1, "LA rms {}", c.all_rms_la_db);
     assert!(
         c.worst_outside_fraction < 0.05,

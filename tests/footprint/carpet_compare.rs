@@ -80,6 +80,9 @@ pub struct Comparison {
     pub worst_sel_db: f64,
     pub mean_sel_db: f64,
     pub worst_lamax_db: f64,
+    /// Largest |ΔLAmax| over the points that take less than half their exposure from
+    /// extrapolated directions (in the exact run), dB.
+    pub worst_lamax_covered_db: f64,
     pub mean_lamax_db: f64,
     /// Largest difference of a point's `outside_direction_fraction`.
     pub worst_outside_fraction: f64,
@@ -147,6 +150,7 @@ pub fn compare(step_s: f64, nx: usize, ny: usize, grid_step_deg: f64) -> Compari
     }
     let (mut worst_sel, mut sum_sel, mut worst_lamax, mut sum_lamax) = (0.0f64, 0.0, 0.0f64, 0.0);
     let mut worst_outside = 0.0f64;
+    let mut worst_lamax_covered = 0.0f64;
     for (f, e) in fast.points.iter().zip(&exact_metrics.points) {
         let ds = (f.metrics.sel_db - e.metrics.sel_db).abs();
         let dl = (f.metrics.lamax_db - e.metrics.lamax_db).abs();
@@ -158,6 +162,9 @@ pub fn compare(step_s: f64, nx: usize, ny: usize, grid_step_deg: f64) -> Compari
         );
         worst_sel = worst_sel.max(ds);
         worst_lamax = worst_lamax.max(dl);
+        if e.metrics.outside_direction_fraction < 0.5 {
+            worst_lamax_covered = worst_lamax_covered.max(dl);
+        }
         sum_sel += ds;
         sum_lamax += dl;
         worst_outside = worst_outside.max(
@@ -179,6 +186,7 @@ pub fn compare(step_s: f64, nx: usize, ny: usize, grid_step_deg: f64) -> Compari
         worst_sel_db: worst_sel,
         mean_sel_db: sum_sel / count,
         worst_lamax_db: worst_lamax,
+        worst_lamax_covered_db: worst_lamax_covered,
         mean_lamax_db: sum_lamax / count,
         worst_outside_fraction: worst_outside,
     }
