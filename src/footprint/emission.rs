@@ -20,6 +20,8 @@ pub(crate) struct PreparedHemisphere {
     pub(crate) ln_doppler: Vec<f64>,
     /// Directivity-plane point of each sample, degrees.
     pub(crate) points: Vec<[f64; 2]>,
+    /// Bounding box of `points`, `[u_min, u_max, v_min, v_max]`, degrees.
+    pub(crate) bounds: [f64; 4],
     /// The database flight of the condition's first member (whole-database index): the
     /// direction fill takes its directions from other flights' conditions.
     pub(crate) flight: u32,
@@ -256,6 +258,10 @@ pub(crate) fn prepare_condition(
         index,
         levels_db,
         ln_doppler,
+        bounds: points.iter().fold(
+            [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY],
+            |b, p| [b[0].min(p[0]), b[1].max(p[0]), b[2].min(p[1]), b[3].max(p[1])],
+        ),
         points,
         flight: db.hemispheres[members[0]].flight,
     })
@@ -313,6 +319,15 @@ impl DirectionFill {
     /// Distance `r₀` (normalised key units) that keeps the weight of a neighbour at the
     /// same key finite.
     pub(crate) const R0: f64 = 0.02;
+
+    /// Whether plane point `p` lies a fade width or more from the bounding box `bounds`
+    /// (`[u_min, u_max, v_min, v_max]`) of a coverage, so that its fade there is 0 without
+    /// locating it (the box holds the coverage, so its distance is a lower bound).
+    pub(crate) fn beyond_fade(bounds: &[f64; 4], p: [f64; 2]) -> bool {
+        let du = (bounds[0] - p[0]).max(p[0] - bounds[1]).max(0.0);
+        let dv = (bounds[2] - p[1]).max(p[1] - bounds[3]).max(0.0);
+        du.hypot(dv) >= Self::FADE_DEG
+    }
 
     /// Fade `b = clamp(1 − d/δ, 0, 1)` of a direction `d` degrees outside a coverage.
     pub(crate) fn fade(distance_deg: f64) -> f64 {

@@ -682,18 +682,26 @@ impl Predictor {
         // C = max b_j, and Σ g_j b_j.
         let fill = &self.fill[h];
         let (mut coverage, mut g_sum) = (0.0f64, 0.0);
+        let fade = |w: &DirectionWeights| {
+            if w.outside {
+                DirectionFill::fade(w.distance_deg)
+            } else {
+                1.0
+            }
+        };
         for (k, &(j, g)) in fill.iter().enumerate() {
-            let index = &self.hemispheres[j as usize].index;
-            index.locate_into(p, &mut s.neighbours[k]);
-            index.locate_into(q, &mut s.neighbours_q[k]);
-            let fade = |w: &DirectionWeights| {
-                if w.outside {
-                    DirectionFill::fade(w.distance_deg)
-                } else {
-                    1.0
-                }
-            };
-            let b = fade(&s.neighbours[k]).min(fade(&s.neighbours_q[k]));
+            let neighbour = &self.hemispheres[j as usize];
+            s.fades[k] = 0.0;
+            if DirectionFill::beyond_fade(&neighbour.bounds, p) {
+                continue;
+            }
+            neighbour.index.locate_into(p, &mut s.neighbours[k]);
+            let b_p = fade(&s.neighbours[k]);
+            if b_p <= 0.0 {
+                continue;
+            }
+            neighbour.index.locate_into(q, &mut s.neighbours_q[k]);
+            let b = b_p.min(fade(&s.neighbours_q[k]));
             s.fades[k] = b;
             coverage = coverage.max(b);
             g_sum += g * b;
