@@ -20,8 +20,6 @@ pub(crate) struct PreparedHemisphere {
     pub(crate) ln_doppler: Vec<f64>,
     /// Directivity-plane point of each sample, degrees.
     pub(crate) points: Vec<[f64; 2]>,
-    /// Bounding box of `points`, `[u_min, u_max, v_min, v_max]`, degrees.
-    pub(crate) bounds: [f64; 4],
     /// The database flight of the condition's first member (whole-database index): the
     /// direction fill takes its directions from other flights' conditions.
     pub(crate) flight: u32,
@@ -258,22 +256,6 @@ pub(crate) fn prepare_condition(
         index,
         levels_db,
         ln_doppler,
-        bounds: points.iter().fold(
-            [
-                f64::INFINITY,
-                f64::NEG_INFINITY,
-                f64::INFINITY,
-                f64::NEG_INFINITY,
-            ],
-            |b, p| {
-                [
-                    b[0].min(p[0]),
-                    b[1].max(p[0]),
-                    b[2].min(p[1]),
-                    b[3].max(p[1]),
-                ]
-            },
-        ),
         points,
         flight: db.hemispheres[members[0]].flight,
     })
@@ -281,7 +263,9 @@ pub(crate) fn prepare_condition(
 
 /// The rule that fills a condition's directions outside its own coverage from the
 /// conditions nearest to it in key space (THEORY.md section 8 §2, "Directions across
-/// hemispheres").
+/// hemispheres"). hemiprint's own rule: the seed tool (DLR paper, section on the
+/// interpolation) projects a direction outside a sphere's triangulation onto it; the
+/// fade, the weights and the shape transfer below are stated here, not taken from a source.
 ///
 /// A hemisphere is measured only in the directions its microphones saw; a direction
 /// beyond that coverage (late in a recording, θ3 towards the horizon) would otherwise be
@@ -332,15 +316,6 @@ impl DirectionFill {
     /// same key finite.
     pub(crate) const R0: f64 = 0.02;
 
-    /// Whether plane point `p` lies a fade width or more from the bounding box `bounds`
-    /// (`[u_min, u_max, v_min, v_max]`) of a coverage, so that its fade there is 0 without
-    /// locating it (the box holds the coverage, so its distance is a lower bound).
-    pub(crate) fn beyond_fade(bounds: &[f64; 4], p: [f64; 2]) -> bool {
-        let du = (bounds[0] - p[0]).max(p[0] - bounds[1]).max(0.0);
-        let dv = (bounds[2] - p[1]).max(p[1] - bounds[3]).max(0.0);
-        du.hypot(dv) >= Self::FADE_DEG
-    }
-
     /// Fade `b = clamp(1 − d/δ, 0, 1)` of a direction `d` degrees outside a coverage.
     pub(crate) fn fade(distance_deg: f64) -> f64 {
         (1.0 - distance_deg / Self::FADE_DEG).clamp(0.0, 1.0)
@@ -368,22 +343,18 @@ pub(crate) fn fill_neighbours(normalised: &[[f64; 3]], flights: &[u32]) -> Vec<V
         .enumerate()
         .map(|(c, &key)| {
             let mut near: Vec<(f64, usize)> = Vec::with_capacity(FILL_NEIGHBOURS + 1);
-            // Nearest first; collect one distance shell past the K-th so that ties at the
-            // K-th distance are broken by index, not by the tree's order.
+            // The tree yields nearest first; read on through the K-th distance so that ties
+            // there are broken by index (the sort), not by the tree's order.
             for n in tree.nearest_neighbor_iter_with_distance_2(key) {
                 let (j, d2) = (n.0.data, n.1);
-                let full = match FILL_NEIGHBOURS.checked_sub(1) {
-                    Some(last) => near.get(last).is_some_and(|kth| d2 > kth.0),
-                    None => true,
-                };
-                if full {
+                if near.len() >= FILL_NEIGHBOURS && d2 > near[FILL_NEIGHBOURS - 1].0 {
                     break;
                 }
                 if flights[j] != flights[c] {
                     near.push((d2, j));
-                    near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
                 }
             }
+            near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             near.truncate(FILL_NEIGHBOURS);
             let w: Vec<f64> = near
                 .iter()

@@ -45,8 +45,8 @@
 //! `D̄`, and the blended spectrum is re-mapped once by `D/D̄`. At a sample's own path
 //! (weight 1 on that sample) `D̄ = D_s` and the result is exactly
 //! [`crate::propagation::Propagator::forward_from_sample`]; elsewhere the two differ by the
-//! non-commutation of a dB blend with a band re-mapping of ratio `D_a/D_b` between neighbouring samples, a
-//! second-order term (THEORY.md section 8 §2).
+//! non-commutation of a dB blend with a band re-mapping of ratio `D_a/D_b` between
+//! neighbouring samples, a second-order term (THEORY.md section 8 §2).
 //!
 //! Determinism: the receiver loop is a rayon `par_iter().map().collect()`, each receiver
 //! computed by the same sequential code whatever the thread, so the result is bit-identical
@@ -692,9 +692,6 @@ impl Predictor {
         for (k, &(j, g)) in fill.iter().enumerate() {
             let neighbour = &self.hemispheres[j as usize];
             s.fades[k] = 0.0;
-            if DirectionFill::beyond_fade(&neighbour.bounds, p) {
-                continue;
-            }
             neighbour.index.locate_into(p, &mut s.neighbours[k]);
             let b_p = fade(&s.neighbours[k]);
             if b_p <= 0.0 {
