@@ -2,11 +2,13 @@
 //! second with `--versus`), write `summary.json` and `report.html` with its figures.
 
 use crate::campaign::Campaign;
-use crate::database::ingest::ingest_flights;
+use crate::database::KeyMetricRecord;
+use crate::database::ingest::{assemble, ingest_flights};
 use crate::effects::EffectList;
 use crate::footprint::predictor::ConditionPooling;
 use crate::validation::ValidationError;
 use crate::validation::attribution::AttributionOptions;
+use crate::validation::choose_key_metric;
 use crate::validation::compare::compare;
 use crate::validation::core::PooledCore;
 use crate::validation::diagnosis::DiagnosisOptions;
@@ -39,6 +41,9 @@ pub struct ValidateOptions {
     /// Also predict every flyover in-sample and report it beside leave-one-out (default;
     /// `--no-in-sample` skips it).
     pub in_sample: bool,
+    /// Choose the key metric by cross-validation ([`choose_key_metric`]) before
+    /// leave-one-out (default); `false` keeps `loo.ingest.key_metric`.
+    pub choose_key_metric: bool,
 }
 
 impl Default for ValidateOptions {
@@ -53,6 +58,7 @@ impl Default for ValidateOptions {
             pooling: ConditionPooling::default(),
             diagnosis: DiagnosisOptions::default(),
             in_sample: true,
+            choose_key_metric: true,
         }
     }
 }
@@ -93,6 +99,22 @@ pub fn validate_with(
     // One ingest for the leave-one-out and the in-sample runs of the first list.
     check_options(campaign, &options.loo)?;
     let parts = ingest_flights(campaign, &a_list, &options.loo.ingest)?;
+    let mut loo_options = options.loo.clone();
+    let key_metric = if options.choose_key_metric {
+        let whole = assemble(campaign, &a_list, &options.loo.ingest, &parts, &[])?;
+        let record = choose_key_metric(whole, options.pooling, options.loo.progress)?;
+        loo_options.ingest.key_metric = record.metric;
+        record
+    } else {
+        KeyMetricRecord {
+            metric: options.loo.ingest.key_metric,
+            selection: Vec::new(),
+        }
+    };
+    let options = &ValidateOptions {
+        loo: loo_options,
+        ..options.clone()
+    };
     let a = run_loo_on_parts(campaign, &a_list, predictor, &options.loo, &parts)?;
     let in_sample = if options.in_sample {
         let loo = LooOptions {
@@ -140,6 +162,7 @@ pub fn validate_with(
     let mut summary = summary?;
     summary.comparison = comparison?;
     summary.condition_pooling = Some(options.pooling);
+    summary.key_metric = Some(key_metric);
 
     let write_err = |path: &Path, e: String| ValidationError::Write {
         path: path.to_path_buf(),

@@ -4,8 +4,12 @@
 use anyhow::Context;
 use clap::Args;
 use hemiprint::campaign::read_campaign;
-use hemiprint::database::{IngestOptions, ingest, read_database, summarise, write_database};
+use hemiprint::database::{
+    Database, IngestOptions, KeyMetric, ingest, read_database, summarise, write_database,
+};
 use hemiprint::effects::EffectList;
+use hemiprint::footprint::ConditionPooling;
+use hemiprint::validation::choose_key_metric;
 use std::path::PathBuf;
 
 /// Arguments of `hemiprint ingest`.
@@ -36,6 +40,67 @@ pub struct IngestArgs {
     /// of an emission instant must reach for it to become a hemisphere.
     #[arg(long, default_value_t = 15.0)]
     pub min_elevation: f64,
+    /// The space the key index triangulates the emission keys in: `auto` (chosen by
+    /// leave-one-flyover-out at the emission among 11 candidates, THEORY.md section 8 §3),
+    /// `seed` (alpha_TPP, C_T, mu each on [-1, 1]), or `alpha-tpp:S1,S2,S3` /
+    /// `wake-angle:S1,S2,S3` (first coordinate, factors on the normalised coordinates).
+    #[arg(long, default_value = "auto")]
+    pub key_metric: KeyMetricChoice,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// The `--key-metric` of `ingest` and `validate`: chosen by cross-validation, or given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum KeyMetricChoice {
+    /// Chosen by cross-validation ([`choose_key_metric`]).
+    Auto,
+    /// Given on the command line.
+    Given(KeyMetric),
+}
+
+impl std::str::FromStr for KeyMetricChoice {
+    type Err = hemiprint::database::KeyMetricParseError;
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        if text.trim() == "auto" {
+            Ok(KeyMetricChoice::Auto)
+        } else {
+            text.parse().map(KeyMetricChoice::Given)
+        }
+    }
+}
+
+impl KeyMetricChoice {
+    /// The metric to ingest with (the seed's until `auto` has chosen).
+    pub fn ingest_metric(self) -> KeyMetric {
+        match self {
+            KeyMetricChoice::Auto => KeyMetric::SEED,
+            KeyMetricChoice::Given(m) => m,
+        }
+    }
+
+    /// With `auto`, chooses the metric of `db` and prints the choice.
+    pub fn settle(self, db: &mut Database, progress: bool) -> anyhow::Result<()> {
+        if self != KeyMetricChoice::Auto {
+            return Ok(());
+        }
+        let record = choose_key_metric(db.clone(), ConditionPooling::default(), progress)
+            .context("choosing the key metric")?;
+        let score = |m: &KeyMetric| record.selection.iter().find(|s| s.metric == *m);
+        if let (Some(chosen), Some(seed)) = (score(&record.metric), score(&KeyMetric::SEED)) {
+            eprintln!(
+                "key metric {} (leave-one-flyover-out at the emission: SEL {:.2} dB, LAmax {:.2} dB rms; seed {:.2} / {:.2} dB)",
+                record.metric,
+                chosen.sel_rms_db,
+                chosen.lamax_rms_db,
+                seed.sel_rms_db,
+                seed.lamax_rms_db
+            );
+        }
+        db.key_metric = record;
+        Ok(())
+    }
 }
 
 /// Runs `hemiprint ingest`.
@@ -51,8 +116,9 @@ pub fn run_ingest(args: &IngestArgs) -> anyhow::Result<()> {
         min_samples: args.min_samples,
         min_elevation_deg: args.min_elevation,
         exclude: args.exclude.clone(),
+        key_metric: args.key_metric.ingest_metric(),
     };
-    let (db, uncovered) = ingest(&read.campaign, &effects, &options)?;
+    let (mut db, uncovered) = ingest(&read.campaign, &effects, &options)?;
     for row in uncovered.iter().take(20) {
         eprintln!(
             "warning: flight {} levels.csv line {}: reception time {:.3} s has no emission time on the track; row skipped",
@@ -65,6 +131,7 @@ pub fn run_ingest(args: &IngestArgs) -> anyhow::Result<()> {
     if !uncovered.is_empty() {
         eprintln!("warning: {} level rows skipped in all", uncovered.len());
     }
+    args.key_metric.settle(&mut db, !args.quiet)?;
     write_database(&db, &args.out).with_context(|| format!("writing {}", args.out.display()))?;
     let samples: usize = db.hemispheres.iter().map(|h| h.samples.len()).sum();
     println!(

@@ -1,6 +1,7 @@
 //! `hemiprint validate` and `hemiprint diagnose`: argument parsing and printing around
 //! [`hemiprint::validation`].
 
+use crate::cli::ingest::KeyMetricChoice;
 use anyhow::Context;
 use clap::Args;
 use hemiprint::app::{ValidateOptions, validate};
@@ -48,6 +49,11 @@ pub struct ValidateArgs {
     /// diagnosis measures support with it).
     #[arg(long)]
     pub no_in_sample: bool,
+    /// The space the key index triangulates the emission keys in (as `ingest
+    /// --key-metric`): `auto` chooses it by leave-one-flyover-out at the emission before
+    /// the leave-one-out run.
+    #[arg(long, default_value = "auto")]
+    pub key_metric: KeyMetricChoice,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -106,6 +112,7 @@ pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
         loo: LooOptions {
             ingest: IngestOptions {
                 emission_step_s: args.emission_step,
+                key_metric: args.key_metric.ingest_metric(),
                 ..IngestOptions::default()
             },
             flights: args.flights.clone(),
@@ -122,6 +129,7 @@ pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
             ..pool_cell(&args.pool_cell)?
         },
         in_sample: !args.no_in_sample,
+        choose_key_metric: args.key_metric == KeyMetricChoice::Auto,
         ..ValidateOptions::default()
     };
     let outcome = validate(&read.campaign, &args.out, &options)?;

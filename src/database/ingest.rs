@@ -37,6 +37,7 @@
 //! that fail are not stored (the array does not see them well enough).
 
 use super::{Database, DatabaseMeta, DirectivitySample, EmissionState, FlightRecord, Hemisphere};
+use super::{KeyMetric, KeyMetricRecord};
 use crate::campaign::model::{Campaign, Flight};
 use crate::effects::{EffectError, EffectList, KeyContext, PropagationSetup};
 use crate::flight::trajectory::{Trajectory, TrajectoryError};
@@ -65,6 +66,9 @@ pub struct IngestOptions {
     pub min_elevation_deg: f64,
     /// Flyover ids to leave out.
     pub exclude: Vec<String>,
+    /// The key metric stored in the database (default the seed's; `hemiprint ingest`
+    /// replaces it by the one its cross-validation chooses unless `--key-metric` is given).
+    pub key_metric: KeyMetric,
 }
 
 impl Default for IngestOptions {
@@ -75,6 +79,7 @@ impl Default for IngestOptions {
             min_samples: 6,
             min_elevation_deg: 15.0,
             exclude: Vec::new(),
+            key_metric: KeyMetric::SEED,
         }
     }
 }
@@ -468,6 +473,10 @@ pub fn assemble(
         helicopter: campaign.helicopter.clone(),
         effects: effects.infos(),
         normalisation,
+        key_metric: KeyMetricRecord {
+            metric: options.key_metric,
+            selection: Vec::new(),
+        },
         microphones: campaign.microphones.clone(),
         flights,
         hemispheres,

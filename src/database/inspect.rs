@@ -2,6 +2,7 @@
 //! list, hemispheres per flyover, helicopter extras.
 
 use super::Database;
+use super::KeyMetricRecord;
 use serde::{Deserialize, Serialize};
 
 /// Range of one key.
@@ -57,6 +58,9 @@ pub struct DatabaseSummary {
     pub flights: Vec<FlightCount>,
     /// Excluded flyovers.
     pub excluded: Vec<String>,
+    /// The key index's metric and the cross-validation table it was chosen from.
+    #[serde(default)]
+    pub key_metric: KeyMetricRecord,
 }
 
 /// Summarises a database.
@@ -124,10 +128,41 @@ pub fn summarise(db: &Database) -> DatabaseSummary {
         keys,
         flights,
         excluded: db.meta.excluded_flights.clone(),
+        key_metric: db.key_metric.clone(),
     }
 }
 
 impl DatabaseSummary {
+    /// The key metric and, when it was chosen, the candidates' leave-one-flyover-out
+    /// errors at the emission.
+    fn key_metric_text(&self) -> String {
+        let record = &self.key_metric;
+        let mut s = format!(
+            "key metric: {} ({})\n",
+            record.metric,
+            if record.selection.is_empty() {
+                "given at ingest"
+            } else {
+                "chosen by leave-one-flyover-out at the emission; SEL and LAmax proxy rms"
+            }
+        );
+        for c in &record.selection {
+            s.push_str(&format!(
+                "  {:<26} SEL {:>5.2} dB  LAmax {:>5.2} dB  ({} pairs){}\n",
+                c.metric.to_string(),
+                c.sel_rms_db,
+                c.lamax_rms_db,
+                c.pairs,
+                if c.metric == record.metric {
+                    "  <- chosen"
+                } else {
+                    ""
+                }
+            ));
+        }
+        s
+    }
+
     /// Plain-text form.
     pub fn to_text(&self) -> String {
         let mut s = format!(
@@ -153,6 +188,7 @@ impl DatabaseSummary {
                 k.key, k.min, k.max
             ));
         }
+        s.push_str(&self.key_metric_text());
         s.push_str("flyover       hemispheres  samples  description\n");
         for f in &self.flights {
             s.push_str(&format!(

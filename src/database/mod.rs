@@ -7,6 +7,7 @@
 pub(crate) mod file;
 pub(crate) mod ingest;
 mod inspect;
+mod key_metric;
 
 pub use file::{
     DatabaseFileError, FORMAT_VERSION, MAGIC, decode, encode, read_database, write_database,
@@ -16,6 +17,9 @@ pub use ingest::{
     campaign_flow_resistivities, ingest, ingest_flights,
 };
 pub use inspect::{DatabaseSummary, FlightCount, KeyRange, summarise};
+pub use key_metric::{
+    KeyCoordinate, KeyMetric, KeyMetricParseError, KeyMetricRecord, KeyMetricScore,
+};
 
 use crate::acoustics::bands::BandGrid;
 use crate::domain::Microphone;
@@ -129,6 +133,8 @@ pub struct Database {
     pub effects: Vec<EffectInfo>,
     /// Normalisation of the keys to [-1, 1].
     pub normalisation: KeyNormalisation,
+    /// The space the key index triangulates the keys in, and how it was chosen.
+    pub key_metric: KeyMetricRecord,
     /// The microphones of the campaign.
     pub microphones: Vec<Microphone>,
     /// The ingested flyovers.

@@ -5,7 +5,7 @@
 //! rule, applied by the predictor and the carpet.
 
 use super::FootprintError;
-use crate::database::Database;
+use crate::database::{Database, KeyMetric};
 use crate::interpolation::directivity_index::DirectivityIndex;
 use crate::interpolation::key_index::KeyIndex;
 use serde::{Deserialize, Serialize};
@@ -172,16 +172,19 @@ pub(crate) fn emission_conditions(
     out
 }
 
-/// The key of each condition (its members' mean key) and the 3-D index over them.
+/// The key of each condition (its members' mean key) and the 3-D index over them, in the
+/// space of `metric` (the index holds `metric.coordinates` of the keys, scaled).
 pub(crate) fn condition_index(
     db: &Database,
     conditions: &[Vec<usize>],
+    metric: &KeyMetric,
 ) -> Result<(KeyIndex, Vec<[f64; 3]>), FootprintError> {
     let keys: Vec<[f64; 3]> = conditions
         .iter()
         .map(|members| condition_key(members.iter().map(|&h| db.hemispheres[h].keys)))
         .collect();
-    Ok((KeyIndex::build(&keys)?, keys))
+    let coordinates: Vec<[f64; 3]> = keys.iter().map(|&k| metric.coordinates(k)).collect();
+    Ok((KeyIndex::build_scaled(&coordinates, metric.scale)?, keys))
 }
 
 /// Key of an emission condition: the mean of its members' keys, in member order, as

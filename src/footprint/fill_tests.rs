@@ -79,6 +79,7 @@ fn database(hemispheres: Vec<Hemisphere>) -> Database {
         helicopter: Helicopter::ec135_like(),
         effects: EffectList::parse("none").unwrap().infos(),
         normalisation: KeyNormalisation::from_keys(&keys).unwrap(),
+        key_metric: Default::default(),
         microphones: vec![Microphone {
             id: "M".into(),
             x_m: 0.0,

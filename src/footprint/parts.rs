@@ -8,7 +8,7 @@ use super::emission::{
     ConditionPooling, PreparedHemisphere, condition_index, emission_conditions, prepare_condition,
 };
 use super::predictor::Predictor;
-use crate::database::Database;
+use crate::database::{Database, KeyMetric};
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -94,6 +94,16 @@ impl PredictorParts {
     /// `database().flights`), identical to [`Predictor::new`] on that database; its
     /// [`Predictor::condition_hemispheres`] index the hemispheres left, in order.
     pub fn without_flights(&self, flights: &[u32]) -> Result<Predictor, FootprintError> {
+        self.without_flights_in(flights, &self.database.key_metric.metric)
+    }
+
+    /// As [`PredictorParts::without_flights`] with the key index in the space of `metric`
+    /// instead of the database's (the cross-validation that chooses the metric).
+    pub fn without_flights_in(
+        &self,
+        flights: &[u32],
+        metric: &KeyMetric,
+    ) -> Result<Predictor, FootprintError> {
         let db = &self.database;
         let conditions = self
             .conditions
@@ -134,7 +144,7 @@ impl PredictorParts {
             .enumerate()
             .map(|(c, cond)| (cond.members[0], c))
             .collect();
-        let (key_index, keys) = condition_index(db, &present)?;
+        let (key_index, keys) = condition_index(db, &present, metric)?;
         let hemispheres = present
             .iter()
             .map(|members| {
@@ -153,6 +163,12 @@ impl PredictorParts {
             .into_iter()
             .map(|m| m.into_iter().filter_map(|h| reduced[h]).collect())
             .collect();
-        Predictor::assemble(db, (key_index, keys), hemispheres, members, self.pooling)
+        Predictor::assemble(
+            db,
+            (key_index, keys, *metric),
+            hemispheres,
+            members,
+            self.pooling,
+        )
     }
 }

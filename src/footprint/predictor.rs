@@ -67,7 +67,7 @@ use crate::acoustics::doppler::{RemapGrid, RemapScratch, remap_energies_into};
 use crate::acoustics::levels::energy_from_db_exp as energy;
 use crate::acoustics::levels::{db_from_energy, energy_from_db};
 use crate::acoustics::weighting::band_a_weighting_db;
-use crate::database::Database;
+use crate::database::{Database, KeyMetric};
 use crate::domain::Microphone;
 use crate::domain::atmosphere::{Atmosphere, Wind};
 use crate::effects::{EffectList, KeyedInstant};
@@ -173,6 +173,8 @@ pub struct Predictor {
     a_weighting_db: Vec<f64>,
     remap_grid: RemapGrid,
     key_index: KeyIndex,
+    /// The space of `key_index` (the database's [`KeyMetric`]).
+    metric: KeyMetric,
     /// One per emission condition; shared with the [`PredictorParts`] it was built from.
     hemispheres: Vec<Arc<PreparedHemisphere>>,
     /// The database hemispheres merged into each condition (one pooling cell).
@@ -232,19 +234,26 @@ impl Predictor {
         }
         let conditions =
             emission_conditions(db.hemispheres.iter().map(|h| (h.keys, h.flight)), &pooling);
-        let (key_index, keys) = condition_index(db, &conditions)?;
+        let metric = db.key_metric.metric;
+        let (key_index, keys) = condition_index(db, &conditions, &metric)?;
         let hemispheres = conditions
             .iter()
             .map(|members| prepare_condition(db, members, members[0]).map(Arc::new))
             .collect::<Result<Vec<_>, FootprintError>>()?;
-        Predictor::assemble(db, (key_index, keys), hemispheres, conditions, pooling)
+        Predictor::assemble(
+            db,
+            (key_index, keys, metric),
+            hemispheres,
+            conditions,
+            pooling,
+        )
     }
 
     /// The predictor from its built indices; the effect list is rebuilt from the
     /// database's (last, as [`Predictor::new`] always did, so the first error is the same).
     pub(super) fn assemble(
         db: &Database,
-        (key_index, keys): (KeyIndex, Vec<[f64; 3]>),
+        (key_index, keys, metric): (KeyIndex, Vec<[f64; 3]>, KeyMetric),
         hemispheres: Vec<Arc<PreparedHemisphere>>,
         members: Vec<Vec<usize>>,
         pooling: ConditionPooling,
@@ -257,7 +266,7 @@ impl Predictor {
         };
         let normalised: Vec<[f64; 3]> = keys
             .iter()
-            .map(|&k| key_index.normalisation().normalised_key(k))
+            .map(|&k| key_index.index_point(metric.coordinates(k)))
             .collect();
         let flights: Vec<u32> = hemispheres.iter().map(|h| h.flight).collect();
         let fill = fill_neighbours(&normalised, &flights);
@@ -270,6 +279,7 @@ impl Predictor {
             remap_grid: RemapGrid::new(&db.bands),
             bands: db.bands.clone(),
             key_index,
+            metric,
             hemispheres,
             members,
             keys,
@@ -335,6 +345,11 @@ impl Predictor {
         self.keys.get(condition).copied()
     }
 
+    /// The space the key index works in.
+    pub fn key_metric(&self) -> KeyMetric {
+        self.metric
+    }
+
     /// The pooling the emission conditions were formed with.
     pub fn pooling(&self) -> ConditionPooling {
         self.pooling
@@ -396,9 +411,16 @@ impl Predictor {
             .collect()
     }
 
+    /// The key weights of raw key `keys` (crate-internal: the key metric's
+    /// cross-validation).
+    pub(crate) fn locate(&self, keys: [f64; 3]) -> InstantKey {
+        self.locate_key(0.0, keys)
+    }
+
     fn locate_key(&self, t_s: f64, keys: [f64; 3]) -> InstantKey {
         let mut w = KeyWeights::default();
-        self.key_index.locate_into(keys, &mut w);
+        self.key_index
+            .locate_into(self.metric.coordinates(keys), &mut w);
         InstantKey {
             t_s,
             keys,

@@ -75,6 +75,12 @@ pub enum KeyIndexError {
         /// The offending value.
         value: f64,
     },
+    /// A coordinate scale of [`KeyIndex::build_scaled`] is not a finite positive number.
+    #[error("key scale {value} is not a finite positive number")]
+    InvalidScale {
+        /// The offending factor.
+        value: f64,
+    },
     /// The tetrahedralization failed (never expected; see [`Delaunay3Error::Internal`]).
     #[error("triangulating the keys: {0}")]
     Triangulation(#[from] Delaunay3Error),
@@ -154,8 +160,9 @@ pub struct KeyWeights {
     /// The key lies outside the hull of the database's keys; the weights are those of its
     /// projection onto the hull surface.
     pub outside_hull: bool,
-    /// Distance from the normalised query to the hull, in normalised units (0 inside; +∞ for
-    /// a non-finite or absurdly large query).
+    /// Distance from the query to the hull in the index's space (normalised units times
+    /// the scale, [`KeyIndex::index_point`]; 0 inside; +∞ for a non-finite or absurdly
+    /// large query).
     pub projection_distance: f64,
 }
 
@@ -229,8 +236,14 @@ enum Support {
 #[derive(Debug, Clone)]
 pub struct KeyIndex {
     normalisation: KeyNormalisation,
+    /// Factor on each normalised coordinate ([`KeyIndex::build_scaled`]).
+    scale: [f64; 3],
     support: Support,
     count: usize,
+}
+
+fn scaled(a: [f64; 3], scale: [f64; 3]) -> [f64; 3] {
+    [a[0] * scale[0], a[1] * scale[1], a[2] * scale[2]]
 }
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -258,10 +271,23 @@ impl KeyIndex {
     /// Builds the index over raw keys `(α_TPP, C_T, μ)` (any consistent units), one per
     /// hemisphere.
     pub fn build(keys: &[[f64; 3]]) -> Result<KeyIndex, KeyIndexError> {
+        KeyIndex::build_scaled(keys, [1.0; 3])
+    }
+
+    /// As [`KeyIndex::build`] with each normalised coordinate multiplied by `scale_k`
+    /// before the triangulation: the index works in the coordinates
+    /// `s_k (2 (x_k − min_k)/(max_k − min_k) − 1)`, so that the Delaunay tetrahedra, the
+    /// projection onto the hull and its distance follow the metric `Σ (s_k Δx'_k)²`
+    /// (`scale = [1, 1, 1]`: the seed's [-1, 1] normalisation). A non-finite or
+    /// non-positive factor is refused as [`KeyIndexError::InvalidScale`].
+    pub fn build_scaled(keys: &[[f64; 3]], scale: [f64; 3]) -> Result<KeyIndex, KeyIndexError> {
+        if let Some(&value) = scale.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
+            return Err(KeyIndexError::InvalidScale { value });
+        }
         let normalisation = KeyNormalisation::from_keys(keys)?;
         let points: Vec<[f64; 3]> = keys
             .iter()
-            .map(|&k| normalisation.normalised_key(k))
+            .map(|&k| scaled(normalisation.normalised_key(k), scale))
             .collect();
         let support = match Tetrahedralization::new(&points) {
             Ok(tri) => {
@@ -290,6 +316,7 @@ impl KeyIndex {
         };
         Ok(KeyIndex {
             normalisation,
+            scale,
             support,
             count: keys.len(),
         })
@@ -386,6 +413,17 @@ impl KeyIndex {
         &self.normalisation
     }
 
+    /// The factor on each normalised coordinate ([`KeyIndex::build_scaled`]).
+    pub fn scale(&self) -> [f64; 3] {
+        self.scale
+    }
+
+    /// The point of the raw key `key` in the index's space: its normalised key times the
+    /// scale (the space of [`KeyWeights::projection_distance`]).
+    pub fn index_point(&self, key: [f64; 3]) -> [f64; 3] {
+        scaled(self.normalisation.normalised_key(key), self.scale)
+    }
+
     /// Number of keys (hemispheres) indexed.
     pub fn len(&self) -> usize {
         self.count
@@ -416,10 +454,11 @@ impl KeyIndex {
 
     /// As [`KeyIndex::locate`], reusing `out`'s allocation.
     pub fn locate_into(&self, key: [f64; 3], out: &mut KeyWeights) {
-        self.locate_normalised_into(self.normalisation.normalised_key(key), out);
+        self.locate_normalised_into(self.index_point(key), out);
     }
 
-    /// As [`KeyIndex::locate_into`] for an already normalised key.
+    /// As [`KeyIndex::locate_into`] for a point already in the index's space
+    /// ([`KeyIndex::index_point`]).
     pub fn locate_normalised_into(&self, q: [f64; 3], out: &mut KeyWeights) {
         out.weights.clear();
         if q.iter().any(|x| !x.is_finite() || x.abs() > MAX_COORDINATE) {

@@ -22,7 +22,7 @@ pub use beddoes_wake::{
 pub use frame_d::{StateHistory, StateSample, WakeGrid, dynamic_vortex_position_r};
 pub use rotor::{
     RotorFrame, RotorGeometry, RotorOperatingState, coning_angle_rad, even_blade_offsets_rad,
-    glauert_inflow_ratio,
+    glauert_inflow_ratio, tpp_wake_angle_rad,
 };
 
 /// Errors of the source models.

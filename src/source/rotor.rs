@@ -400,6 +400,23 @@ pub fn glauert_inflow_ratio(
     lambda
 }
 
+/// Angle of the mean rotor wake below the tip-path plane, `ε_w = atan2(λ, μ)`, rad: the
+/// tip vortices leave the disk along it, so `tan ε_w = λ/μ` is the mean height of a tip
+/// vortex below the TPP per rotor radius it has travelled downstream: the mean part of
+/// the blade-vortex miss distance of Beddoes' prescribed wake (Greenwood, Schmitz &
+/// Sickenberger, Appendix Eq. 5: `z = φ (μ_z − λ_0 − …)`, the vortex at wake age `φ` having
+/// moved `μ_x φ` downstream). It is the complement of the wake skew angle
+/// `χ = atan(μ/λ)` (Leishman 2006, Sec. 3.6; Greenwood et al. Eq. 4): `ε_w = π/2 − χ` for
+/// `λ ≥ 0`. `λ` is Glauert's total inflow ([`glauert_inflow_ratio`], positive down through
+/// the TPP), so `ε_w` is `π/2` in hover, small and positive in level forward flight
+/// (`≈ C_T/(2μ²)` at `α = 0`), near 0 where the wake stays in the disk plane (the BVI
+/// condition of a shallow descent) and negative when the wake is blown up through it.
+/// Arguments as for [`glauert_inflow_ratio`].
+pub fn tpp_wake_angle_rad(thrust_coefficient: f64, advance_ratio: f64, alpha_tpp_rad: f64) -> f64 {
+    let lambda = glauert_inflow_ratio(thrust_coefficient, advance_ratio, alpha_tpp_rad);
+    lambda.atan2(advance_ratio.max(0.0))
+}
+
 /// Coning angle `β_0` from the flap hinge moment balance, rad (Coffen & George 1990,
 /// Appendix B): `β_0 = (2/3) γ (C_T/σ)/a − (3/2) g R / (Ω R)²`. For the hingeless EC135
 /// rotor this is an equivalent-hinge estimate.
@@ -467,6 +484,24 @@ mod tests {
         let l = glauert_inflow_ratio(0.006, 0.3, 0.0);
         let li = 0.006 / (2.0 * (0.09 + l * l).sqrt());
         assert!((l - li).abs() < 1e-10 && (l - 0.01).abs() < 2e-4);
+    }
+
+    #[test]
+    fn wake_angle_limits() {
+        // Hover: the wake goes straight down.
+        let hover = tpp_wake_angle_rad(0.006, 0.0, 0.0);
+        assert!((hover - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        // Level flight at high speed, α = 0: tan ε = λ/μ with λ → C_T/(2μ), so
+        // ε ≈ C_T/(2μ²) = 0.006/0.18 = 0.0333 rad (2 % from the exact momentum root).
+        let level = tpp_wake_angle_rad(0.006, 0.3, 0.0);
+        assert!((level - 0.006 / 0.18).abs() < 0.02 * 0.0333);
+        // The descent in which the free stream through the disk cancels the induced
+        // inflow: μ tan α = λ_i, so λ = 0 and ε = 0. With μ = 0.2, C_T = 0.006, λ = 0
+        // requires λ_i = C_T/(2μ) = 0.015, tan α = 0.075.
+        let bvi = tpp_wake_angle_rad(0.006, 0.2, 0.075f64.atan());
+        assert!(bvi.abs() < 1e-6, "{bvi}");
+        // A steeper descent blows the wake up through the disk.
+        assert!(tpp_wake_angle_rad(0.006, 0.2, 0.15f64.atan()) < 0.0);
     }
 
     #[test]

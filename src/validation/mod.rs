@@ -15,6 +15,8 @@
 //!   explained variance alone;
 //! - `summary.rs` ([`summarise`]): the `summary.json` document (schema in
 //!   `docs/validation.md`);
+//! - `key_metric.rs` ([`choose_key_metric`]): the key index's metric chosen by
+//!   leave-one-flyover-out at the emission;
 //! - `compare.rs` ([`compare()`]): `--effects A --versus B`;
 //! - `core.rs` ([`FootprintCore`], [`PooledCore`]): the footprint predictor as the runner's
 //!   prediction core;
@@ -33,6 +35,7 @@ pub(crate) mod compare;
 pub(crate) mod core;
 pub(crate) mod diagnosis;
 mod frames;
+mod key_metric;
 pub(crate) mod loo;
 pub(crate) mod residuals;
 pub(crate) mod summary;
@@ -49,6 +52,7 @@ pub use diagnosis::{
     Role, SupportRegion, SupportVerdict, TermImportance, diagnose, diagnose_with_in_sample,
     role_of,
 };
+pub use key_metric::{choose_key_metric, key_metric_score};
 pub use loo::{
     FlyoverPredictor, FlyoverRequest, FoldPredictor, Folds, InstantSupport, LooOptions, LooResult,
     PredictedFlyover, ReceivedHistory, SkippedFlyover, run_loo, run_loo_on_parts,

@@ -195,6 +195,11 @@ pub struct Summary {
     /// beside the leave-one-out statistics (`validate --in-sample`).
     #[serde(default)]
     pub in_sample: Option<InSample>,
+    /// The key metric of the run's databases and, when chosen by cross-validation, its
+    /// table of candidates (`validate --key-metric`); absent in summaries written before it
+    /// was recorded.
+    #[serde(default)]
+    pub key_metric: Option<crate::database::KeyMetricRecord>,
 }
 
 /// The in-sample comparison: the statistics of every grain with the flyover's own
@@ -470,5 +475,6 @@ pub fn summarise(
         condition_pooling: None,
         diagnosis,
         in_sample: in_sample.map(|i| in_sample_comparison(result, i)),
+        key_metric: None,
     })
 }

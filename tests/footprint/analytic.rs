@@ -112,6 +112,7 @@ pub fn synthetic_database(effects: &str) -> Database {
         helicopter,
         effects: effects.infos(),
         normalisation: KeyNormalisation::from_keys(&keys).unwrap(),
+        key_metric: Default::default(),
         microphones: vec![Microphone {
             id: "M".into(),
             x_m: 0.0,

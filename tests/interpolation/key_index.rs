@@ -1,6 +1,6 @@
 //! The key index on analytic fields, outside-hull projections and degenerate databases.
 
-use hemiprint::interpolation::{KeyIndex, KeyNormalisation, KeyWeights};
+use hemiprint::interpolation::{KeyIndex, KeyIndexError, KeyNormalisation, KeyWeights};
 use proptest::prelude::*;
 use rayon::prelude::*;
 
@@ -358,5 +358,49 @@ proptest! {
         prop_assert!((sum - 1.0).abs() < 1e-14);
         prop_assert!(w.projection_distance >= 0.0);
         prop_assert_eq!(w.outside_hull, w.projection_distance > 0.0);
+    }
+}
+
+/// A scaled index works in `s_k x'_k`: distances outside the hull scale with the factor of
+/// each coordinate, a linear field of the keys is still reproduced exactly inside, and a
+/// factor that is not finite and positive is refused.
+#[test]
+fn a_scaled_index_measures_in_the_scaled_space() {
+    let mut keys = Vec::new();
+    let mut rng = Rng(21);
+    for i in 0..2 {
+        for j in 0..2 {
+            for k in 0..2 {
+                keys.push([i as f64, j as f64, k as f64]);
+            }
+        }
+    }
+    for _ in 0..60 {
+        keys.push([rng.uniform(), rng.uniform(), rng.uniform()]);
+    }
+    let scale = [8.0, 0.25, 1.0];
+    let index = KeyIndex::build_scaled(&keys, scale).unwrap();
+    assert_eq!(index.scale(), scale);
+    // Raw x = 2 is normalised 3: 2 units beyond the hull, 16 in the scaled space; y = 2 is
+    // 2 units beyond on a coordinate scaled by 0.25.
+    let w = index.locate([2.0, 0.5, 0.5]);
+    assert!(w.outside_hull && (w.projection_distance - 16.0).abs() < 1e-12);
+    let w = index.locate([0.5, 2.0, 0.5]);
+    assert!(w.outside_hull && (w.projection_distance - 0.5).abs() < 1e-12);
+    for _ in 0..2000 {
+        let q = [rng.uniform(), rng.uniform(), rng.uniform()];
+        let w = index.locate(q);
+        assert_weights_valid(&w, keys.len());
+        assert!(!w.outside_hull, "{q:?}");
+        for k in 0..3 {
+            let x: f64 = w.weights.iter().map(|&(i, wi)| wi * keys[i][k]).sum();
+            assert!((x - q[k]).abs() < 1e-12, "{x} vs {}", q[k]);
+        }
+    }
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            KeyIndex::build_scaled(&keys, [1.0, bad, 1.0]),
+            Err(KeyIndexError::InvalidScale { .. })
+        ));
     }
 }

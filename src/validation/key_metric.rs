@@ -1,0 +1,206 @@
+//! The key metric chosen by cross-validation over the campaign's flyovers.
+//!
+//! A database's [`KeyMetric`] (the space its key index triangulates the emission keys
+//! in; `database::KeyMetric`) is chosen among candidates by leave-one-flyover-out at the
+//! emission: for each flyover `f`, the predictor of the database without `f` (built from
+//! shared parts, [`PredictorParts::without_flights_in`]) interpolates, at the key and
+//! in the direction of every directivity sample of `f`, the band levels at 1 m that `f`
+//! measured there. No propagation is run: each sample's A-weighted band energy
+//! `E = Σ_b 10^{(L_b + A_b)/10} / d²` (over the bands where both the measurement and the
+//! interpolation have data; `d` the sample's emission distance, so that spherical spreading
+//! weights the directions as they weigh at the microphone) is summed and maximised over
+//! the flyover's instants at each microphone, which gives per (flyover, microphone) an
+//! SEL proxy `10 lg Σ E` and an LAmax proxy `10 lg max E` (the emission instants are a
+//! uniform step apart, so the sum is SEL's up to a constant, which cancels in the error).
+//! The error of a pair is the interpolated proxy minus the measured one; each candidate
+//! scores the rms over pairs, and the candidate with the smallest mean of the SEL and
+//! LAmax mean squares is chosen (ties: the earlier candidate, the seed first), in two
+//! stages: the first coordinate and its factor (`α_TPP` or `ε_w`, × 1, 2, 4, 8), then the
+//! factor on C_T around the best (× 0.25, 0.5, 2): 11 candidates.
+//!
+//! This is leave-one-out itself without the propagation, which every candidate shares:
+//! it ranks the candidates by the database-support error that leave-one-out measures, at
+//! a cost of one key index per (candidate, flyover) and one blend per sample.
+//!
+//! Stated departure: `validate` chooses the metric once on the whole campaign and then
+//! holds each flyover out of the database in that metric, so the held-out flyover took
+//! part in choosing three numbers (the coordinate and two factors among 11 candidates); nested cross-validation would choose per fold at 40-200 times the cost.
+
+use super::ValidationError;
+use crate::database::{Database, DirectivitySample, KeyMetric, KeyMetricRecord, KeyMetricScore};
+use crate::footprint::{ConditionPooling, PredictorParts};
+use crate::geometry::frames::Directivity;
+use rayon::prelude::*;
+
+/// Per microphone of one held-out flyover: `(Σ E measured, Σ E interpolated, max E
+/// measured, max E interpolated)`.
+type PairSums = Vec<[f64; 4]>;
+
+/// Scores `metric` on `parts` (module documentation).
+pub fn key_metric_score(parts: &PredictorParts, metric: &KeyMetric) -> KeyMetricScore {
+    let db = parts.database();
+    let mics = db.microphones.len();
+    let folds: Vec<PairSums> = (0..db.flights.len() as u32)
+        .into_par_iter()
+        .map(|f| held_out_sums(parts, metric, f, mics))
+        .collect();
+    let mut sel = Vec::new();
+    let mut lamax = Vec::new();
+    for sums in &folds {
+        for s in sums {
+            if s.iter().all(|&v| v > 0.0 && v.is_finite()) {
+                sel.push(10.0 * (s[1] / s[0]).log10());
+                lamax.push(10.0 * (s[3] / s[2]).log10());
+            }
+        }
+    }
+    let rms = |e: &[f64]| {
+        if e.is_empty() {
+            f64::NAN
+        } else {
+            (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt()
+        }
+    };
+    KeyMetricScore {
+        metric: *metric,
+        sel_rms_db: rms(&sel),
+        lamax_rms_db: rms(&lamax),
+        pairs: sel.len(),
+    }
+}
+
+/// The emission sums of held-out flyover `f` at each microphone (all zero when the
+/// database without it has no predictor).
+fn held_out_sums(parts: &PredictorParts, metric: &KeyMetric, f: u32, mics: usize) -> PairSums {
+    let db = parts.database();
+    let mut sums = vec![[0.0; 4]; mics];
+    let Ok(predictor) = parts.without_flights_in(&[f], metric) else {
+        return sums;
+    };
+    let a = predictor.a_weighting_energy();
+    let hemispheres = || db.hemispheres.iter().filter(|h| h.flight == f);
+    // The measured peak at each microphone, over every band with data: the samples more
+    // than 10 dB below it are not compared.
+    let mut peak = vec![0.0f64; mics];
+    for s in hemispheres().flat_map(|h| &h.samples) {
+        let e = received_energy(s, a, |_| true);
+        if let Some(p) = peak.get_mut(s.mic as usize) {
+            *p = p.max(e);
+        }
+    }
+    let mut scratch = predictor.blend_scratch();
+    for h in hemispheres() {
+        let weights = predictor.locate(h.keys).weights;
+        for s in &h.samples {
+            let Some(pair) = sums.get_mut(s.mic as usize) else {
+                continue;
+            };
+            if received_energy(s, a, |_| true) < TEN_DB_DOWN * peak[s.mic as usize] {
+                continue;
+            }
+            let p = Directivity {
+                theta3_deg: s.theta3_deg as f64,
+                phi3_deg: s.phi3_deg as f64,
+            }
+            .plane_point();
+            let (blended, ..) = predictor.blend_direction(&weights, p, &mut scratch);
+            let measured = received_energy(s, a, |b| blended[b].is_finite());
+            let interpolated: f64 = (0..a.len())
+                .filter(|&b| (s.levels_db[b] as f64).is_finite() && blended[b].is_finite())
+                .map(|b| 10f64.powf(blended[b] / 10.0) * a[b])
+                .sum::<f64>()
+                / spreading(s);
+            if measured > 0.0 {
+                pair[0] += measured;
+                pair[1] += interpolated;
+                pair[2] = pair[2].max(measured);
+                pair[3] = pair[3].max(interpolated);
+            }
+        }
+    }
+    sums
+}
+
+/// The energy ratio 10 dB down from the peak: the samples of a microphone that SEL's
+/// 10 dB-down integration keeps (ICAO Annex 16 Vol. I App. 2, the duration correction's
+/// interval).
+const TEN_DB_DOWN: f64 = 0.1;
+
+/// `d²` of a sample (spherical spreading from 1 m), NaN when the distance is not positive.
+fn spreading(s: &DirectivitySample) -> f64 {
+    let d = s.distance_m as f64;
+    if d > 0.0 { d * d } else { f64::NAN }
+}
+
+/// A-weighted energy received from sample `s` with spherical spreading,
+/// `Σ_b 10^{(L_b + A_b)/10} / d²` over the bands with data that `keep` accepts (`a`: the
+/// A-weighting energy factors); 0 without any.
+fn received_energy(s: &DirectivitySample, a: &[f64], keep: impl Fn(usize) -> bool) -> f64 {
+    let e: f64 = s
+        .levels_db
+        .iter()
+        .zip(a)
+        .enumerate()
+        .filter(|&(b, (l, _))| l.is_finite() && keep(b))
+        .map(|(_, (&l, &ab))| 10f64.powf(l as f64 / 10.0) * ab)
+        .sum();
+    let e = e / spreading(s);
+    if e.is_finite() { e } else { 0.0 }
+}
+
+/// Chooses the metric of `database` (module documentation): the first stage's
+/// candidates ([`KeyMetric::first_stage`]), then the second stage around the best of them
+/// ([`KeyMetric::second_stage`]); its emission conditions formed by `pooling` as the
+/// predictions will be, with a progress bar on stderr when `progress`. Errors when fewer
+/// than two flyovers can be held out.
+pub fn choose_key_metric(
+    database: Database,
+    pooling: ConditionPooling,
+    progress: bool,
+) -> Result<KeyMetricRecord, ValidationError> {
+    if database.flights.len() < 2 {
+        return Err(ValidationError::TooFewFlyovers {
+            grain: "key-metric".into(),
+            flyovers: database.flights.len(),
+        });
+    }
+    let parts = PredictorParts::with_pooling(database, pooling);
+    let first = KeyMetric::first_stage();
+    let bar = if progress {
+        indicatif::ProgressBar::new((first.len() + 3) as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "key metric [{bar:30}] {pos}/{len} candidates {elapsed} (eta {eta}) {msg}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    let mut selection: Vec<KeyMetricScore> = Vec::new();
+    let mut best: Option<(f64, KeyMetric)> = None;
+    let mut evaluate = |candidates: &[KeyMetric], best: &mut Option<(f64, KeyMetric)>| {
+        for metric in candidates {
+            let score = key_metric_score(&parts, metric);
+            let criterion = 0.5 * (score.sel_rms_db.powi(2) + score.lamax_rms_db.powi(2));
+            if criterion.is_finite() && best.is_none_or(|(c, _)| criterion < c) {
+                *best = Some((criterion, *metric));
+                bar.set_message(format!("best {metric}"));
+            }
+            selection.push(score);
+            bar.inc(1);
+        }
+    };
+    evaluate(&first, &mut best);
+    if let Some((_, stage_best)) = best {
+        evaluate(&stage_best.second_stage(), &mut best);
+    }
+    bar.finish_and_clear();
+    let (_, metric) = best.ok_or_else(|| {
+        ValidationError::Nothing(
+            "no held-out flyover had a sample the others could interpolate".into(),
+        )
+    })?;
+    Ok(KeyMetricRecord { metric, selection })
+}

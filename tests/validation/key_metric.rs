@@ -1,0 +1,119 @@
+//! The key metric's cross-validation: exact with every flyover's twin in the database, a
+//! real choice on an independent campaign (every candidate scored, the smallest criterion
+//! chosen, the seed first), and the metric stored with the database, read back and used.
+
+use crate::util;
+use hemiprint::campaign::read_campaign;
+use hemiprint::database::{
+    Database, IngestOptions, KeyCoordinate, KeyMetric, decode, encode, ingest,
+};
+use hemiprint::effects::EffectList;
+use hemiprint::footprint::{ConditionPooling, Predictor, PredictorParts};
+use hemiprint::validation::{choose_key_metric, key_metric_score};
+
+fn foreign(twins: bool) -> Database {
+    let mut c = read_campaign(&util::data("foreign-campaign"))
+        .unwrap()
+        .campaign;
+    if twins {
+        let copies: Vec<_> = c
+            .flights
+            .iter()
+            .map(|f| {
+                let mut twin = f.clone();
+                twin.id = format!("{}-twin", f.id);
+                twin
+            })
+            .collect();
+        c.flights.extend(copies);
+    }
+    let effects = EffectList::parse("seed").unwrap();
+    ingest(&c, &effects, &IngestOptions::default()).unwrap().0
+}
+
+#[test]
+fn a_twin_in_the_database_is_interpolated_exactly_in_any_metric() {
+    // Each held-out flyover's twin has the same keys and levels bit for bit: without
+    // pooling of nearby instants, the fold's condition at that key is the twin's
+    // hemisphere, each sample direction is a vertex of its directivity triangulation, so
+    // the interpolated proxies equal the measured ones.
+    let parts = PredictorParts::with_pooling(foreign(true), ConditionPooling::NONE);
+    for metric in [
+        KeyMetric::SEED,
+        KeyMetric {
+            coordinate: KeyCoordinate::WakeAngle,
+            scale: [8.0, 0.25, 1.0],
+        },
+    ] {
+        let score = key_metric_score(&parts, &metric);
+        assert!(score.pairs > 50, "{score:?}");
+        assert!(score.sel_rms_db < 1e-6, "{metric}: {score:?}");
+        assert!(score.lamax_rms_db < 1e-6, "{metric}: {score:?}");
+    }
+}
+
+#[test]
+fn the_choice_scores_every_candidate_and_keeps_the_smallest_criterion() {
+    let db = foreign(false);
+    let record = choose_key_metric(db, ConditionPooling::default(), false).unwrap();
+    let first = KeyMetric::first_stage();
+    assert_eq!(record.selection.len(), first.len() + 3);
+    assert_eq!(record.selection[0].metric, KeyMetric::SEED);
+    let criterion = |m: &KeyMetric| {
+        let s = record.selection.iter().find(|s| s.metric == *m).unwrap();
+        assert!(s.sel_rms_db > 0.0 && s.sel_rms_db.is_finite(), "{s:?}");
+        0.5 * (s.sel_rms_db.powi(2) + s.lamax_rms_db.powi(2))
+    };
+    let chosen = criterion(&record.metric);
+    for s in &record.selection {
+        assert!(chosen <= criterion(&s.metric));
+    }
+    // The second stage is around the first stage's best.
+    let stage_best = first
+        .iter()
+        .min_by(|a, b| criterion(a).total_cmp(&criterion(b)))
+        .unwrap();
+    assert_eq!(
+        record.selection[first.len()..]
+            .iter()
+            .map(|s| s.metric)
+            .collect::<Vec<_>>(),
+        stage_best.second_stage()
+    );
+}
+
+#[test]
+fn a_single_flyover_cannot_choose() {
+    let mut db = foreign(false);
+    db.hemispheres.retain(|h| h.flight == 0);
+    db.flights.truncate(1);
+    assert!(choose_key_metric(db, ConditionPooling::default(), false).is_err());
+}
+
+#[test]
+fn the_database_keeps_its_metric_and_the_predictor_uses_it() {
+    let mut db = foreign(false);
+    let metric: KeyMetric = "wake-angle:4,0.5,1".parse().unwrap();
+    db.key_metric.metric = metric;
+    let back = decode(&encode(&db).unwrap(), std::path::Path::new("mem")).unwrap();
+    assert_eq!(back.key_metric, db.key_metric);
+    let predictor = Predictor::new(&back).unwrap();
+    assert_eq!(predictor.key_metric(), metric);
+    let seed = Predictor::new(&foreign(false)).unwrap();
+    assert_eq!(seed.key_metric(), KeyMetric::SEED);
+}
+
+#[test]
+fn bad_metric_texts_are_refused_with_the_fix() {
+    for text in [
+        "wake",
+        "wake-angle:1,2",
+        "tilt:1,1,1",
+        "alpha-tpp:1,0,1",
+        "alpha-tpp:1,nan,1",
+        "alpha-tpp:a,b,c",
+    ] {
+        let e = text.parse::<KeyMetric>().unwrap_err().to_string();
+        assert!(e.contains(text) && e.contains("wake-angle:S1,S2,S3"), "{e}");
+    }
+}
