@@ -41,7 +41,7 @@ pub struct IngestArgs {
     #[arg(long, default_value_t = 15.0)]
     pub min_elevation: f64,
     /// The space the key index triangulates the emission keys in: `auto` (chosen by
-    /// leave-one-flyover-out at the emission among 11 candidates, THEORY.md section 8 §3),
+    /// leave-one-flyover-out at the emission among 11 candidates, THEORY.md section 8 §1),
     /// `seed` (alpha_TPP, C_T, mu each on [-1, 1]), or `alpha-tpp:S1,S2,S3` /
     /// `wake-angle:S1,S2,S3` (first coordinate, factors on the normalised coordinates).
     #[arg(long, default_value = "auto")]

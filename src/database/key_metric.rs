@@ -17,8 +17,8 @@
 //!
 //! The database stores the metric; `hemiprint ingest` chooses it by cross-validation over
 //! the campaign's flyovers (`hemiprint::validation::choose_key_metric`) and stores the
-//! table of candidates with it; `--key-metric` overrides it. THEORY.md section 8 §3 states
-//! the rule and its measured effect.
+//! table of candidates with it; `--key-metric` overrides it. THEORY.md section 8 §1
+//! ("The key metric") states the rule and its measured effect.
 
 use serde::{Deserialize, Serialize};
 use std::fmt;
