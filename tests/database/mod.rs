@@ -330,6 +330,64 @@ fn ingest_cli_writes_nothing_for_a_bad_campaign() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("NOPE"));
 }
 
+/// `ingest` chooses the key metric by cross-validation (the table in `inspect`), keeps a
+/// given one, and refuses a bad one with the fix before reading anything.
+#[test]
+fn ingest_chooses_or_keeps_the_key_metric_and_inspect_shows_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let campaign = util::data("foreign-campaign");
+    let out = dir.path().join("db.hemi");
+    let ingest = |metric: &str| {
+        util::hemiprint(
+            dir.path(),
+            &[
+                "ingest",
+                campaign.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--quiet",
+                "--key-metric",
+                metric,
+            ],
+        )
+    };
+    let inspect = || {
+        let run = util::hemiprint(dir.path(), &["inspect", out.to_str().unwrap()]);
+        String::from_utf8_lossy(&run.stdout).into_owned()
+    };
+    let run = ingest("auto");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(String::from_utf8_lossy(&run.stderr).contains("key metric "));
+    let text = inspect();
+    assert!(text.contains("chosen by leave-one-flyover-out"), "{text}");
+    assert_eq!(text.matches(" pairs)").count(), 11, "{text}");
+    assert_eq!(text.matches("<- chosen").count(), 1, "{text}");
+    let run = ingest("wake-angle:2,0.5,1");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let text = inspect();
+    assert!(
+        text.contains("key metric: wake-angle:2,0.5,1 (given at ingest)"),
+        "{text}"
+    );
+    std::fs::remove_file(&out).unwrap();
+    let bad = ingest("tilt:1,1,1");
+    assert!(!bad.status.success());
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("tilt:1,1,1") && err.contains("wake-angle:S1,S2,S3"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
+
 fn copy_dir(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).unwrap();
     for e in std::fs::read_dir(from).unwrap() {
