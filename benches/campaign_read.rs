@@ -62,7 +62,16 @@ fn bench(c: &mut Criterion) {
     group.measurement_time(Duration::from_secs(5));
     group.sample_size(20);
     group.bench_function("parse_levels_9600_rows", |b| {
-        b.iter(|| parse_levels(&bytes, &levels_path, &campaign.bands, &index).unwrap())
+        b.iter(|| {
+            parse_levels(
+                &bytes,
+                &levels_path,
+                &campaign.bands,
+                &index,
+                &mut Vec::new(),
+            )
+            .unwrap()
+        })
     });
     group.finish();
 }

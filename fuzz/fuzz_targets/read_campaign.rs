@@ -14,7 +14,7 @@
 use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::campaign::{
     MicrophoneIndex, parse_campaign_toml, parse_flight_toml, parse_helicopter_toml,
-    parse_levels, parse_microphones, parse_track,
+    TrackLimits, parse_levels, parse_microphones, parse_track, screen_track,
 };
 use libfuzzer_sys::fuzz_target;
 use std::path::Path;
@@ -50,6 +50,8 @@ fuzz_target!(|data: &[u8]| {
     if let Ok(t) = text(files[3]) {
         let _ = parse_flight_toml(&t, p("flight.toml"), Some("F001"), &mut warnings);
     }
-    let _ = parse_track(files[4], p("track.csv"));
-    let _ = parse_levels(files[5], p("levels.csv"), &bands, &index);
+    let _ = parse_levels(files[5], p("levels.csv"), &bands, &index, &mut warnings);
+    if let Ok(track) = parse_track(files[4], p("track.csv")) {
+        let _ = screen_track("F001", &track, p("track.csv"), (0.0, 0.0), &TrackLimits::default());
+    }
 });

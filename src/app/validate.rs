@@ -11,7 +11,8 @@ use crate::validation::compare::compare;
 use crate::validation::core::PooledCore;
 use crate::validation::diagnosis::DiagnosisOptions;
 use crate::validation::loo::{
-    FlyoverPredictor, LooOptions, LooResult, check_options, run_loo, run_loo_on_parts,
+    FlyoverPredictor, LooOptions, LooResult, SkippedFlyover, check_options, run_loo,
+    run_loo_on_parts,
 };
 use crate::validation::residuals::Grain;
 use crate::validation::summary::{Summary, summarise};
@@ -39,6 +40,9 @@ pub struct ValidateOptions {
     /// Also predict every flyover in-sample and report it beside leave-one-out (default;
     /// `--no-in-sample` skips it).
     pub in_sample: bool,
+    /// Flyovers left out before validation (the campaign reader's track checks), as
+    /// (id, reason): listed among the summary's skipped flyovers.
+    pub excluded: Vec<(String, String)>,
 }
 
 impl Default for ValidateOptions {
@@ -53,6 +57,7 @@ impl Default for ValidateOptions {
             pooling: ConditionPooling::default(),
             diagnosis: DiagnosisOptions::default(),
             in_sample: true,
+            excluded: Vec::new(),
         }
     }
 }
@@ -140,6 +145,12 @@ pub fn validate_with(
     let mut summary = summary?;
     summary.comparison = comparison?;
     summary.condition_pooling = Some(options.pooling);
+    summary
+        .skipped
+        .extend(options.excluded.iter().map(|(id, reason)| SkippedFlyover {
+            id: id.clone(),
+            reason: reason.clone(),
+        }));
 
     let write_err = |path: &Path, e: String| ValidationError::Write {
         path: path.to_path_buf(),

@@ -306,6 +306,45 @@ pub enum CampaignError {
         /// What the format needs.
         expected: String,
     },
+    /// A `levels.csv` band level outside the plausible range (module
+    /// [`crate::campaign::sanity`]): a missing-value code, a unit error or a corrupted
+    /// export. Correct the value, or write an empty field for a missing one.
+    #[error("{at}: {value} is not plausible: expected {expected}")]
+    Implausible {
+        /// File, line, field number and column name.
+        at: Location,
+        /// The value as written.
+        value: String,
+        /// The plausible range.
+        expected: String,
+    },
+    /// Two `levels.csv` rows with the same `t_s` and `mic` but different levels: which
+    /// one is the measurement cannot be told. Remove the wrong row.
+    #[error(
+        "{at}: `{value}` differs from the row with the same t_s and mic on line {first_line}: expected one spectrum per frame and microphone"
+    )]
+    ConflictingRow {
+        /// File, line, field number and column name of the first differing value.
+        at: Location,
+        /// The value as written.
+        value: String,
+        /// Line of the first row with that `t_s` and `mic`.
+        first_line: usize,
+    },
+    /// Every flyover of the campaign failed a track check (module
+    /// [`crate::campaign::sanity`]); nothing is left to ingest or validate. Fix the tracks,
+    /// or widen the track limits if they are wrong for this campaign.
+    #[error(
+        "{at}: all {count} flyovers were excluded by the track checks (the first: {first}): expected at least one flyover with a plausible track"
+    )]
+    AllExcluded {
+        /// The flights folder.
+        at: Location,
+        /// Number of flyovers excluded.
+        count: usize,
+        /// The first exclusion, with its file, line, column, value and limit.
+        first: String,
+    },
     /// The writer's destination already exists and is not an empty folder; it is never
     /// overwritten. Choose a new folder or remove the old one.
     #[error("{at}: destination exists and is not an empty folder: expected a new or empty folder")]
@@ -337,6 +376,9 @@ macro_rules! location_of {
             | CampaignError::BadGround { at, .. }
             | CampaignError::Empty { at, .. }
             | CampaignError::Unwritable { at, .. }
+            | CampaignError::Implausible { at, .. }
+            | CampaignError::ConflictingRow { at, .. }
+            | CampaignError::AllExcluded { at, .. }
             | CampaignError::DestinationExists { at } => at,
         }
     };
@@ -374,6 +416,14 @@ pub enum CampaignWarning {
         /// The entry.
         at: Location,
     },
+    /// A `levels.csv` row identical to an earlier one (same `t_s`, `mic` and levels, as a
+    /// concatenated export writes it); it was dropped.
+    DuplicateRow {
+        /// File and line of the duplicate.
+        at: Location,
+        /// Line of the first occurrence.
+        first_line: usize,
+    },
 }
 
 impl fmt::Display for CampaignWarning {
@@ -384,6 +434,12 @@ impl fmt::Display for CampaignWarning {
             }
             CampaignWarning::IgnoredEntry { at } => {
                 write!(f, "{at}: not a flight folder, ignored")
+            }
+            CampaignWarning::DuplicateRow { at, first_line } => {
+                write!(
+                    f,
+                    "{at}: same t_s, mic and levels as line {first_line}; duplicate dropped"
+                )
             }
         }
     }

@@ -8,6 +8,7 @@
 pub(crate) mod error;
 pub(crate) mod model;
 pub(crate) mod reader;
+pub mod sanity;
 mod writer;
 
 pub use error::{CampaignError, CampaignWarning, Location, Place};
@@ -15,6 +16,7 @@ pub use model::{Campaign, Flight, Levels};
 pub use reader::{
     CampaignRead, CampaignToml, FlightToml, MicrophoneIndex, parse_campaign_toml,
     parse_flight_toml, parse_helicopter_toml, parse_levels, parse_microphones, parse_track,
-    read_campaign,
+    read_campaign, read_campaign_with,
 };
+pub use sanity::{ExcludedFlight, TrackLimits, screen_track};
 pub use writer::write_campaign;

@@ -63,6 +63,12 @@
 //! [`CampaignWarning::IgnoredEntry`]. A UTF-8 byte-order mark and CRLF line ends are
 //! accepted; spaces around numbers are trimmed (ids are taken exactly as written).
 //!
+//! Beyond the format, the sanity rule of [`crate::campaign::sanity`] (plausible values): a
+//! band level outside −20..=160 dB or two different rows for one `t_s` and `mic` are
+//! errors, an identical duplicate row is dropped with a warning; a flyover whose track
+//! fails a plausibility check (height, speed, position jump, attitude) is excluded and
+//! listed in [`CampaignRead::excluded`] with its reason.
+//!
 //! Whether the track covers each level row's emission time is not checked here: that
 //! belongs to ingest, which knows the propagation.
 //!
@@ -72,6 +78,9 @@
 //!
 //! Reference: `shared/FORMAT.md`, version 1.
 use super::error::{CampaignError, CampaignWarning, Location};
+use super::sanity::{
+    ExcludedFlight, LEVEL_MAX_DB, LEVEL_MIN_DB, TrackLimits, all_excluded, screen_track,
+};
 use crate::acoustics::bands::{Band, BandGrid};
 use crate::campaign::model::{Campaign, FORMAT_NAME, Flight, Levels};
 use crate::domain::atmosphere::{Atmosphere, Wind};
@@ -93,6 +102,9 @@ pub struct CampaignRead {
     /// Things that were read but deserve attention, in the order met (campaign files
     /// first, then flights in id order).
     pub warnings: Vec<CampaignWarning>,
+    /// Flyovers left out of [`CampaignRead::campaign`] because their track failed a
+    /// plausibility check ([`crate::campaign::sanity`]), in id order, with the reason.
+    pub excluded: Vec<ExcludedFlight>,
 }
 
 /// The content of `campaign.toml`.
@@ -156,11 +168,17 @@ impl MicrophoneIndex {
     }
 }
 
-/// Reads the campaign in `dir` (the folder holding `campaign.toml`).
+/// Reads the campaign in `dir` (the folder holding `campaign.toml`), with the default
+/// track limits.
 ///
 /// See the module documentation for what is checked and kept. Errors name the file, line
 /// and column or key.
 pub fn read_campaign(dir: &Path) -> Result<CampaignRead, CampaignError> {
+    read_campaign_with(dir, &TrackLimits::default())
+}
+
+/// As [`read_campaign`], with the track plausibility checks of `limits`.
+pub fn read_campaign_with(dir: &Path, limits: &TrackLimits) -> Result<CampaignRead, CampaignError> {
     let mut warnings = Vec::new();
     let campaign_path = dir.join("campaign.toml");
     let text = read_text(&campaign_path, "the campaign description (campaign.toml)")?;
@@ -174,18 +192,33 @@ pub fn read_campaign(dir: &Path) -> Result<CampaignRead, CampaignError> {
     let bytes = read_bytes(&microphones_path, "the microphone list")?;
     let microphones = parse_microphones(&bytes, &microphones_path)?;
     let index = MicrophoneIndex::new(&microphones, &microphones_path);
+    let ground_z_m = microphones
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), m| {
+            (lo.min(m.ground_z_m), hi.max(m.ground_z_m))
+        });
 
     let flights_dir = dir.join(&head.flights);
     let folders = flight_folders(&flights_dir, &mut warnings)?;
-    let results: Vec<Result<(Flight, Vec<CampaignWarning>), CampaignError>> = folders
+    let results: Vec<Result<FlightRead, CampaignError>> = folders
         .par_iter()
-        .map(|name| read_flight(&flights_dir.join(name), name, &head.bands, &index))
+        .map(|name| {
+            let folder = flights_dir.join(name);
+            read_flight(&folder, name, &head.bands, &index, ground_z_m, limits)
+        })
         .collect();
     let mut flights = Vec::with_capacity(results.len());
+    let mut excluded = Vec::new();
     for result in results {
-        let (flight, w) = result?;
-        warnings.extend(w);
-        flights.push(flight);
+        let read = result?;
+        warnings.extend(read.warnings);
+        match read.excluded {
+            Some(why) => excluded.push(why),
+            None => flights.push(read.flight),
+        }
+    }
+    if flights.is_empty() {
+        return Err(all_excluded(&flights_dir, &excluded));
     }
 
     Ok(CampaignRead {
@@ -199,6 +232,7 @@ pub fn read_campaign(dir: &Path) -> Result<CampaignRead, CampaignError> {
             flights,
         },
         warnings,
+        excluded,
     })
 }
 
@@ -251,13 +285,23 @@ fn flight_folders(
     Ok(names)
 }
 
-/// Reads one flight folder.
+/// One flight folder as read: the flight, its warnings, and why it is excluded if its
+/// track failed a plausibility check.
+struct FlightRead {
+    flight: Flight,
+    warnings: Vec<CampaignWarning>,
+    excluded: Option<ExcludedFlight>,
+}
+
+/// Reads one flight folder; `ground_z_m` is the microphones' lowest and highest ground.
 fn read_flight(
     folder: &Path,
     name: &str,
     bands: &BandGrid,
     index: &MicrophoneIndex,
-) -> Result<(Flight, Vec<CampaignWarning>), CampaignError> {
+    ground_z_m: (f64, f64),
+    limits: &TrackLimits,
+) -> Result<FlightRead, CampaignError> {
     let mut warnings = Vec::new();
     let toml_path = folder.join("flight.toml");
     let text = read_text(&toml_path, "the flight description (flight.toml)")?;
@@ -273,9 +317,11 @@ fn read_flight(
         &levels_path,
         bands,
         index,
+        &mut warnings,
     )?;
-    Ok((
-        Flight {
+    let excluded = screen_track(&head.id, &track, &track_path, ground_z_m, limits);
+    Ok(FlightRead {
+        flight: Flight {
             id: head.id,
             description: head.description,
             mass_kg: head.mass_kg,
@@ -285,7 +331,8 @@ fn read_flight(
             levels,
         },
         warnings,
-    ))
+        excluded,
+    })
 }
 
 fn read_bytes(path: &Path, expected: &str) -> Result<Vec<u8>, CampaignError> {
@@ -1134,12 +1181,15 @@ pub fn parse_track(bytes: &[u8], path: &Path) -> Result<Vec<TrackSample>, Campai
 
 /// Parses a `levels.csv` (FORMAT.md) whose band columns must be exactly `bands`, with
 /// microphone ids looked up in `microphones`; `path` labels messages. Rows stay in file
-/// order; an empty level field is `NaN`.
+/// order; an empty level field is `NaN`. A level outside −20..=160 dB, or a row with the
+/// `t_s` and `mic` of an earlier one but other levels, is an error; a row identical to an
+/// earlier one is dropped with a warning ([`crate::campaign::sanity`]).
 pub fn parse_levels(
     bytes: &[u8],
     path: &Path,
     bands: &BandGrid,
     microphones: &MicrophoneIndex,
+    warnings: &mut Vec<CampaignWarning>,
 ) -> Result<Levels, CampaignError> {
     let names: Vec<String> = ["t_s".to_string(), "mic".to_string()]
         .into_iter()
@@ -1157,6 +1207,8 @@ pub fn parse_levels(
     let mut row = vec![0f32; nb];
     // Rows usually cycle through a few microphones: remember the last id looked up.
     let mut last_mic: (Vec<u8>, u32) = (Vec::new(), 0);
+    // (t_s bits, mic) -> (row index, line) of the first row of each frame and microphone.
+    let mut first_row: HashMap<(u64, u32), (usize, usize)> = HashMap::with_capacity(estimate);
     while csv.next()? {
         csv.expect_fields(n)?;
         let t_s = csv.f64(0)?;
@@ -1184,7 +1236,16 @@ pub fn parse_levels(
                     .ok()
                     .and_then(|s| s.trim().parse::<f32>().ok())
                 {
-                    Some(v) if v.is_finite() => v,
+                    Some(v) if (LEVEL_MIN_DB..=LEVEL_MAX_DB).contains(&(v as f64)) => v,
+                    Some(v) if v.is_finite() => {
+                        return Err(CampaignError::Implausible {
+                            at: Location::cell(path, csv.line(), 3 + b, csv.column_name(2 + b)),
+                            value: format!("{} dB", shorten(&String::from_utf8_lossy(field))),
+                            expected: format!(
+                                "a band level within {LEVEL_MIN_DB}..={LEVEL_MAX_DB} dB re 20 uPa, or an empty field for a missing value"
+                            ),
+                        });
+                    }
                     _ if field.iter().all(u8::is_ascii_whitespace) => f32::NAN,
                     _ => {
                         return Err(csv.number_error(
@@ -1195,6 +1256,32 @@ pub fn parse_levels(
                 }
             };
         }
+        // 0.0 and -0.0 are one time.
+        let key = ((t_s + 0.0).to_bits(), mic);
+        let line = csv.line();
+        if let Some(&(first, first_line)) = first_row.get(&key) {
+            let same = |a: f32, b: f32| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+            match levels
+                .row(first)
+                .iter()
+                .zip(&row)
+                .position(|(&a, &b)| !same(a, b))
+            {
+                None => warnings.push(CampaignWarning::DuplicateRow {
+                    at: Location::line(path, line),
+                    first_line,
+                }),
+                Some(b) => {
+                    return Err(CampaignError::ConflictingRow {
+                        at: Location::cell(path, line, 3 + b, csv.column_name(2 + b)),
+                        value: shorten(&String::from_utf8_lossy(&csv.record[2 + b])),
+                        first_line,
+                    });
+                }
+            }
+            continue;
+        }
+        first_row.insert(key, (levels.len(), line));
         levels.push(t_s, mic, &row);
     }
     if levels.is_empty() {

@@ -3,7 +3,10 @@
 
 use anyhow::Context;
 use clap::Args;
-use hemiprint::campaign::read_campaign;
+use hemiprint::campaign::sanity::{
+    DEFAULT_MAX_HEIGHT_M, DEFAULT_MAX_JUMP_M, DEFAULT_MAX_SPEED_M_S, DEFAULT_MIN_HEIGHT_M,
+};
+use hemiprint::campaign::{CampaignRead, TrackLimits, read_campaign_with};
 use hemiprint::database::{IngestOptions, ingest, read_database, summarise, write_database};
 use hemiprint::effects::EffectList;
 use std::path::PathBuf;
@@ -36,23 +39,75 @@ pub struct IngestArgs {
     /// of an emission instant must reach for it to become a hemisphere.
     #[arg(long, default_value_t = 15.0)]
     pub min_elevation: f64,
+    /// The track plausibility limits (a flyover breaking one is excluded).
+    #[command(flatten)]
+    pub track: TrackLimitArgs,
 }
 
-/// Runs `hemiprint ingest`.
-pub fn run_ingest(args: &IngestArgs) -> anyhow::Result<()> {
-    let effects = EffectList::parse(&args.effects)?;
-    let read = read_campaign(&args.campaign)?;
+/// The track plausibility limits of `ingest` and `validate` (docs/ingest.md): a flyover
+/// whose track breaks one is excluded, with the reason printed and recorded.
+#[derive(Args, Debug, Clone, Copy)]
+pub struct TrackLimitArgs {
+    /// Lowest rotor-hub height relative to the lowest microphone ground, m.
+    #[arg(long, default_value_t = DEFAULT_MIN_HEIGHT_M, allow_hyphen_values = true)]
+    pub min_hub_height: f64,
+    /// Highest rotor-hub height above the highest microphone ground, m.
+    #[arg(long, default_value_t = DEFAULT_MAX_HEIGHT_M)]
+    pub max_hub_height: f64,
+    /// Highest ground speed in track.csv, m/s.
+    #[arg(long, default_value_t = DEFAULT_MAX_SPEED_M_S)]
+    pub max_ground_speed: f64,
+    /// Tolerated distance between a track step's displacement and the integral of its
+    /// velocity columns, m.
+    #[arg(long, default_value_t = DEFAULT_MAX_JUMP_M)]
+    pub max_jump: f64,
+}
+
+impl TrackLimitArgs {
+    /// The limits, checked.
+    pub fn limits(&self) -> anyhow::Result<TrackLimits> {
+        let limits = TrackLimits {
+            min_height_m: self.min_hub_height,
+            max_height_m: self.max_hub_height,
+            max_speed_m_s: self.max_ground_speed,
+            max_jump_m: self.max_jump,
+        };
+        limits.check().map_err(anyhow::Error::msg)?;
+        Ok(limits)
+    }
+}
+
+/// Reads a campaign with the track limits and prints its warnings (not the exclusions,
+/// which each command reports in its own way).
+pub fn read_checked(
+    campaign: &std::path::Path,
+    track: &TrackLimitArgs,
+) -> anyhow::Result<CampaignRead> {
+    let read = read_campaign_with(campaign, &track.limits()?)?;
     for w in &read.warnings {
         eprintln!("warning: {w}");
     }
+    Ok(read)
+}
+/// Runs `hemiprint ingest`.
+pub fn run_ingest(args: &IngestArgs) -> anyhow::Result<()> {
+    let effects = EffectList::parse(&args.effects)?;
+    let read = read_checked(&args.campaign, &args.track)?;
+    for e in &read.excluded {
+        eprintln!("warning: {e}");
+    }
+    // A flyover the track checks excluded is left out already.
+    let mut exclude = args.exclude.clone();
+    exclude.retain(|id| !read.excluded.iter().any(|e| &e.id == id));
     let options = IngestOptions {
         emission_step_s: args.emission_step,
         min_bands: args.min_bands,
         min_samples: args.min_samples,
         min_elevation_deg: args.min_elevation,
-        exclude: args.exclude.clone(),
+        exclude,
     };
-    let (db, uncovered) = ingest(&read.campaign, &effects, &options)?;
+    let (mut db, uncovered) = ingest(&read.campaign, &effects, &options)?;
+    record_exclusions(&mut db, &read);
     for row in uncovered.iter().take(20) {
         eprintln!(
             "warning: flight {} levels.csv line {}: reception time {:.3} s has no emission time on the track; row skipped",
@@ -67,8 +122,13 @@ pub fn run_ingest(args: &IngestArgs) -> anyhow::Result<()> {
     }
     write_database(&db, &args.out).with_context(|| format!("writing {}", args.out.display()))?;
     let samples: usize = db.hemispheres.iter().map(|h| h.samples.len()).sum();
+    let left_out = if db.meta.excluded_flights.is_empty() {
+        String::new()
+    } else {
+        format!(" ({} left out)", db.meta.excluded_flights.len())
+    };
     println!(
-        "wrote {}: {} hemispheres, {} directivity samples from {} flyovers; effects {}",
+        "wrote {}: {} hemispheres, {} directivity samples from {} flyovers{left_out}; effects {}",
         args.out.display(),
         db.hemispheres.len(),
         samples,
@@ -76,6 +136,16 @@ pub fn run_ingest(args: &IngestArgs) -> anyhow::Result<()> {
         EffectList::parse(&args.effects)?.names().join(",")
     );
     Ok(())
+}
+
+/// Adds the flyovers the track checks excluded to the database's excluded list, with
+/// their reason (`inspect` shows it): `ID (track check: REASON)`.
+fn record_exclusions(db: &mut hemiprint::database::Database, read: &CampaignRead) {
+    db.meta.excluded_flights.extend(
+        read.excluded
+            .iter()
+            .map(|e| format!("{} (track check: {})", e.id, e.reason())),
+    );
 }
 
 /// Arguments of `hemiprint inspect`.

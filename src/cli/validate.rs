@@ -4,7 +4,6 @@
 use anyhow::Context;
 use clap::Args;
 use hemiprint::app::{ValidateOptions, validate};
-use hemiprint::campaign::read_campaign;
 use hemiprint::database::IngestOptions;
 use hemiprint::footprint::ConditionPooling;
 use hemiprint::validation::{Grain, LooOptions, SCHEMA};
@@ -51,6 +50,9 @@ pub struct ValidateArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// The track plausibility limits (a flyover breaking one is excluded).
+    #[command(flatten)]
+    pub track: super::ingest::TrackLimitArgs,
 }
 
 /// Parses `--pool-cell`: `0`, or three comma-separated cell sizes (pooling across flyovers;
@@ -96,9 +98,23 @@ fn grain(name: &str) -> anyhow::Result<Grain> {
 
 /// Runs `hemiprint validate`.
 pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
-    let read = read_campaign(&args.campaign)?;
-    for w in &read.warnings {
-        eprintln!("warning: {w}");
+    let read = super::ingest::read_checked(&args.campaign, &args.track)?;
+    // Flyovers the track checks excluded are reported among the skipped ones.
+    let excluded = |id: &String| read.excluded.iter().any(|e| &e.id == id);
+    let flights: Vec<String> = args
+        .flights
+        .iter()
+        .filter(|id| !excluded(id))
+        .cloned()
+        .collect();
+    if flights.is_empty() && !args.flights.is_empty() {
+        for e in &read.excluded {
+            eprintln!("warning: {e}");
+        }
+        anyhow::bail!(
+            "--flights {}: every flyover named was excluded by the track checks (above)",
+            args.flights.join(",")
+        );
     }
     let options = ValidateOptions {
         effects: args.effects.clone(),
@@ -108,7 +124,7 @@ pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
                 emission_step_s: args.emission_step,
                 ..IngestOptions::default()
             },
-            flights: args.flights.clone(),
+            flights,
             progress: !args.quiet,
             ..LooOptions::default()
         },
@@ -122,6 +138,11 @@ pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
             ..pool_cell(&args.pool_cell)?
         },
         in_sample: !args.no_in_sample,
+        excluded: read
+            .excluded
+            .iter()
+            .map(|e| (e.id.clone(), format!("track check: {}", e.reason())))
+            .collect(),
         ..ValidateOptions::default()
     };
     let outcome = validate(&read.campaign, &args.out, &options)?;

@@ -55,7 +55,8 @@ pub struct DatabaseSummary {
     pub keys: Vec<KeyRange>,
     /// Per flyover.
     pub flights: Vec<FlightCount>,
-    /// Excluded flyovers.
+    /// Excluded flyovers: an `--exclude` id, or `ID (track check: REASON)` for a flyover
+    /// the campaign reader's track checks left out.
     pub excluded: Vec<String>,
 }
 
@@ -160,8 +161,9 @@ impl DatabaseSummary {
                 f.id, f.hemispheres, f.samples, f.description
             ));
         }
-        if !self.excluded.is_empty() {
-            s.push_str(&format!("excluded: {}\n", self.excluded.join(", ")));
+        // One line each: an entry may carry its reason (a track check's file and line).
+        for e in &self.excluded {
+            s.push_str(&format!("excluded: {e}\n"));
         }
         s
     }

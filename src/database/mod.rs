@@ -38,7 +38,9 @@ pub struct DatabaseMeta {
     pub frame_s: f64,
     /// Background level of the campaign, dB.
     pub background_db: f64,
-    /// Flyovers left out at ingest (`--exclude`).
+    /// Flyovers left out at ingest: an `--exclude` id as given, or `ID (track check:
+    /// REASON)` for a flyover whose track failed a plausibility check
+    /// ([`crate::campaign::sanity`]; the reason names file, line, column, value and limit).
     pub excluded_flights: Vec<String>,
 }
 

@@ -8,6 +8,7 @@
 mod errors;
 mod mutation;
 mod roundtrip;
+mod sanity;
 
 use crate::util;
 use hemiprint::campaign::{CampaignError, CampaignRead, CampaignWarning, read_campaign};

@@ -12,8 +12,9 @@
 use super::{clean_fixture, fixture_copy};
 use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::campaign::{
-    CampaignError, MicrophoneIndex, parse_campaign_toml, parse_flight_toml, parse_helicopter_toml,
-    parse_levels, parse_microphones, parse_track, read_campaign,
+    CampaignError, MicrophoneIndex, TrackLimits, parse_campaign_toml, parse_flight_toml,
+    parse_helicopter_toml, parse_levels, parse_microphones, parse_track, read_campaign,
+    screen_track,
 };
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
@@ -260,8 +261,16 @@ pub fn parse_in_memory(files: &[Vec<u8>; 6], bands: &BandGrid, index: &Microphon
         Some("F001"),
         &mut warnings,
     );
-    let _ = parse_track(&files[4], p("track.csv"));
-    let _ = parse_levels(&files[5], p("levels.csv"), &grid, &mics);
+    let _ = parse_levels(&files[5], p("levels.csv"), &grid, &mics, &mut warnings);
+    if let Ok(track) = parse_track(&files[4], p("track.csv")) {
+        let _ = screen_track(
+            "F001",
+            &track,
+            p("track.csv"),
+            (0.0, 0.0),
+            &TrackLimits::default(),
+        );
+    }
 }
 
 #[test]
