@@ -14,5 +14,8 @@ pub use footprint::{
     FootprintSummary, run_footprint,
 };
 pub use inspect::{InspectPlotError, write_plots};
-pub use propagate::{BandRow, PropagationInput, PropagationReport, calculate};
+pub use propagate::{
+    BandRow, MAX_SOURCE_MACH, MIN_DISTANCE_M, PropagateError, PropagationInput, PropagationReport,
+    calculate,
+};
 pub use validate::{ValidateOptions, ValidateOutcome, validate};

@@ -17,6 +17,175 @@ use serde::{Deserialize, Serialize};
 /// Schema name of the JSON report.
 pub const REPORT_SCHEMA: &str = "hemiprint-propagate/1";
 
+/// Shortest source-microphone distance, m. The emitted spectrum is given on the 1 m sphere
+/// around the hub: a microphone inside it would receive more than the emission (the
+/// spreading term 20 log10(r / 1 m) turns into a gain, infinite at the hub).
+pub const MIN_DISTANCE_M: f64 = 1.0;
+
+/// Highest source speed, as a Mach number of the ground's speed of sound. The Doppler
+/// factor 1/(1 − M_r) and the retarded-time solution hold for a subsonic source only, and
+/// no rotorcraft flies at M 0.5: its advancing blade tip, at least M 0.5 in hover, would be
+/// supersonic.
+pub const MAX_SOURCE_MACH: f64 = 0.5;
+
+/// Why a propagation cannot be calculated.
+#[derive(Debug, thiserror::Error)]
+pub enum PropagateError {
+    /// The effect list cannot be prepared for this atmosphere and band grid.
+    #[error(transparent)]
+    Effect(#[from] EffectError),
+    /// An input is not a finite number (or, for a height or wind speed, negative).
+    #[error("{what} {value}: expected {expected}")]
+    Input {
+        /// The input (`--flat-db`, `source`, ...).
+        what: String,
+        /// The value given.
+        value: String,
+        /// What it must be.
+        expected: String,
+    },
+    /// The microphone is within 1 m of the source: inside the sphere on which the
+    /// emission is given. Move the source or the microphone.
+    #[error(
+        "the source is {distance_m:.3} m from the microphone: expected at least {min} m (the emitted spectrum is given at 1 m from the hub)",
+        min = MIN_DISTANCE_M
+    )]
+    TooClose {
+        /// Source-microphone distance, m.
+        distance_m: f64,
+    },
+    /// The source speed is at or beyond [`MAX_SOURCE_MACH`] of the speed of sound: the
+    /// Doppler factor diverges at M_r = 1 and no helicopter flies this fast.
+    #[error(
+        "source speed {speed_m_s:.1} m/s is Mach {mach:.3} (speed of sound {c_m_s:.1} m/s): expected below Mach {max} (a helicopter's speed; the Doppler factor 1/(1 - M_r) diverges at Mach 1)",
+        max = MAX_SOURCE_MACH
+    )]
+    TooFast {
+        /// Source speed, m/s.
+        speed_m_s: f64,
+        /// Its Mach number.
+        mach: f64,
+        /// Speed of sound at the ground, m/s.
+        c_m_s: f64,
+    },
+}
+
+impl PropagationInput {
+    /// Checks the inputs the calculation cannot take: non-finite numbers, a negative
+    /// height or wind speed, a source within [`MIN_DISTANCE_M`] of the microphone or at
+    /// [`MAX_SOURCE_MACH`] or faster, an emitted spectrum of the wrong length.
+    pub fn check(&self) -> Result<(), PropagateError> {
+        let bad = |what: &str, value: String, expected: &str| PropagateError::Input {
+            what: what.into(),
+            value,
+            expected: expected.into(),
+        };
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        let vector = |v: &[f64]| {
+            v.iter()
+                .map(|x| x.to_string())
+                .collect::<Vec<_>>()
+                .join(",")
+        };
+        if !finite(self.source_m.as_slice()) {
+            return Err(bad(
+                "source",
+                vector(self.source_m.as_slice()),
+                "finite x,y,z in m",
+            ));
+        }
+        if !finite(self.source_velocity_m_s.as_slice()) {
+            return Err(bad(
+                "velocity",
+                vector(self.source_velocity_m_s.as_slice()),
+                "finite vx,vy,vz in m/s",
+            ));
+        }
+        if !finite(&self.observer_xy_m) || !self.observer_ground_z_m.is_finite() {
+            return Err(bad(
+                "observer",
+                format!(
+                    "{},{} at ground elevation {}",
+                    self.observer_xy_m[0], self.observer_xy_m[1], self.observer_ground_z_m
+                ),
+                "finite x,y and ground elevation in m",
+            ));
+        }
+        if !(self.observer_height_m >= 0.0 && self.observer_height_m.is_finite()) {
+            return Err(bad(
+                "height",
+                self.observer_height_m.to_string(),
+                "a finite height >= 0 m",
+            ));
+        }
+        let a = &self.atmosphere;
+        if !finite(&[a.temperature_c, a.relative_humidity_pct, a.pressure_kpa]) {
+            return Err(bad(
+                "atmosphere",
+                format!(
+                    "{} C, {} %, {} kPa",
+                    a.temperature_c, a.relative_humidity_pct, a.pressure_kpa
+                ),
+                "finite temperature, humidity and pressure",
+            ));
+        }
+        if !a.temperature_lapse_k_per_m.is_finite() {
+            return Err(bad(
+                "lapse",
+                a.temperature_lapse_k_per_m.to_string(),
+                "a finite temperature gradient in K/m",
+            ));
+        }
+        let w = &self.wind;
+        if !(w.speed_m_s >= 0.0 && w.speed_m_s.is_finite() && w.from_deg.is_finite()) {
+            return Err(bad(
+                "wind",
+                format!("{} m/s from {} deg", w.speed_m_s, w.from_deg),
+                "a finite speed >= 0 m/s and a finite direction",
+            ));
+        }
+        if self.emitted_db.len() != self.bands.len() {
+            return Err(bad(
+                "emitted spectrum",
+                format!("{} levels", self.emitted_db.len()),
+                &format!("one level per band ({})", self.bands.len()),
+            ));
+        }
+        if let Some(l) = self.emitted_db.iter().find(|l| !l.is_finite()) {
+            return Err(bad(
+                "emitted level",
+                l.to_string(),
+                "a finite level in dB re 20 uPa in every band",
+            ));
+        }
+        let distance_m = (self.source_m - self.observer_m()).norm();
+        if distance_m < MIN_DISTANCE_M {
+            return Err(PropagateError::TooClose { distance_m });
+        }
+        let c_m_s = a.speed_of_sound_m_s();
+        let speed_m_s = self.source_velocity_m_s.norm();
+        let mach = speed_m_s / c_m_s;
+        // Finite: the inputs were checked above and the speed of sound is > 0.
+        if mach >= MAX_SOURCE_MACH {
+            return Err(PropagateError::TooFast {
+                speed_m_s,
+                mach,
+                c_m_s,
+            });
+        }
+        Ok(())
+    }
+
+    /// The microphone membrane's position, G, m.
+    fn observer_m(&self) -> Vector3<f64> {
+        Vector3::new(
+            self.observer_xy_m[0],
+            self.observer_xy_m[1],
+            self.observer_ground_z_m + self.observer_height_m,
+        )
+    }
+}
+
 /// Inputs of one calculation.
 #[derive(Debug, Clone)]
 pub struct PropagationInput {
@@ -90,11 +259,12 @@ pub struct PropagationReport {
     pub bands: Vec<BandRow>,
 }
 
-/// Runs the calculation.
+/// Runs the calculation, after [`PropagationInput::check`].
 pub fn calculate(
     input: &PropagationInput,
     effects: &EffectList,
-) -> Result<PropagationReport, EffectError> {
+) -> Result<PropagationReport, PropagateError> {
+    input.check()?;
     let sigma = [input.ground.flow_resistivity_kpa_s_m2()];
     let setup = PropagationSetup {
         bands: &input.bands,
@@ -103,11 +273,7 @@ pub fn calculate(
         flow_resistivities_kpa_s_m2: &sigma,
     };
     let propagator = effects.propagator(&setup)?;
-    let observer = Vector3::new(
-        input.observer_xy_m[0],
-        input.observer_xy_m[1],
-        input.observer_ground_z_m + input.observer_height_m,
-    );
+    let observer = input.observer_m();
     let path = PathGeometry::new(
         input.source_m,
         input.source_velocity_m_s,

@@ -254,3 +254,76 @@ fn propagate_cli_json_is_stable_and_help_names_units() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("sand"));
 }
+
+/// A default calculator input: source 150 m above a microphone on grass, flat 100 dB.
+fn calculator_input() -> hemiprint::app::PropagationInput {
+    let bands = hemiprint::acoustics::bands::BandGrid::standard_50_to_10k();
+    let n = bands.len();
+    hemiprint::app::PropagationInput {
+        source_m: nalgebra::Vector3::new(0.0, 0.0, 150.0),
+        source_velocity_m_s: nalgebra::Vector3::zeros(),
+        observer_xy_m: [0.0, 0.0],
+        observer_ground_z_m: 0.0,
+        observer_height_m: 1.2,
+        ground: hemiprint::domain::Ground::Grass,
+        atmosphere: hemiprint::domain::Atmosphere::default(),
+        wind: hemiprint::domain::Wind::default(),
+        bands,
+        emitted_db: vec![100.0; n],
+    }
+}
+
+#[test]
+fn the_calculator_refuses_inputs_that_printed_nan() {
+    use hemiprint::app::{PropagateError, calculate};
+    let effects = EffectList::parse("seed").unwrap();
+    assert!(calculate(&calculator_input(), &effects).is_ok());
+    // A source on the microphone.
+    let mut on_mic = calculator_input();
+    on_mic.source_m = nalgebra::Vector3::new(0.0, 0.0, 1.2);
+    let e = calculate(&on_mic, &effects).unwrap_err();
+    assert!(
+        matches!(e, PropagateError::TooClose { distance_m } if distance_m == 0.0),
+        "{e}"
+    );
+    // A NaN level.
+    let mut nan = calculator_input();
+    nan.emitted_db[3] = f64::NAN;
+    let e = calculate(&nan, &effects).unwrap_err();
+    assert!(matches!(e, PropagateError::Input { .. }), "{e}");
+    assert!(e.to_string().starts_with("emitted level NaN"), "{e}");
+    // The speed of sound, and half of it; just below half is a result with finite levels.
+    let c = calculator_input().atmosphere.speed_of_sound_m_s();
+    for speed in [c, 0.5 * c] {
+        let mut fast = calculator_input();
+        fast.source_velocity_m_s = nalgebra::Vector3::new(speed, 0.0, 0.0);
+        let e = calculate(&fast, &effects).unwrap_err();
+        assert!(matches!(e, PropagateError::TooFast { .. }), "{e}");
+    }
+    let mut fast = calculator_input();
+    fast.source_m = nalgebra::Vector3::new(-300.0, 0.0, 150.0);
+    fast.source_velocity_m_s = nalgebra::Vector3::new(0.49 * c, 0.0, 0.0);
+    let r = calculate(&fast, &effects).unwrap();
+    assert!(r.bands.iter().all(|b| b.received_db.is_finite()));
+}
+
+#[test]
+fn propagate_cli_says_what_is_wrong_instead_of_printing_nan() {
+    let dir = std::env::temp_dir();
+    for (args, says) in [
+        (
+            &["--source", "0,0,0.01", "--observer", "0,0"][..],
+            "from the microphone: expected at least 1 m",
+        ),
+        (&["--flat-db", "nan"][..], "emitted level NaN"),
+        (&["--velocity", "340.3,0,0"][..], "expected below Mach 0.5"),
+        (&["--wind-speed", "nan"][..], "wind NaN m/s"),
+    ] {
+        let out = util::hemiprint(&dir, &[&["propagate"][..], args].concat());
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(!out.status.success(), "{args:?} accepted: {stdout}");
+        assert!(stderr.contains(says), "{args:?}: {stderr}");
+        assert!(!stdout.contains("NaN"), "{stdout}");
+    }
+}
