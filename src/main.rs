@@ -1,7 +1,7 @@
 //! The `hemiprint` command line: a thin front over the library.
 //!
 //! Exit codes: 0 success, 1 an error (printed on stderr), 2 a usage error (clap),
-//! 3 a procedure that fails the flyability or comfort checks (`fly` without
+//! 3 a procedure that fails the flyability or comfort checks (`fly` or `footprint` without
 //! `--allow-unflyable`; the violations are printed on stderr, nothing is written).
 
 mod cli;
@@ -53,6 +53,10 @@ enum Command {
         /// docs/footprint.md).
         #[arg(long)]
         exact: bool,
+        /// Compute the footprint even if the procedure fails a flyability or comfort check
+        /// (as `fly`; the violations are recorded in summary.json).
+        #[arg(long)]
+        allow_unflyable: bool,
     },
     /// Leave-one-out validation: predict every flyover of a campaign from a database built
     /// without it, compare with its measurements, attribute the residuals; writes
@@ -116,14 +120,25 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             db,
             quiet,
             exact,
+            allow_unflyable,
         } => {
             let options = hemiprint::app::FootprintOptions {
                 database: db,
                 quiet,
                 exact,
+                allow_unflyable,
             };
-            let outcome = hemiprint::app::run_footprint(&procedure, &out, &options)?;
+            let outcome = match hemiprint::app::run_footprint(&procedure, &out, &options) {
+                Ok(outcome) => outcome,
+                Err(e @ hemiprint::app::FootprintJobError::Unflyable { .. }) => {
+                    eprintln!("error: {e}");
+                    eprintln!("nothing written; use --allow-unflyable to compute anyway");
+                    return Ok(ExitCode::from(EXIT_UNFLYABLE));
+                }
+                Err(e) => return Err(e.into()),
+            };
             let s = &outcome.summary;
+            print!("{}", s.flyability.to_text());
             println!(
                 "{}: {} emission instants, {} receivers; max SEL {:.1} dB(A), max LAmax {:.1} dB(A)",
                 s.procedure, s.emission_instants, s.receivers, s.max_sel_db, s.max_lamax_db

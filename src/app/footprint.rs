@@ -12,12 +12,20 @@
 //! exact per-path predictor. Grid outputs need a grid carpet; a microphone carpet gets the
 //! CSVs and the summary.
 //!
+//! The procedure is first flown as `fly` flies it ([`super::fly::simulate`]: trim and the
+//! flyability and comfort checks); an unflyable procedure is refused before the database is
+//! read ([`FootprintJobError::Unflyable`], exit code 3 like `fly`) unless
+//! `allow_unflyable`, and the checks' outcome is recorded in `summary.json`
+//! (`flyability`).
+//!
 //! Nothing is written on error: every output is computed and drawn into a staging folder
 //! inside `DIR`, and moved into place only when all succeeded.
 
+use crate::app::fly::{FlyError, simulate, violation_listing};
 use crate::database::Database;
 use crate::database::file::{DatabaseFileError, read_database};
 use crate::effects::KeyContext;
+use crate::flight::flyability::{FlyabilityReport, ViolationInterval};
 use crate::flight::procedure::{Carpet, Procedure, ProcedureError};
 use crate::flight::trajectory::TrajectoryError;
 use crate::footprint::FootprintError;
@@ -53,6 +61,9 @@ pub struct FootprintOptions {
     pub quiet: bool,
     /// The exact per-path predictor instead of the tabulated carpet kernel.
     pub exact: bool,
+    /// Compute the footprint even when the procedure fails a flyability or comfort check
+    /// (the violations are recorded in the summary).
+    pub allow_unflyable: bool,
 }
 
 impl Default for FootprintOptions {
@@ -61,6 +72,7 @@ impl Default for FootprintOptions {
             database: PathBuf::from(DEFAULT_DATABASE),
             quiet: false,
             exact: false,
+            allow_unflyable: false,
         }
     }
 }
@@ -86,6 +98,18 @@ pub enum FootprintJobError {
     /// The procedure's trajectory cannot be built.
     #[error("procedure trajectory: {0}")]
     Trajectory(#[from] TrajectoryError),
+    /// The procedure fails the flyability or comfort checks of `fly` (and
+    /// `allow_unflyable` was not set); nothing was computed or written.
+    #[error("procedure `{name}` is not flyable:\n{listing}")]
+    Unflyable {
+        /// The procedure's name.
+        name: String,
+        /// The violations, one interval a line.
+        listing: String,
+    },
+    /// The procedure could not be flown for the flyability checks.
+    #[error("{0}")]
+    Flight(String),
     /// The database file does not exist.
     #[error(
         "database {0} not found: build one with `hemiprint ingest CAMPAIGN_DIR --out {0}` (the default database/default.hemi comes from the virtual flight test campaign), or pass --db FILE.hemi"
@@ -124,6 +148,53 @@ pub struct CoverageSummary {
     pub points_leaning_on_direction_extrapolation: usize,
     /// The share above which a point counts.
     pub warning_fraction: f64,
+}
+
+/// The outcome of the flyability and comfort checks of `fly` on the procedure
+/// (docs/procedure.md), as recorded in the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FlyabilityNote {
+    /// True when no check failed.
+    pub flyable: bool,
+    /// Instants checked.
+    pub checked: usize,
+    /// Whether the footprint was computed although the procedure is not flyable
+    /// (`--allow-unflyable`).
+    pub allowed_unflyable: bool,
+    /// The violations as runs of consecutive instants.
+    pub violations: Vec<ViolationInterval>,
+    /// The violations, one interval a line with its worst values (as `fly` prints them).
+    pub listing: String,
+}
+
+impl FlyabilityNote {
+    /// The note of a flyability report.
+    pub fn of(report: &FlyabilityReport, allowed_unflyable: bool) -> FlyabilityNote {
+        FlyabilityNote {
+            flyable: report.is_flyable(),
+            checked: report.checked,
+            allowed_unflyable: allowed_unflyable && !report.is_flyable(),
+            violations: report.intervals(),
+            listing: violation_listing(report),
+        }
+    }
+
+    /// One line (then the listing) as `fly` prints it.
+    pub fn to_text(&self) -> String {
+        if self.flyable {
+            format!(
+                "flyability and comfort: OK ({} instants checked)\n",
+                self.checked
+            )
+        } else {
+            format!(
+                "flyability and comfort: NOT FLYABLE ({} violation intervals in {} instants checked)\n{}",
+                self.violations.len(),
+                self.checked,
+                self.listing
+            )
+        }
+    }
 }
 
 /// The JSON summary (docs/footprint.md).
@@ -169,6 +240,8 @@ pub struct FootprintSummary {
     pub emission_conditions: usize,
     /// Extrapolation statistics.
     pub coverage: CoverageSummary,
+    /// The flyability and comfort checks of the procedure.
+    pub flyability: FlyabilityNote,
     /// Human-readable warnings.
     pub warnings: Vec<String>,
     /// Files written (names within the output folder).
@@ -290,6 +363,18 @@ pub fn run_footprint(
     options: &FootprintOptions,
 ) -> Result<FootprintOutcome, FootprintJobError> {
     let procedure = Procedure::from_file(procedure_file)?;
+    let history = simulate(&procedure).map_err(|e| match e {
+        FlyError::Trajectory { source, .. } => FootprintJobError::Trajectory(source),
+        other => FootprintJobError::Flight(other.to_string()),
+    })?;
+    let flyability = FlyabilityNote::of(&history.report, options.allow_unflyable);
+    if !flyability.flyable && !options.allow_unflyable {
+        return Err(FootprintJobError::Unflyable {
+            name: procedure.name.clone(),
+            listing: flyability.listing,
+        });
+    }
+    drop(history);
     if !options.database.is_file() {
         return Err(FootprintJobError::MissingDatabase(options.database.clone()));
     }
@@ -316,7 +401,15 @@ pub fn run_footprint(
     let created = !out_dir.exists();
     std::fs::create_dir_all(out_dir).map_err(write_err(out_dir))?;
     let staging = out_dir.join(format!(".footprint-staging-{}", std::process::id()));
-    let result = write_outputs(&procedure, &db, options, &fp, &receivers, &staging);
+    let result = write_outputs(
+        &procedure,
+        &db,
+        options,
+        &fp,
+        &receivers,
+        &flyability,
+        &staging,
+    );
     let names = match result {
         Ok(names) => names,
         Err(e) => {
@@ -375,6 +468,7 @@ pub fn footprint_summary(
     db: &Database,
     database_file: &Path,
     fp: &Footprint,
+    flyability: &FlyabilityNote,
     files: Vec<String>,
 ) -> FootprintSummary {
     let max = |f: &dyn Fn(&ReceiverMetrics) -> f64| {
@@ -404,6 +498,12 @@ pub fn footprint_summary(
         .count();
     let total = fp.metrics.len().max(1);
     let mut warnings = Vec::new();
+    if !flyability.flyable {
+        warnings.push(format!(
+            "the procedure is not flyable ({} violation intervals; computed with --allow-unflyable): see flyability",
+            flyability.violations.len()
+        ));
+    }
     if !outside.is_empty() {
         warnings.push(format!(
             "{} of {} emission instants have keys outside the database hull (largest projection distance {:.3} normalised units)",
@@ -458,6 +558,7 @@ pub fn footprint_summary(
             points_leaning_on_direction_extrapolation: lean_dir,
             warning_fraction: w,
         },
+        flyability: flyability.clone(),
         warnings,
         files,
     }
@@ -470,6 +571,7 @@ fn write_outputs(
     options: &FootprintOptions,
     fp: &Footprint,
     receivers: &[crate::domain::Microphone],
+    flyability: &FlyabilityNote,
     staging: &Path,
 ) -> Result<(Vec<String>, FootprintSummary), FootprintJobError> {
     std::fs::create_dir_all(staging).map_err(write_err(staging))?;
@@ -565,7 +667,7 @@ fn write_outputs(
     if outputs.summary_json {
         all.push("summary.json".into());
     }
-    let summary = footprint_summary(procedure, db, &options.database, fp, all);
+    let summary = footprint_summary(procedure, db, &options.database, fp, flyability, all);
     if outputs.summary_json {
         let text = serde_json::to_string_pretty(&summary)
             .map_err(|e| write_err(Path::new("summary.json"))(std::io::Error::other(e)))?;

@@ -10,8 +10,8 @@ mod validate;
 
 pub use fly::{EmissionRow, FlightHistory, FlyError, FlyOptions, FlyOutcome, fly};
 pub use footprint::{
-    CoverageSummary, DEFAULT_DATABASE, FootprintJobError, FootprintOptions, FootprintOutcome,
-    FootprintSummary, run_footprint,
+    CoverageSummary, DEFAULT_DATABASE, FlyabilityNote, FootprintJobError, FootprintOptions,
+    FootprintOutcome, FootprintSummary, run_footprint,
 };
 pub use inspect::{InspectPlotError, write_plots};
 pub use propagate::{

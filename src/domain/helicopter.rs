@@ -13,6 +13,17 @@ pub const DEFAULT_VRS_HORIZONTAL_SPEED_M_S: f64 = 9.5;
 /// Default vortex-ring-state limit on the descent speed along H3, m/s (seed tool: 4 m/s).
 pub const DEFAULT_VRS_DESCENT_SPEED_M_S: f64 = 4.0;
 
+/// Most main-rotor blades accepted. No main rotor has flown with more than eight (Mi-26);
+/// twelve leaves room for new designs, and a count beyond it is a typing or unit error
+/// whose solidity and blade-passage frequency would be meaningless.
+pub const MAX_BLADES: u32 = 12;
+
+/// Largest main-rotor solidity `σ = N_b c / (π R)` accepted. Rotors fly with σ from about
+/// 0.05 to 0.13 (EC135 0.07, CH-53E 0.115); at 0.3 the blades would cover almost a third
+/// of the disk and shadow each other's wakes, outside the blade-element momentum theory of
+/// the trim (Leishman §3.3).
+pub const MAX_SOLIDITY: f64 = 0.3;
+
 /// A helicopter described by `helicopter.toml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Helicopter {
@@ -74,7 +85,7 @@ impl Helicopter {
 
     /// Checks every value is physically possible; the first bad key is returned.
     pub fn validate(&self) -> Result<(), HelicopterValueError> {
-        let checks: [(&'static str, f64, bool, &'static str); 9] = [
+        let checks: [(&'static str, f64, bool, &'static str); 10] = [
             (
                 "rotor_radius_m",
                 self.rotor_radius_m,
@@ -90,14 +101,20 @@ impl Helicopter {
             (
                 "blades",
                 self.blades as f64,
-                self.blades >= 1,
-                "at least 1 blade",
+                (1..=MAX_BLADES).contains(&self.blades),
+                "1 to 12 blades (MAX_BLADES)",
             ),
             (
                 "blade_chord_m",
                 self.blade_chord_m,
                 self.blade_chord_m > 0.0 && self.blade_chord_m < self.rotor_radius_m,
                 "a chord > 0 m and smaller than the radius",
+            ),
+            (
+                "blade_chord_m",
+                self.blade_chord_m,
+                self.solidity() <= MAX_SOLIDITY,
+                "a chord giving a solidity blades * chord / (pi * radius) of at most 0.3 (MAX_SOLIDITY)",
             ),
             (
                 "fuselage_drag_area_m2",

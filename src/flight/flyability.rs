@@ -11,6 +11,10 @@
 //!   tail rotor, which this model does not have).
 //! - **Climb angle** below -15° (pilot visibility): the ground flight-path angle.
 //! - **Load factor** outside 0.7 g .. 1.3 g (comfort): `|a + g e_z| / g`.
+//! - **Blade loading** `C_T / σ` above [`MAX_BLADE_LOADING`] (the rotor stalls) and **disk
+//!   loading** `T / A` above [`MAX_DISK_LOADING_N_M2`] (no helicopter is that heavy for its
+//!   rotor): hemiprint's own checks, not the seed's, so that an absurd mass (1e6 kg for an
+//!   EC135) is not reported as flyable.
 //!
 //! ```
 //! use hemiprint::flight::vrs_plane_speeds_m_s;
@@ -28,6 +32,19 @@ use crate::geometry::frames::Attitude;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+/// Largest blade loading coefficient `C_T / σ`. The mean blade lift coefficient is
+/// `6 C_T / σ` (Leishman, *Principles of Helicopter Aerodynamics*, 2nd ed., §2.14.3);
+/// at 0.2 it is 1.2, the maximum lift of rotor aerofoils at the blades' Mach numbers, so
+/// the rotor stalls. Helicopters fly below about 0.12 in steady flight and 0.15 in
+/// manoeuvres (an EC135 at 2500 kg: 0.08).
+pub const MAX_BLADE_LOADING: f64 = 0.2;
+
+/// Largest disk loading `|T| / (π R²)`, N/m². The heaviest helicopters for their rotor
+/// load it with about 900 N/m² (CH-53K at its maximum mass; an EC135 350 N/m²); 1500 N/m²
+/// allows that at the 1.3 g load factor limit with margin. Beyond it a rotor is a
+/// tilt-rotor's or a lift fan, outside the trim's helicopter model.
+pub const MAX_DISK_LOADING_N_M2: f64 = 1500.0;
+
 /// The limits applied.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FlyabilityLimits {
@@ -41,6 +58,10 @@ pub struct FlyabilityLimits {
     pub min_load_factor: f64,
     /// Highest load factor allowed, g (seed: 1.3).
     pub max_load_factor: f64,
+    /// Highest thrust coefficient `C_T`: [`MAX_BLADE_LOADING`] times the solidity.
+    pub max_thrust_coefficient: f64,
+    /// Highest rotor thrust, N: [`MAX_DISK_LOADING_N_M2`] times the disk area.
+    pub max_thrust_n: f64,
 }
 
 impl FlyabilityLimits {
@@ -52,6 +73,8 @@ impl FlyabilityLimits {
             min_climb_angle_deg: -15.0,
             min_load_factor: 0.7,
             max_load_factor: 1.3,
+            max_thrust_coefficient: MAX_BLADE_LOADING * helicopter.solidity(),
+            max_thrust_n: MAX_DISK_LOADING_N_M2 * helicopter.disk_area_m2(),
         }
     }
 }
@@ -69,6 +92,10 @@ pub enum ViolationKind {
     LoadFactorLow,
     /// Load factor above the limit.
     LoadFactorHigh,
+    /// Blade loading `C_T / σ` above [`MAX_BLADE_LOADING`]: the rotor stalls.
+    BladeLoading,
+    /// Disk loading above [`MAX_DISK_LOADING_N_M2`].
+    DiskLoading,
 }
 
 impl ViolationKind {
@@ -80,6 +107,8 @@ impl ViolationKind {
             ViolationKind::ClimbAngle => "climb angle",
             ViolationKind::LoadFactorLow => "load factor low",
             ViolationKind::LoadFactorHigh => "load factor high",
+            ViolationKind::BladeLoading => "blade loading (rotor stall)",
+            ViolationKind::DiskLoading => "disk loading",
         }
     }
 }
@@ -278,6 +307,26 @@ pub fn check_flyability_with(
                     limits.max_load_factor,
                     "g",
                 )],
+            );
+        }
+        // NaN-safe: a trim that fails to a non-finite thrust is a violation too.
+        let c_t = t.keys.thrust_coefficient;
+        if c_t.is_nan() || c_t > limits.max_thrust_coefficient {
+            push(
+                ViolationKind::BladeLoading,
+                vec![measure(
+                    "thrust coefficient C_T",
+                    c_t,
+                    limits.max_thrust_coefficient,
+                    "",
+                )],
+            );
+        }
+        let thrust_n = t.thrust_n.norm();
+        if thrust_n.is_nan() || thrust_n > limits.max_thrust_n {
+            push(
+                ViolationKind::DiskLoading,
+                vec![measure("rotor thrust", thrust_n, limits.max_thrust_n, "N")],
             );
         }
     }

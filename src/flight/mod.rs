@@ -23,8 +23,8 @@ pub(crate) mod trim;
 pub use bezier::BSpline;
 pub use density::{MIN_DENSITY_KG_M3, air_density_at_height_kg_m3, pressure_at_height_kpa};
 pub use flyability::{
-    FlyabilityLimits, FlyabilityReport, Measure, Violation, ViolationInterval, ViolationKind,
-    check_flyability, vrs_plane_speeds_m_s,
+    FlyabilityLimits, FlyabilityReport, MAX_BLADE_LOADING, MAX_DISK_LOADING_N_M2, Measure,
+    Violation, ViolationInterval, ViolationKind, check_flyability, vrs_plane_speeds_m_s,
 };
 pub use helicopter_file::{DEFAULT_SHAFT_TILT_DEG, HelicopterFileError};
 pub use inflow::{InflowRegime, InflowSolution, inflow};

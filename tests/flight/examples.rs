@@ -156,3 +156,60 @@ fn a_bad_procedure_reports_file_line_and_key() {
     assert!(stderr.contains("bad.toml:5: key `mass_kg`"), "{stderr}");
     assert!(!dir.path().join("o").exists());
 }
+
+/// `fly` on the level flyover example with its text edited by `edit` (the helicopter file
+/// copied beside it and edited by `edit_helicopter`).
+fn fly_edited(
+    edit: impl Fn(String) -> String,
+    edit_helicopter: impl Fn(String) -> String,
+) -> std::process::Output {
+    let dir = tempfile::tempdir().unwrap();
+    let examples = root().join("examples");
+    let procedure = edit(std::fs::read_to_string(examples.join("level_flyover.toml")).unwrap());
+    let helicopter = edit_helicopter(std::fs::read_to_string(examples.join("ec135.toml")).unwrap());
+    std::fs::write(dir.path().join("p.toml"), procedure).unwrap();
+    std::fs::write(dir.path().join("ec135.toml"), helicopter).unwrap();
+    std::fs::copy(
+        examples.join("microphones.csv"),
+        dir.path().join("microphones.csv"),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let run = hemiprint(
+        dir.path(),
+        &["fly", "p.toml", "--out", out.to_str().unwrap()],
+    );
+    assert!(!out.join("emission.csv").exists(), "nothing written");
+    run
+}
+
+#[test]
+fn a_mass_of_1e6_kg_is_not_flyable() {
+    let run = fly_edited(|t| t.replace("mass_kg = 2600.0", "mass_kg = 1e6"), |h| h);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(3), "{stderr}");
+    assert!(stderr.contains("blade loading (rotor stall)"), "{stderr}");
+    assert!(stderr.contains("disk loading"), "{stderr}");
+}
+
+#[test]
+fn a_billion_blades_is_refused_naming_the_key() {
+    let run = fly_edited(|t| t, |h| h.replace("blades = 4", "blades = 1000000000"));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("blades") && stderr.contains("1 to 12 blades"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn a_solidity_beyond_0_3_is_refused() {
+    let run = fly_edited(
+        |t| t,
+        |h| h.replace("blade_chord_m = 0.288", "blade_chord_m = 2.5"),
+    );
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("solidity"), "{stderr}");
+}

@@ -11,6 +11,7 @@ mod carpet;
 mod carpet_compare;
 mod determinism;
 mod epnl;
+mod flyability;
 mod outputs;
 mod repeat;
 mod tabulated;

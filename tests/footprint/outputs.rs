@@ -173,6 +173,10 @@ fn footprint_writes_every_output_and_they_parse() {
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["procedure"], "level flyover 36 m/s at 80 m");
+    // The flyability checks of `fly` ran and passed.
+    assert_eq!(s["flyability"]["flyable"], true);
+    assert!(s["flyability"]["checked"].as_u64().unwrap() > 100);
+    assert!(String::from_utf8_lossy(&run.stdout).contains("flyability and comfort: OK"));
     assert_eq!(s["program_version"], env!("CARGO_PKG_VERSION"));
     assert_eq!(s["database_campaign"], "independent six-flyover campaign");
     assert!(s["database"].as_str().unwrap().ends_with("foreign.hemi"));
