@@ -375,11 +375,29 @@ pub fn run_footprint(
         });
     }
     drop(history);
-    if !options.database.is_file() {
+    // A folder or an unreadable file is read_database's error, which says so.
+    if !options.database.exists() {
         return Err(FootprintJobError::MissingDatabase(options.database.clone()));
     }
     let db = read_database(&options.database)?;
     let receivers = procedure.carpet.receivers();
+    // The output folder and the staging folder are made before the computation, so that an
+    // unusable --out is reported at once; they are removed again on any error.
+    let created = !out_dir.exists();
+    std::fs::create_dir_all(out_dir).map_err(write_err(out_dir))?;
+    remove_stale_staging(out_dir);
+    let staging = out_dir.join(format!("{STAGING_PREFIX}{}", std::process::id()));
+    let clean_up = || {
+        let _ = std::fs::remove_dir_all(&staging);
+        if created {
+            // Only removes the folder if it is still empty.
+            let _ = std::fs::remove_dir(out_dir);
+        }
+    };
+    if let Err(source) = std::fs::create_dir_all(&staging) {
+        clean_up();
+        return Err(write_err(&staging)(source));
+    }
     let progress = if options.quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -394,30 +412,24 @@ pub fn run_footprint(
         }
         bar
     };
-    let fp = compute_footprint(&procedure, &db, options.exact, &progress)?;
+    let result = compute_footprint(&procedure, &db, options.exact, &progress).and_then(|fp| {
+        // Every output into the staging folder, then moved into place.
+        write_outputs(
+            &procedure,
+            &db,
+            options,
+            &fp,
+            &receivers,
+            &flyability,
+            &staging,
+        )
+        .map(|names| (fp, names))
+    });
     progress.finish_and_clear();
-
-    // Every output into a staging folder, then moved into place.
-    let created = !out_dir.exists();
-    std::fs::create_dir_all(out_dir).map_err(write_err(out_dir))?;
-    let staging = out_dir.join(format!(".footprint-staging-{}", std::process::id()));
-    let result = write_outputs(
-        &procedure,
-        &db,
-        options,
-        &fp,
-        &receivers,
-        &flyability,
-        &staging,
-    );
-    let names = match result {
-        Ok(names) => names,
+    let (fp, names) = match result {
+        Ok(done) => done,
         Err(e) => {
-            let _ = std::fs::remove_dir_all(&staging);
-            if created {
-                // Only removes the folder if it is still empty.
-                let _ = std::fs::remove_dir(out_dir);
-            }
+            clean_up();
             return Err(e);
         }
     };
@@ -429,11 +441,60 @@ pub fn run_footprint(
         files.push(to);
     }
     let _ = std::fs::remove_dir_all(&staging);
+    // The outputs of an earlier run that this one did not write would be stale beside the
+    // new set (a GeoJSON of another carpet): they go.
+    for stale in possible_output_names() {
+        if !names.0.contains(&stale) {
+            let _ = std::fs::remove_file(out_dir.join(&stale));
+        }
+    }
     Ok(FootprintOutcome {
         summary: names.1,
         metrics: fp.metrics,
         files,
     })
+}
+
+/// Name prefix of the staging folder, followed by the process id.
+const STAGING_PREFIX: &str = ".footprint-staging-";
+
+/// Every file name the job can write into its output folder.
+fn possible_output_names() -> Vec<String> {
+    let mut names: Vec<String> = [
+        "footprint.csv",
+        "time_histories.csv",
+        "spectra_at_lamax.csv",
+        "sel_contours.geojson",
+        "sel_map.png",
+        "lamax_map.png",
+        "summary.json",
+    ]
+    .map(String::from)
+    .to_vec();
+    names.extend(Metric::ALL.iter().map(|m| format!("{}.asc", m.name())));
+    names
+}
+
+/// Removes the staging folders that interrupted runs left in `out_dir`: those of processes
+/// that no longer run (on Linux, where `/proc` tells; elsewhere none is removed).
+fn remove_stale_staging(out_dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(out_dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = name
+            .to_str()
+            .and_then(|n| n.strip_prefix(STAGING_PREFIX))
+            .and_then(|p| p.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        let alive = !cfg!(target_os = "linux") || Path::new("/proc").join(pid.to_string()).exists();
+        if pid != std::process::id() && !alive {
+            let _ = std::fs::remove_dir_all(entry.path());
+        }
+    }
 }
 
 fn grid_geometry(carpet: &Carpet) -> Option<(GridGeometry, Vec<f64>, Vec<f64>)> {

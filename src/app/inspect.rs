@@ -38,10 +38,7 @@ pub fn write_plots(
     dir: &Path,
     hemisphere: Option<usize>,
 ) -> Result<Vec<PathBuf>, InspectPlotError> {
-    std::fs::create_dir_all(dir).map_err(|source| InspectPlotError::Folder {
-        path: dir.to_path_buf(),
-        source,
-    })?;
+    // The index is checked before the folder is made: a refused run leaves nothing.
     let index = match hemisphere {
         Some(i) if i >= db.hemispheres.len() => {
             return Err(InspectPlotError::NoHemisphere {
@@ -54,6 +51,10 @@ pub fn write_plots(
             .max_by_key(|&i| (db.hemispheres[i].samples.len(), usize::MAX - i))
             .unwrap_or(0),
     };
+    std::fs::create_dir_all(dir).map_err(|source| InspectPlotError::Folder {
+        path: dir.to_path_buf(),
+        source,
+    })?;
     let keys: Vec<[f64; 3]> = db.hemispheres.iter().map(|h| h.keys).collect();
     let key_file = dir.join("key_coverage.png");
     draw_atomically(&key_file, |tmp| {

@@ -336,10 +336,12 @@ fn read_flight(
 }
 
 fn read_bytes(path: &Path, expected: &str) -> Result<Vec<u8>, CampaignError> {
-    std::fs::read(path).map_err(|source| CampaignError::Io {
-        at: Location::file(path),
-        expected: expected.into(),
-        source,
+    crate::io::read_capped(path, crate::io::MAX_CAMPAIGN_FILE_BYTES).map_err(|source| {
+        CampaignError::Io {
+            at: Location::file(path),
+            expected: expected.into(),
+            source,
+        }
     })
 }
 

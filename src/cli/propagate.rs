@@ -104,8 +104,8 @@ pub fn parse_ground(text: &str) -> anyhow::Result<Ground> {
     }
 }
 
-fn read_spectrum(path: &PathBuf) -> anyhow::Result<(BandGrid, Vec<f64>)> {
-    let text = std::fs::read_to_string(path)
+fn read_spectrum(path: &std::path::Path) -> anyhow::Result<(BandGrid, Vec<f64>)> {
+    let text = hemiprint::io::read_text_capped(path, hemiprint::io::MAX_TEXT_FILE_BYTES)
         .with_context(|| format!("cannot read spectrum file {}", path.display()))?;
     let mut nominal = Vec::new();
     let mut levels = Vec::new();

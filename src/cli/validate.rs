@@ -305,7 +305,8 @@ pub fn run_diagnose(args: &DiagnoseArgs) -> anyhow::Result<()> {
     } else {
         args.summary.clone()
     };
-    let text = std::fs::read_to_string(&path).with_context(|| format!("{}", path.display()))?;
+    let text = hemiprint::io::read_text_capped(&path, hemiprint::io::MAX_TEXT_FILE_BYTES)
+        .with_context(|| format!("{}: cannot read the validation summary", path.display()))?;
     let s: serde_json::Value =
         serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))?;
     anyhow::ensure!(

@@ -148,12 +148,43 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<Database, DatabaseFileError> 
     Ok(db)
 }
 
-/// Reads and checks a database file.
+/// Reads and checks a database file. The header is read first: a file that is not a
+/// database (`/dev/zero`, a campaign folder's CSV) is refused after 24 bytes, and no more
+/// than the payload length the header declares is read, at most
+/// [`crate::io::MAX_DATABASE_BYTES`].
 pub fn read_database(path: &Path) -> Result<Database, DatabaseFileError> {
-    let bytes = std::fs::read(path).map_err(|source| DatabaseFileError::Io {
+    use std::io::Read;
+    let io = |source| DatabaseFileError::Io {
         path: path.to_path_buf(),
         source,
-    })?;
+    };
+    let mut file = std::fs::File::open(path).map_err(io)?;
+    if file.metadata().map_err(io)?.is_dir() {
+        return Err(io(std::io::Error::other(
+            "is a folder, expected a database file",
+        )));
+    }
+    let mut bytes = Vec::with_capacity(HEADER_LEN);
+    (&mut file)
+        .take(HEADER_LEN as u64)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() < HEADER_LEN || &bytes[..8] != MAGIC {
+        // Foreign or truncated: decode says which.
+        return decode(&bytes, path);
+    }
+    let length = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
+    if length > crate::io::MAX_DATABASE_BYTES {
+        return Err(DatabaseFileError::Corrupted {
+            path: path.to_path_buf(),
+            what: format!(
+                "the header declares a payload of {length} bytes, more than the {} MiB a database may hold",
+                crate::io::MAX_DATABASE_BYTES >> 20
+            ),
+        });
+    }
+    // One byte more than declared, so that trailing bytes are reported.
+    file.take(length + 1).read_to_end(&mut bytes).map_err(io)?;
     decode(&bytes, path)
 }
 

@@ -73,10 +73,12 @@ pub enum HelicopterFileError {
 impl Helicopter {
     /// Reads and validates a `helicopter.toml` file.
     pub fn from_toml_file(path: &Path) -> Result<Helicopter, HelicopterFileError> {
-        let text = std::fs::read_to_string(path).map_err(|source| HelicopterFileError::Io {
-            file: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::io::read_text_capped(path, crate::io::MAX_TEXT_FILE_BYTES).map_err(
+            |source| HelicopterFileError::Io {
+                file: path.to_path_buf(),
+                source,
+            },
+        )?;
         Helicopter::from_toml_str(&text, path)
     }
 

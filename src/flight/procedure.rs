@@ -385,10 +385,12 @@ impl Checker<'_> {
 impl Procedure {
     /// Reads and validates a procedure file.
     pub fn from_file(path: &Path) -> Result<Procedure, ProcedureError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ProcedureError::Io {
-            file: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::io::read_text_capped(path, crate::io::MAX_TEXT_FILE_BYTES).map_err(
+            |source| ProcedureError::Io {
+                file: path.to_path_buf(),
+                source,
+            },
+        )?;
         Procedure::from_toml_str(&text, path)
     }
 
@@ -710,9 +712,11 @@ fn parse_carpet(c: &RawCarpet, check: &Checker<'_>, base: &Path) -> Result<Carpe
 /// ([`crate::campaign::reader::parse_microphones`]), so a carpet file is checked exactly as a
 /// campaign's.
 pub fn read_microphones(file: &Path) -> Result<Vec<Microphone>, ProcedureError> {
-    let bytes = std::fs::read(file).map_err(|source| ProcedureError::Io {
-        file: file.to_path_buf(),
-        source,
+    let bytes = crate::io::read_capped(file, crate::io::MAX_TEXT_FILE_BYTES).map_err(|source| {
+        ProcedureError::Io {
+            file: file.to_path_buf(),
+            source,
+        }
     })?;
     crate::campaign::reader::parse_microphones(&bytes, file).map_err(|e| {
         ProcedureError::Microphones {

@@ -386,3 +386,48 @@ fn inspect_plots_write_the_key_coverage_and_a_hemisphere() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("99"));
 }
+
+#[test]
+fn inspect_with_a_hemisphere_that_does_not_exist_leaves_no_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let db_path = dir.path().join("db.hemi");
+    write_database(&tiny_db(), &db_path).unwrap();
+    let plots = dir.path().join("d");
+    let run = util::hemiprint(
+        dir.path(),
+        &[
+            "inspect",
+            db_path.to_str().unwrap(),
+            "--plots",
+            plots.to_str().unwrap(),
+            "--hemisphere",
+            "999999",
+        ],
+    );
+    assert!(!run.status.success());
+    assert!(String::from_utf8_lossy(&run.stderr).contains("999999"));
+    assert!(!plots.exists(), "the plots folder was left behind");
+}
+
+#[test]
+fn endless_or_folder_inputs_are_refused_without_reading_them_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    // /dev/zero as a database: refused after its header.
+    let e = read_database(Path::new("/dev/zero")).unwrap_err();
+    assert!(e.to_string().contains("not a hemiprint database"), "{e}");
+    // A folder as a database says so, not "not found".
+    let e = read_database(dir.path()).unwrap_err();
+    assert!(e.to_string().contains("is a folder"), "{e}");
+    // A header declaring an absurd payload is refused before the payload is read.
+    let mut bytes = encode(&tiny_db()).unwrap();
+    bytes[12..20].copy_from_slice(&(u64::MAX / 2).to_le_bytes());
+    let huge = dir.path().join("huge.hemi");
+    std::fs::write(&huge, &bytes).unwrap();
+    let e = read_database(&huge).unwrap_err();
+    assert!(e.to_string().contains("more than the 4096 MiB"), "{e}");
+    // /dev/zero as the summary of `diagnose`.
+    let run = util::hemiprint(dir.path(), &["diagnose", "/dev/zero"]);
+    assert!(!run.status.success());
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("larger than 64 MiB"), "{stderr}");
+}

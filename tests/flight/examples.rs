@@ -213,3 +213,24 @@ fn a_solidity_beyond_0_3_is_refused() {
     assert_eq!(run.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("solidity"), "{stderr}");
 }
+
+#[test]
+fn a_missing_procedure_is_named_once_with_its_cause_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = hemiprint(dir.path(), &["fly", "nope.toml", "--out", "o"]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1));
+    assert_eq!(stderr.matches("nope.toml").count(), 1, "{stderr}");
+    assert_eq!(stderr.matches("No such file").count(), 1, "{stderr}");
+}
+
+#[test]
+fn dev_zero_as_the_helicopter_file_is_refused_not_read_until_memory_runs_out() {
+    let run = fly_edited(|t| t.replace("\"ec135.toml\"", "\"/dev/zero\""), |h| h);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("/dev/zero") && stderr.contains("larger than 64 MiB"),
+        "{stderr}"
+    );
+}

@@ -450,3 +450,65 @@ fn time_histories_and_spectra_are_written_and_agree_with_lamax() {
         );
     }
 }
+
+/// Runs `footprint` of `procedure` on `db` into `out`.
+fn footprint(dir: &Path, procedure: &Path, db: &Path, out: &Path) -> std::process::Output {
+    util::hemiprint(
+        dir,
+        &[
+            "footprint",
+            procedure.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--db",
+            db.to_str().unwrap(),
+            "--quiet",
+        ],
+    )
+}
+
+#[test]
+fn a_rerun_replaces_the_earlier_set_and_removes_stale_staging_folders() {
+    let tmp = tempfile::tempdir().unwrap();
+    let procedure = setup(tmp.path());
+    let db = database(tmp.path());
+    let out = tmp.path().join("out");
+    let first = footprint(tmp.path(), &procedure, &db, &out);
+    assert!(first.status.success());
+    assert!(out.join("sel_contours.geojson").is_file());
+    // An interrupted run's staging folder (a process id that no longer runs), and a file
+    // of the user's own.
+    let stale = out.join(".footprint-staging-4294967");
+    std::fs::create_dir_all(&stale).unwrap();
+    std::fs::write(stale.join("footprint.csv"), "half").unwrap();
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    // The second run writes no GeoJSON.
+    let text = std::fs::read_to_string(&procedure).unwrap() + "\n[outputs]\ngeojson = false\n";
+    std::fs::write(&procedure, text).unwrap();
+    let second = footprint(tmp.path(), &procedure, &db, &out);
+    assert!(
+        second.status.success(),
+        "{}",
+        String::from_utf8_lossy(&second.stderr)
+    );
+    assert!(
+        !out.join("sel_contours.geojson").exists(),
+        "stale GeoJSON kept"
+    );
+    assert!(!stale.exists(), "stale staging folder kept");
+    assert!(out.join("sel_map.png").is_file() && out.join("notes.txt").is_file());
+}
+
+#[test]
+fn an_unusable_out_is_reported_and_nothing_is_left() {
+    let tmp = tempfile::tempdir().unwrap();
+    let procedure = setup(tmp.path());
+    let db = database(tmp.path());
+    let file = tmp.path().join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let run = footprint(tmp.path(), &procedure, &db, &file.join("out"));
+    assert!(!run.status.success());
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("a-file/out"), "{stderr}");
+    assert_eq!(std::fs::read(&file).unwrap(), b"x");
+}
