@@ -461,32 +461,43 @@ pub fn fly(
         source,
     })?;
     let mut files = Vec::new();
-    let csv_path = out_dir.join("emission.csv");
-    write_atomically(&csv_path, emission_csv(&history).as_bytes())?;
-    files.push(csv_path);
-    if options.json {
-        let json_path = out_dir.join("emission.json");
-        let out = JsonOutput {
-            procedure: &procedure.name,
-            file: procedure.file.display().to_string(),
-            helicopter: &procedure.helicopter.name,
-            mass_kg: procedure.mass_kg,
-            emission_step_s: procedure.emission_step_s,
-            duration_s: history.trajectory.duration_s(),
-            flyable: history.report.is_flyable(),
-            control_points: &procedure.control_points,
-            violations: &history.report,
-            emission: &history.emission,
-            version: env!("CARGO_PKG_VERSION"),
-        };
-        let text = serde_json::to_string_pretty(&out).map_err(|e| FlyError::Write {
-            file: json_path.clone(),
-            source: std::io::Error::other(e),
-        })?;
-        write_atomically(&json_path, text.as_bytes())?;
-        files.push(json_path);
+    // A failure part-way (a full disk while drawing a figure) removes what this run wrote,
+    // so that no half set is left.
+    let written = (|| {
+        let csv_path = out_dir.join("emission.csv");
+        write_atomically(&csv_path, emission_csv(&history).as_bytes())?;
+        files.push(csv_path);
+        if options.json {
+            let json_path = out_dir.join("emission.json");
+            let out = JsonOutput {
+                procedure: &procedure.name,
+                file: procedure.file.display().to_string(),
+                helicopter: &procedure.helicopter.name,
+                mass_kg: procedure.mass_kg,
+                emission_step_s: procedure.emission_step_s,
+                duration_s: history.trajectory.duration_s(),
+                flyable: history.report.is_flyable(),
+                control_points: &procedure.control_points,
+                violations: &history.report,
+                emission: &history.emission,
+                version: env!("CARGO_PKG_VERSION"),
+            };
+            let text = serde_json::to_string_pretty(&out).map_err(|e| FlyError::Write {
+                file: json_path.clone(),
+                source: std::io::Error::other(e),
+            })?;
+            write_atomically(&json_path, text.as_bytes())?;
+            files.push(json_path);
+        }
+        write_figures(&history, out_dir, &mut files)?;
+        Ok(())
+    })();
+    if let Err(e) = written {
+        for f in &files {
+            let _ = std::fs::remove_file(f);
+        }
+        return Err(e);
     }
-    write_figures(&history, out_dir, &mut files)?;
     let summary = summary(&history);
     Ok(FlyOutcome {
         history,

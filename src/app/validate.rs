@@ -160,7 +160,8 @@ pub fn validate_with(
     let json_path = out.join("summary.json");
     let json =
         serde_json::to_string_pretty(&summary).map_err(|e| write_err(&json_path, e.to_string()))?;
-    std::fs::write(&json_path, json).map_err(|e| write_err(&json_path, e.to_string()))?;
+    crate::io::write_atomically(&json_path, json.as_bytes())
+        .map_err(|e| write_err(&json_path, e.to_string()))?;
     let mut files = vec![json_path];
     files.extend(
         crate::report::validation::write_validation_report(out, &summary, &a, b.as_ref())

@@ -92,6 +92,12 @@ pub fn read_checked(
 /// Runs `hemiprint ingest`.
 pub fn run_ingest(args: &IngestArgs) -> anyhow::Result<()> {
     let effects = EffectList::parse(&args.effects)?;
+    // Checked here, before the campaign is read: a NaN would silently drop every instant.
+    anyhow::ensure!(
+        (-90.0..=90.0).contains(&args.min_elevation),
+        "--min-elevation {}: expected an elevation angle in -90 ..= 90 degrees",
+        args.min_elevation
+    );
     let read = read_checked(&args.campaign, &args.track)?;
     for e in &read.excluded {
         eprintln!("warning: {e}");

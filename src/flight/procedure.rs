@@ -551,7 +551,12 @@ impl Procedure {
                     &key("v_m_s"),
                     0.1,
                     150.0,
-                    "a ground speed in [0.1, 150] m/s (approximate a hover with a small speed)",
+                    // The hint that fits the side the value is on.
+                    if *p.v_m_s.get_ref() > 150.0 {
+                        "a ground speed in [0.1, 150] m/s (faster than any helicopter flies)"
+                    } else {
+                        "a ground speed in [0.1, 150] m/s (approximate a hover with a small speed)"
+                    },
                 )?,
             };
             if let Some(prev) = control_points.last() {

@@ -431,3 +431,25 @@ fn endless_or_folder_inputs_are_refused_without_reading_them_whole() {
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(stderr.contains("larger than 64 MiB"), "{stderr}");
 }
+
+#[test]
+fn ingest_refuses_a_nan_minimum_elevation_naming_the_option() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("db.hemi");
+    let run = util::hemiprint(
+        dir.path(),
+        &[
+            "ingest",
+            util::data("foreign-campaign").to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--min-elevation",
+            "nan",
+        ],
+    );
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success());
+    assert!(stderr.contains("--min-elevation NaN"), "{stderr}");
+    assert!(!stderr.contains("coverage rule"), "{stderr}");
+    assert!(!out.exists());
+}

@@ -234,3 +234,38 @@ fn dev_zero_as_the_helicopter_file_is_refused_not_read_until_memory_runs_out() {
         "{stderr}"
     );
 }
+
+#[test]
+fn a_figure_that_cannot_be_written_leaves_no_emission_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    // A folder where the first figure goes: its rename fails after emission.csv is written.
+    std::fs::create_dir_all(out.join("trajectory.png").join("x")).unwrap();
+    let procedure = root().join("examples").join("level_flyover.toml");
+    let run = hemiprint(
+        dir.path(),
+        &[
+            "fly",
+            procedure.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(run.status.code(), Some(1));
+    assert!(
+        !out.join("emission.csv").exists(),
+        "emission.csv left behind"
+    );
+}
+
+#[test]
+fn a_speed_of_200_m_s_gets_a_hint_that_fits() {
+    let run = fly_edited(|t| t.replacen("v_m_s = 60.0", "v_m_s = 200.0", 1), |h| h);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("faster than any helicopter flies"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("hover"), "{stderr}");
+}
