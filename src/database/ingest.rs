@@ -420,10 +420,15 @@ pub fn ingest_flights(
         .collect()
 }
 
+/// Smallest emission-instant step, s. Tracks are sampled at about 10 Hz and levels in
+/// 0.5 s frames: a step below 0.01 s adds no information, and 1e-9 s would ask for 1e11
+/// instants a flyover (the allocation aborts the program).
+pub const MIN_EMISSION_STEP_S: f64 = 0.01;
+
 fn check_options(campaign: &Campaign, options: &IngestOptions) -> Result<(), IngestError> {
-    if !(options.emission_step_s > 0.0 && options.emission_step_s <= 60.0) {
+    if !(options.emission_step_s >= MIN_EMISSION_STEP_S && options.emission_step_s <= 60.0) {
         return Err(IngestError::Option(format!(
-            "emission step {} s: expected 0 < step <= 60 s",
+            "emission step {} s: expected {MIN_EMISSION_STEP_S} <= step <= 60 s",
             options.emission_step_s
         )));
     }

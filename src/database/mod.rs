@@ -141,7 +141,7 @@ pub struct Database {
 
 /// A violated database invariant.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("database invariant violated at hemisphere {hemisphere:?}, sample {sample:?}: {what}")]
+#[error("database invariant violated{}: {what}", place(*hemisphere, *sample))]
 pub struct InvariantError {
     /// Hemisphere index, if the violation is in one.
     pub hemisphere: Option<usize>,
@@ -149,6 +149,15 @@ pub struct InvariantError {
     pub sample: Option<usize>,
     /// What is wrong.
     pub what: String,
+}
+
+/// Where an invariant is violated, for the message: ` at hemisphere 3, sample 12`.
+fn place(hemisphere: Option<usize>, sample: Option<usize>) -> String {
+    match (hemisphere, sample) {
+        (Some(h), Some(s)) => format!(" at hemisphere {h}, sample {s}"),
+        (Some(h), None) => format!(" at hemisphere {h}"),
+        _ => String::new(),
+    }
 }
 
 impl Database {

@@ -453,3 +453,33 @@ fn ingest_refuses_a_nan_minimum_elevation_naming_the_option() {
     assert!(!stderr.contains("coverage rule"), "{stderr}");
     assert!(!out.exists());
 }
+
+#[test]
+fn invariant_messages_carry_no_debug_text() {
+    let mut db = tiny_db();
+    db.hemispheres[1].keys[0] = f64::NAN;
+    let msg = db.check().unwrap_err().to_string();
+    assert!(msg.contains("at hemisphere 1:"), "{msg}");
+    assert!(!msg.contains("Some("), "{msg}");
+}
+
+#[test]
+fn an_emission_step_of_1e_9_s_is_refused_not_allocated() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("db.hemi");
+    let run = util::hemiprint(
+        dir.path(),
+        &[
+            "ingest",
+            util::data("foreign-campaign").to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--emission-step",
+            "1e-9",
+        ],
+    );
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("expected 0.01 <= step <= 60 s"), "{stderr}");
+    assert!(!out.exists());
+}
