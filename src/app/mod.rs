@@ -10,9 +10,12 @@ mod validate;
 
 pub use fly::{EmissionRow, FlightHistory, FlyError, FlyOptions, FlyOutcome, fly};
 pub use footprint::{
-    CoverageSummary, DEFAULT_DATABASE, FootprintJobError, FootprintOptions, FootprintOutcome,
-    FootprintSummary, run_footprint,
+    CoverageSummary, DEFAULT_DATABASE, FlyabilityNote, FootprintJobError, FootprintOptions,
+    FootprintOutcome, FootprintSummary, run_footprint,
 };
 pub use inspect::{InspectPlotError, write_plots};
-pub use propagate::{BandRow, PropagationInput, PropagationReport, calculate};
+pub use propagate::{
+    BandRow, MAX_SOURCE_MACH, MIN_DISTANCE_M, PropagateError, PropagationInput, PropagationReport,
+    calculate,
+};
 pub use validate::{ValidateOptions, ValidateOutcome, validate};

@@ -13,7 +13,8 @@ use crate::validation::compare::compare;
 use crate::validation::core::PooledCore;
 use crate::validation::diagnosis::DiagnosisOptions;
 use crate::validation::loo::{
-    FlyoverPredictor, LooOptions, LooResult, check_options, run_loo, run_loo_on_parts,
+    FlyoverPredictor, LooOptions, LooResult, SkippedFlyover, check_options, run_loo,
+    run_loo_on_parts,
 };
 use crate::validation::residuals::Grain;
 use crate::validation::summary::{Summary, summarise};
@@ -44,6 +45,9 @@ pub struct ValidateOptions {
     /// Choose the key metric by cross-validation ([`choose_key_metric`]) before
     /// leave-one-out (default); `false` keeps `loo.ingest.key_metric`.
     pub choose_key_metric: bool,
+    /// Flyovers left out before validation (the campaign reader's track checks), as
+    /// (id, reason): listed among the summary's skipped flyovers.
+    pub excluded: Vec<(String, String)>,
 }
 
 impl Default for ValidateOptions {
@@ -59,6 +63,7 @@ impl Default for ValidateOptions {
             diagnosis: DiagnosisOptions::default(),
             in_sample: true,
             choose_key_metric: true,
+            excluded: Vec::new(),
         }
     }
 }
@@ -163,6 +168,12 @@ pub fn validate_with(
     summary.comparison = comparison?;
     summary.condition_pooling = Some(options.pooling);
     summary.key_metric = Some(key_metric);
+    summary
+        .skipped
+        .extend(options.excluded.iter().map(|(id, reason)| SkippedFlyover {
+            id: id.clone(),
+            reason: reason.clone(),
+        }));
 
     let write_err = |path: &Path, e: String| ValidationError::Write {
         path: path.to_path_buf(),
@@ -172,7 +183,8 @@ pub fn validate_with(
     let json_path = out.join("summary.json");
     let json =
         serde_json::to_string_pretty(&summary).map_err(|e| write_err(&json_path, e.to_string()))?;
-    std::fs::write(&json_path, json).map_err(|e| write_err(&json_path, e.to_string()))?;
+    crate::io::write_atomically(&json_path, json.as_bytes())
+        .map_err(|e| write_err(&json_path, e.to_string()))?;
     let mut files = vec![json_path];
     files.extend(
         crate::report::validation::write_validation_report(out, &summary, &a, b.as_ref())

@@ -5,7 +5,6 @@ use crate::cli::ingest::KeyMetricChoice;
 use anyhow::Context;
 use clap::Args;
 use hemiprint::app::{ValidateOptions, validate};
-use hemiprint::campaign::read_campaign;
 use hemiprint::database::IngestOptions;
 use hemiprint::footprint::ConditionPooling;
 use hemiprint::validation::{Grain, LooOptions, SCHEMA};
@@ -57,6 +56,9 @@ pub struct ValidateArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// The track plausibility limits (a flyover breaking one is excluded).
+    #[command(flatten)]
+    pub track: super::ingest::TrackLimitArgs,
 }
 
 /// Parses `--pool-cell`: `0`, or three comma-separated cell sizes (pooling across flyovers;
@@ -102,9 +104,23 @@ fn grain(name: &str) -> anyhow::Result<Grain> {
 
 /// Runs `hemiprint validate`.
 pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
-    let read = read_campaign(&args.campaign)?;
-    for w in &read.warnings {
-        eprintln!("warning: {w}");
+    let read = super::ingest::read_checked(&args.campaign, &args.track)?;
+    // Flyovers the track checks excluded are reported among the skipped ones.
+    let excluded = |id: &String| read.excluded.iter().any(|e| &e.id == id);
+    let flights: Vec<String> = args
+        .flights
+        .iter()
+        .filter(|id| !excluded(id))
+        .cloned()
+        .collect();
+    if flights.is_empty() && !args.flights.is_empty() {
+        for e in &read.excluded {
+            eprintln!("warning: {e}");
+        }
+        anyhow::bail!(
+            "--flights {}: every flyover named was excluded by the track checks (above)",
+            args.flights.join(",")
+        );
     }
     let options = ValidateOptions {
         effects: args.effects.clone(),
@@ -115,7 +131,7 @@ pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
                 key_metric: args.key_metric.ingest_metric(),
                 ..IngestOptions::default()
             },
-            flights: args.flights.clone(),
+            flights,
             progress: !args.quiet,
             ..LooOptions::default()
         },
@@ -130,6 +146,11 @@ pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
         },
         in_sample: !args.no_in_sample,
         choose_key_metric: args.key_metric == KeyMetricChoice::Auto,
+        excluded: read
+            .excluded
+            .iter()
+            .map(|e| (e.id.clone(), format!("track check: {}", e.reason())))
+            .collect(),
         ..ValidateOptions::default()
     };
     let outcome = validate(&read.campaign, &args.out, &options)?;
@@ -292,7 +313,8 @@ pub fn run_diagnose(args: &DiagnoseArgs) -> anyhow::Result<()> {
     } else {
         args.summary.clone()
     };
-    let text = std::fs::read_to_string(&path).with_context(|| format!("{}", path.display()))?;
+    let text = hemiprint::io::read_text_capped(&path, hemiprint::io::MAX_TEXT_FILE_BYTES)
+        .with_context(|| format!("{}: cannot read the validation summary", path.display()))?;
     let s: serde_json::Value =
         serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))?;
     anyhow::ensure!(

@@ -42,7 +42,9 @@ pub struct DatabaseMeta {
     pub frame_s: f64,
     /// Background level of the campaign, dB.
     pub background_db: f64,
-    /// Flyovers left out at ingest (`--exclude`).
+    /// Flyovers left out at ingest: an `--exclude` id as given, or `ID (track check:
+    /// REASON)` for a flyover whose track failed a plausibility check
+    /// ([`crate::campaign::sanity`]; the reason names file, line, column, value and limit).
     pub excluded_flights: Vec<String>,
 }
 
@@ -145,7 +147,7 @@ pub struct Database {
 
 /// A violated database invariant.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("database invariant violated at hemisphere {hemisphere:?}, sample {sample:?}: {what}")]
+#[error("database invariant violated{}: {what}", place(*hemisphere, *sample))]
 pub struct InvariantError {
     /// Hemisphere index, if the violation is in one.
     pub hemisphere: Option<usize>,
@@ -153,6 +155,15 @@ pub struct InvariantError {
     pub sample: Option<usize>,
     /// What is wrong.
     pub what: String,
+}
+
+/// Where an invariant is violated, for the message: ` at hemisphere 3, sample 12`.
+fn place(hemisphere: Option<usize>, sample: Option<usize>) -> String {
+    match (hemisphere, sample) {
+        (Some(h), Some(s)) => format!(" at hemisphere {h}, sample {s}"),
+        (Some(h), None) => format!(" at hemisphere {h}"),
+        _ => String::new(),
+    }
 }
 
 impl Database {
