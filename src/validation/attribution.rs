@@ -50,7 +50,7 @@
 //!         let q = ((f * 50 + i) as f64 * 0.7).sin() * 10.0;
 //!         t.samples.push(ResidualSample { grain: Grain::La, flyover: f, mic: 0, t_s: i as f64,
 //!             t_fraction: 0.0, band: None, measured_db: 0.0, predicted_db: 2.0 * q.signum(),
-//!             values: vec![q, 2000.0 + f as f64] });
+//!             values: vec![q, 2000.0 + f as f64].into(), band_columns: None });
 //!     }
 //! }
 //! let a = attribute(&t, Grain::La, &AttributionOptions::default()).unwrap();
@@ -292,10 +292,7 @@ pub fn attribute(
     // Bins of every ranked variable, for the nesting and conditional rules.
     let mut binned: Vec<(Vec<usize>, usize)> = Vec::new();
     for (c, column) in table.variables.iter().enumerate() {
-        let values: Vec<f64> = used
-            .iter()
-            .map(|&i| table.samples[i].values.get(c).copied().unwrap_or(f64::NAN))
-            .collect();
+        let values: Vec<f64> = used.iter().map(|&i| table.samples[i].value(c)).collect();
         if values.iter().all(|v| !v.is_finite()) {
             continue;
         }

@@ -849,11 +849,7 @@ impl Design {
         let mut terms = Vec::new();
         let mut offset = INTERCEPTS;
         for (c, column) in table.variables.iter().enumerate() {
-            let values: Vec<f64> = data
-                .samples
-                .iter()
-                .map(|s| s.values.get(c).copied().unwrap_or(f64::NAN))
-                .collect();
+            let values: Vec<f64> = data.samples.iter().map(|s| s.value(c)).collect();
             let finite: Vec<(f64, f64)> = values
                 .iter()
                 .zip(&data.weight)
@@ -903,7 +899,7 @@ impl Design {
             .map(|(s, &g)| {
                 let mut row = vec![(g as u32, 1.0)];
                 for t in &terms {
-                    let v = s.values.get(t.column).copied().unwrap_or(f64::NAN);
+                    let v = s.value(t.column);
                     let undefined = (t.offset + t.width - 1) as u32;
                     if !v.is_finite() {
                         row.push((undefined, 1.0));
@@ -1407,11 +1403,7 @@ fn partial_curve(
 ) -> Vec<CurvePoint> {
     let t = &design.terms[term];
     let own = design.contribution(data, beta, &[term]);
-    let values: Vec<f64> = data
-        .samples
-        .iter()
-        .map(|s| s.values.get(t.column).copied().unwrap_or(f64::NAN))
-        .collect();
+    let values: Vec<f64> = data.samples.iter().map(|s| s.value(t.column)).collect();
     // Bins: categories, or equal-count bins of the values.
     let edges: Vec<f64> = match &t.basis {
         Basis::Categorical { .. } => Vec::new(),
@@ -1678,8 +1670,7 @@ impl Cells {
 
 /// The value of column `c` of sample `i` (`NaN` when absent).
 fn value(data: &Data, i: usize, c: Option<usize>) -> f64 {
-    c.and_then(|c| data.samples[i].values.get(c).copied())
-        .unwrap_or(f64::NAN)
+    c.map(|c| data.samples[i].value(c)).unwrap_or(f64::NAN)
 }
 
 /// Where the fitted support error lies, by key and direction cells ([`Cells`]), worst first

@@ -77,6 +77,7 @@ use crate::geometry::frames::directivity_of_ground_vector;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// Fewest common frames for a (flyover, microphone) SEL and LAmax comparison.
 pub const MIN_FRAMES: usize = 3;
@@ -369,7 +370,12 @@ pub fn run_loo_on_parts(
                 k,
             );
             bar.inc(1);
-            r
+            // Without the slack of its growth: the flyovers' tables are held together
+            // until they are joined (10^7 samples on the default campaign).
+            r.map(|mut samples| {
+                samples.shrink_to_fit();
+                samples
+            })
         })
         .collect();
     bar.finish_and_clear();
@@ -744,6 +750,8 @@ impl Comparer<'_> {
             let nearest = if fraction < 0.5 { i } else { i + 1 };
             let mut values = self.values(m, nearest);
             self.fill_frame(&mut values, history, nearest, (t - t_first) / span);
+            // Shared by the frame's LA sample and its band samples.
+            let values: Arc<[f64]> = values.into();
             let path = self.straight_path(m, nearest);
             let measured = self.flight.levels.row(row);
             let (mut em, mut ep, mut any) = (0.0, 0.0, false);
@@ -767,14 +775,15 @@ impl Comparer<'_> {
                 if !self.band_samples {
                     continue;
                 }
-                let mut v = values.clone();
-                if let Some(c) = band_column {
-                    v[c] = b as f64;
-                }
-                if let Some(c) = attenuation_column {
-                    let (length, z_s, z_r) = path;
-                    v[c] = self.absorption.mean_alpha(b, z_r, z_s) * length;
-                }
+                let (length, z_s, z_r) = path;
+                let band_columns = [
+                    (band_column, b as f64),
+                    (
+                        attenuation_column,
+                        self.absorption.mean_alpha(b, z_r, z_s) * length,
+                    ),
+                ]
+                .map(|(c, v)| (c.map_or(u32::MAX, |c| c as u32), v));
                 out.push(ResidualSample {
                     grain: Grain::Band,
                     flyover: self.flyover,
@@ -784,7 +793,8 @@ impl Comparer<'_> {
                     band: Some(b as u16),
                     measured_db: lm,
                     predicted_db: lp,
-                    values: v,
+                    values: Arc::clone(&values),
+                    band_columns: Some(band_columns),
                 });
             }
             if any {
@@ -800,6 +810,7 @@ impl Comparer<'_> {
                     measured_db: la_m,
                     predicted_db: la_p,
                     values,
+                    band_columns: None,
                 });
             }
         }
@@ -820,6 +831,7 @@ impl Comparer<'_> {
             .fold(f64::NEG_INFINITY, f64::max);
         let mut values = self.values(m, peak.3);
         self.fill_frame(&mut values, history, peak.3, peak.4);
+        let values: Arc<[f64]> = values.into();
         for (grain, measured, predicted) in [
             (Grain::Sel, sel(&|f| f.1), sel(&|f| f.2)),
             (Grain::Lamax, peak.1, lamax_p),
@@ -833,7 +845,8 @@ impl Comparer<'_> {
                 band: None,
                 measured_db: measured,
                 predicted_db: predicted,
-                values: values.clone(),
+                values: Arc::clone(&values),
+                band_columns: None,
             });
         }
     }

@@ -22,6 +22,7 @@
 use crate::effects::Variable;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 /// The grain of a residual sample.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -212,11 +213,42 @@ pub struct ResidualSample {
     pub measured_db: f64,
     /// Predicted level, dB.
     pub predicted_db: f64,
-    /// One value per [`ResidualTable::variables`] column; `NaN` = not defined.
-    pub values: Vec<f64>,
+    /// One value per [`ResidualTable::variables`] column; `NaN` = not defined. Shared
+    /// (`Arc`) by the samples of one frame: its band samples differ from its LA sample in
+    /// at most two columns, held in `band_columns`. Read a value with
+    /// [`ResidualSample::value`], which applies them.
+    pub values: Arc<[f64]>,
+    /// `(column, value)` that replace `values` in those columns (the band and the band's
+    /// atmospheric attenuation of a band sample); a column `u32::MAX` replaces nothing.
+    #[serde(default)]
+    pub band_columns: Option<[(u32, f64); 2]>,
 }
 
 impl ResidualSample {
+    /// The sample's value in column `column` (`NaN` beyond the table's columns).
+    pub fn value(&self, column: usize) -> f64 {
+        if let Some(own) = &self.band_columns
+            && let Some(&(_, v)) = own.iter().find(|(c, _)| *c as usize == column)
+        {
+            return v;
+        }
+        self.values.get(column).copied().unwrap_or(f64::NAN)
+    }
+
+    /// Sets the sample's value in column `column` (within the table's columns), copying the
+    /// shared values first if another sample holds them.
+    pub fn set_value(&mut self, column: usize, value: f64) {
+        if let Some(own) = &mut self.band_columns
+            && let Some(slot) = own.iter_mut().find(|(c, _)| *c as usize == column)
+        {
+            slot.1 = value;
+            return;
+        }
+        if let Some(v) = Arc::make_mut(&mut self.values).get_mut(column) {
+            *v = value;
+        }
+    }
+
     /// The residual `predicted - measured`, dB.
     pub fn error_db(&self) -> f64 {
         self.predicted_db - self.measured_db
@@ -391,7 +423,7 @@ pub fn cell_means(
     let points: Vec<(f64, f64, f64)> = table
         .grain(grain)
         .filter_map(|s| {
-            let (a, b, e) = (s.values[cx], s.values[cy], s.error_db());
+            let (a, b, e) = (s.value(cx), s.value(cy), s.error_db());
             (a.is_finite() && b.is_finite() && e.is_finite()).then_some((a, b, e))
         })
         .collect();

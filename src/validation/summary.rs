@@ -380,7 +380,7 @@ pub fn where_it_fails(table: &ResidualTable) -> WhereItFails {
     let by_hull = |flag: f64| {
         let e: Vec<f64> = la
             .iter()
-            .filter(|s| hull.is_some_and(|c| s.values[c] == flag))
+            .filter(|s| hull.is_some_and(|c| s.value(c) == flag))
             .map(|s| s.error_db())
             .collect();
         error_statistics(&e)
@@ -389,8 +389,8 @@ pub fn where_it_fails(table: &ResidualTable) -> WhereItFails {
         .column(Variable::KeyDistance)
         .map(|c| {
             la.iter()
-                .filter(|s| s.values[c].is_finite())
-                .map(|s| (s.values[c], s.error_db()))
+                .filter(|s| s.value(c).is_finite())
+                .map(|s| (s.value(c), s.error_db()))
                 .collect()
         })
         .unwrap_or_default();

@@ -175,7 +175,7 @@ fn a_flight_level_variable_is_held_to_a_flyover_level_permutation_baseline() {
     });
     let c = t.column(Variable::Mass).unwrap();
     for s in &mut t.samples {
-        s.values[c] = if s.flyover % 2 == 0 { 2500.0 } else { 2900.0 };
+        s.set_value(c, if s.flyover % 2 == 0 { 2500.0 } else { 2900.0 });
     }
     let options = AttributionOptions {
         permutations: 20,

@@ -96,7 +96,8 @@ fn table(
                     band: None,
                     measured_db: measured,
                     predicted_db: measured + e,
-                    values: values.clone(),
+                    values: values.clone().into(),
+                    band_columns: None,
                 };
                 t.samples.push(sample(Grain::La, measured, e));
                 if i == FRAMES / 2 {

@@ -27,7 +27,7 @@ fn find(
 fn heights_per_microphone(t: &mut hemiprint::validation::ResidualTable) {
     let c = t.column(Variable::MicrophoneHeight).unwrap();
     for s in &mut t.samples {
-        s.values[c] = if s.mic % 2 == 0 { 0.01 } else { 1.2 };
+        s.set_value(c, if s.mic % 2 == 0 { 0.01 } else { 1.2 });
     }
 }
 
@@ -167,10 +167,10 @@ fn a_nearly_flight_level_variable_gets_the_flyover_permutation_baseline() {
     let p = t.column(Variable::PitchRate).unwrap();
     for (i, s) in t.samples.iter_mut().enumerate() {
         let base = if s.flyover % 2 == 0 { -5.0 } else { 5.0 };
-        s.values[c] = if i % 50 == 0 { 0.0 } else { base };
+        s.set_value(c, if i % 50 == 0 { 0.0 } else { base });
         // A variable varying within flyovers on 30 % of the samples is sample-level.
         if i % 10 < 3 {
-            s.values[p] *= 0.5;
+            s.set_value(p, s.value(p) * 0.5);
         }
     }
     let options = AttributionOptions {

@@ -131,7 +131,7 @@ fn every_residual_equals_the_planted_offset_at_every_grain() {
             offset_db(m)
         );
         let mic_col = r.table.column(Variable::Microphone).unwrap();
-        assert_eq!(s.values[mic_col], m as f64);
+        assert_eq!(s.value(mic_col), m as f64);
         assert!((0.0..=1.0).contains(&s.t_fraction));
         match s.grain {
             Grain::Band => {
@@ -144,7 +144,7 @@ fn every_residual_equals_the_planted_offset_at_every_grain() {
                 );
                 assert!((s.measured_db - level_db(m, b)).abs() < 1e-4);
                 let band_col = r.table.column(Variable::Band).unwrap();
-                assert_eq!(s.values[band_col], b as f64);
+                assert_eq!(s.value(band_col), b as f64);
                 counts[3] += 1;
             }
             Grain::La => {
@@ -173,9 +173,9 @@ fn every_residual_equals_the_planted_offset_at_every_grain() {
             Grain::Lamax => counts[1] += 1,
         }
         // Geometry of the line of sight: a microphone on the ground below a flyover.
-        let elev = s.values[r.table.column(Variable::ElevationAngle).unwrap()];
-        let theta3 = s.values[r.table.column(Variable::Theta3).unwrap()];
-        let distance = s.values[r.table.column(Variable::Distance).unwrap()];
+        let elev = s.value(r.table.column(Variable::ElevationAngle).unwrap());
+        let theta3 = s.value(r.table.column(Variable::Theta3).unwrap());
+        let distance = s.value(r.table.column(Variable::Distance).unwrap());
         assert!(elev > 0.0 && elev <= 90.0 && (0.0..=180.0).contains(&theta3) && distance > 0.0);
     }
     assert_eq!(counts[0], counts[1]);

@@ -109,7 +109,8 @@ pub fn table(
                     band: None,
                     measured_db: 70.0,
                     predicted_db: 70.0 + e,
-                    values,
+                    values: values.into(),
+                    band_columns: None,
                 });
             }
         }

@@ -50,10 +50,10 @@ fn atmospheric_attenuation_is_the_iso_9613_1_coefficient_times_the_path() {
     for s in &t.samples {
         match s.grain {
             Grain::Band => {
-                let a = s.values[att];
+                let a = s.value(att);
                 assert!(a.is_finite() && a > 0.0, "{s:?}");
                 if s.band == Some(band_1k as u16) {
-                    let per_km = a / s.values[dist] * 1000.0;
+                    let per_km = a / s.value(dist) * 1000.0;
                     // The path climbs to ~80 m, where the pressure is ~1 % lower: the
                     // coefficient moves by well under 2 %.
                     assert!(
@@ -63,7 +63,7 @@ fn atmospheric_attenuation_is_the_iso_9613_1_coefficient_times_the_path() {
                     checked += 1;
                 }
             }
-            _ => assert!(s.values[att].is_nan(), "{s:?}"),
+            _ => assert!(s.value(att).is_nan(), "{s:?}"),
         }
     }
     assert!(checked > 50, "{checked}");
@@ -113,14 +113,14 @@ fn sideslip_towards_the_microphone_is_positive_on_the_windward_side() {
             .position(|f| f.id == t.flyovers[s.flyover as usize].id)
             .unwrap();
         let side_m = right_of_track[f][s.mic as usize];
-        let (value, b) = (s.values[col], s.values[beta]);
+        let (value, b) = (s.value(col), s.value(beta));
         // asin(10 / 36) = 16 deg, less the crab the written headings already carry (up to
         // 7 deg in this campaign): the air comes from the right on every frame.
         assert!(b > 5.0 && b < 20.0, "sideslip {b} deg");
         assert!(value.abs() <= b + 1e-9, "{value} vs {b}");
         // Near abeam (elevation above 30 deg), where the crab of the written heading does
         // not move the microphone to the other side of the body.
-        if s.values[elevation] < 30.0 {
+        if s.value(elevation) < 30.0 {
             continue;
         }
         if side_m > 30.0 {
