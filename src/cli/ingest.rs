@@ -236,6 +236,10 @@ pub struct InspectArgs {
     /// Index of the hemisphere drawn by --plots (default: the one with most samples).
     #[arg(long)]
     pub hemisphere: Option<usize>,
+    /// Also measure where the database is thin (each flyover held out and interpolated
+    /// from the others at the emission) and print the flights that would fill it.
+    #[arg(long)]
+    pub support: bool,
 }
 
 /// Runs `hemiprint inspect`.
@@ -248,10 +252,22 @@ pub fn run_inspect(args: &InspectArgs) -> anyhow::Result<()> {
             eprintln!("wrote {}", f.display());
         }
     }
+    let support = args
+        .support
+        .then(|| hemiprint::validation::support_map(db))
+        .transpose()
+        .context("measuring the support")?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        let mut v = serde_json::to_value(&summary)?;
+        if let (Some(map), Some(obj)) = (&support, v.as_object_mut()) {
+            obj.insert("support".into(), serde_json::to_value(map)?);
+        }
+        println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         print!("{}", summary.to_text());
+        if let Some(map) = &support {
+            print!("{}", map.to_text());
+        }
     }
     Ok(())
 }

@@ -72,16 +72,38 @@ pub fn key_metric_score(parts: &PredictorParts, metric: &KeyMetric) -> KeyMetric
 /// The emission sums of held-out flyover `f` at each microphone (all zero when the
 /// database without it has no predictor).
 fn held_out_sums(parts: &PredictorParts, metric: &KeyMetric, f: u32, mics: usize) -> PairSums {
-    let db = parts.database();
     let mut sums = vec![[0.0; 4]; mics];
+    for_each_held_out_sample(parts, metric, f, |s, measured, interpolated| {
+        if let Some(pair) = sums.get_mut(s.mic as usize) {
+            pair[0] += measured;
+            pair[1] += interpolated;
+            pair[2] = pair[2].max(measured);
+            pair[3] = pair[3].max(interpolated);
+        }
+    });
+    sums
+}
+
+/// Calls `visit(sample, E measured, E interpolated)` for each directivity sample of
+/// held-out flyover `f` within 10 dB of its microphone's measured peak, interpolated by
+/// the database without `f` in `metric` (module documentation; nothing when that database
+/// has no predictor). Both energies are A-weighted, with spherical spreading, over the
+/// bands both have; samples without such a band are skipped.
+pub(crate) fn for_each_held_out_sample(
+    parts: &PredictorParts,
+    metric: &KeyMetric,
+    f: u32,
+    mut visit: impl FnMut(&DirectivitySample, f64, f64),
+) {
+    let db = parts.database();
     let Ok(predictor) = parts.without_flights_in(&[f], metric) else {
-        return sums;
+        return;
     };
     let a = predictor.a_weighting_energy();
     let hemispheres = || db.hemispheres.iter().filter(|h| h.flight == f);
     // The measured peak at each microphone, over every band with data: the samples more
     // than 10 dB below it are not compared.
-    let mut peak = vec![0.0f64; mics];
+    let mut peak = vec![0.0f64; db.microphones.len()];
     for s in hemispheres().flat_map(|h| &h.samples) {
         let e = received_energy(s, a, |_| true);
         if let Some(p) = peak.get_mut(s.mic as usize) {
@@ -92,10 +114,10 @@ fn held_out_sums(parts: &PredictorParts, metric: &KeyMetric, f: u32, mics: usize
     for h in hemispheres() {
         let weights = predictor.locate(h.keys).weights;
         for s in &h.samples {
-            let Some(pair) = sums.get_mut(s.mic as usize) else {
+            let Some(&peak) = peak.get(s.mic as usize) else {
                 continue;
             };
-            if received_energy(s, a, |_| true) < TEN_DB_DOWN * peak[s.mic as usize] {
+            if received_energy(s, a, |_| true) < TEN_DB_DOWN * peak {
                 continue;
             }
             let p = Directivity {
@@ -111,14 +133,10 @@ fn held_out_sums(parts: &PredictorParts, metric: &KeyMetric, f: u32, mics: usize
                 .sum::<f64>()
                 / spreading(s);
             if measured > 0.0 {
-                pair[0] += measured;
-                pair[1] += interpolated;
-                pair[2] = pair[2].max(measured);
-                pair[3] = pair[3].max(interpolated);
+                visit(s, measured, interpolated);
             }
         }
     }
-    sums
 }
 
 /// The energy ratio 10 dB down from the peak: the samples of a microphone that SEL's

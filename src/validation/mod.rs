@@ -17,6 +17,8 @@
 //!   `docs/validation.md`);
 //! - `key_metric.rs` ([`choose_key_metric`]): the key index's metric chosen by
 //!   leave-one-flyover-out at the emission;
+//! - `support_map.rs` ([`support_map`]): where a database is thin in key space and in
+//!   direction, and the flights that would fill it (`inspect --support`);
 //! - `compare.rs` ([`compare()`]): `--effects A --versus B`;
 //! - `core.rs` ([`FootprintCore`], [`PooledCore`]): the footprint predictor as the runner's
 //!   prediction core;
@@ -40,6 +42,7 @@ pub(crate) mod loo;
 pub(crate) mod residuals;
 pub(crate) mod summary;
 mod support;
+mod support_map;
 
 pub use self::core::{FootprintCore, PooledCore};
 pub use attribution::{
@@ -64,6 +67,10 @@ pub use residuals::{
 pub use summary::{
     AttributionEntry, Cell, CellMap, GrainAttribution, GrainStatistics, GroupStatistics, InSample,
     InSampleRow, SCHEMA, Summary, WhereItFails, summarise,
+};
+pub use support_map::{
+    DirectionSupport, FlightSupport, MAX_SUGGESTIONS, MIN_COVERING_FLYOVERS, SuggestedFlight,
+    SupportMap, THIN_FLOOR_DB, THIN_RATIO, support_map,
 };
 
 /// Why validation fails.

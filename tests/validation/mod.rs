@@ -11,5 +11,6 @@ mod key_metric;
 mod loo;
 mod materiality;
 mod report;
+mod support_map;
 mod synthetic;
 mod variables;
