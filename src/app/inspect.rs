@@ -4,7 +4,10 @@
 use crate::acoustics::levels::energy_sum_db;
 use crate::database::Database;
 use crate::report::ReportError;
-use crate::report::database::{DirectionPoint, directivity_coverage_figure, key_coverage_figure};
+use crate::report::database::{
+    DirectionPoint, SupportPoint, directivity_coverage_figure, key_coverage_figure, support_figure,
+};
+use crate::validation::SupportMap;
 use std::path::{Path, PathBuf};
 
 /// Why the inspect figures cannot be written.
@@ -90,6 +93,54 @@ pub fn write_plots(
         files.push(file);
     }
     Ok(files)
+}
+
+/// Writes `support.png` (the support map in flight-condition space) into `dir`.
+pub fn write_support_plot(
+    map: &SupportMap,
+    campaign: &str,
+    dir: &Path,
+) -> Result<PathBuf, InspectPlotError> {
+    std::fs::create_dir_all(dir).map_err(|source| InspectPlotError::Folder {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let thin: Vec<&str> = map
+        .plan
+        .iter()
+        .filter_map(|p| {
+            map.flights
+                .iter()
+                .find(|f| p.fly.contains(&format!("(as {})", f.id)))
+                .map(|f| f.id.as_str())
+        })
+        .collect();
+    let points: Vec<SupportPoint> = map
+        .flights
+        .iter()
+        .map(|f| SupportPoint {
+            id: f.id.clone(),
+            airspeed_m_s: f.airspeed_m_s,
+            flight_path_angle_deg: f.flight_path_angle_deg,
+            sel_rms_db: f.sel_rms_db,
+            thin: thin.contains(&f.id.as_str()),
+        })
+        .collect();
+    let suggested: Vec<(f64, f64)> = map
+        .plan
+        .iter()
+        .filter_map(|p| p.between.map(|b| (b[0], b[1])))
+        .collect();
+    let file = dir.join("support.png");
+    draw_atomically(&file, |tmp| {
+        support_figure(
+            tmp,
+            &format!("{campaign}: support (leave-one-flyover-out at the emission)"),
+            &points,
+            &suggested,
+        )
+    })?;
+    Ok(file)
 }
 
 fn draw_atomically(

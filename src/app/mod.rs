@@ -13,7 +13,7 @@ pub use footprint::{
     CoverageSummary, DEFAULT_DATABASE, FlyabilityNote, FootprintJobError, FootprintOptions,
     FootprintOutcome, FootprintSummary, run_footprint,
 };
-pub use inspect::{InspectPlotError, write_plots};
+pub use inspect::{InspectPlotError, write_plots, write_support_plot};
 pub use propagate::{
     BandRow, MAX_SOURCE_MACH, MIN_DISTANCE_M, PropagateError, PropagationInput, PropagationReport,
     calculate,

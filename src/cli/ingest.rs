@@ -229,8 +229,9 @@ pub struct InspectArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Write figures into this folder: key_coverage.png (seed Figs. 4-5) and
-    /// hemisphere_N.png (the directivity coverage of hemisphere N, see --hemisphere).
+    /// Write figures into this folder: key_coverage.png (seed Figs. 4-5),
+    /// hemisphere_N.png (the directivity coverage of hemisphere N, see --hemisphere) and,
+    /// with --support, support.png (the support map in airspeed and flight-path angle).
     #[arg(long)]
     pub plots: Option<PathBuf>,
     /// Index of the hemisphere drawn by --plots (default: the one with most samples).
@@ -257,6 +258,10 @@ pub fn run_inspect(args: &InspectArgs) -> anyhow::Result<()> {
         .then(|| hemiprint::validation::support_map(db))
         .transpose()
         .context("measuring the support")?;
+    if let (Some(map), Some(dir)) = (&support, &args.plots) {
+        let file = hemiprint::app::write_support_plot(map, &summary.campaign, dir)?;
+        eprintln!("wrote {}", file.display());
+    }
     if args.json {
         let mut v = serde_json::to_value(&summary)?;
         if let (Some(map), Some(obj)) = (&support, v.as_object_mut()) {

@@ -3,7 +3,8 @@
 //! - [`key_coverage_figure`]: every stored key (α_TPP, C_T, μ) in a 3-D view and in the
 //!   (μ, α_TPP) and (μ, C_T) projections (seed Figs. 4 and 5);
 //! - [`directivity_coverage_figure`]: the directions of one hemisphere in the directivity
-//!   plane `(θ3 cos φ3, θ3 sin φ3)`, coloured by the sample's OASPL at 1 m.
+//!   plane `(θ3 cos φ3, θ3 sin φ3)`, coloured by the sample's OASPL at 1 m;
+//! - [`support_figure`]: the support map (`--support`) in flight-condition space.
 //!
 //! Inputs are plain numbers; the caller computes them.
 
@@ -167,6 +168,117 @@ pub fn directivity_coverage_figure(
             format!("colour: OASPL at 1 m, {lo:.1} (dark) to {hi:.1} dB (light)"),
             (30, DIRECTIVITY_SIZE_PX.1 as i32 - 22),
             (FONT_FAMILY, 16),
+        )),
+        f
+    );
+    tryd!(root.present(), f);
+    Ok(())
+}
+
+/// One flyover of [`support_figure`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SupportPoint {
+    /// Flyover id (drawn beside the thin ones).
+    pub id: String,
+    /// Mean airspeed, m/s.
+    pub airspeed_m_s: f64,
+    /// Mean flight-path angle, degrees.
+    pub flight_path_angle_deg: f64,
+    /// Held-out SEL-proxy rms, dB.
+    pub sel_rms_db: f64,
+    /// Listed in the plan.
+    pub thin: bool,
+}
+
+/// Draws the support map in flight-condition space: each flyover at its (airspeed,
+/// flight-path angle), coloured by its held-out SEL-proxy rms (0 dark to the largest
+/// light), the thin ones labelled, and the suggested in-between flights as crosses.
+pub fn support_figure(
+    file: &Path,
+    title: &str,
+    flights: &[SupportPoint],
+    suggested: &[(f64, f64)],
+) -> Result<(), ReportError> {
+    register_fonts();
+    let f = fail(file);
+    let root = BitMapBackend::new(file, (1100, 800)).into_drawing_area();
+    tryd!(root.fill(&WHITE), f);
+    let root = tryd!(root.titled(title, (FONT_FAMILY, 22)), f);
+    let xs = flights
+        .iter()
+        .map(|p| p.airspeed_m_s)
+        .chain(suggested.iter().map(|s| s.0));
+    let ys = flights
+        .iter()
+        .map(|p| p.flight_path_angle_deg)
+        .chain(suggested.iter().map(|s| s.1));
+    let (x0, x1) = padded_range(xs);
+    let (y0, y1) = padded_range(ys);
+    let mut chart = tryd!(
+        ChartBuilder::on(&root)
+            .margin(20)
+            .margin_bottom(45)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1, y0..y1),
+        f
+    );
+    tryd!(
+        chart
+            .configure_mesh()
+            .x_desc("airspeed (m/s)")
+            .y_desc("flight-path angle (deg)")
+            .label_style((FONT_FAMILY, 15))
+            .draw(),
+        f
+    );
+    let top = flights
+        .iter()
+        .map(|p| p.sel_rms_db)
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, f64::max)
+        .max(0.1);
+    tryd!(
+        chart.draw_series(flights.iter().map(|p| {
+            let x = if p.sel_rms_db.is_finite() {
+                (p.sel_rms_db / top).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            Circle::new(
+                (p.airspeed_m_s, p.flight_path_angle_deg),
+                if p.thin { 9 } else { 6 },
+                ViridisRGB::get_color(x).filled(),
+            )
+        })),
+        f
+    );
+    tryd!(
+        chart.draw_series(flights.iter().filter(|p| p.thin).map(|p| {
+            Text::new(
+                format!("{} {:.1} dB", p.id, p.sel_rms_db),
+                (p.airspeed_m_s, p.flight_path_angle_deg),
+                (FONT_FAMILY, 14),
+            )
+        })),
+        f
+    );
+    tryd!(
+        chart.draw_series(suggested.iter().map(|&(v, g)| Cross::new(
+            (v, g),
+            7,
+            BLACK.stroke_width(2)
+        ))),
+        f
+    );
+    tryd!(
+        root.draw(&Text::new(
+            format!(
+                "colour: held-out SEL-proxy rms, 0 (dark) to {top:.2} dB (light); large: thin, \
+                 to repeat; crosses: suggested flights between a thin flyover and its nearest"
+            ),
+            (30, 735),
+            (FONT_FAMILY, 14),
         )),
         f
     );

@@ -98,6 +98,9 @@ pub struct SuggestedFlight {
     pub fly: String,
     /// Why.
     pub because: String,
+    /// (airspeed m/s, flight-path angle deg) of the in-between flight of a key-space
+    /// suggestion.
+    pub between: Option<[f64; 2]>,
 }
 
 /// The support map (module documentation).
@@ -353,7 +356,16 @@ fn flight_plan(flights: &[FlightSupport], median_rms: f64) -> Vec<SuggestedFligh
                     g.id
                 ))
             );
-            SuggestedFlight { fly, because }
+            SuggestedFlight {
+                fly,
+                because,
+                between: near.map(|(g, _)| {
+                    [
+                        0.5 * (f.airspeed_m_s + g.airspeed_m_s),
+                        0.5 * (f.flight_path_angle_deg + g.flight_path_angle_deg),
+                    ]
+                }),
+            }
         })
         .collect()
 }
@@ -397,7 +409,11 @@ fn direction_plan(directions: &[DirectionSupport], height_m: f64) -> Vec<Suggest
                  ({} samples), held-out error {:.2} dB rms (mean {:+.2} dB)",
                 d.side, d.flyovers, d.samples, d.error_rms_db, d.error_mean_db
             );
-            SuggestedFlight { fly, because }
+            SuggestedFlight {
+                fly,
+                because,
+                between: None,
+            }
         })
         .collect()
 }

@@ -388,6 +388,62 @@ fn ingest_chooses_or_keeps_the_key_metric_and_inspect_shows_it() {
     assert!(!out.exists());
 }
 
+/// `inspect --support` prints the support table and the plan; with `--plots` it also draws
+/// `support.png`; `--json` carries it under `support`.
+#[test]
+fn inspect_support_prints_the_plan_and_draws_the_map() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("db.hemi");
+    let campaign = util::data("foreign-campaign");
+    let run = util::hemiprint(
+        dir.path(),
+        &[
+            "ingest",
+            campaign.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--key-metric",
+            "seed",
+        ],
+    );
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let plots = dir.path().join("plots");
+    let run = util::hemiprint(
+        dir.path(),
+        &[
+            "inspect",
+            out.to_str().unwrap(),
+            "--support",
+            "--plots",
+            plots.to_str().unwrap(),
+        ],
+    );
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        text.contains("support (leave-one-flyover-out at the emission, key metric alpha-tpp:1,1,1"),
+        "{text}"
+    );
+    assert!(text.contains("suggested flights"), "{text}");
+    assert!(plots.join("support.png").metadata().unwrap().len() > 10_000);
+    let run = util::hemiprint(
+        dir.path(),
+        &["inspect", out.to_str().unwrap(), "--support", "--json"],
+    );
+    let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(v["support"]["flights"].as_array().unwrap().len(), 6);
+    assert_eq!(v["support"]["directions"].as_array().unwrap().len(), 16);
+}
+
 fn copy_dir(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).unwrap();
     for e in std::fs::read_dir(from).unwrap() {
