@@ -5,7 +5,7 @@ use crate::acoustics::levels::energy_sum_db;
 use crate::database::Database;
 use crate::report::ReportError;
 use crate::report::database::{
-    DirectionPoint, SupportPoint, directivity_coverage_figure, key_coverage_figure, support_figure,
+    DirectionPoint, directivity_coverage_figure, key_coverage_figure, support_map_figure,
 };
 use crate::validation::SupportMap;
 use std::path::{Path, PathBuf};
@@ -105,39 +105,12 @@ pub fn write_support_plot(
         path: dir.to_path_buf(),
         source,
     })?;
-    let thin: Vec<&str> = map
-        .plan
-        .iter()
-        .filter_map(|p| {
-            map.flights
-                .iter()
-                .find(|f| p.fly.contains(&format!("(as {})", f.id)))
-                .map(|f| f.id.as_str())
-        })
-        .collect();
-    let points: Vec<SupportPoint> = map
-        .flights
-        .iter()
-        .map(|f| SupportPoint {
-            id: f.id.clone(),
-            airspeed_m_s: f.airspeed_m_s,
-            flight_path_angle_deg: f.flight_path_angle_deg,
-            sel_rms_db: f.sel_rms_db,
-            thin: thin.contains(&f.id.as_str()),
-        })
-        .collect();
-    let suggested: Vec<(f64, f64)> = map
-        .plan
-        .iter()
-        .filter_map(|p| p.between.map(|b| (b[0], b[1])))
-        .collect();
     let file = dir.join("support.png");
     draw_atomically(&file, |tmp| {
-        support_figure(
+        support_map_figure(
             tmp,
             &format!("{campaign}: support (leave-one-flyover-out at the emission)"),
-            &points,
-            &suggested,
+            map,
         )
     })?;
     Ok(file)

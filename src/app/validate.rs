@@ -8,7 +8,6 @@ use crate::effects::EffectList;
 use crate::footprint::predictor::ConditionPooling;
 use crate::validation::ValidationError;
 use crate::validation::attribution::AttributionOptions;
-use crate::validation::choose_key_metric;
 use crate::validation::compare::compare;
 use crate::validation::core::PooledCore;
 use crate::validation::diagnosis::DiagnosisOptions;
@@ -18,6 +17,7 @@ use crate::validation::loo::{
 };
 use crate::validation::residuals::Grain;
 use crate::validation::summary::{Summary, summarise};
+use crate::validation::{choose_key_metric, support_map};
 use std::path::{Path, PathBuf};
 
 /// Options of a validation job.
@@ -105,9 +105,9 @@ pub fn validate_with(
     check_options(campaign, &options.loo)?;
     let parts = ingest_flights(campaign, &a_list, &options.loo.ingest)?;
     let mut loo_options = options.loo.clone();
+    let mut whole = assemble(campaign, &a_list, &options.loo.ingest, &parts, &[])?;
     let key_metric = if options.choose_key_metric {
-        let whole = assemble(campaign, &a_list, &options.loo.ingest, &parts, &[])?;
-        let record = choose_key_metric(whole, options.pooling, options.loo.progress)?;
+        let record = choose_key_metric(whole.clone(), options.pooling, options.loo.progress)?;
         loo_options.ingest.key_metric = record.metric;
         record
     } else {
@@ -116,6 +116,9 @@ pub fn validate_with(
             selection: Vec::new(),
         }
     };
+    whole.key_metric = key_metric.clone();
+    // Where the whole campaign's database is thin (none with fewer than two flyovers).
+    let support = support_map(whole, options.pooling).ok();
     let options = &ValidateOptions {
         loo: loo_options,
         ..options.clone()
@@ -168,6 +171,7 @@ pub fn validate_with(
     summary.comparison = comparison?;
     summary.condition_pooling = Some(options.pooling);
     summary.key_metric = Some(key_metric);
+    summary.support_map = support;
     summary
         .skipped
         .extend(options.excluded.iter().map(|(id, reason)| SkippedFlyover {

@@ -255,7 +255,7 @@ pub fn run_inspect(args: &InspectArgs) -> anyhow::Result<()> {
     }
     let support = args
         .support
-        .then(|| hemiprint::validation::support_map(db))
+        .then(|| hemiprint::validation::support_map(db, ConditionPooling::default()))
         .transpose()
         .context("measuring the support")?;
     if let (Some(map), Some(dir)) = (&support, &args.plots) {

@@ -198,6 +198,19 @@ pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
         .filter_map(|a| serde_json::to_value(a).ok())
         .collect();
     print_ranking(s.attribution_grain.name(), &entries, 5);
+    if let Some(k) = &s.key_metric {
+        println!("key metric: {}", k.metric);
+    }
+    if let Some(map) = &s.support_map {
+        println!(
+            "support map: median held-out SEL-proxy rms {:.2} dB; {} suggested flights (report.html; `hemiprint inspect --support` on the database)",
+            map.median_sel_rms_db,
+            map.plan.len()
+        );
+        for (i, p) in map.plan.iter().take(3).enumerate() {
+            println!("  {}. {}", i + 1, p.fly);
+        }
+    }
     for k in &s.skipped {
         eprintln!("warning: flyover {} not validated: {}", k.id, k.reason);
     }

@@ -10,6 +10,7 @@
 
 use crate::report::style::{FONT_FAMILY, SERIES_COLOR, padded_range, register_fonts};
 use crate::report::{ReportError, fail};
+use crate::validation::SupportMap;
 
 /// Size of the directivity figure: square, so that θ3 rings are circles.
 const DIRECTIVITY_SIZE_PX: (u32, u32) = (900, 980);
@@ -284,4 +285,36 @@ pub fn support_figure(
     );
     tryd!(root.present(), f);
     Ok(())
+}
+
+/// [`support_figure`] of a support map: its flyovers, the thin ones those its plan
+/// repeats, and its in-between flights.
+pub fn support_map_figure(file: &Path, title: &str, map: &SupportMap) -> Result<(), ReportError> {
+    let thin: Vec<&str> = map
+        .plan
+        .iter()
+        .filter_map(|p| {
+            map.flights
+                .iter()
+                .find(|f| p.fly.contains(&format!("(as {})", f.id)))
+                .map(|f| f.id.as_str())
+        })
+        .collect();
+    let points: Vec<SupportPoint> = map
+        .flights
+        .iter()
+        .map(|f| SupportPoint {
+            id: f.id.clone(),
+            airspeed_m_s: f.airspeed_m_s,
+            flight_path_angle_deg: f.flight_path_angle_deg,
+            sel_rms_db: f.sel_rms_db,
+            thin: thin.contains(&f.id.as_str()),
+        })
+        .collect();
+    let suggested: Vec<(f64, f64)> = map
+        .plan
+        .iter()
+        .filter_map(|p| p.between.map(|b| (b[0], b[1])))
+        .collect();
+    support_figure(file, title, &points, &suggested)
 }

@@ -1025,6 +1025,25 @@ pub fn write_validation_report(
             "SEL rms error per flight type with each effect list.".into(),
         );
     }
+    if let Some(map) = &summary.support_map {
+        let file = figures_dir.join("support.png");
+        crate::report::database::support_map_figure(
+            &file,
+            &format!(
+                "{}: support (leave-one-flyover-out at the emission)",
+                summary.campaign
+            ),
+            map,
+        )?;
+        push(
+            file,
+            "Support map: each flyover at its airspeed and flight-path angle, coloured by the \
+             SEL-proxy error with which the others interpolate its emission when it is held \
+             out; the thin ones (labelled) are to be repeated, the crosses are the suggested \
+             flights between a thin flyover and its nearest in key space."
+                .into(),
+        );
+    }
     let _ = versus;
 
     let mut tables = Vec::new();
@@ -1132,6 +1151,51 @@ pub fn write_validation_report(
         "LA: key inside / outside the hull",
         &[w.inside_hull.clone(), w.outside_hull.clone()],
     ));
+    if let Some(record) = &summary.key_metric {
+        tables.push(HtmlTable::new(
+            format!(
+                "Key metric {} ({})",
+                record.metric,
+                if record.selection.is_empty() {
+                    "given"
+                } else {
+                    "chosen by leave-one-flyover-out at the emission"
+                }
+            ),
+            &[
+                "candidate",
+                "SEL proxy rms dB",
+                "LAmax proxy rms dB",
+                "pairs",
+            ],
+            record
+                .selection
+                .iter()
+                .map(|c| {
+                    vec![
+                        c.metric.to_string(),
+                        format!("{:.2}", c.sel_rms_db),
+                        format!("{:.2}", c.lamax_rms_db),
+                        c.pairs.to_string(),
+                    ]
+                })
+                .collect(),
+        ));
+    }
+    if let Some(map) = &summary.support_map {
+        tables.push(HtmlTable::new(
+            format!(
+                "Support map: suggested flights (median held-out SEL-proxy rms {:.2} dB; \
+                 rules in THEORY.md section 11)",
+                map.median_sel_rms_db
+            ),
+            &["fly", "because"],
+            map.plan
+                .iter()
+                .map(|p| vec![p.fly.clone(), p.because.clone()])
+                .collect(),
+        ));
+    }
     if !summary.skipped.is_empty() {
         tables.push(HtmlTable::new(
             "Flyovers not validated",

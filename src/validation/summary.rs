@@ -200,6 +200,11 @@ pub struct Summary {
     /// was recorded.
     #[serde(default)]
     pub key_metric: Option<crate::database::KeyMetricRecord>,
+    /// Where the campaign's database is thin and the flights that would fill it
+    /// ([`crate::validation::support_map`], the database of every flyover in the run's
+    /// key metric); absent in summaries written before it existed.
+    #[serde(default)]
+    pub support_map: Option<crate::validation::SupportMap>,
 }
 
 /// The in-sample comparison: the statistics of every grain with the flyover's own
@@ -476,5 +481,6 @@ pub fn summarise(
         diagnosis,
         in_sample: in_sample.map(|i| in_sample_comparison(result, i)),
         key_metric: None,
+        support_map: None,
     })
 }

@@ -159,9 +159,13 @@ struct FoldResult {
     cells: Vec<(usize, usize, f64)>,
 }
 
-/// Measures the support of `database` and plans the flights that would fill it (module
+/// Measures the support of `database`, its emission conditions formed by `pooling` as the
+/// predictions form them, and plans the flights that would fill it (module
 /// documentation). Errors with fewer than two flyovers.
-pub fn support_map(database: Database) -> Result<SupportMap, ValidationError> {
+pub fn support_map(
+    database: Database,
+    pooling: ConditionPooling,
+) -> Result<SupportMap, ValidationError> {
     if database.flights.len() < 2 {
         return Err(ValidationError::TooFewFlyovers {
             grain: "support".into(),
@@ -169,7 +173,7 @@ pub fn support_map(database: Database) -> Result<SupportMap, ValidationError> {
         });
     }
     let metric = database.key_metric.metric;
-    let parts = PredictorParts::with_pooling(database, ConditionPooling::default());
+    let parts = PredictorParts::with_pooling(database, pooling);
     let db = parts.database();
     let mics = db.microphones.len();
     let folds: Vec<FoldResult> = (0..db.flights.len() as u32)

@@ -115,6 +115,17 @@ fn validate_writes_summary_and_report_and_diagnose_reads_them() {
     assert_eq!(s["statistics"][0]["grain"], "sel");
     assert_eq!(s["statistics"][0]["overall"]["count"], 58);
     assert!(out.join("report.html").is_file() && out.join("figures/sel_maps.png").is_file());
+    // The key metric chosen on the whole campaign (11 candidates, the seed first) and the
+    // support map of the whole campaign's database (all six flyovers, 16 direction cells),
+    // in the summary and the report.
+    let selection = s["key_metric"]["selection"].as_array().unwrap();
+    assert_eq!(selection.len(), 11);
+    assert_eq!(selection[0]["metric"]["coordinate"], "TppAngle");
+    assert_eq!(s["support_map"]["flights"].as_array().unwrap().len(), 6);
+    assert_eq!(s["support_map"]["directions"].as_array().unwrap().len(), 16);
+    assert!(out.join("figures/support.png").is_file());
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("Support map: suggested flights") && html.contains("Key metric "));
     let d = util::hemiprint(dir.path(), &["diagnose", "v", "--top", "3"]);
     assert!(d.status.success());
     let text = String::from_utf8_lossy(&d.stdout);

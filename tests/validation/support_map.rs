@@ -6,6 +6,7 @@ use crate::util;
 use hemiprint::campaign::read_campaign;
 use hemiprint::database::{Database, IngestOptions, ingest};
 use hemiprint::effects::EffectList;
+use hemiprint::footprint::ConditionPooling;
 use hemiprint::validation::{
     MAX_SUGGESTIONS, MIN_COVERING_FLYOVERS, THIN_FLOOR_DB, THIN_RATIO, support_map,
 };
@@ -32,7 +33,7 @@ fn foreign(twins: bool) -> Database {
 
 #[test]
 fn a_flyover_with_its_twin_in_the_database_is_supported() {
-    let map = support_map(foreign(true)).unwrap();
+    let map = support_map(foreign(true), ConditionPooling::default()).unwrap();
     for f in &map.flights {
         let (nearest, d) = f.nearest.as_ref().unwrap();
         let twin = if let Some(base) = f.id.strip_suffix("-twin") {
@@ -63,7 +64,7 @@ fn the_key_space_plan_lists_the_flyovers_above_the_threshold() {
             s.levels_db.iter_mut().for_each(|l| *l += 5.0);
         }
     }
-    let map = support_map(db).unwrap();
+    let map = support_map(db, ConditionPooling::default()).unwrap();
     let s004 = map.flights.iter().find(|f| f.id == "S004").unwrap();
     assert!(s004.sel_mean_db < -4.0, "{s004:?}");
     let threshold = THIN_FLOOR_DB.max(THIN_RATIO * map.median_sel_rms_db);
@@ -115,7 +116,7 @@ fn a_direction_one_flyover_measured_is_thin_and_gets_the_placement_rule() {
     } else {
         0.5 * (heights[n / 2 - 1] + heights[n / 2])
     };
-    let map = support_map(db).unwrap();
+    let map = support_map(db, ConditionPooling::default()).unwrap();
     let cell = map
         .directions
         .iter()
