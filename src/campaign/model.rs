@@ -82,6 +82,10 @@ pub struct Levels {
     pub mic: Vec<u32>,
     /// Levels, `values[row * band_count + band]`, dB; `NaN` = missing.
     pub values: Vec<f32>,
+    /// File line of each row as read (a dropped duplicate or a blank line shifts them);
+    /// empty for levels built in memory, whose row `i` is taken to be on line `i + 2`.
+    #[serde(default)]
+    pub lines: Vec<u32>,
 }
 
 impl Levels {
@@ -116,8 +120,9 @@ impl Levels {
         &self.values[i * self.band_count..(i + 1) * self.band_count]
     }
 
-    /// File line number (1-based, header on line 1) of row `i`, for messages.
-    pub fn line_of_row(i: usize) -> usize {
-        i + 2
+    /// File line number (1-based, header on line 1) of row `i`, for messages: the line it
+    /// was read from, or `i + 2` for levels built in memory.
+    pub fn line_of_row(&self, i: usize) -> usize {
+        self.lines.get(i).map_or(i + 2, |&l| l as usize)
     }
 }

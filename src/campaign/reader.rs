@@ -1285,6 +1285,7 @@ pub fn parse_levels(
         }
         first_row.insert(key, (levels.len(), line));
         levels.push(t_s, mic, &row);
+        levels.lines.push(u32::try_from(line).unwrap_or(u32::MAX));
     }
     if levels.is_empty() {
         return Err(CampaignError::Empty {

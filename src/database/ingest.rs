@@ -401,7 +401,7 @@ fn uncovered_rows(campaign: &Campaign, flight: &Flight) -> Result<Vec<UncoveredR
                 Ok(_) => None,
                 Err(_) => Some(UncoveredRow {
                     flight: flight.id.clone(),
-                    line: crate::campaign::model::Levels::line_of_row(row),
+                    line: flight.levels.line_of_row(row),
                     t_s: t,
                 }),
             }

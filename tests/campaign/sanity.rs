@@ -91,6 +91,24 @@ fn an_identical_duplicate_row_is_dropped_with_a_warning() {
     }
 }
 
+#[test]
+fn rows_after_a_dropped_duplicate_keep_their_file_lines() {
+    let (_tmp, dir) = fixture_copy();
+    let path = dir.join(F001_LEVELS);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    // Line 2 written twice: the copy on line 3 is dropped, the next row is on line 4.
+    lines.insert(2, lines[1]);
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    let r = read_campaign(&dir).unwrap();
+    let levels = &r.campaign.flights[0].levels;
+    assert_eq!(levels.len(), lines.len() - 2);
+    assert_eq!(levels.line_of_row(0), 2);
+    for row in 1..levels.len() {
+        assert_eq!(levels.line_of_row(row), row + 3);
+    }
+}
+
 /// The clean fixture with `F001`'s track line `line` (1-based) changed by `edit`; returns
 /// the exclusion reason, checking F001 is gone and F002 stays.
 fn excluded_after(line: usize, edit: impl Fn(&mut Vec<String>)) -> String {
