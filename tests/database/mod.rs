@@ -335,22 +335,9 @@ fn ingest_cli_writes_nothing_for_a_bad_campaign() {
 #[test]
 fn ingest_chooses_or_keeps_the_key_metric_and_inspect_shows_it() {
     let dir = tempfile::tempdir().unwrap();
-    let campaign = util::data("foreign-campaign");
     let out = dir.path().join("db.hemi");
-    let ingest = |metric: &str| {
-        util::hemiprint(
-            dir.path(),
-            &[
-                "ingest",
-                campaign.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-                "--quiet",
-                "--key-metric",
-                metric,
-            ],
-        )
-    };
+    let ingest =
+        |metric: &str| util::ingest_foreign(dir.path(), &out, &["--quiet", "--key-metric", metric]);
     let inspect = || {
         let run = util::hemiprint(dir.path(), &["inspect", out.to_str().unwrap()]);
         String::from_utf8_lossy(&run.stdout).into_owned()
@@ -394,19 +381,7 @@ fn ingest_chooses_or_keeps_the_key_metric_and_inspect_shows_it() {
 fn inspect_support_prints_the_plan_and_draws_the_map() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("db.hemi");
-    let campaign = util::data("foreign-campaign");
-    let run = util::hemiprint(
-        dir.path(),
-        &[
-            "ingest",
-            campaign.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-            "--key-metric",
-            "seed",
-        ],
-    );
+    let run = util::ingest_foreign(dir.path(), &out, &["--quiet", "--key-metric", "seed"]);
     assert!(
         run.status.success(),
         "{}",
@@ -550,17 +525,7 @@ fn endless_or_folder_inputs_are_refused_without_reading_them_whole() {
 fn ingest_refuses_a_nan_minimum_elevation_naming_the_option() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("db.hemi");
-    let run = util::hemiprint(
-        dir.path(),
-        &[
-            "ingest",
-            util::data("foreign-campaign").to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--min-elevation",
-            "nan",
-        ],
-    );
+    let run = util::ingest_foreign(dir.path(), &out, &["--min-elevation", "nan"]);
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(!run.status.success());
     assert!(stderr.contains("--min-elevation NaN"), "{stderr}");
@@ -581,17 +546,7 @@ fn invariant_messages_carry_no_debug_text() {
 fn an_emission_step_of_1e_9_s_is_refused_not_allocated() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("db.hemi");
-    let run = util::hemiprint(
-        dir.path(),
-        &[
-            "ingest",
-            util::data("foreign-campaign").to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--emission-step",
-            "1e-9",
-        ],
-    );
+    let run = util::ingest_foreign(dir.path(), &out, &["--emission-step", "1e-9"]);
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert_eq!(run.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("expected 0.01 <= step <= 60 s"), "{stderr}");

@@ -23,6 +23,44 @@ pub fn hemiprint(dir: &Path, args: &[&str]) -> Output {
         .expect("run hemiprint")
 }
 
+/// Runs `hemiprint ingest` of the foreign test campaign into `out`, in `dir`, with `extra`
+/// arguments after `--out`.
+pub fn ingest_foreign(dir: &Path, out: &Path, extra: &[&str]) -> Output {
+    let campaign = data("foreign-campaign");
+    let mut args = vec![
+        "ingest",
+        campaign.to_str().expect("utf-8 path"),
+        "--out",
+        out.to_str().expect("utf-8 path"),
+    ];
+    args.extend_from_slice(extra);
+    hemiprint(dir, &args)
+}
+
+/// The foreign test campaign ingested with the seed effects (in memory); with `twins`,
+/// every flyover is flown twice (a copy `ID-twin` of each, bit for bit the same).
+pub fn foreign_database(twins: bool) -> hemiprint::database::Database {
+    let mut c = hemiprint::campaign::read_campaign(&data("foreign-campaign"))
+        .expect("foreign campaign")
+        .campaign;
+    if twins {
+        let copies: Vec<_> = c
+            .flights
+            .iter()
+            .map(|f| {
+                let mut twin = f.clone();
+                twin.id = format!("{}-twin", f.id);
+                twin
+            })
+            .collect();
+        c.flights.extend(copies);
+    }
+    let effects = hemiprint::effects::EffectList::parse("seed").expect("seed effects");
+    hemiprint::database::ingest(&c, &effects, &hemiprint::database::IngestOptions::default())
+        .expect("ingest")
+        .0
+}
+
 /// Reads a CSV file under `tests/data/` whose first lines starting with `#` are provenance
 /// comments; returns the header and rows as strings.
 pub fn read_reference_csv(name: &str) -> (Vec<String>, Vec<Vec<String>>) {

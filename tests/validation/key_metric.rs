@@ -3,33 +3,9 @@
 //! chosen, the seed first), and the metric stored with the database, read back and used.
 
 use crate::util;
-use hemiprint::campaign::read_campaign;
-use hemiprint::database::{
-    Database, IngestOptions, KeyCoordinate, KeyMetric, decode, encode, ingest,
-};
-use hemiprint::effects::EffectList;
+use hemiprint::database::{KeyCoordinate, KeyMetric, decode, encode};
 use hemiprint::footprint::{ConditionPooling, Predictor, PredictorParts};
 use hemiprint::validation::{choose_key_metric, key_metric_score};
-
-fn foreign(twins: bool) -> Database {
-    let mut c = read_campaign(&util::data("foreign-campaign"))
-        .unwrap()
-        .campaign;
-    if twins {
-        let copies: Vec<_> = c
-            .flights
-            .iter()
-            .map(|f| {
-                let mut twin = f.clone();
-                twin.id = format!("{}-twin", f.id);
-                twin
-            })
-            .collect();
-        c.flights.extend(copies);
-    }
-    let effects = EffectList::parse("seed").unwrap();
-    ingest(&c, &effects, &IngestOptions::default()).unwrap().0
-}
 
 #[test]
 fn a_twin_in_the_database_is_interpolated_exactly_in_any_metric() {
@@ -37,7 +13,7 @@ fn a_twin_in_the_database_is_interpolated_exactly_in_any_metric() {
     // pooling of nearby instants, the fold's condition at that key is the twin's
     // hemisphere, each sample direction is a vertex of its directivity triangulation, so
     // the interpolated proxies equal the measured ones.
-    let parts = PredictorParts::with_pooling(foreign(true), ConditionPooling::NONE);
+    let parts = PredictorParts::with_pooling(util::foreign_database(true), ConditionPooling::NONE);
     for metric in [
         KeyMetric::SEED,
         KeyMetric {
@@ -54,7 +30,7 @@ fn a_twin_in_the_database_is_interpolated_exactly_in_any_metric() {
 
 #[test]
 fn the_choice_scores_every_candidate_and_keeps_the_smallest_criterion() {
-    let db = foreign(false);
+    let db = util::foreign_database(false);
     let record = choose_key_metric(db, ConditionPooling::default(), false).unwrap();
     let first = KeyMetric::first_stage();
     assert_eq!(record.selection.len(), first.len() + 3);
@@ -84,7 +60,7 @@ fn the_choice_scores_every_candidate_and_keeps_the_smallest_criterion() {
 
 #[test]
 fn a_single_flyover_cannot_choose() {
-    let mut db = foreign(false);
+    let mut db = util::foreign_database(false);
     db.hemispheres.retain(|h| h.flight == 0);
     db.flights.truncate(1);
     assert!(choose_key_metric(db, ConditionPooling::default(), false).is_err());
@@ -92,14 +68,14 @@ fn a_single_flyover_cannot_choose() {
 
 #[test]
 fn the_database_keeps_its_metric_and_the_predictor_uses_it() {
-    let mut db = foreign(false);
+    let mut db = util::foreign_database(false);
     let metric: KeyMetric = "wake-angle:4,0.5,1".parse().unwrap();
     db.key_metric.metric = metric;
     let back = decode(&encode(&db).unwrap(), std::path::Path::new("mem")).unwrap();
     assert_eq!(back.key_metric, db.key_metric);
     let predictor = Predictor::new(&back).unwrap();
     assert_eq!(predictor.key_metric(), metric);
-    let seed = Predictor::new(&foreign(false)).unwrap();
+    let seed = Predictor::new(&util::foreign_database(false)).unwrap();
     assert_eq!(seed.key_metric(), KeyMetric::SEED);
 }
 

@@ -3,37 +3,14 @@
 //! key-space plan lists exactly the flyovers above the stated threshold, worst first.
 
 use crate::util;
-use hemiprint::campaign::read_campaign;
-use hemiprint::database::{Database, IngestOptions, ingest};
-use hemiprint::effects::EffectList;
 use hemiprint::footprint::ConditionPooling;
 use hemiprint::validation::{
     MAX_SUGGESTIONS, MIN_COVERING_FLYOVERS, THIN_FLOOR_DB, THIN_RATIO, support_map,
 };
 
-fn foreign(twins: bool) -> Database {
-    let mut c = read_campaign(&util::data("foreign-campaign"))
-        .unwrap()
-        .campaign;
-    if twins {
-        let copies: Vec<_> = c
-            .flights
-            .iter()
-            .map(|f| {
-                let mut twin = f.clone();
-                twin.id = format!("{}-twin", f.id);
-                twin
-            })
-            .collect();
-        c.flights.extend(copies);
-    }
-    let effects = EffectList::parse("seed").unwrap();
-    ingest(&c, &effects, &IngestOptions::default()).unwrap().0
-}
-
 #[test]
 fn a_flyover_with_its_twin_in_the_database_is_supported() {
-    let map = support_map(foreign(true), ConditionPooling::default()).unwrap();
+    let map = support_map(util::foreign_database(true), ConditionPooling::default()).unwrap();
     for f in &map.flights {
         let (nearest, d) = f.nearest.as_ref().unwrap();
         let twin = if let Some(base) = f.id.strip_suffix("-twin") {
@@ -57,7 +34,7 @@ fn a_flyover_with_its_twin_in_the_database_is_supported() {
 fn the_key_space_plan_lists_the_flyovers_above_the_threshold() {
     // Flyover S004 measured 5 dB louder than its neighbours would have it: held out, it is
     // under-predicted by about 5 dB, far above the threshold.
-    let mut db = foreign(false);
+    let mut db = util::foreign_database(false);
     let loud = db.flights.iter().position(|f| f.id == "S004").unwrap() as u32;
     for h in db.hemispheres.iter_mut().filter(|h| h.flight == loud) {
         for s in &mut h.samples {
@@ -95,7 +72,7 @@ fn the_key_space_plan_lists_the_flyovers_above_the_threshold() {
 fn a_direction_one_flyover_measured_is_thin_and_gets_the_placement_rule() {
     // Leave the samples at theta3 30-60 deg on the left (phi3 45-135 deg) to flyover 0
     // only.
-    let mut db = foreign(false);
+    let mut db = util::foreign_database(false);
     for h in &mut db.hemispheres {
         if h.flight != 0 {
             h.samples.retain(|s| {
