@@ -16,7 +16,7 @@ pub use model::{Campaign, Flight, Levels};
 pub use reader::{
     CampaignRead, CampaignToml, FlightToml, MicrophoneIndex, parse_campaign_toml,
     parse_flight_toml, parse_helicopter_toml, parse_levels, parse_microphones, parse_track,
-    read_campaign, read_campaign_with,
+    parse_track_with_lines, read_campaign, read_campaign_with,
 };
-pub use sanity::{ExcludedFlight, TrackLimits, screen_track};
+pub use sanity::{ExcludedFlight, TrackLimits, screen_track, screen_track_at};
 pub use writer::write_campaign;

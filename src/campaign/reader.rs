@@ -79,7 +79,7 @@
 //! Reference: `shared/FORMAT.md`, version 1.
 use super::error::{CampaignError, CampaignWarning, Location};
 use super::sanity::{
-    ExcludedFlight, LEVEL_MAX_DB, LEVEL_MIN_DB, TrackLimits, all_excluded, screen_track,
+    ExcludedFlight, LEVEL_MAX_DB, LEVEL_MIN_DB, TrackLimits, all_excluded, screen_track_at,
 };
 use crate::acoustics::bands::{Band, BandGrid};
 use crate::campaign::model::{Campaign, FORMAT_NAME, Flight, Levels};
@@ -307,7 +307,7 @@ fn read_flight(
     let text = read_text(&toml_path, "the flight description (flight.toml)")?;
     let head = parse_flight_toml(&text, &toml_path, Some(name), &mut warnings)?;
     let track_path = folder.join("track.csv");
-    let track = parse_track(
+    let (track, track_lines) = parse_track_with_lines(
         &read_bytes(&track_path, "the track (track.csv)")?,
         &track_path,
     )?;
@@ -319,7 +319,14 @@ fn read_flight(
         index,
         &mut warnings,
     )?;
-    let excluded = screen_track(&head.id, &track, &track_path, ground_z_m, limits);
+    let excluded = screen_track_at(
+        &head.id,
+        &track,
+        &track_lines,
+        &track_path,
+        ground_z_m,
+        limits,
+    );
     Ok(FlightRead {
         flight: Flight {
             id: head.id,
@@ -1144,6 +1151,16 @@ pub fn parse_microphones(bytes: &[u8], path: &Path) -> Result<Vec<Microphone>, C
 
 /// Parses a `track.csv` (FORMAT.md); `path` labels messages.
 pub fn parse_track(bytes: &[u8], path: &Path) -> Result<Vec<TrackSample>, CampaignError> {
+    parse_track_with_lines(bytes, path).map(|(track, _)| track)
+}
+
+/// As [`parse_track`], with the file line of each row (blank lines are skipped, so row `i`
+/// need not be on line `i + 2`).
+pub fn parse_track_with_lines(
+    bytes: &[u8],
+    path: &Path,
+) -> Result<(Vec<TrackSample>, Vec<usize>), CampaignError> {
+    let mut lines = Vec::new();
     let mut csv = Csv::open(bytes, path, &TRACK_COLUMNS.join(","))?;
     csv.expect_header(&TRACK_COLUMNS)?;
     let n = csv.header.len();
@@ -1171,6 +1188,7 @@ pub fn parse_track(bytes: &[u8], path: &Path) -> Result<Vec<TrackSample>, Campai
             pitch_deg: v[8],
             heading_deg: v[9],
         });
+        lines.push(csv.line());
     }
     if track.is_empty() {
         return Err(CampaignError::Empty {
@@ -1178,7 +1196,7 @@ pub fn parse_track(bytes: &[u8], path: &Path) -> Result<Vec<TrackSample>, Campai
             expected: "at least one track sample".into(),
         });
     }
-    Ok(track)
+    Ok((track, lines))
 }
 
 /// Parses a `levels.csv` (FORMAT.md) whose band columns must be exactly `bands`, with

@@ -219,10 +219,29 @@ pub fn screen_track(
     ground_z_m: (f64, f64),
     limits: &TrackLimits,
 ) -> Option<ExcludedFlight> {
+    screen_track_at(id, track, &[], path, ground_z_m, limits)
+}
+
+/// As [`screen_track`], with the file line of each row (`lines[i]` for row `i`, as
+/// [`crate::campaign::parse_track_with_lines`] returns them: a blank line shifts them);
+/// rows beyond `lines` are taken to be on line `i + 2`.
+pub fn screen_track_at(
+    id: &str,
+    track: &[TrackSample],
+    lines: &[usize],
+    path: &Path,
+    ground_z_m: (f64, f64),
+    limits: &TrackLimits,
+) -> Option<ExcludedFlight> {
     let fail = |row: usize, (column, name): (usize, &str), value: String, expected: String| {
         Some(ExcludedFlight {
             id: id.to_string(),
-            at: Location::cell(path, row + 2, column, name),
+            at: Location::cell(
+                path,
+                lines.get(row).copied().unwrap_or(row + 2),
+                column,
+                name,
+            ),
             value,
             expected,
         })

@@ -216,6 +216,22 @@ fn foreign_with_bad_s003(dir: &Path) -> std::path::PathBuf {
 }
 
 #[test]
+fn a_track_check_names_the_file_line_after_a_blank_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    let campaign = foreign_with_bad_s003(tmp.path());
+    let path = campaign.join("flights/S003/track.csv");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    // A blank line before the bad row (line 10) moves it to line 11.
+    lines.insert(4, "");
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    let r = read_campaign(&campaign).unwrap();
+    assert_eq!(r.excluded.len(), 1);
+    assert_eq!(r.excluded[0].at.line, Some(11), "{:?}", r.excluded[0]);
+    assert!(lines[10].contains("-50.00"));
+}
+
+#[test]
 fn ingest_reports_a_flyover_excluded_and_inspect_shows_why() {
     let tmp = tempfile::tempdir().unwrap();
     let campaign = foreign_with_bad_s003(tmp.path());
