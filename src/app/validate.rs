@@ -88,8 +88,36 @@ pub fn validate(
     validate_with(campaign, out, options, &PooledCore(options.pooling))
 }
 
-/// As [`validate`], with any prediction core.
+/// As [`validate`], with any prediction core. The output folder is made (or checked to be
+/// a folder) before the computation, so that a wrong `out` fails at once; a folder made
+/// here is removed again when the validation fails.
 pub fn validate_with(
+    campaign: &Campaign,
+    out: &Path,
+    options: &ValidateOptions,
+    predictor: &dyn FlyoverPredictor,
+) -> Result<ValidateOutcome, ValidationError> {
+    let write_err = |e: String| ValidationError::Write {
+        path: out.to_path_buf(),
+        message: e,
+    };
+    let existed = out.exists();
+    if existed && !out.is_dir() {
+        return Err(write_err(
+            "the output folder is a file; give a folder (it is created if missing)".into(),
+        ));
+    }
+    std::fs::create_dir_all(out)
+        .map_err(|e| write_err(format!("cannot make the output folder: {e}")))?;
+    let result = validate_in(campaign, out, options, predictor);
+    if result.is_err() && !existed {
+        let _ = std::fs::remove_dir_all(out);
+    }
+    result
+}
+
+/// The body of [`validate_with`], `out` existing.
+fn validate_in(
     campaign: &Campaign,
     out: &Path,
     options: &ValidateOptions,

@@ -157,4 +157,45 @@ fn validate_of_a_bad_campaign_writes_nothing() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("warp-drive"));
     assert!(!dir.path().join("v").exists());
+    // A flyover unknown to the campaign fails after the output folder was made: it is
+    // removed again.
+    let o = util::hemiprint(
+        dir.path(),
+        &[
+            "validate",
+            util::data("foreign-campaign").to_str().unwrap(),
+            "--out",
+            "v",
+            "--flights",
+            "NOPE",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("NOPE"));
+    assert!(!dir.path().join("v").exists());
+}
+
+#[test]
+fn validate_refuses_an_output_folder_that_is_a_file_before_computing() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("v"), "keep").unwrap();
+    let o = util::hemiprint(
+        dir.path(),
+        &[
+            "validate",
+            util::data("foreign-campaign").to_str().unwrap(),
+            "--out",
+            "v",
+            "--quiet",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("the output folder is a file"), "{err}");
+    // Refused before the leave-one-out run: nothing of it was printed.
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("rms"));
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("v")).unwrap(),
+        "keep"
+    );
 }
