@@ -222,5 +222,21 @@ fn validate_in(
         crate::report::validation::write_validation_report(out, &summary, &a, b.as_ref())
             .map_err(|e| write_err(&e.file, e.message))?,
     );
+    remove_stale_figures(&out.join("figures"), &files);
     Ok(ValidateOutcome { summary, files })
+}
+
+/// Removes the figures (`*.png` in `figures`) an earlier run into the same folder wrote and
+/// this one did not (its worst flyovers, diagnosis curves and maps have other names), so
+/// that the folder holds one run's set.
+fn remove_stale_figures(figures: &Path, written: &[PathBuf]) {
+    let Ok(entries) = std::fs::read_dir(figures) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let path = e.path();
+        if path.extension().is_some_and(|x| x == "png") && !written.contains(&path) {
+            let _ = std::fs::remove_file(&path);
+        }
+    }
 }

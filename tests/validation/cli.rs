@@ -176,6 +176,33 @@ fn validate_of_a_bad_campaign_writes_nothing() {
 }
 
 #[test]
+fn a_second_validation_into_the_folder_replaces_the_first_set_of_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let figures = dir.path().join("v/figures");
+    std::fs::create_dir_all(&figures).unwrap();
+    // A figure of an earlier run (another worst flyover), and a file that is not a figure.
+    std::fs::write(figures.join("worst_01_OLD.png"), "old").unwrap();
+    std::fs::write(figures.join("notes.txt"), "mine").unwrap();
+    let o = util::hemiprint(
+        dir.path(),
+        &[
+            "validate",
+            util::data("foreign-campaign").to_str().unwrap(),
+            "--out",
+            "v",
+            "--flights",
+            "S002,S005",
+            "--no-in-sample",
+            "--quiet",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!figures.join("worst_01_OLD.png").exists());
+    assert!(figures.join("notes.txt").exists());
+    assert!(figures.join("sel_maps.png").exists());
+}
+
+#[test]
 fn validate_refuses_an_output_folder_that_is_a_file_before_computing() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("v"), "keep").unwrap();
