@@ -137,39 +137,28 @@ fn validate_writes_summary_and_report_and_diagnose_reads_them() {
     );
 }
 
+/// Runs `hemiprint validate` of the foreign test campaign into `DIR/v`, with `extra`
+/// arguments.
+fn validate_foreign(dir: &std::path::Path, extra: &[&str]) -> std::process::Output {
+    let campaign = util::data("foreign-campaign");
+    let mut args = vec!["validate", campaign.to_str().unwrap(), "--out", "v"];
+    args.extend_from_slice(extra);
+    util::hemiprint(dir, &args)
+}
+
 #[test]
 fn validate_of_a_bad_campaign_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let o = util::hemiprint(dir.path(), &["validate", "no-such-campaign", "--out", "v"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(!dir.path().join("v").exists());
-    let o = util::hemiprint(
-        dir.path(),
-        &[
-            "validate",
-            util::data("foreign-campaign").to_str().unwrap(),
-            "--out",
-            "v",
-            "--effects",
-            "seed,warp-drive",
-        ],
-    );
+    let o = validate_foreign(dir.path(), &["--effects", "seed,warp-drive"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("warp-drive"));
     assert!(!dir.path().join("v").exists());
     // A flyover unknown to the campaign fails after the output folder was made: it is
     // removed again.
-    let o = util::hemiprint(
-        dir.path(),
-        &[
-            "validate",
-            util::data("foreign-campaign").to_str().unwrap(),
-            "--out",
-            "v",
-            "--flights",
-            "NOPE",
-        ],
-    );
+    let o = validate_foreign(dir.path(), &["--flights", "NOPE"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("NOPE"));
     assert!(!dir.path().join("v").exists());
@@ -183,18 +172,9 @@ fn a_second_validation_into_the_folder_replaces_the_first_set_of_figures() {
     // A figure of an earlier run (another worst flyover), and a file that is not a figure.
     std::fs::write(figures.join("worst_01_OLD.png"), "old").unwrap();
     std::fs::write(figures.join("notes.txt"), "mine").unwrap();
-    let o = util::hemiprint(
+    let o = validate_foreign(
         dir.path(),
-        &[
-            "validate",
-            util::data("foreign-campaign").to_str().unwrap(),
-            "--out",
-            "v",
-            "--flights",
-            "S002,S005",
-            "--no-in-sample",
-            "--quiet",
-        ],
+        &["--flights", "S002,S005", "--no-in-sample", "--quiet"],
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!figures.join("worst_01_OLD.png").exists());
@@ -206,16 +186,7 @@ fn a_second_validation_into_the_folder_replaces_the_first_set_of_figures() {
 fn validate_refuses_an_output_folder_that_is_a_file_before_computing() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("v"), "keep").unwrap();
-    let o = util::hemiprint(
-        dir.path(),
-        &[
-            "validate",
-            util::data("foreign-campaign").to_str().unwrap(),
-            "--out",
-            "v",
-            "--quiet",
-        ],
-    );
+    let o = validate_foreign(dir.path(), &["--quiet"]);
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("the output folder is a file"), "{err}");
