@@ -96,9 +96,18 @@ pub enum ProcedureError {
         /// What is wrong and what was expected.
         message: String,
     },
-    /// The helicopter file (or inline table) is bad.
-    #[error("{0}")]
-    Helicopter(#[from] HelicopterFileError),
+    /// The helicopter file the procedure names is missing or bad.
+    #[error("{}:{line}: helicopter = \"{named}\": {source}", file.display())]
+    Helicopter {
+        /// The procedure file.
+        file: PathBuf,
+        /// 1-based line of its `helicopter` key.
+        line: usize,
+        /// The path as written in the procedure.
+        named: String,
+        /// What is wrong with the helicopter file.
+        source: Box<HelicopterFileError>,
+    },
     /// The inline `[helicopter]` table is bad.
     #[error("{}:{line}: in the [helicopter] table: {message}", file.display())]
     InlineHelicopter {
@@ -410,7 +419,16 @@ impl Procedure {
         let base = file.parent().unwrap_or(Path::new("."));
 
         let helicopter = match raw.helicopter.get_ref() {
-            toml::Value::String(rel) => Helicopter::from_toml_file(&base.join(rel))?,
+            toml::Value::String(rel) => {
+                Helicopter::from_toml_file(&base.join(rel)).map_err(|source| {
+                    ProcedureError::Helicopter {
+                        file: file.to_path_buf(),
+                        line: check.line(raw.helicopter.span()),
+                        named: rel.clone(),
+                        source: Box::new(source),
+                    }
+                })?
+            }
             toml::Value::Table(table) => {
                 let inline =
                     toml::to_string(table).map_err(|e| ProcedureError::InlineHelicopter {

@@ -126,8 +126,15 @@ fn syntax_errors_unknown_keys_and_wrong_types_carry_a_line() {
 #[test]
 fn helicopter_by_path_or_inline_and_its_errors() {
     let missing = parse(&BASE.replace("ec135.toml", "nope.toml")).unwrap_err();
+    // The procedure file and the line of its `helicopter` key are named first.
     assert!(
-        matches!(missing, ProcedureError::Helicopter(_)),
+        matches!(missing, ProcedureError::Helicopter { line: 2, .. }),
+        "{missing}"
+    );
+    assert!(
+        missing
+            .to_string()
+            .contains(":2: helicopter = \"nope.toml\": "),
         "{missing}"
     );
     assert!(missing.to_string().contains("nope.toml"));
