@@ -43,9 +43,10 @@ enum Command {
         /// Output folder (created if missing).
         #[arg(long)]
         out: PathBuf,
-        /// The database.
-        #[arg(long, default_value = hemiprint::app::DEFAULT_DATABASE)]
-        db: PathBuf,
+        /// The database (default: $HEMIPRINT_DATABASE, else database/default.hemi in the
+        /// current folder, else the one shipped with this hemiprint's source tree).
+        #[arg(long)]
+        db: Option<PathBuf>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -123,7 +124,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             allow_unflyable,
         } => {
             let options = hemiprint::app::FootprintOptions {
-                database: db,
+                database: db.unwrap_or_else(hemiprint::app::default_database),
                 quiet,
                 exact,
                 allow_unflyable,

@@ -45,6 +45,25 @@ use std::path::{Path, PathBuf};
 /// Default database path.
 pub const DEFAULT_DATABASE: &str = "database/default.hemi";
 
+/// The database `footprint` uses without `--db`: the file `$HEMIPRINT_DATABASE` names;
+/// else [`DEFAULT_DATABASE`] in the current folder; else the one in the source tree this
+/// hemiprint was built from (so that the binary finds the shipped database from any
+/// folder). The first that exists; the current folder's when none does (the error then
+/// names it).
+pub fn default_database() -> PathBuf {
+    let local = PathBuf::from(DEFAULT_DATABASE);
+    let candidates = [
+        std::env::var_os("HEMIPRINT_DATABASE").map(PathBuf::from),
+        Some(local.clone()),
+        Some(Path::new(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_DATABASE)),
+    ];
+    candidates
+        .into_iter()
+        .flatten()
+        .find(|p| p.is_file())
+        .unwrap_or(local)
+}
+
 /// SEL contour interval of the GeoJSON, dB.
 pub const CONTOUR_STEP_DB: f64 = 5.0;
 
@@ -112,7 +131,7 @@ pub enum FootprintJobError {
     Flight(String),
     /// The database file does not exist.
     #[error(
-        "database {0} not found: build one with `hemiprint ingest CAMPAIGN_DIR --out {0}` (the default database/default.hemi comes from the virtual flight test campaign), or pass --db FILE.hemi"
+        "database {0} not found: build one with `hemiprint ingest CAMPAIGN_DIR --out {0}` (the default database/default.hemi comes from the virtual flight test campaign), or pass --db FILE.hemi (or set HEMIPRINT_DATABASE)"
     )]
     MissingDatabase(PathBuf),
     /// The database file cannot be read.

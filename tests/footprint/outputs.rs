@@ -230,6 +230,8 @@ fn missing_database_writes_nothing_and_says_how_to_build_it() {
             procedure.to_str().unwrap(),
             "--out",
             out.to_str().unwrap(),
+            "--db",
+            "database/default.hemi",
         ],
     );
     assert!(!run.status.success());
@@ -239,6 +241,39 @@ fn missing_database_writes_nothing_and_says_how_to_build_it() {
         "{err}"
     );
     assert!(!out.exists());
+}
+
+/// Without `--db`, run from a folder with no database/, the shipped database is found
+/// (the source tree's).
+#[test]
+fn the_shipped_database_is_found_from_any_folder() {
+    let tmp = tempfile::tempdir().unwrap();
+    let procedure = setup(tmp.path());
+    let out = tmp.path().join("out");
+    let run = util::hemiprint(
+        tmp.path(),
+        &[
+            "footprint",
+            procedure.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("default.hemi"), "the database is recorded");
+    assert_eq!(
+        hemiprint::app::default_database().canonicalize().unwrap(),
+        util::root()
+            .join("database/default.hemi")
+            .canonicalize()
+            .unwrap()
+    );
 }
 
 #[test]
