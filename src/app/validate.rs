@@ -5,6 +5,7 @@ use crate::campaign::Campaign;
 use crate::database::KeyMetricRecord;
 use crate::database::ingest::{assemble, ingest_flights};
 use crate::effects::EffectList;
+use crate::footprint::PredictorParts;
 use crate::footprint::predictor::ConditionPooling;
 use crate::validation::ValidationError;
 use crate::validation::attribution::AttributionOptions;
@@ -133,9 +134,14 @@ fn validate_in(
     check_options(campaign, &options.loo)?;
     let parts = ingest_flights(campaign, &a_list, &options.loo.ingest)?;
     let mut loo_options = options.loo.clone();
-    let mut whole = assemble(campaign, &a_list, &options.loo.ingest, &parts, &[])?;
+    // The whole campaign's conditions, prepared once for the metric's choice and the
+    // support map.
+    let whole = PredictorParts::with_pooling(
+        assemble(campaign, &a_list, &options.loo.ingest, &parts, &[])?,
+        options.pooling,
+    );
     let key_metric = if options.choose_key_metric {
-        let record = choose_key_metric(whole.clone(), options.pooling, options.loo.progress)?;
+        let record = choose_key_metric(&whole, options.loo.progress)?;
         loo_options.ingest.key_metric = record.metric;
         record
     } else {
@@ -144,9 +150,9 @@ fn validate_in(
             selection: Vec::new(),
         }
     };
-    whole.key_metric = key_metric.clone();
     // Where the whole campaign's database is thin (none with fewer than two flyovers).
-    let support = support_map(whole, options.pooling).ok();
+    let support = support_map(&whole, &key_metric.metric).ok();
+    drop(whole);
     let options = &ValidateOptions {
         loo: loo_options,
         ..options.clone()

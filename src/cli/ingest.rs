@@ -11,7 +11,7 @@ use hemiprint::database::{
     Database, IngestOptions, KeyMetric, ingest, read_database, summarise, write_database,
 };
 use hemiprint::effects::EffectList;
-use hemiprint::footprint::ConditionPooling;
+use hemiprint::footprint::PredictorParts;
 use hemiprint::validation::choose_key_metric;
 use std::path::PathBuf;
 
@@ -87,12 +87,13 @@ impl KeyMetricChoice {
     }
 
     /// With `auto`, chooses the metric of `db` and prints the choice.
-    pub fn settle(self, db: &mut Database, progress: bool) -> anyhow::Result<()> {
+    pub fn settle(self, db: Database, progress: bool) -> anyhow::Result<Database> {
         if self != KeyMetricChoice::Auto {
-            return Ok(());
+            return Ok(db);
         }
-        let record = choose_key_metric(db.clone(), ConditionPooling::default(), progress)
-            .context("choosing the key metric")?;
+        let parts = PredictorParts::new(db);
+        let record = choose_key_metric(&parts, progress).context("choosing the key metric")?;
+        let mut db = parts.into_database();
         let score = |m: &KeyMetric| record.selection.iter().find(|s| s.metric == *m);
         if let (Some(chosen), Some(seed)) = (score(&record.metric), score(&KeyMetric::SEED)) {
             eprintln!(
@@ -105,7 +106,7 @@ impl KeyMetricChoice {
             );
         }
         db.key_metric = record;
-        Ok(())
+        Ok(db)
     }
 }
 
@@ -192,7 +193,7 @@ pub fn run_ingest(args: &IngestArgs) -> anyhow::Result<()> {
     if !uncovered.is_empty() {
         eprintln!("warning: {} level rows skipped in all", uncovered.len());
     }
-    args.key_metric.settle(&mut db, !args.quiet)?;
+    let db = args.key_metric.settle(db, !args.quiet)?;
     write_database(&db, &args.out).with_context(|| format!("writing {}", args.out.display()))?;
     let samples: usize = db.hemispheres.iter().map(|h| h.samples.len()).sum();
     let left_out = if db.meta.excluded_flights.is_empty() {
@@ -255,7 +256,10 @@ pub fn run_inspect(args: &InspectArgs) -> anyhow::Result<()> {
     }
     let support = args
         .support
-        .then(|| hemiprint::validation::support_map(db, ConditionPooling::default()))
+        .then(|| {
+            let metric = db.key_metric.metric;
+            hemiprint::validation::support_map(&PredictorParts::new(db), &metric)
+        })
         .transpose()
         .context("measuring the support")?;
     if let (Some(map), Some(dir)) = (&support, &args.plots) {

@@ -90,6 +90,11 @@ impl PredictorParts {
         &self.database
     }
 
+    /// The whole database, given back.
+    pub fn into_database(self) -> Database {
+        self.database
+    }
+
     /// The predictor of the database without the hemispheres of `flights` (indices into
     /// `database().flights`), identical to [`Predictor::new`] on that database; its
     /// [`Predictor::condition_hemispheres`] index the hemispheres left, in order.

@@ -27,8 +27,8 @@
 //! part in choosing three numbers (the coordinate and two factors among 11 candidates); nested cross-validation would choose per fold at 40-200 times the cost.
 
 use super::ValidationError;
-use crate::database::{Database, DirectivitySample, KeyMetric, KeyMetricRecord, KeyMetricScore};
-use crate::footprint::{ConditionPooling, PredictorParts};
+use crate::database::{DirectivitySample, KeyMetric, KeyMetricRecord, KeyMetricScore};
+use crate::footprint::PredictorParts;
 use crate::geometry::frames::Directivity;
 use rayon::prelude::*;
 
@@ -166,23 +166,22 @@ fn received_energy(s: &DirectivitySample, a: &[f64], keep: impl Fn(usize) -> boo
     if e.is_finite() { e } else { 0.0 }
 }
 
-/// Chooses the metric of `database` (module documentation): the first stage's
-/// candidates ([`KeyMetric::first_stage`]), then the second stage around the best of them
-/// ([`KeyMetric::second_stage`]); its emission conditions formed by `pooling` as the
-/// predictions will be, with a progress bar on stderr when `progress`. Errors when fewer
-/// than two flyovers can be held out.
+/// Chooses the metric of the database of `parts` (module documentation; its conditions
+/// pooled as the predictions will pool them): the first stage's candidates
+/// ([`KeyMetric::first_stage`]), then the second stage around the best of them
+/// ([`KeyMetric::second_stage`]), with a progress bar on stderr when `progress`. Errors
+/// when fewer than two flyovers can be held out.
 pub fn choose_key_metric(
-    database: Database,
-    pooling: ConditionPooling,
+    parts: &PredictorParts,
     progress: bool,
 ) -> Result<KeyMetricRecord, ValidationError> {
-    if database.flights.len() < 2 {
+    let flyovers = parts.database().flights.len();
+    if flyovers < 2 {
         return Err(ValidationError::TooFewFlyovers {
             grain: "key-metric".into(),
-            flyovers: database.flights.len(),
+            flyovers,
         });
     }
-    let parts = PredictorParts::with_pooling(database, pooling);
     let first = KeyMetric::first_stage();
     let bar = if progress {
         indicatif::ProgressBar::new((first.len() + 3) as u64)
@@ -200,7 +199,7 @@ pub fn choose_key_metric(
     let mut best: Option<(f64, KeyMetric)> = None;
     let mut evaluate = |candidates: &[KeyMetric], best: &mut Option<(f64, KeyMetric)>| {
         for metric in candidates {
-            let score = key_metric_score(&parts, metric);
+            let score = key_metric_score(parts, metric);
             let criterion = 0.5 * (score.sel_rms_db.powi(2) + score.lamax_rms_db.powi(2));
             if criterion.is_finite() && best.is_none_or(|(c, _)| criterion < c) {
                 *best = Some((criterion, *metric));

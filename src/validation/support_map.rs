@@ -28,7 +28,7 @@
 use super::ValidationError;
 use super::key_metric::for_each_held_out_sample;
 use crate::database::{Database, KeyMetric};
-use crate::footprint::{ConditionPooling, PredictorParts};
+use crate::footprint::PredictorParts;
 use crate::interpolation::KeyIndex;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -159,29 +159,28 @@ struct FoldResult {
     cells: Vec<(usize, usize, f64)>,
 }
 
-/// Measures the support of `database`, its emission conditions formed by `pooling` as the
-/// predictions form them, and plans the flights that would fill it (module
-/// documentation). Errors with fewer than two flyovers.
+/// Measures the support of the database of `parts` (its conditions pooled as the
+/// predictions pool them) in key metric `metric`, and plans the flights that would fill it
+/// (module documentation). Errors with fewer than two flyovers.
 pub fn support_map(
-    database: Database,
-    pooling: ConditionPooling,
+    parts: &PredictorParts,
+    metric: &KeyMetric,
 ) -> Result<SupportMap, ValidationError> {
-    if database.flights.len() < 2 {
+    let db = parts.database();
+    if db.flights.len() < 2 {
         return Err(ValidationError::TooFewFlyovers {
             grain: "support".into(),
-            flyovers: database.flights.len(),
+            flyovers: db.flights.len(),
         });
     }
-    let metric = database.key_metric.metric;
-    let parts = PredictorParts::with_pooling(database, pooling);
-    let db = parts.database();
+    let metric = *metric;
     let mics = db.microphones.len();
     let folds: Vec<FoldResult> = (0..db.flights.len() as u32)
         .into_par_iter()
         .map(|f| {
             let mut pairs = vec![[0.0; 2]; mics];
             let mut cells = Vec::new();
-            for_each_held_out_sample(&parts, &metric, f, |s, measured, interpolated| {
+            for_each_held_out_sample(parts, &metric, f, |s, measured, interpolated| {
                 if let Some(p) = pairs.get_mut(s.mic as usize) {
                     p[0] += measured;
                     p[1] += interpolated;

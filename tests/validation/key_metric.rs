@@ -31,7 +31,7 @@ fn a_twin_in_the_database_is_interpolated_exactly_in_any_metric() {
 #[test]
 fn the_choice_scores_every_candidate_and_keeps_the_smallest_criterion() {
     let db = util::foreign_database(false);
-    let record = choose_key_metric(db, ConditionPooling::default(), false).unwrap();
+    let record = choose_key_metric(&PredictorParts::new(db), false).unwrap();
     let first = KeyMetric::first_stage();
     assert_eq!(record.selection.len(), first.len() + 3);
     assert_eq!(record.selection[0].metric, KeyMetric::SEED);
@@ -63,7 +63,7 @@ fn a_single_flyover_cannot_choose() {
     let mut db = util::foreign_database(false);
     db.hemispheres.retain(|h| h.flight == 0);
     db.flights.truncate(1);
-    assert!(choose_key_metric(db, ConditionPooling::default(), false).is_err());
+    assert!(choose_key_metric(&PredictorParts::new(db), false).is_err());
 }
 
 #[test]

@@ -3,14 +3,21 @@
 //! key-space plan lists exactly the flyovers above the stated threshold, worst first.
 
 use crate::util;
-use hemiprint::footprint::ConditionPooling;
+use hemiprint::database::Database;
+use hemiprint::footprint::PredictorParts;
 use hemiprint::validation::{
     MAX_SUGGESTIONS, MIN_COVERING_FLYOVERS, THIN_FLOOR_DB, THIN_RATIO, support_map,
 };
 
+/// The support map of `db` in its own key metric.
+fn support_of(db: Database) -> hemiprint::validation::SupportMap {
+    let metric = db.key_metric.metric;
+    support_map(&PredictorParts::new(db), &metric).unwrap()
+}
+
 #[test]
 fn a_flyover_with_its_twin_in_the_database_is_supported() {
-    let map = support_map(util::foreign_database(true), ConditionPooling::default()).unwrap();
+    let map = support_of(util::foreign_database(true));
     for f in &map.flights {
         let (nearest, d) = f.nearest.as_ref().unwrap();
         let twin = if let Some(base) = f.id.strip_suffix("-twin") {
@@ -41,7 +48,7 @@ fn the_key_space_plan_lists_the_flyovers_above_the_threshold() {
             s.levels_db.iter_mut().for_each(|l| *l += 5.0);
         }
     }
-    let map = support_map(db, ConditionPooling::default()).unwrap();
+    let map = support_of(db);
     let s004 = map.flights.iter().find(|f| f.id == "S004").unwrap();
     assert!(s004.sel_mean_db < -4.0, "{s004:?}");
     let threshold = THIN_FLOOR_DB.max(THIN_RATIO * map.median_sel_rms_db);
@@ -93,7 +100,7 @@ fn a_direction_one_flyover_measured_is_thin_and_gets_the_placement_rule() {
     } else {
         0.5 * (heights[n / 2 - 1] + heights[n / 2])
     };
-    let map = support_map(db, ConditionPooling::default()).unwrap();
+    let map = support_of(db);
     let cell = map
         .directions
         .iter()
