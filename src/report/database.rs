@@ -293,12 +293,7 @@ pub fn support_map_figure(file: &Path, title: &str, map: &SupportMap) -> Result<
     let thin: Vec<&str> = map
         .plan
         .iter()
-        .filter_map(|p| {
-            map.flights
-                .iter()
-                .find(|f| p.fly.contains(&format!("(as {})", f.id)))
-                .map(|f| f.id.as_str())
-        })
+        .filter_map(|p| p.repeats.as_deref())
         .collect();
     let points: Vec<SupportPoint> = map
         .flights

@@ -1499,7 +1499,20 @@ struct Cells {
 type RegionMeasure<'a> = dyn Fn(&[usize], &[usize]) -> (f64, f64) + 'a;
 
 /// Edges of the θ3 bands of the direction cells, deg.
-const THETA_EDGES: [f64; 4] = [30.0, 60.0, 80.0, 90.0];
+pub(crate) const THETA_EDGES: [f64; 4] = [30.0, 60.0, 80.0, 90.0];
+
+/// The φ3 quadrants of the direction cells, centred on 0° (ahead), 90° (left), 180°
+/// (behind) and 270° (right).
+pub(crate) const SIDES: [&str; 4] = ["ahead", "left", "behind", "right"];
+
+/// The direction cell `[θ3 band, φ3 quadrant]` of a direction: the band is the number of
+/// [`THETA_EDGES`] at or below θ3 (0 for 0-30°, ..., 4 beyond 90°), the quadrant indexes
+/// [`SIDES`].
+pub(crate) fn direction_cell(theta3_deg: f64, phi3_deg: f64) -> [usize; 2] {
+    let band = THETA_EDGES.iter().filter(|&&e| theta3_deg >= e).count();
+    let side = ((phi3_deg.rem_euclid(360.0) + 45.0) / 90.0).floor() as usize % 4;
+    [band, side]
+}
 
 impl Cells {
     fn new(table: &ResidualTable, data: &Data) -> Cells {
@@ -1538,11 +1551,7 @@ impl Cells {
             value(data, i, self.columns[3]),
             value(data, i, self.columns[4]),
         );
-        (t.is_finite() && p.is_finite()).then(|| {
-            let tb = THETA_EDGES.iter().filter(|&&e| t >= e).count();
-            let q = ((p.rem_euclid(360.0) + 45.0) / 90.0).floor() as usize % 4;
-            [tb, q]
-        })
+        (t.is_finite() && p.is_finite()).then(|| direction_cell(t, p))
     }
 
     fn describe_key(&self, table: &ResidualTable, data: &Data, m: &[usize]) -> (String, String) {
@@ -1650,7 +1659,7 @@ impl Cells {
             THETA_EDGES[k[0] - 1]
         };
         let hi = THETA_EDGES.get(k[0]).copied().unwrap_or(180.0);
-        let side = ["ahead", "left", "behind", "right"][k[1] % 4];
+        let side = SIDES[k[1] % 4];
         let label = format!("theta3 {lo:.0} .. {hi:.0} deg, {side}");
         let advice = if lo >= 60.0 {
             format!(

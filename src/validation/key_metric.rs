@@ -27,6 +27,8 @@
 //! part in choosing three numbers (the coordinate and two factors among 11 candidates); nested cross-validation would choose per fold at 40-200 times the cost.
 
 use super::ValidationError;
+use super::residuals::error_statistics;
+use crate::acoustics::levels::{db_from_energy, energy_from_db};
 use crate::database::{DirectivitySample, KeyMetric, KeyMetricRecord, KeyMetricScore};
 use crate::footprint::PredictorParts;
 use crate::geometry::frames::Directivity;
@@ -49,22 +51,15 @@ pub fn key_metric_score(parts: &PredictorParts, metric: &KeyMetric) -> KeyMetric
     for sums in &folds {
         for s in sums {
             if s.iter().all(|&v| v > 0.0 && v.is_finite()) {
-                sel.push(10.0 * (s[1] / s[0]).log10());
-                lamax.push(10.0 * (s[3] / s[2]).log10());
+                sel.push(db_from_energy(s[1] / s[0]));
+                lamax.push(db_from_energy(s[3] / s[2]));
             }
         }
     }
-    let rms = |e: &[f64]| {
-        if e.is_empty() {
-            f64::NAN
-        } else {
-            (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt()
-        }
-    };
     KeyMetricScore {
         metric: *metric,
-        sel_rms_db: rms(&sel),
-        lamax_rms_db: rms(&lamax),
+        sel_rms_db: error_statistics(&sel).rms_db,
+        lamax_rms_db: error_statistics(&lamax).rms_db,
         pairs: sel.len(),
     }
 }
@@ -129,7 +124,7 @@ pub(crate) fn for_each_held_out_sample(
             let measured = received_energy(s, a, |b| blended[b].is_finite());
             let interpolated: f64 = (0..a.len())
                 .filter(|&b| (s.levels_db[b] as f64).is_finite() && blended[b].is_finite())
-                .map(|b| 10f64.powf(blended[b] / 10.0) * a[b])
+                .map(|b| energy_from_db(blended[b]) * a[b])
                 .sum::<f64>()
                 / spreading(s);
             if measured > 0.0 {
@@ -144,7 +139,9 @@ pub(crate) fn for_each_held_out_sample(
 /// interval).
 const TEN_DB_DOWN: f64 = 0.1;
 
-/// `d²` of a sample (spherical spreading from 1 m), NaN when the distance is not positive.
+/// `d²` of a sample, NaN when the distance is not positive: spherical spreading from the
+/// 1 m sphere as an energy ratio, `10^{A_div/10}` with `A_div = 20 lg(d / 1 m)`
+/// ([`crate::acoustics::spreading::spherical_spreading_db`]).
 fn spreading(s: &DirectivitySample) -> f64 {
     let d = s.distance_m as f64;
     if d > 0.0 { d * d } else { f64::NAN }
@@ -160,7 +157,7 @@ fn received_energy(s: &DirectivitySample, a: &[f64], keep: impl Fn(usize) -> boo
         .zip(a)
         .enumerate()
         .filter(|&(b, (l, _))| l.is_finite() && keep(b))
-        .map(|(_, (&l, &ab))| 10f64.powf(l as f64 / 10.0) * ab)
+        .map(|(_, (&l, &ab))| energy_from_db(l as f64) * ab)
         .sum();
     let e = e / spreading(s);
     if e.is_finite() { e } else { 0.0 }

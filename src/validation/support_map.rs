@@ -26,10 +26,13 @@
 //!   end (behind) `h tan θ3` from the overhead point for the others (θ3 capped at 85°).
 
 use super::ValidationError;
+use super::diagnosis::{SIDES, THETA_EDGES, direction_cell};
 use super::key_metric::for_each_held_out_sample;
+use super::residuals::error_statistics;
+use crate::acoustics::levels::db_from_energy;
 use crate::database::{Database, KeyMetric};
 use crate::footprint::PredictorParts;
-use crate::interpolation::KeyIndex;
+use crate::interpolation::KeyNormalisation;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -42,10 +45,8 @@ pub const MIN_COVERING_FLYOVERS: usize = 3;
 /// At most this many flights are suggested for key space, and as many for directions.
 pub const MAX_SUGGESTIONS: usize = 8;
 
-/// Edges of the θ3 bands, deg (the diagnosis's).
-const THETA_EDGES: [f64; 5] = [0.0, 30.0, 60.0, 80.0, 90.0];
-/// The quadrants of φ3, centred on 0 (ahead), 90 (left), 180 (behind), 270° (right).
-const SIDES: [&str; 4] = ["ahead", "left", "behind", "right"];
+/// Number of θ3 bands below 90° (the diagnosis's bands: 0-30-60-80-90°).
+const BANDS: usize = THETA_EDGES.len();
 
 /// The support of one flyover.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -101,6 +102,9 @@ pub struct SuggestedFlight {
     /// (airspeed m/s, flight-path angle deg) of the in-between flight of a key-space
     /// suggestion.
     pub between: Option<[f64; 2]>,
+    /// The flyover a key-space suggestion repeats.
+    #[serde(default)]
+    pub repeats: Option<String>,
 }
 
 /// The support map (module documentation).
@@ -118,24 +122,19 @@ pub struct SupportMap {
     pub plan: Vec<SuggestedFlight>,
 }
 
-/// The direction cell of a sample: (θ3 band, φ3 quadrant); `None` beyond 90°.
-fn direction_cell(theta3_deg: f64, phi3_deg: f64) -> Option<(usize, usize)> {
-    let band = THETA_EDGES
-        .windows(2)
-        .position(|w| theta3_deg >= w[0] && theta3_deg < w[1])?;
-    let side = ((phi3_deg.rem_euclid(360.0) + 45.0) / 90.0).floor() as usize % 4;
-    Some((band, side))
+/// The direction cell of a sample below 90° ([`direction_cell`]: θ3 band, φ3 quadrant).
+fn cell_below_horizon(theta3_deg: f64, phi3_deg: f64) -> Option<(usize, usize)> {
+    let [band, side] = direction_cell(theta3_deg, phi3_deg);
+    (band < BANDS).then_some((band, side))
 }
 
-fn rms_and_mean(e: &[f64]) -> (f64, f64) {
-    if e.is_empty() {
-        return (f64::NAN, f64::NAN);
+/// The lower edge of θ3 band `band`, deg.
+fn band_floor_deg(band: usize) -> f64 {
+    if band == 0 {
+        0.0
+    } else {
+        THETA_EDGES[band - 1]
     }
-    let n = e.len() as f64;
-    (
-        (e.iter().map(|x| x * x).sum::<f64>() / n).sqrt(),
-        e.iter().sum::<f64>() / n,
-    )
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -186,9 +185,9 @@ pub fn support_map(
                     p[1] += interpolated;
                 }
                 if interpolated > 0.0
-                    && let Some((b, q)) = direction_cell(s.theta3_deg as f64, s.phi3_deg as f64)
+                    && let Some((b, q)) = cell_below_horizon(s.theta3_deg as f64, s.phi3_deg as f64)
                 {
-                    cells.push((b, q, 10.0 * (interpolated / measured).log10()));
+                    cells.push((b, q, db_from_energy(interpolated / measured)));
                 }
             });
             FoldResult { pairs, cells }
@@ -211,9 +210,9 @@ pub fn support_map(
             .pairs
             .iter()
             .filter(|p| p[0] > 0.0 && p[1] > 0.0)
-            .map(|p| 10.0 * (p[1] / p[0]).log10())
+            .map(|p| db_from_energy(p[1] / p[0]))
             .collect();
-        let (sel_rms_db, sel_mean_db) = rms_and_mean(&errors);
+        let stats = error_statistics(&errors);
         flights.push(FlightSupport {
             id: record.id.clone(),
             description: record.description.clone(),
@@ -223,20 +222,20 @@ pub fn support_map(
             height_m: mean(&|h| h.state.position_m[2]),
             key: [0, 1, 2].map(|k| mean(&|h| h.keys[k])),
             nearest: nearest[f].map(|(g, d)| (db.flights[g].id.clone(), d)),
-            sel_rms_db,
-            sel_mean_db,
+            sel_rms_db: stats.rms_db,
+            sel_mean_db: stats.mean_db,
             pairs: errors.len(),
         });
     }
 
     // Direction cells: the held-out errors, and which flyovers measured each cell.
-    let cells = THETA_EDGES.len() - 1;
+    let cells = BANDS;
     let mut errors: Vec<Vec<f64>> = vec![Vec::new(); cells * 4];
     let mut covering: Vec<Vec<bool>> = vec![vec![false; db.flights.len()]; cells * 4];
     let mut samples = vec![0usize; cells * 4];
     for h in &db.hemispheres {
         for s in &h.samples {
-            if let Some((b, q)) = direction_cell(s.theta3_deg as f64, s.phi3_deg as f64) {
+            if let Some((b, q)) = cell_below_horizon(s.theta3_deg as f64, s.phi3_deg as f64) {
                 covering[b * 4 + q][h.flight as usize] = true;
                 samples[b * 4 + q] += 1;
             }
@@ -249,14 +248,14 @@ pub fn support_map(
     }
     let directions: Vec<DirectionSupport> = (0..cells * 4)
         .map(|c| {
-            let (error_rms_db, error_mean_db) = rms_and_mean(&errors[c]);
+            let stats = error_statistics(&errors[c]);
             DirectionSupport {
-                theta3_deg: [THETA_EDGES[c / 4], THETA_EDGES[c / 4 + 1]],
+                theta3_deg: [band_floor_deg(c / 4), THETA_EDGES[c / 4]],
                 side: SIDES[c % 4].to_string(),
                 flyovers: covering[c].iter().filter(|&&x| x).count(),
                 samples: samples[c],
-                error_rms_db,
-                error_mean_db,
+                error_rms_db: stats.rms_db,
+                error_mean_db: stats.mean_db,
             }
         })
         .collect();
@@ -292,9 +291,16 @@ fn nearest_flights(
         .iter()
         .map(|h| metric.coordinates(h.keys))
         .collect();
-    let index = KeyIndex::build_scaled(&coordinates, metric.scale)
+    // The key index's space: normalised coordinates times the metric's factors.
+    let normalisation = KeyNormalisation::from_keys(&coordinates)
         .map_err(|e| ValidationError::Option(format!("key index: {e}")))?;
-    let points: Vec<[f64; 3]> = coordinates.iter().map(|&c| index.index_point(c)).collect();
+    let points: Vec<[f64; 3]> = coordinates
+        .iter()
+        .map(|&c| {
+            let n = normalisation.normalised_key(c);
+            [0, 1, 2].map(|k| n[k] * metric.scale[k])
+        })
+        .collect();
     let tree: RTree<GeomWithData<[f64; 3], u32>> = RTree::bulk_load(
         points
             .iter()
@@ -362,6 +368,7 @@ fn flight_plan(flights: &[FlightSupport], median_rms: f64) -> Vec<SuggestedFligh
             SuggestedFlight {
                 fly,
                 because,
+                repeats: Some(f.id.clone()),
                 between: near.map(|(g, _)| {
                     [
                         0.5 * (f.airspeed_m_s + g.airspeed_m_s),
@@ -416,6 +423,7 @@ fn direction_plan(directions: &[DirectionSupport], height_m: f64) -> Vec<Suggest
                 fly,
                 because,
                 between: None,
+                repeats: None,
             }
         })
         .collect()
