@@ -78,18 +78,7 @@ fn footprint_writes_every_output_and_they_parse() {
     let procedure = setup(tmp.path());
     let db = database(tmp.path());
     let out = tmp.path().join("out");
-    let run = util::hemiprint(
-        tmp.path(),
-        &[
-            "footprint",
-            procedure.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--db",
-            db.to_str().unwrap(),
-            "--quiet",
-        ],
-    );
+    let run = footprint(tmp.path(), &procedure, &db, &out);
     assert!(
         run.status.success(),
         "{}",
@@ -386,18 +375,7 @@ fn time_histories_and_spectra_are_written_and_agree_with_lamax() {
     std::fs::write(&procedure, text).unwrap();
     let db = database(tmp.path());
     let out = tmp.path().join("out");
-    let run = util::hemiprint(
-        tmp.path(),
-        &[
-            "footprint",
-            procedure.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--db",
-            db.to_str().unwrap(),
-            "--quiet",
-        ],
-    );
+    let run = footprint(tmp.path(), &procedure, &db, &out);
     assert!(
         run.status.success(),
         "{}",
