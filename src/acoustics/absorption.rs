@@ -10,11 +10,15 @@
 //! within its stated limits (band attenuation small enough that the spectral slope within
 //! the band does not matter). The error of this choice against the energy average of a
 //! spectrum flat in energy per Hz over the band, [`band_attenuation_flat_spectrum_db`],
-//! is quantified in `tests/acoustics/absorption.rs`: below 0.04 dB for band attenuations up to
-//! 5 dB and below 0.2 dB up to 20 dB (seed grid, 15 °C/80 % and 30 °C/20 %), growing with the attenuation and with the variation of `α(f)` across the band (at
-//! large attenuation the least-attenuated lower part of the band dominates the energy and the
-//! mid-band value overestimates the attenuation). The Annex D spectrum-integrated form is not
-//! implemented.
+//! is quantified in `tests/acoustics/absorption.rs` at band attenuations of exactly 5, 10 and
+//! 20 dB in every band from 50 Hz to 10 kHz, −10..35 °C and 10..100 % relative humidity
+//! (where the attenuation is reached within 10 km): at most 0.04 dB up to 10 dB of band
+//! attenuation and 0.37 dB at 20 dB (10 kHz, 15 °C / 100 %). The error grows with the
+//! attenuation and with the variation of `α(f)` across the band: at large attenuation the
+//! least-attenuated lower part of the band dominates the energy and the mid-band value
+//! overestimates the attenuation, so a band 20 dB down is predicted up to 0.37 dB too low.
+//! Such a band is 20 dB below its own source level while the bands that carry LA are not. The Annex D
+//! spectrum-integrated form is not implemented.
 //!
 //! ```
 //! use hemiprint::acoustics::absorption::absorption_coefficient_db_per_m;

@@ -134,36 +134,38 @@ fn band_coefficients_are_the_pure_tone_values_at_exact_mid_band() {
 #[test]
 fn mid_band_approximation_error_against_flat_spectrum_band_average() {
     // The error of using alpha(f_m) r for the whole band, against the energy average over a
-    // spectrum flat per Hz. Stated in the module docs: < 0.05 dB for band attenuations up to
-    // 5 dB, < 0.25 dB up to 20 dB. Measured over the seed grid, two atmospheres, 100 m..2 km.
+    // spectrum flat per Hz, at band attenuations of exactly 5, 10 and 20 dB in every band of
+    // the seed grid (where that attenuation is reached within 10 km) and over -10..35 C,
+    // 10..100 % relative humidity. The module docs state the bounds asserted here.
+    const MAX_DISTANCE_M: f64 = 10_000.0;
     let grid = BandGrid::standard_50_to_10k();
-    let mut worst: f64 = 0.0;
-    let mut worst5: f64 = 0.0;
-    for atm in [
-        Atmosphere::default(),
-        Atmosphere {
-            temperature_c: 30.0,
-            relative_humidity_pct: 20.0,
-            ..Atmosphere::default()
-        },
-    ] {
-        let alpha = band_absorption_db_per_m(&grid, &atm);
-        for (b, a) in grid.bands().iter().zip(&alpha) {
-            for r in [100.0, 300.0, 1000.0, 2000.0] {
-                let mid = a * r;
-                let flat = band_attenuation_flat_spectrum_db(*b, &atm, r);
-                if mid <= 5.0 {
-                    worst5 = worst5.max((mid - flat).abs());
-                }
-                if mid <= 20.0 {
-                    worst = worst.max((mid - flat).abs());
+    let mut worst = [0.0f64; 3];
+    let mut worst_at = [(0.0, 0.0, 0.0); 3];
+    for t in [-10.0, 0.0, 15.0, 25.0, 35.0] {
+        for rh in [10.0, 20.0, 50.0, 80.0, 100.0] {
+            let atm = Atmosphere {
+                temperature_c: t,
+                relative_humidity_pct: rh,
+                ..Atmosphere::default()
+            };
+            let alpha = band_absorption_db_per_m(&grid, &atm);
+            for (b, a) in grid.bands().iter().zip(&alpha) {
+                for (k, mid) in [5.0, 10.0, 20.0].into_iter().enumerate() {
+                    let r = mid / a;
+                    if r > MAX_DISTANCE_M {
+                        continue;
+                    }
+                    let err = (mid - band_attenuation_flat_spectrum_db(*b, &atm, r)).abs();
+                    if err > worst[k] {
+                        worst[k] = err;
+                        worst_at[k] = (b.nominal_hz(), t, rh);
+                    }
                 }
             }
         }
     }
-    eprintln!(
-        "mid-band approximation: worst error {worst5:.4} dB (<= 5 dB), {worst:.4} dB (<= 20 dB)"
-    );
-    assert!(worst5 < 0.05, "{worst5}");
-    assert!(worst < 0.25, "{worst}");
+    eprintln!("mid-band approximation: worst error at 5/10/20 dB: {worst:?} at {worst_at:?}");
+    assert!(worst[0] < 0.05, "{worst:?}");
+    assert!(worst[1] < 0.05, "{worst:?}");
+    assert!(worst[2] < 0.40, "{worst:?}");
 }
