@@ -1,8 +1,18 @@
-//! Atomic file output: every file hemiprint writes goes through here, so that a reader
-//! never sees a half-written file and a rejected input writes nothing.
+//! File input and output: every file hemiprint writes goes through here, so that a reader
+//! never sees a half-written file and a rejected input writes nothing; capped reads; the
+//! memory the machine has available for a run.
 
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
+
+/// Memory the kernel can still give this process without swapping, bytes: `MemAvailable`
+/// of `/proc/meminfo` (Linux); `None` where that is not known.
+pub fn available_memory_bytes() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
 
 /// Largest procedure, helicopter, spectrum, carpet-microphone or validation-summary file
 /// read, bytes (64 MiB). These files are a few kB (a 200-flyover validation summary is

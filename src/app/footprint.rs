@@ -129,6 +129,26 @@ pub enum FootprintJobError {
     /// The procedure could not be flown for the flyability checks.
     #[error("{0}")]
     Flight(String),
+    /// The run would need more memory than the machine has available; nothing was
+    /// computed.
+    #[error(
+        "the carpet of {points} points over {instants} emission instants needs about {:.1} GB of memory and {:.1} GB are available: use fewer points (nx, ny), a larger emission step{}",
+        *needed_bytes as f64 / 1e9,
+        *available_bytes as f64 / 1e9,
+        if *time_histories { ", or set time_histories = false in [outputs] (LA(t) of every point is most of it)" } else { "" }
+    )]
+    OutOfMemory {
+        /// Receivers.
+        points: usize,
+        /// Emission instants.
+        instants: usize,
+        /// The estimate, bytes ([`footprint_memory_bytes`]).
+        needed_bytes: u64,
+        /// Available memory, bytes.
+        available_bytes: u64,
+        /// Whether LA(t) of every point was requested.
+        time_histories: bool,
+    },
     /// The database file does not exist.
     #[error(
         "database {0} not found: build one with `hemiprint ingest CAMPAIGN_DIR --out {0}` (the default database/default.hemi comes from the virtual flight test campaign), or pass --db FILE.hemi (or set HEMIPRINT_DATABASE)"
@@ -393,12 +413,32 @@ pub fn run_footprint(
             listing: flyability.listing,
         });
     }
+    let instants = history.emission.len();
     drop(history);
     // A folder or an unreadable file is read_database's error, which says so.
     if !options.database.exists() {
         return Err(FootprintJobError::MissingDatabase(options.database.clone()));
     }
     let db = read_database(&options.database)?;
+    let receivers_count = procedure.carpet.receiver_count();
+    let needed_bytes = footprint_memory_bytes(
+        receivers_count,
+        instants,
+        db.bands.len(),
+        std::fs::metadata(&options.database).map_or(0, |m| m.len()),
+        &procedure.outputs,
+    );
+    if let Some(available_bytes) = crate::io::available_memory_bytes()
+        && needed_bytes > available_bytes
+    {
+        return Err(FootprintJobError::OutOfMemory {
+            points: receivers_count,
+            instants,
+            needed_bytes,
+            available_bytes,
+            time_histories: procedure.outputs.time_histories,
+        });
+    }
     let receivers = procedure.carpet.receivers();
     // The output folder and the staging folder are made before the computation, so that an
     // unusable --out is reported at once; they are removed again on any error.
@@ -472,6 +512,38 @@ pub fn run_footprint(
         metrics: fp.metrics,
         files,
     })
+}
+
+/// Peak memory of a footprint run, bytes: a conservative fit to peak resident sizes measured
+/// with the example approach (399 instants, 24 bands) on the shipped 18 MB database: 207 MB at
+/// 2 000 points, 555 MB at 2.5·10⁵, 628 MB at 5·10⁵ and 778 MB at 10⁶ points (≈ 300 B a point
+/// beyond 2.5·10⁵: receivers, metrics, the carpet's results and the text of `footprint.csv`;
+/// the steps below that are the carpet kernel's per-thread buffers and the allocator's
+/// arenas), 1.74 GB at 10⁵ points with LA(t) and spectra (≈ 37 B a point and instant: two
+/// `f64` histories and ≈ 21 B of `time_histories.csv` text).
+///
+/// `database_file_bytes` is the size of the database file (the loaded predictor's tables are
+/// about ten times its size).
+pub fn footprint_memory_bytes(
+    points: usize,
+    instants: usize,
+    bands: usize,
+    database_file_bytes: u64,
+    outputs: &crate::flight::Outputs,
+) -> u64 {
+    const BASE_BYTES: u64 = 300_000_000;
+    const PER_POINT_BYTES: u64 = 400;
+    const PER_POINT_INSTANT_BYTES: u64 = 40;
+    const PER_POINT_BAND_BYTES: u64 = 20;
+    let points = points as u64;
+    let mut bytes = BASE_BYTES + 12 * database_file_bytes + PER_POINT_BYTES * points;
+    if outputs.time_histories {
+        bytes += PER_POINT_INSTANT_BYTES * points * instants as u64;
+    }
+    if outputs.spectra {
+        bytes += PER_POINT_BAND_BYTES * points * bands as u64;
+    }
+    bytes
 }
 
 /// Name prefix of the staging folder, followed by the process id.

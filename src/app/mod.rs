@@ -11,7 +11,7 @@ mod validate;
 pub use fly::{EmissionRow, FlightHistory, FlyError, FlyOptions, FlyOutcome, fly};
 pub use footprint::{
     CoverageSummary, DEFAULT_DATABASE, FlyabilityNote, FootprintJobError, FootprintOptions,
-    FootprintOutcome, FootprintSummary, default_database, run_footprint,
+    FootprintOutcome, FootprintSummary, default_database, footprint_memory_bytes, run_footprint,
 };
 pub use inspect::{InspectPlotError, write_plots, write_support_plot};
 pub use propagate::{

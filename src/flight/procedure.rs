@@ -209,6 +209,13 @@ impl Carpet {
             Carpet::Microphones { microphones, .. } => microphones.clone(),
         }
     }
+    /// How many receivers [`Carpet::receivers`] gives, without building them.
+    pub fn receiver_count(&self) -> usize {
+        match self {
+            Carpet::Grid(g) => g.nx * g.ny,
+            Carpet::Microphones { microphones, .. } => microphones.len(),
+        }
+    }
 }
 
 fn yes() -> bool {

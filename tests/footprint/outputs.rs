@@ -525,3 +525,70 @@ fn an_unusable_out_is_reported_and_nothing_is_left() {
     assert!(stderr.contains("a-file/out"), "{stderr}");
     assert_eq!(std::fs::read(&file).unwrap(), b"x");
 }
+
+/// A carpet whose outputs cannot fit in memory (5000 x 5000 points, LA(t) of every point) is
+/// refused before anything is computed or written, with the estimate and what to change.
+#[test]
+fn a_carpet_too_large_for_memory_is_refused_before_the_computation() {
+    let tmp = tempfile::tempdir().unwrap();
+    setup(tmp.path());
+    let big = tmp.path().join("big.toml");
+    std::fs::write(
+        &big,
+        PROCEDURE
+            .replace("nx = 11", "nx = 5000")
+            .replace("ny = 9", "ny = 5000")
+            + "\n[outputs]\ntime_histories = true\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let db = util::root().join("database/default.hemi");
+    let run = util::hemiprint(
+        tmp.path(),
+        &[
+            "footprint",
+            big.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--db",
+            db.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    assert!(!run.status.success());
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("25000000 points")
+            && err.contains("GB of memory")
+            && err.contains("time_histories = false"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
+
+/// The memory estimate covers the peak resident sizes measured with the example approach
+/// (399 instants, 24 bands, the 18 MB shipped database) and, from 10⁵ points on, is not more
+/// than twice them.
+#[test]
+fn the_memory_estimate_covers_measured_peaks() {
+    use hemiprint::app::footprint_memory_bytes;
+    use hemiprint::flight::Outputs;
+    let plain = Outputs::default();
+    let histories = Outputs {
+        time_histories: true,
+        spectra: true,
+        ..Outputs::default()
+    };
+    for (points, outputs, measured) in [
+        (2_000, &plain, 207e6),
+        (250_000, &plain, 555e6),
+        (1_000_000, &plain, 778e6),
+        (100_000, &histories, 1.74e9),
+    ] {
+        let estimate = footprint_memory_bytes(points, 399, 24, 18_025_541, outputs) as f64;
+        assert!(
+            estimate >= measured && (points < 100_000 || estimate <= 2.0 * measured),
+            "{points}: {estimate} vs {measured}"
+        );
+    }
+}
