@@ -84,6 +84,26 @@ pub fn encode(db: &Database) -> Result<Vec<u8>, String> {
     Ok(out)
 }
 
+/// Decodes the bincode payload with a limit on what its length prefixes may claim: a
+/// corrupted length (a string of 7·10¹⁸ bytes in a 10-byte payload) is an error, not an
+/// allocation that aborts the process. The limit is the first of 16 MiB, 256 MiB, 4 GiB and
+/// 64 GiB that is at least 16 times the payload (a decoded database takes at most that many
+/// bytes per payload byte: varint integers of one byte decode to eight).
+fn decode_payload(payload: &[u8]) -> Result<(Database, usize), bincode::error::DecodeError> {
+    use bincode::config::standard;
+    use bincode::serde::decode_from_slice;
+    let need = 16 * payload.len() as u64;
+    if need <= 1 << 24 {
+        decode_from_slice(payload, standard().with_limit::<{ 1 << 24 }>())
+    } else if need <= 1 << 28 {
+        decode_from_slice(payload, standard().with_limit::<{ 1 << 28 }>())
+    } else if need <= 1 << 32 {
+        decode_from_slice(payload, standard().with_limit::<{ 1 << 32 }>())
+    } else {
+        decode_from_slice(payload, standard().with_limit::<{ 1 << 36 }>())
+    }
+}
+
 /// Decodes a database from file bytes; `path` names the file in errors.
 pub fn decode(bytes: &[u8], path: &Path) -> Result<Database, DatabaseFileError> {
     let path_buf = path.to_path_buf();
@@ -128,13 +148,10 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<Database, DatabaseFileError> 
             what: "checksum mismatch".into(),
         });
     }
-    let (db, used): (Database, usize) =
-        bincode::serde::decode_from_slice(payload, bincode::config::standard()).map_err(|e| {
-            DatabaseFileError::Corrupted {
-                path: path_buf.clone(),
-                what: e.to_string(),
-            }
-        })?;
+    let (db, used) = decode_payload(payload).map_err(|e| DatabaseFileError::Corrupted {
+        path: path_buf.clone(),
+        what: e.to_string(),
+    })?;
     if used != payload.len() {
         return Err(DatabaseFileError::Corrupted {
             path: path_buf,

@@ -552,3 +552,35 @@ fn an_emission_step_of_1e_9_s_is_refused_not_allocated() {
     assert!(stderr.contains("expected 0.01 <= step <= 60 s"), "{stderr}");
     assert!(!out.exists());
 }
+
+/// A database file whose header is right but whose payload claims a string of 7·10¹⁸ bytes
+/// (what the `read_database` fuzz target found: patches of the payload's first bytes) is an
+/// error naming the file, not an allocation that aborts the process.
+#[test]
+fn a_corrupted_length_in_a_checksummed_payload_is_an_error_not_an_abort() {
+    let bytes = encode(&tiny_db()).unwrap();
+    let payload = &bytes[24..];
+    let with_header = |payload: &[u8]| {
+        let mut out = bytes[..12].to_vec();
+        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        out.extend_from_slice(&crc32fast::hash(payload).to_le_bytes());
+        out.extend_from_slice(payload);
+        out
+    };
+    for patch in [
+        &[0x00, 0x00, 0x00, 0x00, 0xfd, 0x00][..],
+        &[0x00, 0x00, 0x00, 0x00, 0x00, 0xfd, 0x00],
+        &[
+            0x00, 0x00, 0x00, 0x00, 0x00, 0xfd, 0x00, 0x00, 0x00, 0x00, 0x30,
+        ],
+        &[0x00, 0xfd, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0x7f],
+    ] {
+        for at in 0..16 {
+            let mut p = payload.to_vec();
+            p[at..at + patch.len()].copy_from_slice(patch);
+            if let Err(e) = decode(&with_header(&p), Path::new("x.hemi")) {
+                assert!(e.to_string().contains("x.hemi"), "{e}");
+            }
+        }
+    }
+}
