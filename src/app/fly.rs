@@ -498,6 +498,10 @@ pub fn fly(
         }
         return Err(e);
     }
+    // An emission.json of an earlier run with --json would be stale beside this run's set.
+    if !options.json {
+        let _ = std::fs::remove_file(out_dir.join("emission.json"));
+    }
     let summary = summary(&history);
     Ok(FlyOutcome {
         history,

@@ -269,3 +269,32 @@ fn a_speed_of_200_m_s_gets_a_hint_that_fits() {
     );
     assert!(!stderr.contains("hover"), "{stderr}");
 }
+
+/// A rerun without --json into the folder of a run with it removes the earlier emission.json,
+/// which would be stale beside the new emission.csv.
+#[test]
+fn a_rerun_without_json_removes_the_stale_emission_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let procedure = root().join("examples/level_flyover.toml");
+    let out = dir.path().join("out");
+    let fly = |extra: &[&str]| {
+        let mut args = vec![
+            "fly",
+            procedure.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let run = hemiprint(dir.path(), &args);
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+    };
+    fly(&["--json"]);
+    assert!(out.join("emission.json").exists());
+    fly(&[]);
+    assert!(!out.join("emission.json").exists());
+    assert!(out.join("emission.csv").exists());
+}
