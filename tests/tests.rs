@@ -4,6 +4,7 @@ mod acoustics;
 mod architecture;
 mod campaign;
 mod database;
+mod effects;
 mod flight;
 mod footprint;
 mod interpolation;

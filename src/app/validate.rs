@@ -136,9 +136,10 @@ fn validate_in(
     let mut loo_options = options.loo.clone();
     // The whole campaign's conditions, prepared once for the metric's choice and the
     // support map.
-    let whole = PredictorParts::with_pooling(
+    let whole = PredictorParts::with_effects(
         assemble(campaign, &a_list, &options.loo.ingest, &parts, &[])?,
         options.pooling,
+        Some(a_list.clone()),
     );
     let key_metric = if options.choose_key_metric {
         let record = choose_key_metric(&whole, options.loo.progress)?;

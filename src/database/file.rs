@@ -6,6 +6,7 @@
 //! atomically: into a temporary sibling, flushed, then renamed over the target.
 
 use super::Database;
+use crate::effects::{EffectError, Registry};
 use std::path::{Path, PathBuf};
 
 /// File magic.
@@ -60,6 +61,14 @@ pub enum DatabaseFileError {
         path: PathBuf,
         /// What failed.
         what: String,
+    },
+    /// The database was built with an effect this program does not hold as stored.
+    #[error("{path}: {source}")]
+    Effects {
+        /// The file.
+        path: PathBuf,
+        /// Which effect and why.
+        source: EffectError,
     },
     /// The decoded database violates an invariant.
     #[error("{path}: {source}")]
@@ -168,8 +177,27 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<Database, DatabaseFileError> 
 /// Reads and checks a database file. The header is read first: a file that is not a
 /// database (`/dev/zero`, a campaign folder's CSV) is refused after 24 bytes, and no more
 /// than the payload length the header declares is read, at most
-/// [`crate::io::MAX_DATABASE_BYTES`].
+/// [`crate::io::MAX_DATABASE_BYTES`]. Its effects must be built-in ones at the stored versions
+/// and parameters ([`read_database_with`] for a registry with a user's effects).
 pub fn read_database(path: &Path) -> Result<Database, DatabaseFileError> {
+    read_database_with(path, &Registry::builtin())
+}
+
+/// As [`read_database`], with the effects stored in the database rebuilt from `registry`:
+/// a database built with an effect the registry does not hold, or holds at another version
+/// or with other parameters, is refused with a message that names it.
+pub fn read_database_with(path: &Path, registry: &Registry) -> Result<Database, DatabaseFileError> {
+    let db = read_database_unchecked(path)?;
+    registry
+        .effects_for(&db.effects)
+        .map_err(|source| DatabaseFileError::Effects {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    Ok(db)
+}
+
+fn read_database_unchecked(path: &Path) -> Result<Database, DatabaseFileError> {
     use std::io::Read;
     let io = |source| DatabaseFileError::Io {
         path: path.to_path_buf(),

@@ -10,7 +10,8 @@ mod inspect;
 mod key_metric;
 
 pub use file::{
-    DatabaseFileError, FORMAT_VERSION, MAGIC, decode, encode, read_database, write_database,
+    DatabaseFileError, FORMAT_VERSION, MAGIC, decode, encode, read_database, read_database_with,
+    write_database,
 };
 pub use ingest::{
     FlightHemispheres, IngestError, IngestOptions, UncoveredRow, assemble,

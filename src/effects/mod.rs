@@ -3,8 +3,9 @@
 //! Every physical ingredient is a named [`Effect`]: a value with a name, a version, a
 //! one-paragraph description of its physics and reference, the stages it acts at, and the
 //! diagnosis [`Variable`]s it acts through. An [`EffectList`] is what a database is built
-//! with and what every prediction from it applies. Adding an effect touches its own file and
-//! [`catalog`], nothing else.
+//! with and what every prediction from it applies. Adding a built-in effect touches its own
+//! file and [`catalog`], nothing else; an effect written outside the crate goes into a
+//! [`Registry`] ([`registry`]) or straight into [`EffectList::new`].
 //!
 //! Stages:
 //! - **key derivation** ([`Effect::configure_trim`]): how a flight state becomes the
@@ -24,6 +25,7 @@
 pub mod atmospheric_absorption;
 pub mod doppler;
 pub mod ground_reflection;
+pub mod registry;
 pub mod spherical_spreading;
 pub mod transient_wake;
 pub mod wind_refraction;
@@ -37,8 +39,10 @@ use crate::flight::trajectory::Trajectory;
 use crate::flight::trim::{EmissionKeys, Trim, trim};
 use crate::propagation::Propagator;
 pub use crate::propagation::{PreparedPropagation, PropagationSetup};
+pub use registry::{EffectFactory, Registry};
 use serde::{Deserialize, Serialize};
 use std::fmt;
+use std::sync::Arc;
 
 /// Where in the pipeline an effect acts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -285,9 +289,53 @@ pub enum EffectError {
         /// The known names, comma-separated.
         known: String,
     },
-    /// The same effect listed twice.
+    /// The same effect listed (or registered) twice.
     #[error("effect `{0}` is listed twice")]
     Duplicate(String),
+    /// A database names an effect the registry does not hold.
+    #[error(
+        "the database was built with effect `{name}` (version {version}), which this program does not know (it knows {known}): a program that defines `{name}` must register it (effects::Registry::with) and read the database with that registry"
+    )]
+    NotRegistered {
+        /// The stored effect's name.
+        name: String,
+        /// Its stored version.
+        version: u32,
+        /// The registered names, comma-separated.
+        known: String,
+    },
+    /// A database was built with another version of an effect.
+    #[error(
+        "the database was built with effect `{name}` version {stored}, this program has version {registered}: rebuild the database with `hemiprint ingest` (its numbers would differ)"
+    )]
+    VersionMismatch {
+        /// The effect.
+        name: String,
+        /// The stored version.
+        stored: u32,
+        /// The registered version.
+        registered: u32,
+    },
+    /// A database was built with other parameters of an effect.
+    #[error(
+        "the database was built with effect `{name}` at parameters {stored}, the registered effect has {registered}: register it with the database's parameters or rebuild the database"
+    )]
+    ParametersMismatch {
+        /// The effect.
+        name: String,
+        /// The stored parameters.
+        stored: String,
+        /// The registered effect's parameters.
+        registered: String,
+    },
+    /// An effect list given for a database is not the one it was built with.
+    #[error("the database was built with effects {stored}, the list given is {given}")]
+    ListMismatch {
+        /// The stored list.
+        stored: String,
+        /// The given list.
+        given: String,
+    },
     /// An effect cannot work on this input (for example a non-contiguous band grid).
     #[error("effect `{effect}`: {reason}")]
     Unsupported {
@@ -368,17 +416,20 @@ pub trait Effect: Send + Sync + fmt::Debug {
     }
 }
 
-/// Every effect known to hemiprint.
+/// Makers of the built-in effects, in catalog order.
+const CATALOG: [fn() -> Box<dyn Effect>; 7] = [
+    || Box::new(spherical_spreading::SphericalSpreading),
+    || Box::new(atmospheric_absorption::AtmosphericAbsorption),
+    || Box::new(ground_reflection::GroundReflection),
+    || Box::new(doppler::Doppler),
+    || Box::new(wind_trim::WindTrim),
+    || Box::new(transient_wake::TransientWake::default()),
+    || Box::new(wind_refraction::WindRefraction),
+];
+
+/// Every effect built into hemiprint (a [`Registry`] adds a user's own).
 pub fn catalog() -> Vec<Box<dyn Effect>> {
-    vec![
-        Box::new(spherical_spreading::SphericalSpreading),
-        Box::new(atmospheric_absorption::AtmosphericAbsorption),
-        Box::new(ground_reflection::GroundReflection),
-        Box::new(doppler::Doppler),
-        Box::new(wind_trim::WindTrim),
-        Box::new(transient_wake::TransientWake::default()),
-        Box::new(wind_refraction::WindRefraction),
-    ]
+    CATALOG.iter().map(|make| make()).collect()
 }
 
 /// Named presets of effect lists.
@@ -421,47 +472,57 @@ pub fn lookup(name: &str) -> Option<Box<dyn Effect>> {
     catalog().into_iter().find(|e| e.info().name == name)
 }
 
-/// An ordered list of effects: a model.
-#[derive(Debug)]
+/// An ordered list of effects: a model. Cloning shares the effects.
+#[derive(Debug, Clone)]
 pub struct EffectList {
-    effects: Vec<Box<dyn Effect>>,
+    effects: Vec<Arc<dyn Effect>>,
 }
 
 impl EffectList {
-    /// Parses a comma-separated list of effect names and presets (`seed`, `free-field`,
-    /// `none`, `full` = `seed` + `transient-wake`), e.g. `seed`, `seed,-ground-reflection` (a leading `-` removes an effect),
-    /// `spherical-spreading,doppler`.
-    pub fn parse(spec: &str) -> Result<EffectList, EffectError> {
-        let mut names: Vec<String> = Vec::new();
-        for raw in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-            if let Some(removed) = raw.strip_prefix('-') {
-                if lookup(removed).is_none() {
-                    return Err(unknown(removed));
-                }
-                names.retain(|n| n != removed);
-                continue;
+    /// A list of the given effects, in order (for example an effect written outside the
+    /// crate beside built-in ones); two effects of one name are refused.
+    pub fn new(effects: Vec<Box<dyn Effect>>) -> Result<EffectList, EffectError> {
+        let names: Vec<String> = effects.iter().map(|e| e.info().name).collect();
+        for (i, n) in names.iter().enumerate() {
+            if names[i + 1..].contains(n) {
+                return Err(EffectError::Duplicate(n.clone()));
             }
-            if let Some((_, members)) = PRESETS.iter().find(|(p, _)| *p == raw) {
-                for m in members.iter() {
-                    if !names.iter().any(|n| n == m) {
-                        names.push(m.to_string());
-                    }
-                }
-                continue;
-            }
-            if lookup(raw).is_none() {
-                return Err(unknown(raw));
-            }
-            if names.iter().any(|n| n == raw) {
-                return Err(EffectError::Duplicate(raw.to_string()));
-            }
-            names.push(raw.to_string());
         }
         Ok(EffectList {
-            effects: names
+            effects: effects.into_iter().map(Arc::from).collect(),
+        })
+    }
+
+    /// Parses a comma-separated list of built-in effect names and presets (`seed`,
+    /// `free-field`, `none`, `full` = `seed` + `transient-wake`), e.g. `seed`,
+    /// `seed,-ground-reflection` (a leading `-` removes an effect),
+    /// `spherical-spreading,doppler`; [`Registry::parse`] does the same over a registry
+    /// with a user's effects.
+    pub fn parse(spec: &str) -> Result<EffectList, EffectError> {
+        Registry::builtin().parse(spec)
+    }
+
+    /// Whether this list is the one a database was built with: the same effects in the
+    /// same order, at the stored versions and parameters.
+    pub fn check_against(&self, stored: &[EffectInfo]) -> Result<(), EffectError> {
+        let have = self.infos();
+        let same = have.len() == stored.len()
+            && have.iter().zip(stored).all(|(a, b)| {
+                a.name == b.name && a.version == b.version && a.parameters == b.parameters
+            });
+        if same {
+            return Ok(());
+        }
+        let list = |infos: &[EffectInfo]| {
+            infos
                 .iter()
-                .map(|n| lookup(n).expect("checked above"))
-                .collect(),
+                .map(|i| format!("{} v{}", i.name, i.version))
+                .collect::<Vec<_>>()
+                .join(",")
+        };
+        Err(EffectError::ListMismatch {
+            stored: list(stored),
+            given: list(&have),
         })
     }
 
@@ -498,7 +559,7 @@ impl EffectList {
     }
 
     /// The effects.
-    pub fn effects(&self) -> &[Box<dyn Effect>] {
+    pub fn effects(&self) -> &[Arc<dyn Effect>] {
         &self.effects
     }
 
@@ -565,23 +626,9 @@ impl EffectList {
     }
 }
 
-fn unknown(name: &str) -> EffectError {
-    let mut known: Vec<String> = catalog().iter().map(|e| e.info().name).collect();
-    known.extend(PRESETS.iter().map(|(p, _)| p.to_string()));
-    EffectError::Unknown {
-        name: name.to_string(),
-        known: known.join(", "),
-    }
-}
-
 /// The effects of the catalog that act through `variable` (for diagnosis).
 pub fn effects_acting_through(variable: Variable) -> Vec<String> {
-    catalog()
-        .iter()
-        .map(|e| e.info())
-        .filter(|i| i.acts_through.contains(&variable))
-        .map(|i| i.name)
-        .collect()
+    Registry::builtin().acting_through(variable)
 }
 
 #[cfg(test)]

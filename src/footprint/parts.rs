@@ -9,6 +9,7 @@ use super::emission::{
 };
 use super::predictor::Predictor;
 use crate::database::{Database, KeyMetric};
+use crate::effects::EffectList;
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -40,6 +41,8 @@ pub struct PredictorParts {
     pooling: ConditionPooling,
     /// `Err` when the pooling is invalid (every fold then reports it).
     conditions: Result<Vec<PartCondition>, String>,
+    /// The effect list given for the database (`None`: rebuilt from the built-in catalog).
+    effects: Option<EffectList>,
 }
 
 /// One emission condition of the whole database.
@@ -64,6 +67,17 @@ impl PredictorParts {
     /// folds are then [`Predictor::with_pooling`] on the fold's database (an invalid
     /// pooling makes every fold fail with its error).
     pub fn with_pooling(database: Database, pooling: ConditionPooling) -> PredictorParts {
+        PredictorParts::with_effects(database, pooling, None)
+    }
+
+    /// As [`PredictorParts::with_pooling`] with the effect list the database was built with
+    /// given (an effect written outside the crate) instead of rebuilt from the built-in
+    /// catalog: every fold's predictor is then [`Predictor::with_effects`] with it.
+    pub fn with_effects(
+        database: Database,
+        pooling: ConditionPooling,
+        effects: Option<EffectList>,
+    ) -> PredictorParts {
         let conditions = pooling.check().map_err(|e| e.to_string()).map(|()| {
             emission_conditions(
                 database.hemispheres.iter().map(|h| (h.keys, h.flight)),
@@ -82,6 +96,7 @@ impl PredictorParts {
             database,
             pooling,
             conditions,
+            effects,
         }
     }
 
@@ -174,6 +189,7 @@ impl PredictorParts {
             hemispheres,
             members,
             self.pooling,
+            self.effects.as_ref(),
         )
     }
 }

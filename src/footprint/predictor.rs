@@ -70,7 +70,7 @@ use crate::acoustics::weighting::band_a_weighting_db;
 use crate::database::{Database, KeyMetric};
 use crate::domain::Microphone;
 use crate::domain::atmosphere::{Atmosphere, Wind};
-use crate::effects::{EffectList, KeyedInstant};
+use crate::effects::{EffectList, KeyedInstant, Registry};
 use crate::flight::state::FlightState;
 use crate::flight::trim::trim;
 use crate::geometry::frames::directivity_of_body_vector;
@@ -228,6 +228,18 @@ impl Predictor {
         db: &Database,
         pooling: ConditionPooling,
     ) -> Result<Predictor, FootprintError> {
+        Predictor::with_effects(db, pooling, None)
+    }
+
+    /// As [`Predictor::with_pooling`] with the effect list the database was built with given
+    /// (an effect written outside the crate: [`crate::effects::Registry::effects_for`]) instead
+    /// of rebuilt from the built-in catalog (`None`); a list that is not the database's is
+    /// refused.
+    pub fn with_effects(
+        db: &Database,
+        pooling: ConditionPooling,
+        effects: Option<&EffectList>,
+    ) -> Result<Predictor, FootprintError> {
         pooling.check()?;
         if db.hemispheres.is_empty() {
             return Err(FootprintError::EmptyDatabase);
@@ -246,23 +258,27 @@ impl Predictor {
             hemispheres,
             conditions,
             pooling,
+            effects,
         )
     }
 
-    /// The predictor from its built indices; the effect list is rebuilt from the
-    /// database's (last, as [`Predictor::new`] always did, so the first error is the same).
+    /// The predictor from its built indices. The effect list is the one given, checked
+    /// against the database's, or rebuilt from the built-in catalog; last, as
+    /// [`Predictor::new`] always did, so that the first error is the same.
     pub(super) fn assemble(
         db: &Database,
         (key_index, keys, metric): (KeyIndex, Vec<[f64; 3]>, KeyMetric),
         hemispheres: Vec<Arc<PreparedHemisphere>>,
         members: Vec<Vec<usize>>,
         pooling: ConditionPooling,
+        effects: Option<&EffectList>,
     ) -> Result<Predictor, FootprintError> {
-        let names: Vec<String> = db.effects.iter().map(|e| e.name.clone()).collect();
-        let effects = if names.is_empty() {
-            EffectList::parse("none")?
-        } else {
-            EffectList::parse(&names.join(","))?
+        let effects = match effects {
+            Some(list) => {
+                list.check_against(&db.effects)?;
+                list.clone()
+            }
+            None => Registry::builtin().effects_for(&db.effects)?,
         };
         let normalised: Vec<[f64; 3]> = keys
             .iter()

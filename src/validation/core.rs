@@ -55,7 +55,8 @@ impl FlyoverPredictor for PooledCore {
         database: &Database,
         request: &FlyoverRequest,
     ) -> Result<PredictedFlyover, String> {
-        let predictor = Predictor::with_pooling(database, self.0).map_err(|e| e.to_string())?;
+        let predictor = Predictor::with_effects(database, self.0, Some(request.effects))
+            .map_err(|e| e.to_string())?;
         let flight_of: Vec<u32> = database.hemispheres.iter().map(|h| h.flight).collect();
         predict_with(&predictor, &flight_of, request)
     }
@@ -76,7 +77,7 @@ fn in_sample_pooled<'a>(
 ) -> Box<dyn FoldPredictor + 'a> {
     let whole = folds.database_without_none().and_then(|db| {
         let flight_of = db.hemispheres.iter().map(|h| h.flight).collect();
-        Predictor::with_pooling(&db, pooling)
+        Predictor::with_effects(&db, pooling, Some(folds.effects))
             .map(|p| (p, flight_of))
             .map_err(|e| e.to_string())
     });
@@ -104,7 +105,7 @@ fn prepare_pooled<'a>(pooling: ConditionPooling, folds: Folds<'a>) -> Box<dyn Fo
         folds.parts,
         &[],
     )
-    .map(|db| PredictorParts::with_pooling(db, pooling))
+    .map(|db| PredictorParts::with_effects(db, pooling, Some(folds.effects.clone())))
     .map_err(|e| format!("database without it: {e}"));
     Box::new(SharedParts { whole })
 }

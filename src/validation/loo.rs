@@ -93,6 +93,9 @@ pub struct FlyoverRequest<'a> {
     pub instants: &'a [KeyedInstant],
     /// The states of those instants (the predictor's input).
     pub states: &'a [FlightState],
+    /// The effect list the database was built with (it may hold effects written outside
+    /// the crate, which the database's stored names alone cannot rebuild).
+    pub effects: &'a EffectList,
 }
 
 /// The prediction core's support of one emission instant.
@@ -512,6 +515,7 @@ fn validate_flyover(
         flight,
         instants: &instants,
         states: &states,
+        effects,
     };
     let predicted = predictor.predict_held_out(&request)?;
     if predicted.microphones.len() != campaign.microphones.len() {

@@ -1,0 +1,127 @@
+//! An effect written outside the crate, used through the library: registered, ingested
+//! with, validated leave-one-out, stored in a database and refused by a program that does not
+//! know it.
+//!
+//! The effect, `straight-spreading`, is the point source's spherical spreading computed by
+//! the user along the straight line of sight, `ΔL = −20 lg(r / 1 m)` (Pierce, *Acoustics*,
+//! 1989, Eq. 1-7.3), standing in for any propagation-stage effect a user writes. The campaign
+//! (default `tests/data/foreign-campaign`, six flyovers written by another program; any
+//! campaign folder as the first argument) is validated with the seed's effects without the
+//! built-in spreading, then with the user's effect in its place: since every real campaign's
+//! truth spreads, the leave-one-out error falls, to what the built-in `spherical-spreading`
+//! gives.
+//!
+//! `cargo run --release --example custom_effect [CAMPAIGN_DIR]`
+
+use hemiprint::campaign::read_campaign;
+use hemiprint::database::{ingest, read_database, read_database_with, write_database};
+use hemiprint::effects::{
+    Effect, EffectError, EffectInfo, PathTabulation, PreparedPropagation, PropagationSetup,
+    Registry, Stage, Variable,
+};
+use hemiprint::propagation::{PathGeometry, PathTerms};
+use hemiprint::validation::{FootprintCore, Grain, LooOptions, run_loo};
+use std::error::Error;
+use std::path::PathBuf;
+
+/// Spherical spreading along the straight line of sight, written by a user.
+#[derive(Debug)]
+struct StraightSpreading;
+
+impl Effect for StraightSpreading {
+    fn info(&self) -> EffectInfo {
+        EffectInfo {
+            name: "straight-spreading".into(),
+            version: 1,
+            stages: vec![Stage::Propagation],
+            description: "Spherical spreading of a point source along the straight line of \
+                          sight: -20 lg(r / 1 m) dB in every band."
+                .into(),
+            reference: "Pierce, Acoustics (1989), Eq. 1-7.3".into(),
+            acts_through: vec![Variable::Distance],
+            parameters: vec![("reference_distance_m".into(), "1".into())],
+        }
+    }
+
+    fn path_tabulation(&self) -> PathTabulation {
+        // The tabulated carpet kernel knows this term; declaring it keeps footprints fast.
+        PathTabulation::SphericalSpreading
+    }
+
+    fn prepare_propagation(
+        &self,
+        _setup: &PropagationSetup,
+    ) -> Result<Option<Box<dyn PreparedPropagation>>, EffectError> {
+        Ok(Some(Box::new(Prepared)))
+    }
+}
+
+struct Prepared;
+
+impl PreparedPropagation for Prepared {
+    fn name(&self) -> &'static str {
+        "straight-spreading"
+    }
+
+    fn apply(&self, path: &PathGeometry, _terms: &mut PathTerms, band_terms_db: &mut [f64]) {
+        let loss_db = 20.0 * path.distance_m().max(1.0).log10();
+        band_terms_db.iter_mut().for_each(|x| *x = -loss_db);
+    }
+}
+
+fn main() -> Result<(), Box<dyn Error>> {
+    let dir = std::env::args_os().nth(1).map_or_else(
+        || PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/foreign-campaign"),
+        PathBuf::from,
+    );
+    let campaign = read_campaign(&dir)?.campaign;
+    let registry = Registry::builtin().with(|| Box::new(StraightSpreading))?;
+
+    println!(
+        "leave-one-out on {} ({} flyovers)",
+        dir.display(),
+        campaign.flights.len()
+    );
+    println!("| effects | SEL rms (dB) | LAmax rms (dB) | LA(t) rms (dB) |");
+    println!("|---|---|---|---|");
+    let all = |_: &str| true;
+    let mut sel = Vec::new();
+    for spec in [
+        "seed,-spherical-spreading",
+        "seed,-spherical-spreading,straight-spreading",
+        "seed",
+    ] {
+        let effects = registry.parse(spec)?;
+        let loo = run_loo(&campaign, &effects, &FootprintCore, &LooOptions::default())?;
+        let rms = |g| loo.rms_db(g, &all);
+        println!(
+            "| {spec} | {:.2} | {:.2} | {:.2} |",
+            rms(Grain::Sel),
+            rms(Grain::Lamax),
+            rms(Grain::La)
+        );
+        sel.push(rms(Grain::Sel));
+    }
+    println!(
+        "straight-spreading: SEL rms {:.2} -> {:.2} dB (built-in spherical-spreading: {:.2} dB)",
+        sel[0], sel[1], sel[2]
+    );
+
+    // The database remembers the effect: a program without it refuses the file.
+    let effects = registry.parse("seed,-spherical-spreading,straight-spreading")?;
+    let (database, _) = ingest(&campaign, &effects, &Default::default())?;
+    let tmp = std::env::temp_dir().join(format!("custom-effect-{}.hemi", std::process::id()));
+    write_database(&database, &tmp)?;
+    let with = read_database_with(&tmp, &registry);
+    let without = read_database(&tmp);
+    let _ = std::fs::remove_file(&tmp);
+    println!(
+        "read with the registry: {}",
+        if with.is_ok() { "ok" } else { "refused" }
+    );
+    match without {
+        Ok(_) => println!("read without it: loaded (unexpected)"),
+        Err(e) => println!("read without it: refused: {e}"),
+    }
+    Ok(())
+}
