@@ -578,28 +578,46 @@ fn adding_wind_refraction_halves_the_sel_error() {
     assert_ratio("wind-refraction", 0.5);
 }
 
-/// A subtle case (`specs/subtle-<name>.toml`): the leave-one-out and in-sample runs with
-/// `seed` and the diagnosis with both.
+/// A subtle case (`specs/subtle-<name>.toml`) as `hemiprint validate --effects seed` runs it:
+/// the key metric chosen by cross-validation on the whole campaign, the leave-one-out and
+/// in-sample runs, and the diagnosis with both.
 struct Subtle {
     loo: LooResult,
     diagnosis: hemiprint::validation::Diagnosis,
 }
 
 fn subtle(name: &str) -> Subtle {
+    use hemiprint::database::{IngestOptions, assemble, ingest_flights};
+    use hemiprint::footprint::PredictorParts;
+    use hemiprint::validation::{choose_key_metric, run_loo_on_parts};
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("specs")
         .join(format!("subtle-{name}.toml"));
     let campaign = campaign_of(&CampaignSpec::read(&path).unwrap());
     let effects = EffectList::parse("seed").unwrap();
+    let ingest = IngestOptions::default();
+    let parts = ingest_flights(&campaign, &effects, &ingest).unwrap();
+    let whole = PredictorParts::with_effects(
+        assemble(&campaign, &effects, &ingest, &parts, &[]).unwrap(),
+        ConditionPooling::DEFAULT,
+        Some(effects.clone()),
+    );
+    let metric = choose_key_metric(&whole, false).unwrap().metric;
+    drop(whole);
     let run = |in_sample| {
-        run_loo(
+        run_loo_on_parts(
             &campaign,
             &effects,
             &PooledCore(ConditionPooling::DEFAULT),
             &LooOptions {
+                ingest: IngestOptions {
+                    key_metric: metric,
+                    ..IngestOptions::default()
+                },
                 in_sample,
                 ..LooOptions::default()
             },
+            &parts,
         )
         .unwrap()
     };
@@ -611,7 +629,7 @@ fn subtle(name: &str) -> Subtle {
     )
     .unwrap();
     eprintln!(
-        "subtle-{name}: SEL rms {:.2} dB; {}",
+        "subtle-{name} ({metric}): SEL rms {:.2} dB; {}",
         loo.rms_db(Grain::Sel, &all),
         diagnosis.verdict
     );
@@ -645,6 +663,49 @@ fn subtle_mic_calibration_is_found_through_the_microphone_under_support() {
     assert_eq!(
         top.carrier_id,
         Variable::Microphone,
+        "{}",
+        s.diagnosis.verdict
+    );
+    assert!(top.significant, "{}", s.diagnosis.verdict);
+}
+
+/// The wake's memory of the manoeuvre (0.66 dB rms of SEL, up to 5.9 dB on a fast pitch-up):
+/// the rate of alpha_TPP is first, naming `transient-wake`.
+#[test]
+fn subtle_wake_memory_is_found_through_the_rate_of_alpha_tpp() {
+    let s = subtle("wake-memory");
+    let top = &s.diagnosis.ranking[0];
+    assert_eq!(
+        top.carrier_id,
+        Variable::AlphaTppRate,
+        "{}",
+        s.diagnosis.verdict
+    );
+}
+
+/// A path effect through the temperature lapse rate (0.72 dB rms of SEL): the lapse rate is
+/// first.
+#[test]
+fn subtle_lapse_attenuation_is_found_through_the_lapse_rate() {
+    let s = subtle("lapse-attenuation");
+    let top = &s.diagnosis.ranking[0];
+    assert_eq!(
+        top.carrier_id,
+        Variable::LapseRate,
+        "{}",
+        s.diagnosis.verdict
+    );
+}
+
+/// The pilot's sideslip scatter (20 deg; the tail rotor's and fuselage's directivity turn
+/// with it): the sideslip towards the microphone is first and significant.
+#[test]
+fn subtle_sideslip_scatter_is_found_through_the_sideslip_to_the_microphone() {
+    let s = subtle("sideslip-scatter");
+    let top = &s.diagnosis.ranking[0];
+    assert_eq!(
+        top.carrier_id,
+        Variable::SideslipToMicrophone,
         "{}",
         s.diagnosis.verdict
     );
