@@ -262,6 +262,9 @@ pub fn ingest_flight(
     let context = KeyContext::of_flight(campaign, flight);
     let times = trajectory.emission_times(options.emission_step_s);
     let instants = effects.derive_keys(&context, &trajectory, &times);
+    // The source stage, normalised out: the hemispheres hold the reference state's emission.
+    let source = effects.source_correction(&context, &campaign.bands)?;
+    let mut source_db = Vec::new();
     let mut hemispheres = Vec::new();
     let mut shadow_samples = 0usize;
     let mut previous_alpha: Option<(f64, f64)> = None;
@@ -318,9 +321,15 @@ pub fn ingest_flight(
             if elevation_deg >= options.min_elevation_deg {
                 high_samples += 1;
             }
-            let at_1m = propagator.backward_levels(&measured, &terms);
+            let mut at_1m = propagator.backward_levels(&measured, &terms);
             let launch = Vector3::from(terms.ray.launch_direction);
             let d = directivity_of_ground_vector(&state.attitude, &launch);
+            if !source.is_empty() {
+                source.level_change_db(instant, &d, &mut source_db);
+                for (l, dl) in at_1m.iter_mut().zip(&source_db) {
+                    *l -= dl;
+                }
+            }
             samples.push(DirectivitySample {
                 theta3_deg: d.theta3_deg as f32,
                 phi3_deg: d.phi3_deg as f32,

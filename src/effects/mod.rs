@@ -12,7 +12,10 @@
 //!   emission keys (for example `wind-trim` hands the flight's wind to the trim);
 //! - **propagation** ([`Effect::prepare_propagation`]): a per-band change of level, frequency
 //!   or arrival between the 1 m sphere and the microphone, applied with opposite sign when
-//!   back-propagating (see [`crate::propagation`]).
+//!   back-propagating (see [`crate::propagation`]);
+//! - **source** ([`Effect::prepare_source`]): a per-band change of the emission with the
+//!   emission state and direction, normalised out at ingest and applied in every prediction
+//!   ([`source`]).
 //!
 //! ```
 //! use hemiprint::effects::EffectList;
@@ -26,6 +29,7 @@ pub mod atmospheric_absorption;
 pub mod doppler;
 pub mod ground_reflection;
 pub mod registry;
+pub mod source;
 pub mod spherical_spreading;
 pub mod transient_wake;
 pub mod wind_refraction;
@@ -41,6 +45,7 @@ use crate::propagation::Propagator;
 pub use crate::propagation::{PreparedPropagation, PropagationSetup};
 pub use registry::{EffectFactory, Registry};
 use serde::{Deserialize, Serialize};
+pub use source::{PreparedSource, SourceCorrection};
 use std::fmt;
 use std::sync::Arc;
 
@@ -51,7 +56,8 @@ pub enum Stage {
     KeyDerivation,
     /// Between the 1 m sphere and the microphone.
     Propagation,
-    /// A change to the interpolated emission.
+    /// A change of the emission with the emission state and direction (the source stage,
+    /// [`Effect::prepare_source`]).
     SourceCorrection,
 }
 
@@ -414,6 +420,16 @@ pub trait Effect: Send + Sync + fmt::Debug {
     ) -> Result<Option<Box<dyn PreparedPropagation>>, EffectError> {
         Ok(None)
     }
+
+    /// Source stage ([`source`]): prepares the effect's change of the emission for one
+    /// flight (default: the effect does not act on the source).
+    fn prepare_source(
+        &self,
+        _context: &KeyContext,
+        _bands: &crate::acoustics::bands::BandGrid,
+    ) -> Result<Option<Box<dyn PreparedSource>>, EffectError> {
+        Ok(None)
+    }
 }
 
 /// Makers of the built-in effects, in catalog order.
@@ -603,6 +619,22 @@ impl EffectList {
             e.adjust_keys(context, trajectory, &mut instants);
         }
         instants
+    }
+
+    /// The source-stage effects of the list prepared for one flight ([`source`]; empty when
+    /// none acts there).
+    pub fn source_correction(
+        &self,
+        context: &KeyContext,
+        bands: &crate::acoustics::bands::BandGrid,
+    ) -> Result<SourceCorrection, EffectError> {
+        let mut prepared = Vec::new();
+        for e in &self.effects {
+            if let Some(p) = e.prepare_source(context, bands)? {
+                prepared.push(p);
+            }
+        }
+        Ok(SourceCorrection::new(prepared, bands.len()))
     }
 
     /// The propagation effects of the list prepared for one flight, as a [`Propagator`].

@@ -70,7 +70,7 @@ use crate::acoustics::weighting::band_a_weighting_db;
 use crate::database::{Database, KeyMetric};
 use crate::domain::Microphone;
 use crate::domain::atmosphere::{Atmosphere, Wind};
-use crate::effects::{EffectList, KeyedInstant, Registry};
+use crate::effects::{EffectList, KeyContext, KeyedInstant, Registry, SourceCorrection};
 use crate::flight::state::FlightState;
 use crate::flight::trim::trim;
 use crate::geometry::frames::directivity_of_body_vector;
@@ -195,6 +195,10 @@ struct PreparedInstant {
     position_m: Vector3<f64>,
     velocity_m_s: Vector3<f64>,
     ground_to_body: Matrix3<f64>,
+    /// The instant's state, trim and keys (the source stage's input).
+    instant: KeyedInstant,
+    /// The source stage's change when it does not depend on the direction, dB per band.
+    source_db: Option<Vec<f64>>,
 }
 
 /// Scratch buffers of one receiver's loop and of the crate-internal
@@ -387,6 +391,25 @@ impl Predictor {
         &self.effects
     }
 
+    /// The effect list's source stage prepared for a flight of `mass_kg` in `atmosphere` and
+    /// `wind` (empty when no effect acts there).
+    pub(crate) fn source_correction(
+        &self,
+        mass_kg: f64,
+        atmosphere: &Atmosphere,
+        wind: &Wind,
+    ) -> Result<SourceCorrection, FootprintError> {
+        Ok(self.effects.source_correction(
+            &KeyContext {
+                helicopter: &self.helicopter,
+                mass_kg,
+                atmosphere,
+                wind,
+            },
+            &self.bands,
+        )?)
+    }
+
     /// The quasi-steady keys of `states`: the trim with the effect list's trim options.
     fn quasi_steady(
         &self,
@@ -520,14 +543,18 @@ impl Predictor {
         let states: Vec<FlightState> = keyed.iter().map(|k| k.state).collect();
         check_inputs(&states, mass_kg, receivers)?;
         let keys = self.locate_keys(keyed);
-        let prepared: Vec<PreparedInstant> = states
+        let source = self.source_correction(mass_kg, atmosphere, wind)?;
+        let per_instant = !source.is_empty() && !source.depends_on_direction();
+        let prepared: Vec<PreparedInstant> = keyed
             .iter()
             .zip(&keys)
-            .map(|(s, k)| PreparedInstant {
+            .map(|(ki, k)| PreparedInstant {
                 key: k.clone(),
-                position_m: s.position_m,
-                velocity_m_s: s.velocity_m_s,
-                ground_to_body: s.attitude.ground_to_body(),
+                position_m: ki.state.position_m,
+                velocity_m_s: ki.state.velocity_m_s,
+                ground_to_body: ki.state.attitude.ground_to_body(),
+                instant: *ki,
+                source_db: per_instant.then(|| source.instant_level_change_db(ki)),
             })
             .collect();
         let positions: Vec<Vector3<f64>> = prepared.iter().map(|p| p.position_m).collect();
@@ -542,10 +569,10 @@ impl Predictor {
         )?;
         let out = match &kernel {
             ChosenKernel::Exact(paths) => {
-                self.predict_receivers(&prepared, paths, receivers, options, &reduce)
+                self.predict_receivers(&prepared, paths, &source, receivers, options, &reduce)
             }
             ChosenKernel::Tabulated(paths) => {
-                self.predict_receivers(&prepared, paths, receivers, options, &reduce)
+                self.predict_receivers(&prepared, paths, &source, receivers, options, &reduce)
             }
         };
         *instants = keys;
@@ -558,6 +585,7 @@ impl Predictor {
         &self,
         instants: &[PreparedInstant],
         paths: &K,
+        source: &SourceCorrection,
         receivers: &[Receiver],
         options: &PredictOptions,
         reduce: &F,
@@ -569,7 +597,12 @@ impl Predictor {
         receivers
             .par_iter()
             .enumerate()
-            .map(|(i, r)| reduce(i, self.predict_receiver(instants, paths, r, options)))
+            .map(|(i, r)| {
+                reduce(
+                    i,
+                    self.predict_receiver(instants, paths, source, r, options),
+                )
+            })
             .collect()
     }
 
@@ -578,6 +611,7 @@ impl Predictor {
         &self,
         instants: &[PreparedInstant],
         paths: &K,
+        source: &SourceCorrection,
         receiver: &Receiver,
         options: &PredictOptions,
     ) -> ReceiverPrediction {
@@ -596,6 +630,7 @@ impl Predictor {
         let mut level_db = vec![0.0; n];
         let mut received = vec![0.0; n];
         let mut remap = RemapScratch::default();
+        let mut source_db = Vec::new();
         let class = paths.receiver_class(receiver);
         for (k, inst) in instants.iter().enumerate() {
             let PathSample {
@@ -614,6 +649,19 @@ impl Predictor {
             let (ln_d, extrapolated, distance) =
                 self.blend(&inst.key.weights, d.plane_point(), &mut scratch);
             let outside = extrapolated > DirectionFill::EXTRAPOLATED_SHARE;
+            // The source stage, at the emission's bands (before the Doppler re-mapping).
+            if !source.is_empty() {
+                let change = match &inst.source_db {
+                    Some(per_instant) => per_instant,
+                    None => {
+                        source.level_change_db(&inst.instant, &d, &mut source_db);
+                        &source_db
+                    }
+                };
+                for (l, dl) in scratch.blended.iter_mut().zip(change) {
+                    *l += dl;
+                }
+            }
             let ratio = doppler_factor / ln_d.exp();
             // Band energies of the Doppler-re-mapped emission (NaN = no data), then the
             // level terms as energy factors.

@@ -1746,10 +1746,21 @@ fn support_sentence(d: &Diagnosis) -> String {
 fn verdict(d: &Diagnosis, o: &DiagnosisOptions) -> String {
     let mut out = format!("Support: {}.", d.support.sentence);
     match d.ranking.iter().find(|u| u.significant) {
-        Some(u) => out.push_str(&format!(
-            " Beyond support, {} explains {:.2} dB rms (p = {:.4} after Holm; {}).",
-            u.name, u.explained_rms_db, u.p_adjusted, u.note
-        )),
+        Some(u) => {
+            out.push_str(&format!(
+                " Beyond support, {} explains {:.2} dB rms (p = {:.4} after Holm; {}).",
+                u.name, u.explained_rms_db, u.p_adjusted, u.note
+            ));
+            if u.effects.is_empty() {
+                out.push_str(&format!(
+                    " To model it, write an effect that acts through {} (a source-stage \
+                     change of the emission with the emission state, THEORY.md section 3.5, \
+                     or a propagation term; examples/custom_effect.rs shows one registered \
+                     and validated) and validate with it.",
+                    u.name
+                ));
+            }
+        }
         None => out.push_str(&format!(
             " No physical variable explains a significant share beyond support (family-wise \
              level {}, floor {} dB rms){}.",

@@ -195,3 +195,206 @@ fn the_custom_effect_example_lowers_the_leave_one_out_error() {
     assert!(out.contains("read with the registry: ok"), "{out}");
     assert!(out.contains("read without it: refused"), "{out}");
 }
+
+/// A source-stage effect written by a user: `ΔL = slope (T − 15 °C)` dB in every band (a
+/// per-flyover change through the flight's temperature), or `amplitude cos θ3` dB (a change
+/// with the direction only).
+#[derive(Debug, Clone, Copy)]
+enum SourceLevel {
+    PerKelvin(f64),
+    Constant(f64),
+    CosTheta3(f64),
+}
+
+impl Effect for SourceLevel {
+    fn info(&self) -> EffectInfo {
+        let (name, value) = match self {
+            SourceLevel::PerKelvin(x) => ("temperature-level", x),
+            SourceLevel::Constant(x) => ("constant-level", x),
+            SourceLevel::CosTheta3(x) => ("cos-theta3-level", x),
+        };
+        EffectInfo {
+            name: name.into(),
+            version: 1,
+            stages: vec![Stage::SourceCorrection],
+            description: "a test source change".into(),
+            reference: "none".into(),
+            acts_through: vec![Variable::Temperature],
+            parameters: vec![("value".into(), value.to_string())],
+        }
+    }
+    fn path_tabulation(&self) -> PathTabulation {
+        PathTabulation::NotOnPath
+    }
+    fn prepare_source(
+        &self,
+        context: &hemiprint::effects::KeyContext,
+        _bands: &hemiprint::acoustics::bands::BandGrid,
+    ) -> Result<Option<Box<dyn hemiprint::effects::PreparedSource>>, EffectError> {
+        Ok(Some(Box::new(PreparedLevel {
+            level: *self,
+            temperature_c: context.atmosphere.temperature_c,
+        })))
+    }
+}
+
+struct PreparedLevel {
+    level: SourceLevel,
+    temperature_c: f64,
+}
+
+impl hemiprint::effects::PreparedSource for PreparedLevel {
+    fn name(&self) -> &'static str {
+        "test-level"
+    }
+    fn depends_on_direction(&self) -> bool {
+        matches!(self.level, SourceLevel::CosTheta3(_))
+    }
+    fn add_level_change_db(
+        &self,
+        _instant: &hemiprint::effects::KeyedInstant,
+        direction: &hemiprint::geometry::Directivity,
+        band_db: &mut [f64],
+    ) {
+        let dl = match self.level {
+            SourceLevel::PerKelvin(k) => k * (self.temperature_c - 15.0),
+            SourceLevel::Constant(c) => c,
+            SourceLevel::CosTheta3(a) => a * direction.theta3_deg.to_radians().cos(),
+        };
+        band_db.iter_mut().for_each(|x| *x += dl);
+    }
+}
+
+fn with_source(level: SourceLevel) -> EffectList {
+    let mut effects: Vec<Box<dyn Effect>> = [
+        "spherical-spreading",
+        "atmospheric-absorption",
+        "ground-reflection",
+        "doppler",
+        "wind-trim",
+    ]
+    .iter()
+    .map(|n| Registry::builtin().make(n).unwrap())
+    .collect();
+    effects.push(Box::new(level));
+    EffectList::new(effects).unwrap()
+}
+
+fn foreign_campaign() -> hemiprint::campaign::Campaign {
+    hemiprint::campaign::read_campaign(&util::data("foreign-campaign"))
+        .unwrap()
+        .campaign
+}
+
+fn loo(
+    campaign: &hemiprint::campaign::Campaign,
+    effects: &EffectList,
+) -> hemiprint::validation::LooResult {
+    hemiprint::validation::run_loo(
+        campaign,
+        effects,
+        &hemiprint::validation::FootprintCore,
+        &hemiprint::validation::LooOptions::default(),
+    )
+    .unwrap()
+}
+
+/// A source change that is the same for every state and direction is normalised out at
+/// ingest and added back in every prediction: leave-one-out is unchanged.
+#[test]
+fn a_constant_source_change_cancels_between_ingest_and_prediction() {
+    use hemiprint::validation::Grain;
+    let campaign = foreign_campaign();
+    let seed = loo(&campaign, &EffectList::seed());
+    let shifted = loo(&campaign, &with_source(SourceLevel::Constant(3.0)));
+    for g in [Grain::Sel, Grain::Lamax, Grain::La] {
+        let (a, b) = (seed.rms_db(g, &|_| true), shifted.rms_db(g, &|_| true));
+        assert!((a - b).abs() < 1e-3, "{g:?}: {a} vs {b}");
+    }
+}
+
+/// The foreign campaign with a hidden source change of 0.15 dB per kelvin from 15 °C (its
+/// flights span 3.5-29 °C: −1.7 to +2.1 dB): without the effect leave-one-out carries the
+/// other flights' temperatures; with it, the error is the clean campaign's.
+#[test]
+fn a_source_effect_removes_the_error_of_its_hidden_truth() {
+    use hemiprint::validation::Grain;
+    let clean = foreign_campaign();
+    let mut hidden = clean.clone();
+    for f in &mut hidden.flights {
+        let dl = (0.15 * (f.atmosphere.temperature_c - 15.0)) as f32;
+        f.levels.values.iter_mut().for_each(|v| *v += dl);
+    }
+    let all = |_: &str| true;
+    let base = loo(&clean, &EffectList::seed()).rms_db(Grain::Sel, &all);
+    let missing = loo(&hidden, &EffectList::seed()).rms_db(Grain::Sel, &all);
+    let added = loo(&hidden, &with_source(SourceLevel::PerKelvin(0.15))).rms_db(Grain::Sel, &all);
+    eprintln!("SEL rms: clean {base:.3}, hidden {missing:.3}, with the effect {added:.3} dB");
+    assert!(missing > base + 0.5, "{missing} vs {base}");
+    assert!((added - base).abs() < 0.05, "{added} vs {base}");
+}
+
+/// A change with the direction only (1.5 dB cos θ3) is normalised at ingest and added back
+/// at the predicted direction, in the exact path kernel and in the tabulated carpet kernel's
+/// emission grid: both footprints stay within 0.1 dB SEL of the footprint without it (only
+/// the interpolation of the normalised directivity differs).
+#[test]
+fn a_direction_dependent_source_change_is_applied_in_both_carpet_kernels() {
+    use hemiprint::footprint::{CarpetOptions, Receiver, predict_carpet};
+    let campaign = foreign_campaign();
+    let procedure =
+        hemiprint::flight::Procedure::from_file(&util::root().join("examples/level_flyover.toml"))
+            .unwrap();
+    let trajectory = procedure.trajectory().unwrap();
+    let mut receivers = Vec::new();
+    for j in 0..7 {
+        for i in 0..9 {
+            receivers.push(Receiver {
+                position_m: [-800.0 + 200.0 * i as f64, -600.0 + 200.0 * j as f64, 1.2],
+                height_m: 1.2,
+                flow_resistivity_kpa_s_m2: 200.0,
+            });
+        }
+    }
+    let sel = |effects: &EffectList, exact: bool| -> Vec<f64> {
+        let (db, _) = ingest(&campaign, effects, &Default::default()).unwrap();
+        let p = Predictor::with_effects(&db, ConditionPooling::default(), Some(effects)).unwrap();
+        let context = hemiprint::effects::KeyContext {
+            helicopter: &db.helicopter,
+            mass_kg: procedure.mass_kg,
+            atmosphere: &procedure.atmosphere,
+            wind: &procedure.wind,
+        };
+        let keyed = effects.derive_keys(&context, &trajectory, &trajectory.emission_times(0.5));
+        predict_carpet(
+            &p,
+            &keyed,
+            procedure.mass_kg,
+            &procedure.atmosphere,
+            &procedure.wind,
+            &receivers,
+            &CarpetOptions {
+                exact,
+                ..CarpetOptions::default()
+            },
+            &|_| {},
+        )
+        .unwrap()
+        .points
+        .iter()
+        .map(|q| q.metrics.sel_db)
+        .collect()
+    };
+    let directional = with_source(SourceLevel::CosTheta3(1.5));
+    for exact in [false, true] {
+        let (a, b) = (sel(&EffectList::seed(), exact), sel(&directional, exact));
+        let worst = a
+            .iter()
+            .zip(&b)
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        eprintln!("exact {exact}: worst SEL change {worst:.3} dB");
+        assert!(worst < 0.1, "exact {exact}: {worst}");
+    }
+}

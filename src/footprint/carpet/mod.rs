@@ -241,6 +241,7 @@ pub fn predict_carpet(
         );
     };
     let keys = predictor.locate_keys(keyed);
+    let source = predictor.source_correction(mass_kg, atmosphere, wind)?;
     let step = options.grid_step_deg;
     let lattices: Vec<(LatticeBox, f64)> = states
         .par_iter()
@@ -279,7 +280,7 @@ pub fn predict_carpet(
             &terms,
             atmosphere,
             &keys[i],
-            &states[i],
+            (&keyed[i], &source),
             &classes,
             &bbox,
             lattices[i],

@@ -3,6 +3,8 @@
 //! the distance tables per receiver class, and the geometry they are built over.
 
 use super::*;
+use crate::effects::SourceCorrection;
+use crate::geometry::frames::directivity_of_body_vector;
 
 /// The emission of one instant on a regular grid of the directivity plane.
 pub(super) struct EmissionGrid {
@@ -510,7 +512,7 @@ pub(super) fn instant_tables(
     terms: &FastTerms,
     atmosphere: &Atmosphere,
     key: &InstantKey,
-    state: &crate::flight::state::FlightState,
+    (instant, source): (&KeyedInstant, &SourceCorrection),
     classes: &[(f64, f64, f64)],
     bbox: &[[f64; 2]; 3],
     lattice: (LatticeBox, f64),
@@ -530,6 +532,27 @@ pub(super) fn instant_tables(
     };
     let n = predictor.bands().len();
     let nb = padded_bands(n);
+    let state = &instant.state;
+    // The source stage as energy factors: once for the instant when it does not depend on
+    // the direction, else per node.
+    let source_factors =
+        |direction: &Directivity, change: &mut Vec<f64>, factors: &mut Vec<f32>| {
+            source.level_change_db(instant, direction, change);
+            factors.clear();
+            factors.extend(change.iter().map(|&dl| energy(dl) as f32));
+        };
+    let (mut source_change, mut source_energy) = (Vec::new(), Vec::new());
+    let per_node = !source.is_empty() && source.depends_on_direction();
+    if !source.is_empty() && !per_node {
+        source_factors(
+            &Directivity {
+                theta3_deg: 0.0,
+                phi3_deg: 0.0,
+            },
+            &mut source_change,
+            &mut source_energy,
+        );
+    }
     let source = state.position_m;
     let velocity = state.velocity_m_s;
     let rot = state.attitude.ground_to_body();
@@ -717,6 +740,18 @@ pub(super) fn instant_tables(
                         }
                     }
                 }
+            }
+            if per_node {
+                source_factors(
+                    &directivity_of_body_vector(&directions.at(i, j)),
+                    &mut source_change,
+                    &mut source_energy,
+                );
+            }
+            // Applied to the received bands: the emission's band b re-mapped by the Doppler
+            // factor lands within one band of b, and the change is taken at b.
+            for (o, &f) in out.iter_mut().zip(&source_energy) {
+                *o *= f;
             }
             meta[0] = dist as f32;
             meta[1] = data_word(any, extrapolated);
