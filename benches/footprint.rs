@@ -9,6 +9,10 @@
 //! kernel) and the per-receiver metrics (LA(t), LAmax, SEL, SEL 10 dB-down, OASPL,
 //! coverage); EPNL is not included (see the README).
 //!
+//! `approach-40k-source` is the same run with a source-stage effect in the list (a change
+//! `1.5 cos θ3` dB with the direction, evaluated at every node of every instant's emission
+//! grid: the most the source stage can cost the tabulated kernel).
+//!
 //! `HEMIPRINT_BENCH_NX` shrinks the carpet (nx = ny) for a quick look,
 //! `HEMIPRINT_BENCH_STEP_S` changes the emission step (same 3-minute approach),
 //! `HEMIPRINT_BENCH_EXACT=1` times the exact per-path predictor instead,
@@ -18,9 +22,13 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use hemiprint::campaign::read_campaign;
 use hemiprint::database::{IngestOptions, ingest};
-use hemiprint::effects::{EffectList, KeyContext};
+use hemiprint::effects::{
+    Effect, EffectError, EffectInfo, EffectList, KeyContext, KeyedInstant, PathTabulation,
+    PreparedSource, Registry, Stage,
+};
 use hemiprint::flight::Procedure;
 use hemiprint::footprint::{CarpetOptions, Predictor, Receiver, predict_carpet};
+use hemiprint::geometry::Directivity;
 use std::path::{Path, PathBuf};
 
 fn procedure(nx: usize) -> Procedure {
@@ -76,6 +84,44 @@ ground = "grass"
     Procedure::from_toml_str(&text, &root.join("examples").join("approach-40k.toml")).unwrap()
 }
 
+/// A direction-dependent source change, `1.5 cos θ3` dB in every band.
+#[derive(Debug)]
+struct DirectionalSource;
+
+impl Effect for DirectionalSource {
+    fn info(&self) -> EffectInfo {
+        EffectInfo {
+            name: "bench-directional-source".into(),
+            version: 1,
+            stages: vec![Stage::SourceCorrection],
+            description: "1.5 cos(theta3) dB".into(),
+            reference: "benchmark".into(),
+            acts_through: vec![],
+            parameters: vec![],
+        }
+    }
+    fn path_tabulation(&self) -> PathTabulation {
+        PathTabulation::NotOnPath
+    }
+    fn prepare_source(
+        &self,
+        _context: &KeyContext,
+        _bands: &hemiprint::acoustics::bands::BandGrid,
+    ) -> Result<Option<Box<dyn PreparedSource>>, EffectError> {
+        Ok(Some(Box::new(DirectionalSource)))
+    }
+}
+
+impl PreparedSource for DirectionalSource {
+    fn name(&self) -> &'static str {
+        "bench-directional-source"
+    }
+    fn add_level_change_db(&self, _: &KeyedInstant, d: &Directivity, band_db: &mut [f64]) {
+        let dl = 1.5 * d.theta3_deg.to_radians().cos();
+        band_db.iter_mut().for_each(|x| *x += dl);
+    }
+}
+
 fn bench(c: &mut Criterion) {
     let nx: usize = std::env::var("HEMIPRINT_BENCH_NX")
         .ok()
@@ -86,6 +132,12 @@ fn bench(c: &mut Criterion) {
             .unwrap()
             .campaign;
     let (db, _) = ingest(&campaign, &EffectList::seed(), &IngestOptions::default()).unwrap();
+    let with_source = Registry::builtin()
+        .with(|| Box::new(DirectionalSource))
+        .unwrap()
+        .parse("seed,bench-directional-source")
+        .unwrap();
+    let (db_source, _) = ingest(&campaign, &with_source, &IngestOptions::default()).unwrap();
     let step: f64 = std::env::var("HEMIPRINT_BENCH_STEP_S")
         .ok()
         .and_then(|v| v.parse().ok())
@@ -101,6 +153,12 @@ fn bench(c: &mut Criterion) {
         .map(Receiver::from_microphone)
         .collect();
     let predictor = Predictor::new(&db).unwrap();
+    let predictor_source = Predictor::with_effects(
+        &db_source,
+        hemiprint::footprint::ConditionPooling::default(),
+        Some(&with_source),
+    )
+    .unwrap();
     let context = KeyContext {
         helicopter: &db.helicopter,
         mass_kg: p.mass_kg,
@@ -121,9 +179,9 @@ fn bench(c: &mut Criterion) {
         receivers.len(),
         db.bands.len()
     );
-    let run = || {
+    let run_with = |predictor: &Predictor| {
         predict_carpet(
-            &predictor,
+            predictor,
             &keyed,
             p.mass_kg,
             &p.atmosphere,
@@ -138,6 +196,8 @@ fn bench(c: &mut Criterion) {
         .map(|q| q.metrics.sel_db)
         .collect::<Vec<f64>>()
     };
+    let run = || run_with(&predictor);
+    let run_source = || run_with(&predictor_source);
     let t0 = std::time::Instant::now();
     let sel = run();
     eprintln!(
@@ -153,6 +213,7 @@ fn bench(c: &mut Criterion) {
     group.sample_size(10);
     group.measurement_time(std::time::Duration::from_secs(20));
     group.bench_function("approach-40k", |b| b.iter(&run));
+    group.bench_function("approach-40k-source", |b| b.iter(&run_source));
     group.finish();
 }
 
