@@ -742,6 +742,9 @@ pub fn parse_helicopter_toml(text: &str, path: &Path) -> Result<Helicopter, Camp
             _ => return Err(doc.wrong_type(e, "blades", "a number of blades (integer)")),
         },
     };
+    if top.get("rotor_speed_schedule").is_some() {
+        check_rotor_speed_schedule(&doc, &top)?;
+    }
     let mut extra = BTreeMap::new();
     for (k, v) in table.iter() {
         let key: &str = k.get_ref();
@@ -787,6 +790,90 @@ pub fn parse_helicopter_toml(text: &str, path: &Path) -> Result<Helicopter, Camp
         }
     })?;
     Ok(helicopter)
+}
+
+/// Checks the optional `[rotor_speed_schedule]` of `helicopter.toml` (FORMAT.md): `variable`
+/// `density_altitude_m` or `temperature_c`, `at` strictly increasing finite numbers, and
+/// `rotor_speed_rad_s` as many positive finite speeds. The table is kept verbatim in
+/// [`Helicopter::extra`] (it is written back as read).
+fn check_rotor_speed_schedule(doc: &TomlDoc<'_>, top: &Table<'_, '_>) -> Result<(), CampaignError> {
+    const EXPECTED: &str = "a table with variable, at and rotor_speed_rad_s";
+    let t = doc.req_table(top, "rotor_speed_schedule", EXPECTED)?;
+    let variable = doc.req_string(
+        &t,
+        "variable",
+        "\"density_altitude_m\" or \"temperature_c\"",
+    )?;
+    if !matches!(variable.as_str(), "density_altitude_m" | "temperature_c") {
+        let e = t.get("variable").expect("read above");
+        return Err(doc.bad_value(
+            e,
+            &t.dotted("variable"),
+            "\"density_altitude_m\" or \"temperature_c\"",
+        ));
+    }
+    let numbers =
+        |key: &str, expected: &str| -> Result<(Vec<f64>, Vec<&Entry<'_>>), CampaignError> {
+            let entry = t.get(key).ok_or_else(|| doc.missing(&t, key, expected))?;
+            let dotted = t.dotted(key);
+            let array = entry
+                .get_ref()
+                .as_array()
+                .ok_or_else(|| doc.wrong_type(entry, &dotted, expected))?;
+            if array.is_empty() {
+                return Err(doc.bad_value(entry, &dotted, "at least one point"));
+            }
+            let mut values = Vec::with_capacity(array.len());
+            let mut entries = Vec::with_capacity(array.len());
+            for (i, e) in array.iter().enumerate() {
+                let elem = format!("{dotted}[{i}]");
+                let x = match e.get_ref() {
+                    DeValue::Integer(_) | DeValue::Float(_) => doc.number(e, &elem)?,
+                    _ => return Err(doc.wrong_type(e, &elem, "a number")),
+                };
+                if !x.is_finite() {
+                    return Err(doc.bad_value(e, &elem, "a finite number"));
+                }
+                values.push(x);
+                entries.push(e);
+            }
+            Ok((values, entries))
+        };
+    let (at, at_entries) = numbers("at", "an array of strictly increasing numbers")?;
+    for i in 1..at.len() {
+        if at[i] <= at[i - 1] {
+            return Err(doc.bad_value(
+                at_entries[i],
+                &format!("{}[{i}]", t.dotted("at")),
+                &format!(
+                    "a value above the previous one ({}): strictly increasing",
+                    at[i - 1]
+                ),
+            ));
+        }
+    }
+    let (speeds, speed_entries) = numbers(
+        "rotor_speed_rad_s",
+        "an array of rotor angular speeds in rad/s",
+    )?;
+    if speeds.len() != at.len() {
+        let e = t.get("rotor_speed_rad_s").expect("read above");
+        return Err(doc.bad_value(
+            e,
+            &t.dotted("rotor_speed_rad_s"),
+            &format!("as many speeds as `at` has points ({})", at.len()),
+        ));
+    }
+    for (i, (&w, e)) in speeds.iter().zip(&speed_entries).enumerate() {
+        if w <= 0.0 {
+            return Err(doc.bad_value(
+                e,
+                &format!("{}[{i}]", t.dotted("rotor_speed_rad_s")),
+                "a positive rotor angular speed in rad/s",
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The TOML text of an extra helicopter value: the source text when it is a value on its

@@ -507,3 +507,57 @@ fn first_bad_flight_in_id_order_is_reported() {
         assert_message(&e, &["F001/track.csv:2:5"]);
     }
 }
+
+/// FORMAT.md's optional `[rotor_speed_schedule]` of `helicopter.toml`: a valid one is kept
+/// (and written back as read); each malformed one is refused at its key and line.
+#[test]
+fn rotor_speed_schedule_is_checked() {
+    let schedule = |body: &str| {
+        let body = body.to_string();
+        move |t: String| format!("{t}\n[rotor_speed_schedule]\n{body}\n")
+    };
+    let ok = "variable = \"density_altitude_m\"\nat = [0.0, 1000.0, 2000.0]\nrotor_speed_rad_s = [41.36, 41.90, 42.40]";
+    let (_tmp, dir) = fixture_copy();
+    let h = dir.join("helicopter.toml");
+    let text = std::fs::read_to_string(&h).unwrap();
+    std::fs::write(&h, schedule(ok)(text)).unwrap();
+    let c = read_campaign(&dir).unwrap().campaign;
+    assert!(c.helicopter.extra["rotor_speed_schedule"].contains("41.9"));
+    for (body, key, expected) in [
+        (
+            "variable = \"altitude\"\nat = [0.0]\nrotor_speed_rad_s = [41.0]",
+            "rotor_speed_schedule.variable",
+            "density_altitude_m",
+        ),
+        (
+            "variable = \"temperature_c\"\nat = [0.0, 0.0]\nrotor_speed_rad_s = [41.0, 42.0]",
+            "rotor_speed_schedule.at[1]",
+            "strictly increasing",
+        ),
+        (
+            "variable = \"temperature_c\"\nat = [0.0, 10.0]\nrotor_speed_rad_s = [41.0]",
+            "rotor_speed_schedule.rotor_speed_rad_s",
+            "as many speeds",
+        ),
+        (
+            "variable = \"temperature_c\"\nat = [0.0, 10.0]\nrotor_speed_rad_s = [41.0, -1.0]",
+            "rotor_speed_schedule.rotor_speed_rad_s[1]",
+            "positive",
+        ),
+        (
+            "variable = \"temperature_c\"\nat = [0.0]",
+            "rotor_speed_rad_s",
+            "rotor angular speeds",
+        ),
+    ] {
+        let e = error_after("helicopter.toml", schedule(body));
+        assert!(
+            matches!(
+                e,
+                CampaignError::BadValue { .. } | CampaignError::MissingKey { .. }
+            ),
+            "{e:?}"
+        );
+        assert_message(&e, &["helicopter.toml:", key, expected]);
+    }
+}
