@@ -23,8 +23,13 @@ fn columns(file: &Path) -> HashMap<String, Vec<f64>> {
 
 fn run(example: &str, extra: &[&str]) -> (std::process::Output, tempfile::TempDir) {
     let dir = tempfile::tempdir().unwrap();
+    (run_in(dir.path(), example, extra), dir)
+}
+
+/// `hemiprint fly examples/<example> --out <dir>/out` with `extra` arguments.
+fn run_in(dir: &Path, example: &str, extra: &[&str]) -> std::process::Output {
     let procedure = root().join("examples").join(example);
-    let out = dir.path().join("out");
+    let out = dir.join("out");
     let mut args = vec![
         "fly",
         procedure.to_str().unwrap(),
@@ -32,7 +37,7 @@ fn run(example: &str, extra: &[&str]) -> (std::process::Output, tempfile::TempDi
         out.to_str().unwrap(),
     ];
     args.extend_from_slice(extra);
-    (hemiprint(dir.path(), &args), dir)
+    hemiprint(dir, &args)
 }
 
 fn is_png(file: &Path) -> bool {
@@ -275,17 +280,9 @@ fn a_speed_of_200_m_s_gets_a_hint_that_fits() {
 #[test]
 fn a_rerun_without_json_removes_the_stale_emission_json() {
     let dir = tempfile::tempdir().unwrap();
-    let procedure = root().join("examples/level_flyover.toml");
     let out = dir.path().join("out");
     let fly = |extra: &[&str]| {
-        let mut args = vec![
-            "fly",
-            procedure.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ];
-        args.extend_from_slice(extra);
-        let run = hemiprint(dir.path(), &args);
+        let run = run_in(dir.path(), "level_flyover.toml", extra);
         assert!(
             run.status.success(),
             "{}",
