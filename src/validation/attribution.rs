@@ -60,7 +60,7 @@
 
 use super::ValidationError;
 use super::residuals::{Grain, ResidualTable, VariableKind};
-use crate::effects::{Variable, effects_acting_through};
+use crate::effects::Variable;
 use serde::{Deserialize, Serialize};
 
 /// Options of the attribution.
@@ -334,7 +334,7 @@ pub fn attribute(
         };
         let perm_max = perm.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let perm_max = if perm_max.is_finite() { perm_max } else { 0.0 };
-        let effects = effects_acting_through(column.variable);
+        let effects = table.effects_acting_through(column.variable);
         let note = if effects.is_empty() {
             NO_EFFECT_NOTE.to_string()
         } else {

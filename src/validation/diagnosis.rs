@@ -67,7 +67,7 @@
 use super::ValidationError;
 use super::attribution::{CurvePoint, SplitMix64};
 use super::residuals::{Grain, ResidualSample, ResidualTable, VariableKind};
-use crate::effects::{Variable, effects_acting_through};
+use crate::effects::Variable;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -553,9 +553,9 @@ fn diagnose_weighted(
                 .filter(|&&t| t != carrier)
                 .map(|&t| design.terms[t].variable.name()),
         );
-        let mut effects = effects_acting_through(variable);
+        let mut effects = table.effects_acting_through(variable);
         for &t in g {
-            for e in effects_acting_through(design.terms[t].variable) {
+            for e in table.effects_acting_through(design.terms[t].variable) {
                 if !effects.contains(&e) {
                     effects.push(e);
                 }

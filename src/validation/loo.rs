@@ -410,6 +410,7 @@ pub fn run_loo_on_parts(
             .collect(),
         variables: columns(campaign),
         samples: Vec::new(),
+        effects: effects.infos(),
     };
     // One allocation for the whole table (10^7 samples on the default campaign): growing
     // it by doubling copied it several times over.

@@ -268,9 +268,26 @@ pub struct ResidualTable {
     pub variables: Vec<VariableColumn>,
     /// The samples, every grain.
     pub samples: Vec<ResidualSample>,
+    /// The effects of the list the predictions were made with (an effect written outside
+    /// the crate among them), so that the diagnosis names it when a variable it acts
+    /// through explains the residual.
+    #[serde(default)]
+    pub effects: Vec<crate::effects::EffectInfo>,
 }
 
 impl ResidualTable {
+    /// The effects that act through `variable`: the built-in catalog's, then those of the
+    /// table's own list that the catalog does not hold.
+    pub fn effects_acting_through(&self, variable: Variable) -> Vec<String> {
+        let mut names = crate::effects::effects_acting_through(variable);
+        for e in &self.effects {
+            if e.acts_through.contains(&variable) && !names.contains(&e.name) {
+                names.push(e.name.clone());
+            }
+        }
+        names
+    }
+
     /// The column index of `variable`, if the table carries it.
     pub fn column(&self, variable: Variable) -> Option<usize> {
         self.variables.iter().position(|c| c.variable == variable)

@@ -328,7 +328,15 @@ fn a_source_effect_removes_the_error_of_its_hidden_truth() {
     let all = |_: &str| true;
     let base = loo(&clean, &EffectList::seed()).rms_db(Grain::Sel, &all);
     let missing = loo(&hidden, &EffectList::seed()).rms_db(Grain::Sel, &all);
-    let added = loo(&hidden, &with_source(SourceLevel::PerKelvin(0.15))).rms_db(Grain::Sel, &all);
+    let with_effect = loo(&hidden, &with_source(SourceLevel::PerKelvin(0.15)));
+    let added = with_effect.rms_db(Grain::Sel, &all);
+    // The diagnosis of that run names the user's effect beside the catalog's.
+    assert!(
+        with_effect
+            .table
+            .effects_acting_through(Variable::Temperature)
+            .contains(&"temperature-level".to_string())
+    );
     eprintln!("SEL rms: clean {base:.3}, hidden {missing:.3}, with the effect {added:.3} dB");
     assert!(missing > base + 0.5, "{missing} vs {base}");
     assert!((added - base).abs() < 0.05, "{added} vs {base}");

@@ -62,6 +62,7 @@ fn table(
         bands: vec![],
         variables: columns.clone(),
         samples: Vec::new(),
+        effects: Vec::new(),
     };
     for f in 0..FLYOVERS {
         let flight: Vec<(usize, f64)> = FLIGHT_LEVEL

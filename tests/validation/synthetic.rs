@@ -85,6 +85,7 @@ pub fn table(
         bands: (0..shape.bands).map(|b| format!("B{b}")).collect(),
         variables: columns.clone(),
         samples: Vec::new(),
+        effects: Vec::new(),
     };
     for f in 0..shape.flyovers {
         for m in 0..shape.mics {
