@@ -401,6 +401,13 @@ pub trait Effect: Send + Sync + fmt::Debug {
     /// Key-derivation stage: adjusts the trim options (default: nothing).
     fn configure_trim(&self, _options: &mut TrimOptions) {}
 
+    /// Whether [`Effect::adjust_keys`] changes keys (from the flight's history): such an
+    /// effect needs the trajectory ([`EffectList::derive_keys`]), which a prediction from
+    /// bare states does not have (default: no).
+    fn adjusts_keys(&self) -> bool {
+        false
+    }
+
     /// Key-derivation stage, after the quasi-steady trim of every instant: adjusts the keys
     /// from the flight's history (default: nothing). `trajectory` gives the state at any
     /// time, for effects that integrate over the last rotor revolutions.
@@ -582,6 +589,15 @@ impl EffectList {
     /// Descriptions of every effect (stored in databases).
     pub fn infos(&self) -> Vec<EffectInfo> {
         self.effects.iter().map(|e| e.info()).collect()
+    }
+
+    /// The effects that change keys from the flight's history ([`Effect::adjusts_keys`]).
+    pub fn history_effects(&self) -> Vec<String> {
+        self.effects
+            .iter()
+            .filter(|e| e.adjusts_keys())
+            .map(|e| e.info().name)
+            .collect()
     }
 
     /// Trim options after every key-derivation effect has set its part.

@@ -785,6 +785,10 @@ impl Effect for TransientWake {
         }
     }
 
+    fn adjusts_keys(&self) -> bool {
+        true
+    }
+
     fn adjust_keys(
         &self,
         context: &KeyContext,

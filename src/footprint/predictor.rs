@@ -470,9 +470,10 @@ impl Predictor {
     }
 
     /// Predicts what every receiver receives from every emission instant (module
-    /// documentation), with the quasi-steady keys of `states` (the trim alone: an effect
-    /// that derives keys from the flight's history, such as `transient-wake`, needs the
-    /// trajectory; use [`EffectList::derive_keys`] and [`Predictor::predict_keyed`]).
+    /// documentation), with the quasi-steady keys of `states` (the trim). A list with an
+    /// effect that derives keys from the flight's history (such as `transient-wake`) is
+    /// refused rather than silently trimmed without it: that needs the trajectory, through
+    /// [`EffectList::derive_keys`] and [`Predictor::predict_keyed`].
     pub fn predict(
         &self,
         states: &[FlightState],
@@ -482,6 +483,13 @@ impl Predictor {
         receivers: &[Receiver],
         options: &PredictOptions,
     ) -> Result<Prediction, FootprintError> {
+        let history = self.effects.history_effects();
+        if !history.is_empty() {
+            return Err(FootprintError::Input(format!(
+                "effect {} derives the keys from the flight's history, which bare states do not carry: derive them with EffectList::derive_keys on the trajectory and call Predictor::predict_keyed",
+                history.join(", ")
+            )));
+        }
         self.predict_keyed(
             &self.quasi_steady(states, mass_kg, atmosphere, wind),
             mass_kg,

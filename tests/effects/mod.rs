@@ -406,3 +406,44 @@ fn a_direction_dependent_source_change_is_applied_in_both_carpet_kernels() {
         assert!(worst < 0.1, "exact {exact}: {worst}");
     }
 }
+
+/// `Predictor::predict` takes bare states: with an effect that derives keys from the
+/// flight's history (`transient-wake`) it refuses, naming the path that carries it, instead
+/// of trimming without the effect.
+#[test]
+fn predict_from_bare_states_refuses_a_history_effect() {
+    use hemiprint::footprint::{PredictOptions, Receiver};
+    let campaign = foreign_campaign();
+    let full = EffectList::parse("full").unwrap();
+    assert_eq!(full.history_effects(), vec!["transient-wake".to_string()]);
+    assert!(EffectList::seed().history_effects().is_empty());
+    let (db, _) = ingest(&campaign, &full, &Default::default()).unwrap();
+    let p = Predictor::new(&db).unwrap();
+    let flight = &campaign.flights[0];
+    let trajectory =
+        hemiprint::flight::Procedure::from_file(&util::root().join("examples/level_flyover.toml"))
+            .unwrap()
+            .trajectory()
+            .unwrap();
+    let states: Vec<_> = trajectory
+        .emission_times(1.0)
+        .iter()
+        .map(|&t| trajectory.state_at(t))
+        .collect();
+    let receivers = [Receiver::from_microphone(&campaign.microphones[0])];
+    let e = p
+        .predict(
+            &states,
+            flight.mass_kg,
+            &flight.atmosphere,
+            &flight.wind,
+            &receivers,
+            &PredictOptions::default(),
+        )
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("transient-wake") && e.contains("predict_keyed"),
+        "{e}"
+    );
+}
