@@ -163,8 +163,9 @@ fn a_registry_refuses_a_second_effect_of_one_name_and_a_preset_name() {
 }
 
 /// `examples/custom_effect.rs` (built by `cargo test` with the other examples) runs, its
-/// effect lowers the leave-one-out error of the foreign campaign to the built-in spreading's,
-/// and the database it writes is refused without the effect.
+/// propagation effect lowers the leave-one-out error of the foreign campaign to the built-in
+/// spreading's, its source-side correction removes the error of its hidden truth, and the
+/// database it writes is refused without the effect.
 #[test]
 fn the_custom_effect_example_lowers_the_leave_one_out_error() {
     let exe = std::env::current_exe().unwrap();
@@ -192,6 +193,16 @@ fn the_custom_effect_example_lowers_the_leave_one_out_error() {
     let (without, with, builtin) = (numbers[0], numbers[1], numbers[2]);
     assert!(with < 0.5 * without, "{line}");
     assert!((with - builtin).abs() < 0.05, "{line}");
+    // The source-side correction removes its hidden truth's error.
+    let line = out
+        .lines()
+        .find(|l| l.starts_with("temperature-level: SEL rms"))
+        .unwrap_or_else(|| panic!("{out}"));
+    let n: Vec<f64> = line
+        .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    assert!(n[1] < 0.5 * n[0] && (n[1] - n[2]).abs() < 0.05, "{line}");
     assert!(out.contains("read with the registry: ok"), "{out}");
     assert!(out.contains("read without it: refused"), "{out}");
 }
