@@ -264,6 +264,7 @@ pub fn ingest_flight(
     let instants = effects.derive_keys(&context, &trajectory, &times);
     // The source stage, normalised out: the hemispheres hold the reference state's emission.
     let source = effects.source_correction(&context, &campaign.bands)?;
+    let per_sample = !source.is_empty() && source.depends_on_direction();
     let mut source_db = Vec::new();
     let mut hemispheres = Vec::new();
     let mut shadow_samples = 0usize;
@@ -281,6 +282,10 @@ pub fn ingest_flight(
             _ => 0.0,
         };
         previous_alpha = Some((tau, keys[0]));
+        // A change that does not depend on the direction, once for the instant.
+        if !source.is_empty() && !per_sample {
+            source_db = source.instant_level_change_db(instant);
+        }
         let mut samples = Vec::new();
         let mut high_samples = 0usize;
         for (m, mic) in campaign.microphones.iter().enumerate() {
@@ -325,7 +330,9 @@ pub fn ingest_flight(
             let launch = Vector3::from(terms.ray.launch_direction);
             let d = directivity_of_ground_vector(&state.attitude, &launch);
             if !source.is_empty() {
-                source.level_change_db(instant, &d, &mut source_db);
+                if per_sample {
+                    source.level_change_db(instant, &d, &mut source_db);
+                }
                 for (l, dl) in at_1m.iter_mut().zip(&source_db) {
                     *l -= dl;
                 }

@@ -490,11 +490,6 @@ pub const PRESETS: [(&str, &[&str]); 4] = [
     ),
 ];
 
-/// The effect of the catalog with `name`.
-pub fn lookup(name: &str) -> Option<Box<dyn Effect>> {
-    catalog().into_iter().find(|e| e.info().name == name)
-}
-
 /// An ordered list of effects: a model. Cloning shares the effects.
 #[derive(Debug, Clone)]
 pub struct EffectList {

@@ -277,18 +277,11 @@ impl hemiprint::effects::PreparedSource for PreparedLevel {
 }
 
 fn with_source(level: SourceLevel) -> EffectList {
-    let mut effects: Vec<Box<dyn Effect>> = [
-        "spherical-spreading",
-        "atmospheric-absorption",
-        "ground-reflection",
-        "doppler",
-        "wind-trim",
-    ]
-    .iter()
-    .map(|n| Registry::builtin().make(n).unwrap())
-    .collect();
-    effects.push(Box::new(level));
-    EffectList::new(effects).unwrap()
+    Registry::builtin()
+        .with(move || Box::new(level))
+        .unwrap()
+        .parse(&format!("seed,{}", level.info().name))
+        .unwrap()
 }
 
 fn foreign_campaign() -> hemiprint::campaign::Campaign {

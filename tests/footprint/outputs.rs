@@ -543,18 +543,7 @@ fn a_carpet_too_large_for_memory_is_refused_before_the_computation() {
     .unwrap();
     let out = tmp.path().join("out");
     let db = util::root().join("database/default.hemi");
-    let run = util::hemiprint(
-        tmp.path(),
-        &[
-            "footprint",
-            big.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--db",
-            db.to_str().unwrap(),
-            "--quiet",
-        ],
-    );
+    let run = footprint(tmp.path(), &big, &db, &out);
     assert!(!run.status.success());
     let err = String::from_utf8_lossy(&run.stderr);
     assert!(

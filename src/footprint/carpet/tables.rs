@@ -512,7 +512,7 @@ pub(super) fn instant_tables(
     terms: &FastTerms,
     atmosphere: &Atmosphere,
     key: &InstantKey,
-    (instant, source): (&KeyedInstant, &SourceCorrection),
+    (instant, correction): (&KeyedInstant, &SourceCorrection),
     classes: &[(f64, f64, f64)],
     bbox: &[[f64; 2]; 3],
     lattice: (LatticeBox, f64),
@@ -535,24 +535,18 @@ pub(super) fn instant_tables(
     let state = &instant.state;
     // The source stage as energy factors: once for the instant when it does not depend on
     // the direction, else per node.
-    let source_factors =
-        |direction: &Directivity, change: &mut Vec<f64>, factors: &mut Vec<f32>| {
-            source.level_change_db(instant, direction, change);
-            factors.clear();
-            factors.extend(change.iter().map(|&dl| energy(dl) as f32));
-        };
-    let (mut source_change, mut source_energy) = (Vec::new(), Vec::new());
-    let per_node = !source.is_empty() && source.depends_on_direction();
-    if !source.is_empty() && !per_node {
-        source_factors(
-            &Directivity {
-                theta3_deg: 0.0,
-                phi3_deg: 0.0,
-            },
-            &mut source_change,
-            &mut source_energy,
-        );
-    }
+    let per_node = !correction.is_empty() && correction.depends_on_direction();
+    let energy_factor = |dl: &f64| energy(*dl) as f32;
+    let mut source_change = Vec::new();
+    let mut source_energy: Vec<f32> = if correction.is_empty() || per_node {
+        Vec::new()
+    } else {
+        correction
+            .instant_level_change_db(instant)
+            .iter()
+            .map(energy_factor)
+            .collect()
+    };
     let source = state.position_m;
     let velocity = state.velocity_m_s;
     let rot = state.attitude.ground_to_body();
@@ -742,11 +736,10 @@ pub(super) fn instant_tables(
                 }
             }
             if per_node {
-                source_factors(
-                    &directivity_of_body_vector(&directions.at(i, j)),
-                    &mut source_change,
-                    &mut source_energy,
-                );
+                let d = directivity_of_body_vector(&directions.at(i, j));
+                correction.level_change_db(instant, &d, &mut source_change);
+                source_energy.clear();
+                source_energy.extend(source_change.iter().map(energy_factor));
             }
             // Applied to the received bands: the emission's band b re-mapped by the Doppler
             // factor lands within one band of b, and the change is taken at b.
