@@ -8,7 +8,7 @@
 //! types; [`acoustics`] holds the standards; [`campaign`] files are read; [`flight`]
 //! mechanics trims tracks and procedures into emission keys; [`propagation`] and
 //! [`effects`] move spectra between the 1 m sphere and the microphones; [`database`] is
-//! built by ingest; [`footprint`] predicts; [`validation`] compares; [`report`] draws;
+//! built by ingest; [`footprint`] predicts; [`validation`] compares; [`optimise`] moves a procedure's control points towards less noise; [`report`] draws;
 //! [`app`] runs the jobs. The types and functions most programs start from are re-exported
 //! here.
 
@@ -28,6 +28,7 @@ pub mod footprint;
 pub mod geometry;
 pub mod interpolation;
 pub mod io;
+pub mod optimise;
 pub mod propagation;
 pub mod report;
 pub mod source;

@@ -66,6 +66,29 @@ enum Command {
     /// Print the attribution ranking of a validation: which variables explain the
     /// residuals and which effects of the catalog act through them.
     Diagnose(validate_cli::DiagnoseArgs),
+    /// Optimise a procedure: move the control points its [optimise] table frees, within
+    /// their bounds and under flyability, comfort and the table's constraints, to lower its
+    /// noise objective; writes optimised.toml, maps and figures before and after, and
+    /// summary.json (docs/optimise.md).
+    Optimise {
+        /// The procedure file with an [optimise] table.
+        procedure: PathBuf,
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// The database (default as for `footprint`).
+        #[arg(long)]
+        db: Option<PathBuf>,
+        /// Objective evaluations (default: the table's `budget`, else 600).
+        #[arg(long)]
+        budget: Option<usize>,
+        /// Seed of the search (default: the table's `seed`, else 1).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Fly a procedure: build its trajectory, trim it into emission parameters, check
     /// flyability and comfort, write emission.csv and the trajectory, emission-parameter and
     /// vortex-ring-state figures.
@@ -147,6 +170,51 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             for w in &s.warnings {
                 eprintln!("warning: {w}");
             }
+            for f in &outcome.files {
+                println!("wrote {}", f.display());
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Optimise {
+            procedure,
+            out,
+            db,
+            budget,
+            seed,
+            quiet,
+        } => {
+            let options = hemiprint::app::OptimiseOptions {
+                database: db.unwrap_or_else(hemiprint::app::default_database),
+                budget,
+                seed,
+                quiet,
+            };
+            let outcome = hemiprint::app::run_optimise(&procedure, &out, &options)?;
+            let s = &outcome.summary;
+            println!(
+                "{}: {} evaluations ({} feasible), seed {}; {}",
+                s.procedure,
+                s.evaluations,
+                s.feasible_evaluations,
+                s.seed,
+                s.stopped_because.join("; ")
+            );
+            for o in &s.objectives {
+                println!(
+                    "  {}: {:.6} -> {:.6} ({:+.1} %)",
+                    o.description,
+                    o.before,
+                    o.after,
+                    100.0 * o.relative_change
+                );
+            }
+            let m = &s.margins_after;
+            println!(
+                "  extrapolation share of the objective's exposure: keys {:.3}, directions {:.3} (limit {:.2})",
+                m.key_extrapolation_share.unwrap_or(0.0),
+                m.direction_extrapolation_share.unwrap_or(0.0),
+                s.max_extrapolation_share
+            );
             for f in &outcome.files {
                 println!("wrote {}", f.display());
             }

@@ -7,8 +7,7 @@
 //! - `emission.json` (with `--json`): summary, violations and the same rows;
 //! - `trajectory.png`, `emission_parameters.png`, `vrs.png` (seed Figs. 7, 10, 9).
 //!
-//! Flyability is checked every [`CHECK_STEP_S`] (or the emission step if smaller), so that a
-//! short excursion into the vortex-ring region between emission instants is not missed. An
+//! Flyability is checked at [`Procedure::check_times`]. An
 //! unflyable procedure writes nothing and returns [`FlyError::Unflyable`] unless
 //! `allow_unflyable` is set.
 //!
@@ -28,9 +27,6 @@ use crate::report::flight::{
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-
-/// Largest step of the flyability check, s.
-pub const CHECK_STEP_S: f64 = 0.1;
 
 /// Columns of `emission.csv`, in order (units in the names; angles in degrees, body rates in
 /// deg/s, power in W).
@@ -213,12 +209,7 @@ pub fn simulate(procedure: &Procedure) -> Result<FlightHistory, FlyError> {
         &trajectory,
         &trajectory.emission_times(procedure.emission_step_s),
     );
-    let check_step = CHECK_STEP_S.min(procedure.emission_step_s);
-    let checked = rows_at(
-        procedure,
-        &trajectory,
-        &trajectory.emission_times(check_step),
-    );
+    let checked = rows_at(procedure, &trajectory, &procedure.check_times(&trajectory));
     let states: Vec<FlightState> = checked.iter().map(|r| r.state).collect();
     let trims: Vec<Trim> = checked.iter().map(|r| r.trim).collect();
     let report = check_flyability(&procedure.helicopter, &states, &trims);

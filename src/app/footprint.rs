@@ -24,12 +24,11 @@
 use crate::app::fly::{FlyError, simulate, violation_listing};
 use crate::database::Database;
 use crate::database::file::{DatabaseFileError, read_database};
-use crate::effects::KeyContext;
 use crate::flight::flyability::{FlyabilityReport, ViolationInterval};
 use crate::flight::procedure::{Carpet, Procedure, ProcedureError};
 use crate::flight::trajectory::TrajectoryError;
 use crate::footprint::FootprintError;
-use crate::footprint::carpet::{CarpetOptions, CarpetPoint, Kernel, predict_carpet};
+use crate::footprint::carpet::{CarpetOptions, CarpetPoint, Kernel};
 use crate::footprint::epnl::epnl_band_positions;
 use crate::footprint::metrics::ReceiverMetrics;
 use crate::footprint::outputs::{
@@ -37,8 +36,9 @@ use crate::footprint::outputs::{
     time_histories_csv,
 };
 use crate::footprint::predictor::{ConditionPooling, InstantKey, Predictor, Receiver};
+use crate::footprint::{ProcedureCarpet, predict_procedure};
 use crate::report::ReportError;
-use crate::report::footprint::{FootprintMap, footprint_map};
+use crate::report::footprint::{FootprintMap, MapScale, footprint_map};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -330,22 +330,6 @@ pub fn compute_footprint(
 ) -> Result<Footprint, FootprintJobError> {
     let trajectory = procedure.trajectory()?;
     let predictor = Predictor::new(db)?;
-    // Keys from the database's own effect list over the whole history (key-derivation
-    // effects such as transient-wake need it), with the database's helicopter.
-    let context = KeyContext {
-        helicopter: &db.helicopter,
-        mass_kg: procedure.mass_kg,
-        atmosphere: &procedure.atmosphere,
-        wind: &procedure.wind,
-    };
-    let keyed = predictor.effects().derive_keys(
-        &context,
-        &trajectory,
-        &trajectory.emission_times_refined(
-            procedure.emission_step_s,
-            &crate::flight::trajectory::EmissionRefinement::DEFAULT,
-        ),
-    );
     let receivers: Vec<Receiver> = procedure
         .carpet
         .receivers()
@@ -363,12 +347,10 @@ pub fn compute_footprint(
         },
         ..CarpetOptions::default()
     };
-    let carpet = predict_carpet(
+    let ProcedureCarpet { keyed, carpet } = predict_procedure(
         &predictor,
-        &keyed,
-        procedure.mass_kg,
-        &procedure.atmosphere,
-        &procedure.wind,
+        procedure,
+        &trajectory,
         &receivers,
         &options,
         &|k| progress.inc(k),
@@ -444,7 +426,7 @@ pub fn run_footprint(
     // unusable --out is reported at once; they are removed again on any error.
     let created = !out_dir.exists();
     std::fs::create_dir_all(out_dir).map_err(write_err(out_dir))?;
-    remove_stale_staging(out_dir);
+    remove_stale_staging(out_dir, STAGING_PREFIX);
     let staging = out_dir.join(format!("{STAGING_PREFIX}{}", std::process::id()));
     let clean_up = || {
         let _ = std::fs::remove_dir_all(&staging);
@@ -568,7 +550,7 @@ fn possible_output_names() -> Vec<String> {
 
 /// Removes the staging folders that interrupted runs left in `out_dir`: those of processes
 /// that no longer run (on Linux, where `/proc` tells; elsewhere none is removed).
-fn remove_stale_staging(out_dir: &Path) {
+pub(crate) fn remove_stale_staging(out_dir: &Path, prefix: &str) {
     let Ok(entries) = std::fs::read_dir(out_dir) else {
         return;
     };
@@ -576,7 +558,7 @@ fn remove_stale_staging(out_dir: &Path) {
         let name = entry.file_name();
         let Some(pid) = name
             .to_str()
-            .and_then(|n| n.strip_prefix(STAGING_PREFIX))
+            .and_then(|n| n.strip_prefix(prefix))
             .and_then(|p| p.parse::<u32>().ok())
         else {
             continue;
@@ -588,7 +570,7 @@ fn remove_stale_staging(out_dir: &Path) {
     }
 }
 
-fn grid_geometry(carpet: &Carpet) -> Option<(GridGeometry, Vec<f64>, Vec<f64>)> {
+pub(crate) fn grid_geometry(carpet: &Carpet) -> Option<(GridGeometry, Vec<f64>, Vec<f64>)> {
     match carpet {
         Carpet::Grid(g) => {
             let step = |min: f64, max: f64, n: usize| {
@@ -809,6 +791,7 @@ fn write_outputs(
                         values: &values,
                         track: &fp.track,
                         microphones: &mics,
+                        scale: MapScale::Levels,
                     },
                 )?;
                 names.push(file.to_string());

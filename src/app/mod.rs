@@ -1,10 +1,11 @@
 //! The application layer: the jobs behind the commands (`fly`, `footprint`, `inspect`,
-//! `propagate`, `validate`). Each job reads its inputs, calls the physics modules (which
+//! `optimise`, `propagate`, `validate`). Each job reads its inputs, calls the physics modules (which
 //! return numbers), and is the only caller of [`crate::report`] and of the output writers.
 
 mod fly;
 mod footprint;
 mod inspect;
+mod optimise;
 mod propagate;
 mod validate;
 
@@ -14,6 +15,10 @@ pub use footprint::{
     FootprintOutcome, FootprintSummary, default_database, footprint_memory_bytes, run_footprint,
 };
 pub use inspect::{InspectPlotError, write_plots, write_support_plot};
+pub use optimise::{
+    EndStates, FreeSummary, ObjectiveSummary, OptimiseJobError, OptimiseOptions, OptimiseOutcome,
+    OptimiseSummary, run_optimise,
+};
 pub use propagate::{
     BandRow, MAX_SOURCE_MACH, MIN_DISTANCE_M, PropagateError, PropagationInput, PropagationReport,
     calculate,

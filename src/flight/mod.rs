@@ -16,7 +16,7 @@ mod power;
 pub(crate) mod procedure;
 mod smoothing;
 pub(crate) mod state;
-mod toml_input;
+pub(crate) mod toml_input;
 pub(crate) mod trajectory;
 pub(crate) mod trim;
 
@@ -29,7 +29,7 @@ pub use flyability::{
 pub use helicopter_file::{DEFAULT_SHAFT_TILT_DEG, HelicopterFileError};
 pub use inflow::{InflowRegime, InflowSolution, inflow};
 pub use power::{Power, profile_power_w};
-pub use procedure::{Carpet, GridCarpet, Outputs, Procedure, ProcedureError};
+pub use procedure::{CHECK_STEP_S, Carpet, GridCarpet, Outputs, Procedure, ProcedureError};
 pub use smoothing::{
     AdaptiveWindow, DEFAULT_HALF_WINDOW_S, Differentiator, adaptive_derivatives, noise_sigma,
     polynomial_derivatives, smoothed_derivatives,

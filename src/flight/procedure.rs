@@ -46,9 +46,12 @@
 use crate::domain::atmosphere::{Atmosphere, Wind};
 use crate::domain::helicopter::Helicopter;
 use crate::domain::{Ground, Microphone};
+use crate::flight::flyability::{FlyabilityReport, check_flyability};
 use crate::flight::helicopter_file::HelicopterFileError;
+use crate::flight::state::FlightState;
 use crate::flight::toml_input::span_start;
 use crate::flight::trajectory::{ControlPoint, Trajectory, TrajectoryError, TrimContext};
+use crate::flight::trim::{Trim, trim};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -57,6 +60,9 @@ use toml::Spanned;
 
 /// Default emission step, s (the seed used 1 s; DESIGN.md's reference case 0.5 s).
 pub const DEFAULT_EMISSION_STEP_S: f64 = 0.5;
+
+/// Largest step of the flyability and comfort checks, s.
+pub const CHECK_STEP_S: f64 = 0.1;
 
 /// Largest carpet accepted, points (a guard against typos such as `nx = 100000`).
 pub const MAX_CARPET_POINTS: usize = 25_000_000;
@@ -306,6 +312,10 @@ struct RawProcedure {
     carpet: RawCarpet,
     #[serde(default)]
     outputs: Option<Outputs>,
+    /// The optimiser's table, read by `optimise::OptimiseSpec`; `fly` and `footprint`
+    /// accept a file that has one.
+    #[serde(rename = "optimise")]
+    _optimise: Option<serde::de::IgnoredAny>,
 }
 
 #[derive(Deserialize)]
@@ -351,17 +361,17 @@ struct RawCarpet {
 }
 
 /// Validation context: the text and the file, to turn spans into lines.
-struct Checker<'a> {
-    text: &'a str,
-    file: &'a Path,
+pub(crate) struct Checker<'a> {
+    pub(crate) text: &'a str,
+    pub(crate) file: &'a Path,
 }
 
 impl Checker<'_> {
-    fn line(&self, span: Range<usize>) -> usize {
+    pub(crate) fn line(&self, span: Range<usize>) -> usize {
         span_start(self.text, Some(span)).0
     }
 
-    fn error(&self, span: Range<usize>, key: &str, message: String) -> ProcedureError {
+    pub(crate) fn error(&self, span: Range<usize>, key: &str, message: String) -> ProcedureError {
         ProcedureError::Value {
             file: self.file.to_path_buf(),
             line: self.line(span),
@@ -371,7 +381,7 @@ impl Checker<'_> {
     }
 
     /// The value if finite and within `[lo, hi]`.
-    fn number(
+    pub(crate) fn number(
         &self,
         v: &Spanned<f64>,
         key: &str,
@@ -635,6 +645,34 @@ impl Procedure {
     /// The procedure's trajectory.
     pub fn trajectory(&self) -> Result<Trajectory, TrajectoryError> {
         Trajectory::from_control_points(&self.control_points, &self.trim_context())
+    }
+
+    /// Times of the flyability and comfort checks along `trajectory`: every
+    /// [`CHECK_STEP_S`], or the emission step if that is smaller, so that a short excursion
+    /// into the vortex-ring region between emission instants is not missed.
+    pub fn check_times(&self, trajectory: &Trajectory) -> Vec<f64> {
+        trajectory.emission_times(CHECK_STEP_S.min(self.emission_step_s))
+    }
+
+    /// The flyability and comfort checks of the procedure flown along `trajectory` (its
+    /// own), trimmed with its wind at [`Procedure::check_times`].
+    pub fn flyability(&self, trajectory: &Trajectory) -> FlyabilityReport {
+        let (states, trims): (Vec<FlightState>, Vec<Trim>) = self
+            .check_times(trajectory)
+            .iter()
+            .map(|&t| {
+                let state = trajectory.state_at(t);
+                let trimmed = trim(
+                    &self.helicopter,
+                    self.mass_kg,
+                    &self.atmosphere,
+                    Some(&self.wind),
+                    &state,
+                );
+                (state, trimmed)
+            })
+            .unzip();
+        check_flyability(&self.helicopter, &states, &trims)
     }
 }
 

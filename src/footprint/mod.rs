@@ -5,6 +5,8 @@
 //!   emission instant of a procedure (key in the 3-D Delaunay index, direction in each
 //!   hemisphere's 2-D index, dB blending with missing data) and propagates it forward to
 //!   every receiver with the database's own effect list. Reused by validation.
+//! - `procedure`: [`predict_procedure`], a procedure's keys and carpet with a predictor built
+//!   once (the `footprint` job and the optimiser).
 //! - `metrics`: LA(t) → LAmax, SEL, SEL 10 dB-down, OASPL max, and coverage flags.
 //! - [`epnl`]: effective perceived noise level, ICAO Annex 16 Vol. I Appendix 2.
 //! - `outputs`: CSV, ESRI ASCII grid, GeoJSON iso-contours, JSON summary.
@@ -40,6 +42,7 @@ pub(crate) mod metrics;
 pub(crate) mod outputs;
 mod parts;
 pub(crate) mod predictor;
+mod procedure;
 pub(crate) mod tabulated;
 
 pub use carpet::{
@@ -51,6 +54,7 @@ pub use predictor::{
     ConditionPooling, InstantKey, PredictOptions, Prediction, Predictor, PredictorParts, Receiver,
     ReceiverPrediction,
 };
+pub use procedure::{ProcedureCarpet, predict_procedure};
 pub use tabulated::{FastPath, FastTerms, GroundTable};
 
 use crate::effects::EffectError;

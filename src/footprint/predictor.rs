@@ -406,7 +406,7 @@ impl Predictor {
 
     /// What key derivation and the source stage know of a flight of `mass_kg` in
     /// `atmosphere` and `wind` with the database's helicopter.
-    fn key_context<'a>(
+    pub(crate) fn key_context<'a>(
         &'a self,
         mass_kg: f64,
         atmosphere: &'a Atmosphere,

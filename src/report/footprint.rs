@@ -26,6 +26,34 @@ pub struct FootprintMap<'a> {
     pub track: &'a [(f64, f64)],
     /// Microphones (x, y), m.
     pub microphones: &'a [(f64, f64)],
+    /// How values map to colours.
+    pub scale: MapScale,
+}
+
+/// How a map's values map to colours.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MapScale {
+    /// Levels: viridis over the top 40 dB (quieter cells saturate at the bottom).
+    Levels,
+    /// Differences: blue (negative) through white to red (positive), symmetric about 0.
+    Difference,
+}
+
+/// The colour of `v` on a blue-white-red scale symmetric in `[-half, half]`.
+fn diverging(v: f64, half: f64) -> RGBColor {
+    let t = (v / half).clamp(-1.0, 1.0);
+    let mix = |a: u8, b: u8, w: f64| (a as f64 + (b as f64 - a as f64) * w).round() as u8;
+    let (blue, red, white) = (
+        (33u8, 102u8, 172u8),
+        (178u8, 24u8, 43u8),
+        (247u8, 247u8, 247u8),
+    );
+    let (end, w) = if t < 0.0 { (blue, -t) } else { (red, t) };
+    RGBColor(
+        mix(white.0, end.0, w),
+        mix(white.1, end.1, w),
+        mix(white.2, end.2, w),
+    )
 }
 
 /// Cell edges of increasing centres (midpoints, half a spacing beyond the ends).
@@ -67,9 +95,21 @@ pub fn footprint_map(file: &Path, map: &FootprintMap) -> Result<(), ReportError>
     if !lo.is_finite() {
         (lo, hi) = (0.0, 1.0);
     }
-    // Colour scale: the top 40 dB of the footprint (quieter cells saturate at the bottom).
-    let lo = lo.max(hi - 40.0);
-    let span = (hi - lo).max(1e-6);
+    let (lo, span) = match map.scale {
+        // The top 40 dB of the footprint (quieter cells saturate at the bottom).
+        MapScale::Levels => {
+            let lo = lo.max(hi - 40.0);
+            (lo, (hi - lo).max(1e-6))
+        }
+        MapScale::Difference => {
+            let half = lo.abs().max(hi.abs()).max(1.0);
+            (-half, 2.0 * half)
+        }
+    };
+    let color = |v: f64| match map.scale {
+        MapScale::Levels => ViridisRGB::get_color_normalized(v.clamp(lo, lo + span), lo, lo + span),
+        MapScale::Difference => diverging(v, 0.5 * span),
+    };
     let root = BitMapBackend::new(file, (1400, 900)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
     let (main, bar) = root.split_horizontally(1220);
@@ -95,7 +135,7 @@ pub fn footprint_map(file: &Path, map: &FootprintMap) -> Result<(), ReportError>
             if !v.is_finite() {
                 return None;
             }
-            let c = ViridisRGB::get_color_normalized(v.clamp(lo, hi), lo, lo + span);
+            let c = color(v);
             Some(Rectangle::new(
                 [(xe[i], ye[j]), (xe[i + 1], ye[j + 1])],
                 c.filled(),
@@ -143,10 +183,7 @@ pub fn footprint_map(file: &Path, map: &FootprintMap) -> Result<(), ReportError>
     cb.draw_series((0..steps).map(|k| {
         let a = lo + span * k as f64 / steps as f64;
         let b = lo + span * (k + 1) as f64 / steps as f64;
-        Rectangle::new(
-            [(0.0, a), (1.0, b)],
-            ViridisRGB::get_color_normalized(0.5 * (a + b), lo, lo + span).filled(),
-        )
+        Rectangle::new([(0.0, a), (1.0, b)], color(0.5 * (a + b)).filled())
     }))
     .map_err(|e| fail(e.to_string()))?;
     root.present().map_err(|e| fail(e.to_string()))?;

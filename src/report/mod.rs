@@ -4,7 +4,10 @@
 //! - `style.rs`: font registration and the shared look;
 //! - `flight.rs`: the three figures of the `fly` job (seed tool Figs. 7, 9 and 10);
 //! - `database.rs`: key coverage and hemisphere directivity of `inspect --plots`;
-//! - `footprint.rs`: SEL and LAmax maps of the `footprint` job;
+//! - `footprint.rs`: SEL and LAmax maps of the `footprint` job (and the optimiser's
+//!   before, after and difference maps);
+//! - `optimise.rs`: the optimiser's procedure, emission-parameter, convergence and Pareto
+//!   figures;
 //! - `validation.rs`: the figures of a validation run (seed Figs. 14-17, residual views) and
 //!   [`write_validation_report`];
 //! - `html.rs`: the self-contained HTML report ([`write_html`]).
@@ -20,6 +23,7 @@ pub(crate) mod database;
 pub(crate) mod flight;
 pub(crate) mod footprint;
 mod html;
+pub(crate) mod optimise;
 mod style;
 pub(crate) mod validation;
 
