@@ -199,6 +199,11 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 s.seed,
                 s.stopped_because.join("; ")
             );
+            if !s.feasible_before {
+                println!(
+                    "  the procedure as given breaks a constraint (summary.json margins_before): the optimum is the best candidate that meets them all"
+                );
+            }
             for o in &s.objectives {
                 println!(
                     "  {}: {:.6} -> {:.6} ({:+.1} %)",
@@ -206,6 +211,15 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     o.before,
                     o.after,
                     100.0 * o.relative_change
+                );
+                if let Some([b, a]) = o.mean_level_db {
+                    println!("    population-weighted mean level {b:.2} -> {a:.2} dB(A)");
+                }
+            }
+            for a in s.areas_above.iter().filter(|a| a.before_km2 > 0.0) {
+                println!(
+                    "  area at or above {} dB(A) {}: {:.3} -> {:.3} km²",
+                    a.threshold_db, a.metric, a.before_km2, a.after_km2
                 );
             }
             let m = &s.margins_after;

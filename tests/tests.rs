@@ -8,6 +8,7 @@ mod effects;
 mod flight;
 mod footprint;
 mod interpolation;
+mod optimise;
 mod propagation;
 mod refraction;
 mod util;

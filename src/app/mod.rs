@@ -16,8 +16,8 @@ pub use footprint::{
 };
 pub use inspect::{InspectPlotError, write_plots, write_support_plot};
 pub use optimise::{
-    EndStates, FreeSummary, ObjectiveSummary, OptimiseJobError, OptimiseOptions, OptimiseOutcome,
-    OptimiseSummary, run_optimise,
+    AreaAbove, EndStates, FreeSummary, ObjectiveSummary, OptimiseJobError, OptimiseOptions,
+    OptimiseOutcome, OptimiseSummary, run_optimise,
 };
 pub use propagate::{
     BandRow, MAX_SOURCE_MACH, MIN_DISTANCE_M, PropagateError, PropagationInput, PropagationReport,

@@ -106,6 +106,22 @@ pub struct ObjectiveSummary {
     pub search_before: f64,
     /// The optimum's search value.
     pub search_after: f64,
+    /// A population-weighted exposure as its population-weighted energy mean level
+    /// `10 lg(Σ P_i 10^(L_i/10) / Σ P_i)`, dB(A), before and after.
+    pub mean_level_db: Option<[f64; 2]>,
+}
+
+/// The area of the procedure's grid at or above a level, before and after.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AreaAbove {
+    /// The metric (SEL or LAmax).
+    pub metric: String,
+    /// The threshold, dB(A).
+    pub threshold_db: f64,
+    /// Area as given, km².
+    pub before_km2: f64,
+    /// Area optimised, km².
+    pub after_km2: f64,
 }
 
 /// `summary.json`.
@@ -133,8 +149,14 @@ pub struct OptimiseSummary {
     pub free: Vec<FreeSummary>,
     /// The objectives.
     pub objectives: Vec<ObjectiveSummary>,
+    /// Areas of the procedure's grid at or above 70-95 dB(A) of the objective's metric,
+    /// before and after (whatever the objective).
+    pub areas_above: Vec<AreaAbove>,
     /// Limit of the extrapolation shares.
     pub max_extrapolation_share: f64,
+    /// Whether the procedure as given meets every constraint (if not, the optimum may score
+    /// worse than it: it is the best that does).
+    pub feasible_before: bool,
     /// Constraint margins of the procedure as given.
     pub margins_before: ConstraintMargins,
     /// Constraint margins of the optimum (on the procedure's carpet).
@@ -279,6 +301,32 @@ fn fly_and_map(
         metric_grid: carpet.points.iter().map(|p| level(&p.metrics)).collect(),
         states: [state_of(trajectory.start_s()), state_of(trajectory.end_s())],
     })
+}
+
+/// Thresholds of [`OptimiseSummary::areas_above`], dB(A).
+const AREA_THRESHOLDS_DB: [f64; 6] = [70.0, 75.0, 80.0, 85.0, 90.0, 95.0];
+
+fn areas_above(
+    procedure: &Procedure,
+    metric: Metric,
+    before: &Flown,
+    after: &Flown,
+) -> Vec<AreaAbove> {
+    let Some((g, _, _)) = grid_geometry(&procedure.carpet) else {
+        return Vec::new();
+    };
+    let cell_km2 = g.dx_m * g.dy_m * 1e-6;
+    let area =
+        |levels: &[f64], t: f64| levels.iter().filter(|&&l| l >= t).count() as f64 * cell_km2;
+    AREA_THRESHOLDS_DB
+        .iter()
+        .map(|&t| AreaAbove {
+            metric: metric.label().into(),
+            threshold_db: t,
+            before_km2: area(&before.metric_grid, t),
+            after_km2: area(&after.metric_grid, t),
+        })
+        .collect()
 }
 
 /// Runs the job (module documentation).
@@ -427,6 +475,17 @@ fn write_outputs(
                 relative_change: if b != 0.0 { a / b - 1.0 } else { 0.0 },
                 search_before: run.start_search.objectives[k],
                 search_after: run.best_search.objectives[k],
+                mean_level_db: match o {
+                    Objective::Population {
+                        raster,
+                        threshold_db: None,
+                        ..
+                    } => {
+                        let total = raster.total_persons();
+                        Some([b, a].map(|e| 10.0 * (e / total).log10()))
+                    }
+                    _ => None,
+                },
             }
         })
         .collect();
@@ -577,17 +636,33 @@ fn write_outputs(
         &after.keys,
     )?;
     names.push("emission_parameters.png".into());
+    // A population-weighted exposure is drawn as its mean level (dB), which reads.
+    let (shown, y_label): (Box<dyn Fn(f64) -> f64>, String) = match &spec.objective {
+        Objective::Population {
+            raster,
+            threshold_db: None,
+            metric,
+            ..
+        } => {
+            let total = raster.total_persons();
+            (
+                Box::new(move |e: f64| 10.0 * (e / total).log10()),
+                format!("population-weighted mean {} (dB(A))", metric.label()),
+            )
+        }
+        other => (Box::new(|v| v), other.describe()),
+    };
     let history: Vec<(usize, f64, f64)> = run
         .convergence
         .iter()
-        .map(|c| (c.run, c.evaluations as f64, c.best_objective))
+        .map(|c| (c.run, c.evaluations as f64, shown(c.best_objective)))
         .collect();
     convergence_figure(
         &staging.join("convergence.png"),
-        &format!("{}: convergence", procedure.name),
-        &spec.objective.describe(),
+        &format!("{}: convergence (search carpet)", procedure.name),
+        &y_label,
         &history,
-        run.start_search.objectives[0],
+        shown(run.start_search.objectives[0]),
     )?;
     names.push("convergence.png".into());
 
@@ -654,7 +729,9 @@ fn write_outputs(
             })
             .collect(),
         objectives: objective_summaries,
+        areas_above: areas_above(procedure, metric, before, after),
         max_extrapolation_share: spec.max_extrapolation_share,
+        feasible_before: run.start_final.feasible(),
         margins_before: run.start_final.margins.clone(),
         margins_after: run.best_final.margins.clone(),
         end_states: EndStates {

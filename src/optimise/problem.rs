@@ -321,11 +321,13 @@ impl<'a> Problem<'a> {
             .iter()
             .zip(x)
             .map(|(f, &v)| {
-                let step = match f.coordinate {
-                    Coordinate::V => 0.01,
-                    _ => 0.1,
+                // Divided by the inverse of the step, so that 181.7 is the double nearest
+                // 181.7 and the file reads "181.7".
+                let per_unit = match f.coordinate {
+                    Coordinate::V => 100.0,
+                    _ => 10.0,
                 };
-                ((v / step).round() * step).clamp(f.lo, f.hi)
+                ((v * per_unit).round() / per_unit).clamp(f.lo, f.hi)
             })
             .collect()
     }

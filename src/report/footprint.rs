@@ -151,17 +151,19 @@ pub fn footprint_map(file: &Path, map: &FootprintMap) -> Result<(), ReportError>
         .map_err(|e| fail(e.to_string()))?
         .label("ground track (white)")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
-    chart
-        .draw_series(
-            map.microphones
-                .iter()
-                .copied()
-                .filter(inside)
-                .map(|p| TriangleMarker::new(p, 7, HIGHLIGHT_COLOR.filled())),
-        )
-        .map_err(|e| fail(e.to_string()))?
-        .label("microphones")
-        .legend(|(x, y)| TriangleMarker::new((x + 10, y), 7, HIGHLIGHT_COLOR.filled()));
+    if !map.microphones.is_empty() {
+        chart
+            .draw_series(
+                map.microphones
+                    .iter()
+                    .copied()
+                    .filter(inside)
+                    .map(|p| TriangleMarker::new(p, 7, HIGHLIGHT_COLOR.filled())),
+            )
+            .map_err(|e| fail(e.to_string()))?
+            .label("microphones")
+            .legend(|(x, y)| TriangleMarker::new((x + 10, y), 7, HIGHLIGHT_COLOR.filled()));
+    }
     draw_legend(&mut chart, 16, Some(SeriesLabelPosition::UpperLeft))
         .map_err(|e| fail(e.to_string()))?;
     // Colour bar.
