@@ -329,6 +329,26 @@ fn areas_above(
         .collect()
 }
 
+/// How an objective is shown in the progress bar and the convergence plot: a
+/// population-weighted exposure as its mean level (dB), which reads; others as they are.
+fn shown_objective(objective: &Objective) -> (Box<dyn Fn(f64) -> f64 + Sync>, String) {
+    match objective {
+        Objective::Population {
+            raster,
+            threshold_db: None,
+            metric,
+            ..
+        } => {
+            let total = raster.total_persons();
+            (
+                Box::new(move |e: f64| 10.0 * (e / total).log10()),
+                format!("population-weighted mean {} (dB(A))", metric.label()),
+            )
+        }
+        other => (Box::new(|v| v), other.describe()),
+    }
+}
+
 /// Runs the job (module documentation).
 pub fn run_optimise(
     procedure_file: &Path,
@@ -375,10 +395,11 @@ pub fn run_optimise(
         }
         bar
     };
+    let (shown, unit) = shown_objective(&problem.spec.objective);
     let run = optimise(&problem, budget, seed, &|done, _, best| {
         bar.set_position(done as u64);
         bar.set_message(if best.is_finite() {
-            format!("{best:.4}")
+            format!("{:.4} {unit}", shown(best))
         } else {
             "none feasible yet".into()
         });
@@ -636,22 +657,7 @@ fn write_outputs(
         &after.keys,
     )?;
     names.push("emission_parameters.png".into());
-    // A population-weighted exposure is drawn as its mean level (dB), which reads.
-    let (shown, y_label): (Box<dyn Fn(f64) -> f64>, String) = match &spec.objective {
-        Objective::Population {
-            raster,
-            threshold_db: None,
-            metric,
-            ..
-        } => {
-            let total = raster.total_persons();
-            (
-                Box::new(move |e: f64| 10.0 * (e / total).log10()),
-                format!("population-weighted mean {} (dB(A))", metric.label()),
-            )
-        }
-        other => (Box::new(|v| v), other.describe()),
-    };
+    let (shown, y_label) = shown_objective(&spec.objective);
     let history: Vec<(usize, f64, f64)> = run
         .convergence
         .iter()

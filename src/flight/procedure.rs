@@ -657,8 +657,14 @@ impl Procedure {
     /// The flyability and comfort checks of the procedure flown along `trajectory` (its
     /// own), trimmed with its wind at [`Procedure::check_times`].
     pub fn flyability(&self, trajectory: &Trajectory) -> FlyabilityReport {
-        let (states, trims): (Vec<FlightState>, Vec<Trim>) = self
-            .check_times(trajectory)
+        let (states, trims) = self.checked_instants(trajectory);
+        check_flyability(&self.helicopter, &states, &trims)
+    }
+
+    /// The states along `trajectory` (its own) at [`Procedure::check_times`] and their
+    /// trims with the procedure's wind: what [`Procedure::flyability`] checks.
+    pub fn checked_instants(&self, trajectory: &Trajectory) -> (Vec<FlightState>, Vec<Trim>) {
+        self.check_times(trajectory)
             .iter()
             .map(|&t| {
                 let state = trajectory.state_at(t);
@@ -671,8 +677,7 @@ impl Procedure {
                 );
                 (state, trimmed)
             })
-            .unzip();
-        check_flyability(&self.helicopter, &states, &trims)
+            .unzip()
     }
 }
 

@@ -14,6 +14,7 @@
 use super::spec::{
     Combine, Coordinate, FreeCoordinate, GlideWindow, Metric, Objective, OptimiseSpec,
 };
+use crate::flight::flyability::check_flyability;
 use crate::flight::procedure::{Carpet, GridCarpet, Procedure};
 use crate::flight::state::FlightState;
 use crate::flight::trajectory::Trajectory;
@@ -62,6 +63,10 @@ pub struct ConstraintMargins {
     /// For each minimum height, how far below it the path flies, m (negative: above it;
     /// `None`: the path does not pass over the area).
     pub height_shortfall_m: Vec<Option<f64>>,
+    /// Largest main-rotor power required along the flight, kW.
+    pub max_power_kw: f64,
+    /// Power over the limit, kW (negative: under it).
+    pub power_excess_kw: Option<f64>,
     /// Share of the objective's exposure from keys outside the database's hull.
     pub key_extrapolation_share: Option<f64>,
     /// Share of the objective's exposure from directions outside hemisphere coverage.
@@ -467,7 +472,8 @@ impl<'a> Problem<'a> {
         margins: &mut ConstraintMargins,
     ) -> f64 {
         let mut violation = 0.0;
-        let report = procedure.flyability(trajectory);
+        let (states, trims) = procedure.checked_instants(trajectory);
+        let report = check_flyability(&procedure.helicopter, &states, &trims);
         margins.flyability_violations = report.violations.len();
         if !report.violations.is_empty() {
             let mut kinds: Vec<String> = report
@@ -490,15 +496,15 @@ impl<'a> Problem<'a> {
             margins.flight_time_excess_s = Some(excess);
             violation += 10.0 * excess.max(0.0) / limit;
         }
-        let states: Vec<FlightState> = if c.final_glide.is_some() || !c.min_height.is_empty() {
-            procedure
-                .check_times(trajectory)
-                .iter()
-                .map(|&t| trajectory.state_at(t))
-                .collect()
-        } else {
-            Vec::new()
-        };
+        margins.max_power_kw = trims
+            .iter()
+            .map(|t| t.power.total_w() * 1e-3)
+            .fold(f64::NEG_INFINITY, f64::max);
+        if let Some(limit) = c.max_power_kw {
+            let excess = margins.max_power_kw - limit;
+            margins.power_excess_kw = Some(excess);
+            violation += 10.0 * excess.max(0.0) / limit;
+        }
         if let Some(window) = &c.final_glide {
             let glide = final_glide_deg(&states, window);
             margins.final_glide_deg = glide;

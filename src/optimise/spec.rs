@@ -27,6 +27,7 @@
 //! final_glide_slope_deg = [4.0, 9.0]
 //! final_glide_length_m = 800.0
 //! min_height = [{ x_m = -2000.0, y_m = 600.0, radius_m = 500.0, height_m = 200.0 }]
+//! max_power_kw = 550.0             # main-rotor power required, at most
 //! ```
 //!
 //! The first and the last control points fix the start and end positions and speeds, and
@@ -260,6 +261,9 @@ pub struct Constraints {
     pub final_glide: Option<GlideWindow>,
     /// Minimum heights over points or areas.
     pub min_height: Vec<HeightFloor>,
+    /// Largest main-rotor power required `P = P_i + P_0 + P_p + P_c` (THEORY.md section 5,
+    /// "Power"), kW: the climb and acceleration capability of the installed power.
+    pub max_power_kw: Option<f64>,
 }
 
 /// The whole `[optimise]` table, checked against its procedure.
@@ -348,6 +352,7 @@ struct RawConstraints {
     final_glide_length_m: Option<Spanned<f64>>,
     #[serde(default)]
     min_height: Vec<Spanned<RawHeight>>,
+    max_power_kw: Option<Spanned<f64>>,
 }
 
 #[derive(Deserialize)]
@@ -868,10 +873,24 @@ fn parse_constraints(check: &Checker<'_>, c: &RawConstraints) -> Result<Constrai
             )?,
         });
     }
+    let max_power_kw = c
+        .max_power_kw
+        .as_ref()
+        .map(|v| {
+            check.number(
+                v,
+                "optimise.constraints.max_power_kw",
+                1.0,
+                1e5,
+                "a power in [1, 1e5] kW",
+            )
+        })
+        .transpose()?;
     Ok(Constraints {
         max_flight_time_s,
         final_glide,
         min_height,
+        max_power_kw,
     })
 }
 
