@@ -33,11 +33,10 @@ use crate::optimise::{
     SpecError, optimise, optimised_procedure_text,
 };
 use crate::report::ReportError;
-use crate::report::flight::KeyPoint;
+use crate::report::flight::{KeyPoint, KeySeries, emission_series_figure};
 use crate::report::footprint::{FootprintMap, MapScale, footprint_map};
 use crate::report::optimise::{
-    FlownPoint, FlownProcedure, convergence_figure, emission_comparison_figure, pareto_figure,
-    procedure_comparison_figure,
+    FlownPoint, FlownProcedure, convergence_figure, pareto_figure, procedure_comparison_figure,
 };
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -650,11 +649,21 @@ fn write_outputs(
         &points,
     )?;
     names.push("procedure.png".into());
-    emission_comparison_figure(
+    emission_series_figure(
         &staging.join("emission_parameters.png"),
         &format!("{}: emission parameters", procedure.name),
-        &before.keys,
-        &after.keys,
+        &[
+            KeySeries {
+                label: Some("as given"),
+                keys: &before.keys,
+                muted: true,
+            },
+            KeySeries {
+                label: Some("optimised"),
+                keys: &after.keys,
+                muted: false,
+            },
+        ],
     )?;
     names.push("emission_parameters.png".into());
     let (shown, y_label) = shown_objective(&spec.objective);

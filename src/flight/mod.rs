@@ -16,7 +16,7 @@ mod power;
 pub(crate) mod procedure;
 mod smoothing;
 pub(crate) mod state;
-pub(crate) mod toml_input;
+mod toml_input;
 pub(crate) mod trajectory;
 pub(crate) mod trim;
 

@@ -423,15 +423,7 @@ impl Procedure {
     /// Parses and validates the text of a procedure; `file` names it in errors and anchors
     /// relative paths.
     pub fn from_toml_str(text: &str, file: &Path) -> Result<Procedure, ProcedureError> {
-        let raw: RawProcedure = toml::from_str(text).map_err(|e| {
-            let (line, column) = span_start(text, e.span());
-            ProcedureError::Syntax {
-                file: file.to_path_buf(),
-                line,
-                column,
-                message: e.message().trim().to_string(),
-            }
-        })?;
+        let raw: RawProcedure = parse_toml(text, file)?;
         let check = Checker { text, file };
         let base = file.parent().unwrap_or(Path::new("."));
 
@@ -679,6 +671,23 @@ impl Procedure {
             })
             .unzip()
     }
+}
+
+/// `text` (of `file`) parsed as TOML into `T`; a syntax error, an unknown or a missing key
+/// names its line and column.
+pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    file: &Path,
+) -> Result<T, ProcedureError> {
+    toml::from_str(text).map_err(|e| {
+        let (line, column) = span_start(text, e.span());
+        ProcedureError::Syntax {
+            file: file.to_path_buf(),
+            line,
+            column,
+            message: e.message().trim().to_string(),
+        }
+    })
 }
 
 fn parse_ground(

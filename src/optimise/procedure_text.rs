@@ -3,8 +3,7 @@
 //! its relative paths made absolute so that the file works from any folder.
 
 use super::spec::{Coordinate, OptimiseSpec};
-use crate::flight::procedure::ProcedureError;
-use crate::flight::toml_input::span_start;
+use crate::flight::procedure::{ProcedureError, parse_toml};
 use serde::Deserialize;
 use std::ops::Range;
 use std::path::Path;
@@ -57,15 +56,7 @@ pub fn optimised_procedure_text(
     x: &[f64],
     header: &str,
 ) -> Result<String, ProcedureError> {
-    let raw: EditFile = toml::from_str(text).map_err(|e| {
-        let (line, column) = span_start(text, e.span());
-        ProcedureError::Syntax {
-            file: file.to_path_buf(),
-            line,
-            column,
-            message: e.message().trim().to_string(),
-        }
-    })?;
+    let raw: EditFile = parse_toml(text, file)?;
     let base = file.parent().unwrap_or(Path::new("."));
     let mut edits: Vec<(Range<usize>, String)> = Vec::new();
     for (f, &v) in spec.free.iter().zip(x) {

@@ -36,8 +36,7 @@
 //! these may move.
 
 use super::raster::{PopulationRaster, RasterError};
-use crate::flight::procedure::{Carpet, Checker, Procedure, ProcedureError};
-use crate::flight::toml_input::span_start;
+use crate::flight::procedure::{Carpet, Checker, Procedure, ProcedureError, parse_toml};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use toml::Spanned;
@@ -604,15 +603,7 @@ impl OptimiseSpec {
         file: &Path,
         procedure: &Procedure,
     ) -> Result<OptimiseSpec, SpecError> {
-        let raw: RawFile = toml::from_str(text).map_err(|e| {
-            let (line, column) = span_start(text, e.span());
-            ProcedureError::Syntax {
-                file: file.to_path_buf(),
-                line,
-                column,
-                message: e.message().trim().to_string(),
-            }
-        })?;
+        let raw: RawFile = parse_toml(text, file)?;
         let Some(table) = raw.optimise else {
             return Err(SpecError::Missing {
                 file: file.to_path_buf(),

@@ -3,6 +3,7 @@
 //! - [`trajectory_figure`]: altitude (and ground speed) against the horizontal distance to
 //!   the end point, with the control points (seed Fig. 7);
 //! - [`emission_parameters_figure`]: `α_TPP`, `C_T`, `μ` against time (seed Fig. 10);
+//!   [`emission_series_figure`] draws several histories (the optimiser's before and after);
 //! - [`vrs_figure`]: the vortex-ring-state diagram, air-relative speed in the H1-H2 plane
 //!   against descent speed along H3, with the forbidden region and the procedure's path
 //!   (seed Fig. 9).
@@ -159,21 +160,54 @@ pub fn emission_parameters_figure(
     title: &str,
     keys: &[KeyPoint],
 ) -> Result<(), ReportError> {
+    emission_series_figure(
+        file,
+        title,
+        &[KeySeries {
+            label: None,
+            keys,
+            muted: false,
+        }],
+    )
+}
+
+/// One history of [`emission_series_figure`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KeySeries<'a> {
+    /// Legend label (`None`: no legend).
+    pub label: Option<&'a str>,
+    /// The samples.
+    pub keys: &'a [KeyPoint],
+    /// Drawn thin and grey (a reference, e.g. the procedure before optimisation).
+    pub muted: bool,
+}
+
+/// Colour of a muted series.
+pub const MUTED_COLOR: RGBColor = RGBColor(127, 127, 127);
+
+/// Draws `α_TPP`, `C_T` and `μ` of every series against time, one panel each, into `file`
+/// (PNG); the legend, if any series has a label, in the first panel.
+pub fn emission_series_figure(
+    file: &Path,
+    title: &str,
+    series: &[KeySeries<'_>],
+) -> Result<(), ReportError> {
     register_fonts();
     let f = fail(file);
     let root = BitMapBackend::new(file, FIGURE_SIZE_PX).into_drawing_area();
     tryd!(root.fill(&WHITE), f);
     let root = tryd!(root.titled(title, (FONT_FAMILY, 26)), f);
     let panels = root.split_evenly((3, 1));
-    let t = padded_range(keys.iter().map(|k| k.t_s));
+    let all = || series.iter().flat_map(|s| s.keys.iter());
+    let t = padded_range(all().map(|k| k.t_s));
     type Getter = fn(&KeyPoint) -> f64;
-    let series: [(&str, Getter, RGBColor); 3] = [
+    let quantities: [(&str, Getter, RGBColor); 3] = [
         ("alpha_TPP (deg)", |k| k.alpha_tpp_deg, SERIES_COLOR),
         ("C_T", |k| k.thrust_coefficient, HIGHLIGHT_COLOR),
         ("mu", |k| k.advance_ratio, SECONDARY_COLOR),
     ];
-    for (panel, (label, get, color)) in panels.iter().zip(series) {
-        let y = padded_range(keys.iter().map(get));
+    for (i, (panel, (label, get, color))) in panels.iter().zip(quantities).enumerate() {
+        let y = padded_range(all().map(get));
         let mut chart = tryd!(
             ChartBuilder::on(panel)
                 .margin(10)
@@ -191,13 +225,28 @@ pub fn emission_parameters_figure(
                 .draw(),
             f
         );
-        tryd!(
-            chart.draw_series(LineSeries::new(
-                keys.iter().map(|k| (k.t_s, get(k))),
-                color.stroke_width(3),
-            )),
-            f
-        );
+        for s in series {
+            let (c, width) = if s.muted {
+                (MUTED_COLOR, 2)
+            } else {
+                (color, 3)
+            };
+            let drawn = tryd!(
+                chart.draw_series(LineSeries::new(
+                    s.keys.iter().map(|k| (k.t_s, get(k))),
+                    c.stroke_width(width),
+                )),
+                f
+            );
+            if let Some(l) = s.label {
+                drawn.label(l).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(width))
+                });
+            }
+        }
+        if i == 0 && series.iter().any(|s| s.label.is_some()) {
+            tryd!(draw_legend(&mut chart, 14, None), f);
+        }
     }
     tryd!(root.present(), f);
     Ok(())

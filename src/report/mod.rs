@@ -6,8 +6,8 @@
 //! - `database.rs`: key coverage and hemisphere directivity of `inspect --plots`;
 //! - `footprint.rs`: SEL and LAmax maps of the `footprint` job (and the optimiser's
 //!   before, after and difference maps);
-//! - `optimise.rs`: the optimiser's procedure, emission-parameter, convergence and Pareto
-//!   figures;
+//! - `optimise.rs`: the optimiser's procedure (before and after), convergence and Pareto
+//!   figures (its emission parameters before and after are `flight`'s series figure);
 //! - `validation.rs`: the figures of a validation run (seed Figs. 14-17, residual views) and
 //!   [`write_validation_report`];
 //! - `html.rs`: the self-contained HTML report ([`write_html`]).

@@ -1,8 +1,7 @@
 //! The figures of `hemiprint optimise`: the procedure before and after (plan view, height
-//! and ground speed, seed Fig. 7 style), the emission parameters before and after (seed
-//! Fig. 10 style), the convergence of the search and the Pareto front.
+//! and ground speed, seed Fig. 7 style), the convergence of the search and the Pareto front.
 
-use crate::report::flight::KeyPoint;
+use crate::report::flight::MUTED_COLOR;
 use crate::report::style::{
     FIGURE_SIZE_PX, FONT_FAMILY, HIGHLIGHT_COLOR, SECONDARY_COLOR, SERIES_COLOR, draw_legend,
     padded_range, register_fonts,
@@ -12,7 +11,7 @@ use plotters::prelude::*;
 use std::path::Path;
 
 /// Colour of the procedure as given.
-const BEFORE_COLOR: RGBColor = RGBColor(127, 127, 127);
+const BEFORE_COLOR: RGBColor = MUTED_COLOR;
 
 /// One sample of a flown procedure.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -169,72 +168,6 @@ pub fn procedure_comparison_figure(
                 )),
                 f
             );
-        }
-    }
-    tryd!(root.present(), f);
-    Ok(())
-}
-
-/// Draws `α_TPP`, `C_T` and `μ` against time before (grey) and after (colour), one panel
-/// each, into `file` (PNG).
-pub fn emission_comparison_figure(
-    file: &Path,
-    title: &str,
-    before: &[KeyPoint],
-    after: &[KeyPoint],
-) -> Result<(), ReportError> {
-    register_fonts();
-    let f = fail(file);
-    let root = BitMapBackend::new(file, FIGURE_SIZE_PX).into_drawing_area();
-    tryd!(root.fill(&WHITE), f);
-    let root = tryd!(root.titled(title, (FONT_FAMILY, 26)), f);
-    let panels = root.split_evenly((3, 1));
-    let t = padded_range(before.iter().chain(after).map(|k| k.t_s));
-    type Getter = fn(&KeyPoint) -> f64;
-    let series: [(&str, Getter, RGBColor); 3] = [
-        ("alpha_TPP (deg)", |k| k.alpha_tpp_deg, SERIES_COLOR),
-        ("C_T", |k| k.thrust_coefficient, HIGHLIGHT_COLOR),
-        ("mu", |k| k.advance_ratio, SECONDARY_COLOR),
-    ];
-    for (i, (panel, (label, get, color))) in panels.iter().zip(series).enumerate() {
-        let y = padded_range(before.iter().chain(after).map(get));
-        let mut chart = tryd!(
-            ChartBuilder::on(panel)
-                .margin(10)
-                .x_label_area_size(40)
-                .y_label_area_size(90)
-                .build_cartesian_2d(t.0..t.1, y.0..y.1),
-            f
-        );
-        tryd!(
-            chart
-                .configure_mesh()
-                .x_desc("time (s)")
-                .y_desc(label)
-                .label_style((FONT_FAMILY, 15))
-                .draw(),
-            f
-        );
-        tryd!(
-            chart.draw_series(LineSeries::new(
-                before.iter().map(|k| (k.t_s, get(k))),
-                BEFORE_COLOR.stroke_width(2),
-            )),
-            f
-        )
-        .label("as given")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BEFORE_COLOR.stroke_width(2)));
-        tryd!(
-            chart.draw_series(LineSeries::new(
-                after.iter().map(|k| (k.t_s, get(k))),
-                color.stroke_width(3),
-            )),
-            f
-        )
-        .label("optimised")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
-        if i == 0 {
-            tryd!(draw_legend(&mut chart, 14, None), f);
         }
     }
     tryd!(root.present(), f);

@@ -330,6 +330,17 @@ fn two_objectives_give_a_pareto_front() {
     }
 }
 
+/// The error of reading `table` as the optimise table of the straight test flight.
+fn spec_error(dir: &Path, table: &str) -> (PathBuf, String) {
+    let file = procedure_file(dir, &STRAIGHT, table);
+    let text = std::fs::read_to_string(&file).unwrap();
+    let p = Procedure::from_toml_str(&text, &file).unwrap();
+    let e = OptimiseSpec::from_toml_str(&text, &file, &p)
+        .unwrap_err()
+        .to_string();
+    (file, e)
+}
+
 /// A wrong `[optimise]` table is refused with its line and key, and nothing is written.
 #[test]
 fn bad_tables_name_the_line_and_key_and_write_nothing() {
@@ -379,12 +390,7 @@ fn bad_tables_name_the_line_and_key_and_write_nothing() {
         ),
     ];
     for (table, key, message) in cases {
-        let file = procedure_file(tmp.path(), &STRAIGHT, &table);
-        let text = std::fs::read_to_string(&file).unwrap();
-        let p = Procedure::from_toml_str(&text, &file).unwrap();
-        let e = OptimiseSpec::from_toml_str(&text, &file, &p)
-            .unwrap_err()
-            .to_string();
+        let (file, e) = spec_error(tmp.path(), &table);
         assert!(e.contains(key) && e.contains(message), "{e}");
         assert!(e.contains("procedure.toml:"), "{e}");
         let out = tmp.path().join("out");
@@ -402,22 +408,11 @@ fn bad_tables_name_the_line_and_key_and_write_nothing() {
         assert!(!out.exists(), "nothing written for {key}");
     }
     // Unknown keys are refused too, and a procedure without a table says what to add.
-    let file = procedure_file(
+    let (_, e) = spec_error(
         tmp.path(),
-        &STRAIGHT,
         &good.replace("[optimise]\n", "[optimise]\nbudjet = 3\n"),
     );
-    let text = std::fs::read_to_string(&file).unwrap();
-    let p = Procedure::from_toml_str(&text, &file).unwrap();
-    let e = OptimiseSpec::from_toml_str(&text, &file, &p)
-        .unwrap_err()
-        .to_string();
     assert!(e.contains("budjet"), "{e}");
-    let file = procedure_file(tmp.path(), &STRAIGHT, "");
-    let text = std::fs::read_to_string(&file).unwrap();
-    let p = Procedure::from_toml_str(&text, &file).unwrap();
-    let e = OptimiseSpec::from_toml_str(&text, &file, &p)
-        .unwrap_err()
-        .to_string();
+    let (_, e) = spec_error(tmp.path(), "");
     assert!(e.contains("no [optimise] table"), "{e}");
 }
