@@ -201,7 +201,10 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             );
             if !s.feasible_before {
                 println!(
-                    "  the procedure as given breaks a constraint (summary.json margins_before): the optimum is the best candidate that meets them all"
+                    "  the procedure as given breaks a constraint ({}): the optimum is the best candidate that meets them all",
+                    s.margins_before
+                        .broken(s.max_extrapolation_share)
+                        .join("; ")
                 );
             }
             for o in &s.objectives {

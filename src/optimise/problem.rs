@@ -75,6 +75,73 @@ pub struct ConstraintMargins {
     pub receivers_without_level: usize,
 }
 
+impl ConstraintMargins {
+    /// The constraints this candidate breaks, one phrase each, with `max_share` the
+    /// blind-spot limit; empty when it breaks none.
+    pub fn broken(&self, max_share: f64) -> Vec<String> {
+        let mut out = Vec::new();
+        if let Some(e) = &self.trajectory_error {
+            out.push(format!("no trajectory: {e}"));
+        }
+        if self.flyability_violations > 0 {
+            out.push(format!(
+                "{} checked instants not flyable ({})",
+                self.flyability_violations,
+                self.flyability_kinds.join(", ")
+            ));
+        }
+        if let Some(e) = self.flight_time_excess_s.filter(|e| *e > 0.0) {
+            out.push(format!(
+                "flight time {:.1} s, {e:.1} s over the limit",
+                self.flight_time_s
+            ));
+        }
+        if let (Some(g), Some(e)) = (self.final_glide_deg, self.final_glide_excess_deg)
+            && e > 0.0
+        {
+            out.push(format!(
+                "final glide {g:.2} deg, {e:.2} deg outside the window"
+            ));
+        }
+        for (i, s) in self.height_shortfall_m.iter().enumerate() {
+            if let Some(s) = s.filter(|s| *s > 0.0) {
+                out.push(format!("{s:.1} m below minimum height {i}"));
+            }
+        }
+        if let Some(e) = self.power_excess_kw.filter(|e| *e > 0.0) {
+            out.push(format!(
+                "power required {:.0} kW, {e:.0} kW over the limit",
+                self.max_power_kw
+            ));
+        }
+        for (what, share) in [
+            (
+                "keys outside the database's hull",
+                self.key_extrapolation_share,
+            ),
+            (
+                "directions outside hemisphere coverage",
+                self.direction_extrapolation_share,
+            ),
+        ] {
+            if let Some(s) = share.filter(|s| *s > max_share) {
+                out.push(format!(
+                    "{:.0} % of the objective's exposure from {what} (limit {:.0} %)",
+                    100.0 * s,
+                    100.0 * max_share
+                ));
+            }
+        }
+        if self.receivers_without_level > 0 {
+            out.push(format!(
+                "{} objective receivers without a predicted level",
+                self.receivers_without_level
+            ));
+        }
+        out
+    }
+}
+
 /// A candidate, evaluated.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Evaluation {

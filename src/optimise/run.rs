@@ -210,7 +210,7 @@ pub fn optimise(
             .iter()
             .min_by(|a, b| a.violation.total_cmp(&b.violation))
             .map_or_else(String::new, |e| {
-                serde_json::to_string(&e.margins).unwrap_or_default()
+                e.margins.broken(spec.max_extrapolation_share).join("; ")
             });
         return Err(OptimiseError::NoFeasible {
             evaluations: done_before,
@@ -236,8 +236,11 @@ pub fn optimise(
             return Err(OptimiseError::NoFeasible {
                 evaluations: done_before,
                 least: format!(
-                    "the {FINAL_CANDIDATES} best candidates of the search fail on the procedure's carpet: {}",
-                    serde_json::to_string(&start_final.margins).unwrap_or_default()
+                    "the {FINAL_CANDIDATES} best candidates of the search fail on the procedure's carpet; the procedure as given there: {}",
+                    start_final
+                        .margins
+                        .broken(spec.max_extrapolation_share)
+                        .join("; ")
                 ),
             });
         }
