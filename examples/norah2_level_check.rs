@@ -48,7 +48,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .map(|(l, f)| l + hemiprint::acoustics::weighting::a_weighting_db(f)),
     );
     println!("NORAH2 EC135 approach, 60 m straight below: {reference_a:.1} dB(A)");
-    println!("speed  path angle  database (free field)  difference  octaves 63 Hz-8 kHz, database minus NORAH2 (dB)");
+    println!(
+        "speed  path angle  database (free field)  difference  octaves 63 Hz-8 kHz, database minus NORAH2 (dB)"
+    );
     let receiver = Receiver {
         position_m: [0.0, 0.0, 1.2],
         height_m: 1.2,

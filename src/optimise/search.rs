@@ -7,6 +7,11 @@
 //! - Bounds: a sample outside the cube is evaluated at its projection onto the cube and its
 //!   fitness gets `BOUND_PENALTY · |u − Π(u)|²` (Hansen's tutorial, appendix B, "boundary
 //!   handling by penalisation"), so the distribution does not drift beyond a bound.
+//! - Restarts (IPOP-CMA-ES, Auger and Hansen, "A restart CMA evolution strategy with
+//!   increasing population size", CEC 2005): when a run converges (its own stopping
+//!   criteria: flat fitness, step below tolerance, stagnation) with budget left, the search
+//!   starts again from a seeded uniform point of the cube with twice the population, until
+//!   the budget is spent. The best over all runs is the answer.
 //! - Each generation's λ candidates are evaluated in parallel (rayon); the sampling is one
 //!   seeded ChaCha stream and the ranking is a stable sort, so a seed gives the same search at
 //!   any thread count.
@@ -57,6 +62,8 @@ pub struct SearchOutcome {
     pub evaluations: usize,
     /// One entry per generation.
     pub generations: Vec<Generation>,
+    /// Restarts made (IPOP: after a run converged with budget left).
+    pub restarts: usize,
     /// Why the search stopped.
     pub stopped_because: String,
 }
@@ -105,51 +112,84 @@ pub fn minimise(
         }
         f + BOUND_PENALTY * d2
     };
-    let built = CMAESOptions::new(start.clone(), INITIAL_STEP)
-        .population_size(lambda)
-        .max_function_evals(budget.max(lambda))
-        .seed(seed)
-        .build(&objective);
-    let mut generations = Vec::new();
-    let stopped_because = match built {
-        Err(e) => format!("the search could not start: {e:?}"),
-        Ok(mut state) => {
-            let mut evaluations = 0;
-            loop {
-                let done = state.next_parallel();
-                evaluations += lambda;
-                let best_fitness = best
-                    .lock()
-                    .ok()
-                    .and_then(|b| b.as_ref().map(|(v, _)| *v))
-                    .unwrap_or(f64::INFINITY);
-                let g = Generation {
-                    generation: generations.len() + 1,
-                    evaluations,
-                    best_fitness,
-                    sigma: state.sigma(),
-                };
-                on_generation(&g);
-                generations.push(g);
-                if let Some(data) = done {
-                    break data
-                        .reasons
-                        .iter()
-                        .map(|r| match r {
-                            TerminationReason::MaxFunctionEvals => {
-                                "the evaluation budget is spent".to_string()
-                            }
-                            other => format!("{other:?}"),
-                        })
-                        .collect::<Vec<_>>()
-                        .join(", ");
-                }
-                if evaluations + lambda > budget.max(lambda) {
-                    break "the evaluation budget is spent".to_string();
-                }
-            }
+    let mut generations: Vec<Generation> = Vec::new();
+    let mut reasons: Vec<String> = Vec::new();
+    let mut evaluations = 0;
+    let mut restarts = 0;
+    let mut stream = seed ^ 0x5851_F42D_4C95_7F2D;
+    let cap = budget.max(lambda);
+    loop {
+        // IPOP: each restart doubles the population and starts from a seeded uniform point.
+        let lambda_k = lambda.saturating_mul(1 << restarts.min(20));
+        if restarts > 0 && evaluations + lambda_k > cap {
+            break;
         }
-    };
+        let start_k: Vec<f64> = if restarts == 0 {
+            start.clone()
+        } else {
+            (0..n).map(|_| unit_uniform(&mut stream)).collect()
+        };
+        let built = CMAESOptions::new(start_k, INITIAL_STEP)
+            .population_size(lambda_k)
+            .max_function_evals(cap - evaluations)
+            .seed(seed.wrapping_add(restarts as u64))
+            .build(&objective);
+        let mut state = match built {
+            Ok(state) => state,
+            Err(e) => {
+                reasons.push(format!("the search could not start: {e:?}"));
+                break;
+            }
+        };
+        let (reason, budget_spent) = loop {
+            let done = state.next_parallel();
+            evaluations += lambda_k;
+            let best_fitness = best
+                .lock()
+                .ok()
+                .and_then(|b| b.as_ref().map(|(v, _)| *v))
+                .unwrap_or(f64::INFINITY);
+            let g = Generation {
+                generation: generations.len() + 1,
+                evaluations,
+                best_fitness,
+                sigma: state.sigma(),
+            };
+            on_generation(&g);
+            generations.push(g);
+            if let Some(data) = done {
+                let spent = data
+                    .reasons
+                    .iter()
+                    .any(|r| matches!(r, TerminationReason::MaxFunctionEvals));
+                let text = data
+                    .reasons
+                    .iter()
+                    .map(|r| match r {
+                        TerminationReason::MaxFunctionEvals => {
+                            "the evaluation budget is spent".to_string()
+                        }
+                        other => format!("converged ({other:?})"),
+                    })
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                break (text, spent);
+            }
+            if evaluations + lambda_k > cap {
+                break ("the evaluation budget is spent".to_string(), true);
+            }
+        };
+        reasons.push(if restarts == 0 {
+            reason
+        } else {
+            format!("restart {restarts} (population {lambda_k}): {reason}")
+        });
+        if budget_spent {
+            break;
+        }
+        restarts += 1;
+    }
+    let stopped_because = reasons.join("; ");
     let (best_fitness, best_u) = best
         .into_inner()
         .ok()
@@ -160,8 +200,20 @@ pub fn minimise(
         best_fitness,
         evaluations: generations.last().map_or(0, |g| g.evaluations),
         generations,
+        restarts,
         stopped_because,
     }
+}
+
+/// A uniform number in [0, 1) from a SplitMix64 stream (Steele, Lea and Flood 2014,
+/// "Fast splittable pseudorandom number generators", OOPSLA): the restart points, seeded.
+fn unit_uniform(state: &mut u64) -> f64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 53) as f64
 }
 
 #[cfg(test)]
@@ -193,6 +245,34 @@ mod tests {
         let out = minimise(&f, &[0.5, 0.5], 2000, None, 1, &mut |_| {});
         assert!((out.best_u[0] - 1.0).abs() < 1e-6, "{:?}", out.best_u);
         assert!((out.best_u[1] - 0.2).abs() < 1e-3, "{:?}", out.best_u);
+    }
+
+    /// Rastrigin's function (local minima a unit of `x` apart in each coordinate, the
+    /// global one 0 at `c`) from a start several basins away: the first run converges in a
+    /// neighbouring basin (0.995), the restarts with growing populations find the global
+    /// minimum.
+    #[test]
+    fn restarts_find_the_global_minimum_of_a_multimodal_function() {
+        let c = [0.31, 0.64];
+        let f = |u: &[f64]| -> f64 {
+            u.iter()
+                .zip(&c)
+                .map(|(a, b)| {
+                    let x = 10.0 * (a - b);
+                    x * x - 10.0 * (2.0 * std::f64::consts::PI * x).cos() + 10.0
+                })
+                .sum()
+        };
+        let out = minimise(&f, &[0.9, 0.05], 20_000, None, 5, &mut |_| {});
+        assert!(
+            out.best_fitness < 1e-6,
+            "{} at {:?}",
+            out.best_fitness,
+            out.best_u
+        );
+        for (a, b) in out.best_u.iter().zip(&c) {
+            assert!((a - b).abs() < 1e-4, "{:?}", out.best_u);
+        }
     }
 
     #[test]
