@@ -45,7 +45,7 @@
 
 use crate::domain::atmosphere::{Atmosphere, Wind};
 use crate::domain::helicopter::Helicopter;
-use crate::domain::{Ground, Microphone};
+use crate::domain::{Ground, Microphone, Raster, RasterError};
 use crate::flight::flyability::{FlyabilityReport, check_flyability};
 use crate::flight::helicopter_file::HelicopterFileError;
 use crate::flight::state::FlightState;
@@ -153,11 +153,23 @@ pub struct GridCarpet {
     pub ny: usize,
     /// Receiver height above the ground, m.
     pub height_m: f64,
-    /// Ground surface.
+    /// Ground surface (where the ground map, if any, has no value).
     pub ground: Ground,
+    /// Flow resistivity per cell, kPa s m⁻² (`[carpet] ground_map`): each point takes the
+    /// ground of the cell it stands in.
+    #[serde(default)]
+    pub ground_map: Option<Raster>,
 }
 
 impl GridCarpet {
+    /// The ground at `(x, y)`: the ground map's cell there, else the carpet's ground.
+    pub fn ground_at(&self, x_m: f64, y_m: f64) -> Ground {
+        self.ground_map
+            .as_ref()
+            .and_then(|m| m.value_at(x_m, y_m))
+            .map_or(self.ground, Ground::FlowResistivity)
+    }
+
     /// x of column `i`, m.
     pub fn x_m(&self, i: usize) -> f64 {
         grid_coordinate(self.x_min_m, self.x_max_m, self.nx, i)
@@ -171,13 +183,14 @@ impl GridCarpet {
         let mut out = Vec::with_capacity(self.nx * self.ny);
         for j in 0..self.ny {
             for i in 0..self.nx {
+                let (x_m, y_m) = (self.x_m(i), self.y_m(j));
                 out.push(Microphone {
                     id: format!("G{j}_{i}"),
-                    x_m: self.x_m(i),
-                    y_m: self.y_m(j),
+                    x_m,
+                    y_m,
                     ground_z_m: 0.0,
                     height_m: self.height_m,
-                    ground: self.ground,
+                    ground: self.ground_at(x_m, y_m),
                 });
             }
         }
@@ -357,6 +370,7 @@ struct RawCarpet {
     ny: Option<Spanned<i64>>,
     height_m: Option<Spanned<f64>>,
     ground: Option<Spanned<toml::Value>>,
+    ground_map: Option<Spanned<String>>,
     path: Option<Spanned<String>>,
 }
 
@@ -749,6 +763,11 @@ fn parse_carpet(c: &RawCarpet, check: &Checker<'_>, base: &Path) -> Result<Carpe
                     Some(g) => parse_ground(g, check, "carpet.ground")?,
                     None => Ground::Grass,
                 },
+                ground_map: c
+                    .ground_map
+                    .as_ref()
+                    .map(|m| read_ground_map(&base.join(m.get_ref())))
+                    .transpose()?,
             };
             if grid.x_max_m < grid.x_min_m || (grid.x_max_m == grid.x_min_m && grid.nx > 1) {
                 return Err(check.error(
@@ -777,6 +796,13 @@ fn parse_carpet(c: &RawCarpet, check: &Checker<'_>, base: &Path) -> Result<Carpe
             Ok(Carpet::Grid(grid))
         }
         "microphones" => {
+            if let Some(m) = &c.ground_map {
+                return Err(check.error(
+                    m.span(),
+                    "carpet.ground_map",
+                    "a microphones.csv gives each microphone its ground; a ground map is for grid carpets".into(),
+                ));
+            }
             let path = check.required(&c.path, span, "carpet.path")?;
             let file = base.join(path.get_ref());
             let microphones = read_microphones(&file)?;
@@ -788,6 +814,39 @@ fn parse_carpet(c: &RawCarpet, check: &Checker<'_>, base: &Path) -> Result<Carpe
             format!("`{other}` is not \"grid\" or \"microphones\""),
         )),
     }
+}
+
+/// Largest flow resistivity of a ground map, kPa s m⁻² (CNOSSOS-EU's hardest class H, very
+/// hard and dense ground or water, is 200 000).
+pub const MAX_FLOW_RESISTIVITY_KPA_S_M2: f64 = 1e6;
+
+/// Reads a ground map: an ESRI ASCII grid of flow resistivity, kPa s m⁻² (CNOSSOS-EU classes
+/// A-H: 12.5, 31.5, 80, 200, 500, 2000, 20 000, 200 000); NODATA cells take the carpet's
+/// ground.
+pub fn read_ground_map(file: &Path) -> Result<Raster, ProcedureError> {
+    Raster::from_file(file, &|v| {
+        if v > 0.0 && v <= MAX_FLOW_RESISTIVITY_KPA_S_M2 {
+            Ok(())
+        } else {
+            Err(format!(
+                "a flow resistivity in (0, {MAX_FLOW_RESISTIVITY_KPA_S_M2}] kPa s m^-2"
+            ))
+        }
+    })
+    .map_err(|e| match e {
+        RasterError::Io { file, source } => ProcedureError::Io { file, source },
+        RasterError::Value {
+            file,
+            line,
+            column,
+            message,
+        } => ProcedureError::Syntax {
+            file,
+            line,
+            column,
+            message,
+        },
+    })
 }
 
 /// Reads a FORMAT.md `microphones.csv` with the campaign reader's parser

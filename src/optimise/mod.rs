@@ -27,7 +27,7 @@ pub use problem::{
     ConstraintMargins, Evaluation, Problem, Resolution, THRESHOLD_SMOOTHING_DB, final_glide_deg,
 };
 pub use procedure_text::optimised_procedure_text;
-pub use raster::{MAX_RASTER_CELLS, PopulatedCell, PopulationRaster, RasterError};
+pub use raster::{PopulatedCell, PopulationRaster};
 pub use run::{
     ConvergencePoint, INFEASIBLE_FITNESS, MAX_FRONT_POINTS, OptimiseError, OptimiseRun,
     PARETO_RUNS, Progress, optimise,

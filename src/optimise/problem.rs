@@ -212,7 +212,7 @@ fn receiver_at(g: &GridCarpet, x_m: f64, y_m: f64) -> Receiver {
         y_m,
         ground_z_m: 0.0,
         height_m: g.height_m,
-        ground: g.ground,
+        ground: g.ground_at(x_m, y_m),
     };
     Receiver::from_microphone(&p(x_m, y_m))
 }
@@ -349,6 +349,7 @@ impl<'a> Problem<'a> {
                 ny: 1,
                 height_m: 1.2,
                 ground: crate::domain::Ground::Grass,
+                ground_map: None,
             },
         };
         let objectives: Vec<&Objective> = std::iter::once(&spec.objective)

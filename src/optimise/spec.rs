@@ -35,7 +35,8 @@
 //! headings (the clamped B-spline leaves its first point towards the second), so none of
 //! these may move.
 
-use super::raster::{PopulationRaster, RasterError};
+use super::raster::PopulationRaster;
+use crate::domain::RasterError;
 use crate::flight::procedure::{Carpet, Checker, Procedure, ProcedureError, parse_toml};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};

@@ -12,6 +12,7 @@ mod carpet_compare;
 mod determinism;
 mod epnl;
 mod flyability;
+mod ground_map;
 mod outputs;
 mod repeat;
 mod tabulated;
