@@ -380,37 +380,8 @@ pub fn run_optimise(
     let (budget, seed) = (spec.budget, spec.seed);
     let problem = Problem::new(procedure.clone(), spec.clone(), &predictor);
 
-    let bar = if options.quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        let bar = indicatif::ProgressBar::with_draw_target(
-            Some(budget as u64),
-            indicatif::ProgressDrawTarget::stderr(),
-        );
-        if let Ok(style) = indicatif::ProgressStyle::with_template(
-            "optimise {bar:40} {pos}/{len} evaluations, best {msg} ({elapsed}, eta {eta})",
-        ) {
-            bar.set_style(style);
-        }
-        bar
-    };
-    let (shown, unit) = shown_objective(&problem.spec.objective);
-    let run = optimise(&problem, budget, seed, &|done, _, best| {
-        bar.set_position(done as u64);
-        bar.set_message(if best.is_finite() {
-            format!("{:.4} {unit}", shown(best))
-        } else {
-            "none feasible yet".into()
-        });
-    });
-    bar.finish_and_clear();
-    let run = run?;
-
-    let optimised = problem.candidate(&run.best_final.x);
-    let before = fly_and_map(&procedure, &predictor, metric)?;
-    let after = fly_and_map(&optimised, &predictor, metric)?;
-
-    // Outputs into a staging folder, then moved into place.
+    // The output and staging folders first, so that an unusable --out is reported before
+    // a search of minutes; both are removed again on any error.
     let created = !out_dir.exists();
     std::fs::create_dir_all(out_dir).map_err(write_err(out_dir))?;
     remove_stale_staging(out_dir, STAGING_PREFIX);
@@ -421,22 +392,54 @@ pub fn run_optimise(
             let _ = std::fs::remove_dir(out_dir);
         }
     };
-    let written = std::fs::create_dir_all(&staging)
-        .map_err(write_err(&staging))
-        .and_then(|()| {
-            write_outputs(
-                &text,
-                procedure_file,
-                options,
-                &problem,
-                &run,
-                &before,
-                &after,
-                metric,
-                &staging,
-            )
+    if let Err(source) = std::fs::create_dir_all(&staging) {
+        clean_up();
+        return Err(write_err(&staging)(source));
+    }
+    let searched = (|| {
+        let bar = if options.quiet {
+            indicatif::ProgressBar::hidden()
+        } else {
+            let bar = indicatif::ProgressBar::with_draw_target(
+                Some(budget as u64),
+                indicatif::ProgressDrawTarget::stderr(),
+            );
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "optimise {bar:40} {pos}/{len} evaluations, best {msg} ({elapsed}, eta {eta})",
+            ) {
+                bar.set_style(style);
+            }
+            bar
+        };
+        let (shown, unit) = shown_objective(&problem.spec.objective);
+        let run = optimise(&problem, budget, seed, &|done, _, best| {
+            bar.set_position(done as u64);
+            bar.set_message(if best.is_finite() {
+                format!("{:.4} {unit}", shown(best))
+            } else {
+                "none feasible yet".into()
+            });
         });
-    let (names, mut summary) = match written {
+        bar.finish_and_clear();
+        let run = run?;
+        let optimised = problem.candidate(&run.best_final.x);
+        let before = fly_and_map(&procedure, &predictor, metric)?;
+        let after = fly_and_map(&optimised, &predictor, metric)?;
+        // Every output into the staging folder, then moved into place.
+        let (names, summary) = write_outputs(
+            &text,
+            procedure_file,
+            options,
+            &problem,
+            &run,
+            &before,
+            &after,
+            metric,
+            &staging,
+        )?;
+        Ok::<_, OptimiseJobError>((run, names, summary))
+    })();
+    let (run, names, mut summary) = match searched {
         Ok(done) => done,
         Err(e) => {
             clean_up();

@@ -482,7 +482,16 @@ fn objective(
                     "missing: a population objective needs an ESRI ASCII grid of persons".into(),
                 )
             })?;
-            let raster = PopulationRaster::from_file(&base.join(r.get_ref()))?;
+            let raster =
+                PopulationRaster::from_file(&base.join(r.get_ref())).map_err(|e| match e {
+                    // A file that cannot be read is named where the procedure names it.
+                    RasterError::Io { source, .. } => SpecError::Procedure(check.error(
+                        r.span(),
+                        &format!("{key}.raster"),
+                        format!("cannot read `{}`: {source}", r.get_ref()),
+                    )),
+                    bad => SpecError::Raster(bad),
+                })?;
             if raster.total_persons() <= 0.0 {
                 return Err(check
                     .error(

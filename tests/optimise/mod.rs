@@ -415,4 +415,38 @@ fn bad_tables_name_the_line_and_key_and_write_nothing() {
     assert!(e.contains("budjet"), "{e}");
     let (_, e) = spec_error(tmp.path(), "");
     assert!(e.contains("no [optimise] table"), "{e}");
+    // A raster that cannot be read is named where the procedure names it.
+    let (_, e) = spec_error(
+        tmp.path(),
+        &good.replace("flight-time\"", "population\"\nraster = \"nope.asc\""),
+    );
+    assert!(
+        e.contains("procedure.toml:")
+            && e.contains("optimise.objective.raster")
+            && e.contains("cannot read `nope.asc`"),
+        "{e}"
+    );
+    // An unusable --out is refused before the search, and nothing is left.
+    let file = procedure_file(tmp.path(), &STRAIGHT, good);
+    std::fs::write(tmp.path().join("a-file"), "").unwrap();
+    let out = tmp.path().join("a-file").join("out");
+    let start = std::time::Instant::now();
+    let run = util::hemiprint(
+        tmp.path(),
+        &[
+            "optimise",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--budget",
+            "100000",
+        ],
+    );
+    assert_eq!(run.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("a-file"));
+    assert!(
+        start.elapsed().as_secs() < 60,
+        "refused before a search of 100 000 evaluations"
+    );
 }
