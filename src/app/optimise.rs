@@ -330,21 +330,13 @@ fn areas_above(
 
 /// How an objective is shown in the progress bar and the convergence plot: a
 /// population-weighted exposure as its mean level (dB), which reads; others as they are.
-fn shown_objective(objective: &Objective) -> (Box<dyn Fn(f64) -> f64 + Sync>, String) {
-    match objective {
-        Objective::Population {
-            raster,
-            threshold_db: None,
-            metric,
-            ..
-        } => {
-            let total = raster.total_persons();
-            (
-                Box::new(move |e: f64| 10.0 * (e / total).log10()),
-                format!("population-weighted mean {} (dB(A))", metric.label()),
-            )
-        }
-        other => (Box::new(|v| v), other.describe()),
+fn shown_objective(objective: &Objective) -> (Box<dyn Fn(f64) -> f64 + Sync + '_>, String) {
+    match objective.metric() {
+        Some(metric) if objective.population_mean_level_db(1.0).is_some() => (
+            Box::new(move |e: f64| objective.population_mean_level_db(e).unwrap_or(e)),
+            format!("population-weighted mean {} (dB(A))", metric.label()),
+        ),
+        _ => (Box::new(|v| v), objective.describe()),
     }
 }
 
@@ -482,9 +474,7 @@ fn write_outputs(
         names.push(name.to_string());
         Ok::<(), OptimiseJobError>(())
     };
-    let objectives: Vec<&Objective> = std::iter::once(&spec.objective)
-        .chain(spec.second_objective.as_ref())
-        .collect();
+    let objectives = spec.objectives();
     let objective_summaries: Vec<ObjectiveSummary> = objectives
         .iter()
         .enumerate()
@@ -498,17 +488,10 @@ fn write_outputs(
                 relative_change: if b != 0.0 { a / b - 1.0 } else { 0.0 },
                 search_before: run.start_search.objectives[k],
                 search_after: run.best_search.objectives[k],
-                mean_level_db: match o {
-                    Objective::Population {
-                        raster,
-                        threshold_db: None,
-                        ..
-                    } => {
-                        let total = raster.total_persons();
-                        Some([b, a].map(|e| 10.0 * (e / total).log10()))
-                    }
-                    _ => None,
-                },
+                mean_level_db: o
+                    .population_mean_level_db(b)
+                    .zip(o.population_mean_level_db(a))
+                    .map(|(b, a)| [b, a]),
             }
         })
         .collect();

@@ -163,8 +163,8 @@ impl Evaluation {
     }
 }
 
-/// Receivers and weights of one objective.
-#[derive(Debug, Clone)]
+/// Receivers and weights of one objective (none for the flight time).
+#[derive(Debug, Clone, Default)]
 struct Targets {
     receivers: Vec<Receiver>,
     /// Persons (population), or 1.
@@ -352,9 +352,7 @@ impl<'a> Problem<'a> {
                 ground_map: None,
             },
         };
-        let objectives: Vec<&Objective> = std::iter::once(&spec.objective)
-            .chain(spec.second_objective.as_ref())
-            .collect();
+        let objectives = spec.objectives();
         let search = objectives
             .iter()
             .map(|o| targets(o, &grid, Resolution::Search, spec.search_grid))
@@ -409,14 +407,8 @@ impl<'a> Problem<'a> {
     pub fn candidate(&self, x: &[f64]) -> Procedure {
         let mut p = self.procedure.clone();
         for (f, &v) in self.spec.free.iter().zip(x) {
-            let v = v.clamp(f.lo, f.hi);
-            let cp = &mut p.control_points[f.point];
-            match f.coordinate {
-                Coordinate::X => cp.x_m = v,
-                Coordinate::Y => cp.y_m = v,
-                Coordinate::Z => cp.z_m = v,
-                Coordinate::V => cp.v_m_s = v,
-            }
+            f.coordinate
+                .set(&mut p.control_points[f.point], v.clamp(f.lo, f.hi));
         }
         p
     }
@@ -473,9 +465,7 @@ impl<'a> Problem<'a> {
             .map(|p| p.metrics)
             .collect()
         };
-        let objectives: Vec<&Objective> = std::iter::once(&self.spec.objective)
-            .chain(self.spec.second_objective.as_ref())
-            .collect();
+        let objectives = self.spec.objectives();
         let mut values = Vec::with_capacity(objectives.len());
         let (mut weighted, mut key, mut direction) = (0.0, 0.0, 0.0);
         let mut offset = 0;
@@ -483,11 +473,7 @@ impl<'a> Problem<'a> {
             let Some(t) = t else {
                 values.push(objective_value(
                     objective,
-                    &Targets {
-                        receivers: Vec::new(),
-                        weights: Vec::new(),
-                        cell_km2: 0.0,
-                    },
+                    &Targets::default(),
                     &[],
                     margins.flight_time_s,
                     resolution,
@@ -602,13 +588,7 @@ impl<'a> Problem<'a> {
 }
 
 fn coordinate_of(p: &Procedure, f: &FreeCoordinate) -> f64 {
-    let cp = p.control_points[f.point];
-    match f.coordinate {
-        Coordinate::X => cp.x_m,
-        Coordinate::Y => cp.y_m,
-        Coordinate::Z => cp.z_m,
-        Coordinate::V => cp.v_m_s,
-    }
+    f.coordinate.of(&p.control_points[f.point])
 }
 
 #[cfg(test)]

@@ -38,6 +38,7 @@
 use super::raster::PopulationRaster;
 use crate::domain::RasterError;
 use crate::flight::procedure::{Carpet, Checker, Procedure, ProcedureError, parse_toml};
+use crate::flight::trajectory::ControlPoint;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use toml::Spanned;
@@ -84,6 +85,26 @@ pub enum Coordinate {
 }
 
 impl Coordinate {
+    /// This coordinate of `p`.
+    pub fn of(self, p: &ControlPoint) -> f64 {
+        match self {
+            Coordinate::X => p.x_m,
+            Coordinate::Y => p.y_m,
+            Coordinate::Z => p.z_m,
+            Coordinate::V => p.v_m_s,
+        }
+    }
+
+    /// Sets this coordinate of `p` to `value`.
+    pub fn set(self, p: &mut ControlPoint, value: f64) {
+        match self {
+            Coordinate::X => p.x_m = value,
+            Coordinate::Y => p.y_m = value,
+            Coordinate::Z => p.z_m = value,
+            Coordinate::V => p.v_m_s = value,
+        }
+    }
+
     /// The key of the procedure file.
     pub fn key(self) -> &'static str {
         match self {
@@ -214,6 +235,19 @@ impl Objective {
                 metric.label()
             ),
             Objective::FlightTime => "flight time (s)".into(),
+        }
+    }
+
+    /// A population-weighted exposure `E` (no threshold) as its population-weighted energy
+    /// mean level `10 lg(E / Σ P_i)`, dB(A); `None` for any other objective.
+    pub fn population_mean_level_db(&self, exposure: f64) -> Option<f64> {
+        match self {
+            Objective::Population {
+                raster,
+                threshold_db: None,
+                ..
+            } => Some(10.0 * (exposure / raster.total_persons()).log10()),
+            _ => None,
         }
     }
 
@@ -606,6 +640,13 @@ fn objective(
 }
 
 impl OptimiseSpec {
+    /// The objective and, if given, the second one, in that order.
+    pub fn objectives(&self) -> Vec<&Objective> {
+        std::iter::once(&self.objective)
+            .chain(self.second_objective.as_ref())
+            .collect()
+    }
+
     /// Reads the `[optimise]` table of the procedure file `file` (its text `text`, already
     /// parsed into `procedure`).
     pub fn from_toml_str(

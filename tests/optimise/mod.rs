@@ -426,11 +426,11 @@ fn bad_tables_name_the_line_and_key_and_write_nothing() {
             && e.contains("cannot read `nope.asc`"),
         "{e}"
     );
-    // An unusable --out is refused before the search, and nothing is left.
+    // An unusable --out is refused before the search (one of 100 000 evaluations would keep
+    // this test running for hours).
     let file = procedure_file(tmp.path(), &STRAIGHT, good);
     std::fs::write(tmp.path().join("a-file"), "").unwrap();
     let out = tmp.path().join("a-file").join("out");
-    let start = std::time::Instant::now();
     let run = util::hemiprint(
         tmp.path(),
         &[
@@ -445,8 +445,4 @@ fn bad_tables_name_the_line_and_key_and_write_nothing() {
     );
     assert_eq!(run.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&run.stderr).contains("a-file"));
-    assert!(
-        start.elapsed().as_secs() < 60,
-        "refused before a search of 100 000 evaluations"
-    );
 }
