@@ -4,6 +4,7 @@ mod acoustics;
 mod architecture;
 mod campaign;
 mod database;
+mod doc32;
 mod effects;
 mod flight;
 mod footprint;

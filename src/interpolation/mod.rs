@@ -20,14 +20,21 @@
 //! assert!((levels[0] - 70.0).abs() < 1e-12);
 //! ```
 //!
+//! The ECAC Doc 32 / NORAH2 method interpolates otherwise: hemispheres on a regular grid of
+//! azimuth and polar angle ([`HemisphereGrid`]: nearest-bin gap fill, bilinear in energy),
+//! one per flight condition `(V, γ)`, blended in energy with inverse-distance weights in the
+//! enveloping Delaunay triangle of the normalised conditions ([`FlightConditionIndex`]).
+//!
 //! Files: `delaunay3.rs` (Bowyer-Watson on exact predicates), `key_index.rs`,
-//! `directivity_index.rs`, `blend.rs`, `projection.rs` (nearest points on edges and facets);
+//! `directivity_index.rs`, `flight_conditions.rs`, `hemisphere_grid.rs`, `blend.rs`, `projection.rs` (nearest points on edges and facets);
 //! `planar.rs` and `line.rs` hold the 2-D and 1-D rules shared by both indices. The theory is in
 //! THEORY.md, "Interpolation".
 
 pub(crate) mod blend;
 mod delaunay3;
 pub(crate) mod directivity_index;
+mod flight_conditions;
+mod hemisphere_grid;
 pub(crate) mod key_index;
 mod line;
 mod planar;
@@ -36,5 +43,11 @@ mod projection;
 pub use blend::{BlendError, interpolate_levels_db, interpolate_levels_db_into};
 pub use delaunay3::{Delaunay3Error, MAX_COORDINATE, PointLocation, Tetrahedralization};
 pub use directivity_index::{DirectionWeights, DirectivityIndex, DirectivityIndexError};
+pub use flight_conditions::{
+    ConditionWeights, DEFAULT_SCALING_FACTOR, FlightConditionError, FlightConditionIndex,
+};
+pub use hemisphere_grid::{
+    HemisphereGrid, HemisphereGridError, hemisphere_angles, hemisphere_direction,
+};
 pub use key_index::{KeyIndex, KeyIndexError, KeyNormalisation, KeyWeights, ON_HULL_TOLERANCE};
 pub use projection::nearest_point_on_triangle;
