@@ -12,7 +12,11 @@ use std::path::{Path, PathBuf};
 /// File magic.
 pub const MAGIC: &[u8; 8] = b"HEMIPRNT";
 /// Current format version.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
+/// The previous format version, still read: version 3 appended [`super::DatabaseKind`] to
+/// the database, so a version-2 payload is a version-3 payload of the seed kind without
+/// that last field.
+pub const LEGACY_FORMAT_VERSION: u32 = 2;
 const HEADER_LEN: usize = 8 + 4 + 8 + 4;
 
 /// Why a database file cannot be read or written.
@@ -127,7 +131,7 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<Database, DatabaseFileError> 
         });
     }
     let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-    if version != FORMAT_VERSION {
+    if version != FORMAT_VERSION && version != LEGACY_FORMAT_VERSION {
         return Err(DatabaseFileError::WrongVersion {
             path: path_buf,
             found: version,
@@ -157,6 +161,14 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<Database, DatabaseFileError> 
             what: "checksum mismatch".into(),
         });
     }
+    // A version-2 payload with the seed kind's variant index (varint 0) appended.
+    let legacy: Vec<u8>;
+    let payload = if version == LEGACY_FORMAT_VERSION {
+        legacy = payload.iter().copied().chain([0u8]).collect();
+        &legacy[..]
+    } else {
+        payload
+    };
     let (db, used) = decode_payload(payload).map_err(|e| DatabaseFileError::Corrupted {
         path: path_buf.clone(),
         what: e.to_string(),

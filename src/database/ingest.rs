@@ -504,6 +504,7 @@ pub fn assemble(
         microphones: campaign.microphones.clone(),
         flights,
         hemispheres,
+        kind: super::DatabaseKind::Seed,
     })
 }
 

@@ -4,14 +4,20 @@
 //! [`write_database`] and [`read_database`] write and read the `.hemi` file (bincode with a
 //! checked header); [`ingest`] builds a database from a campaign; [`summarise`] describes one.
 
+mod doc32;
 pub(crate) mod file;
 pub(crate) mod ingest;
 mod inspect;
 mod key_metric;
 
+pub use doc32::{
+    DEFAULT_DOC32_SCALING_FACTOR, DOC32_LAYOUT_VERSION, DOC32_MAGIC, DOC32_REFERENCE_DISTANCE_M,
+    DatabaseKind, Doc32Error, Doc32Hemisphere, Doc32Set, hemisphere_text,
+    icao_reference_atmosphere, parse_hemisphere, read_doc32_folder, write_doc32_folder,
+};
 pub use file::{
-    DatabaseFileError, FORMAT_VERSION, MAGIC, decode, encode, read_database, read_database_with,
-    write_database,
+    DatabaseFileError, FORMAT_VERSION, LEGACY_FORMAT_VERSION, MAGIC, decode, encode, read_database,
+    read_database_with, write_database,
 };
 pub use ingest::{
     FlightHemispheres, IngestError, IngestOptions, UncoveredRow, assemble,
@@ -142,8 +148,12 @@ pub struct Database {
     pub microphones: Vec<Microphone>,
     /// The ingested flyovers.
     pub flights: Vec<FlightRecord>,
-    /// The hemispheres.
+    /// The hemispheres (of the seed kind; empty for a Doc 32 database).
     pub hemispheres: Vec<Hemisphere>,
+    /// What kind of emission the database holds: the seed method's hemispheres above, or a
+    /// set of ECAC Doc 32 hemispheres keyed by `(V, γ)` (stored last: a version-2 file is
+    /// one of the seed kind).
+    pub kind: DatabaseKind,
 }
 
 /// A violated database invariant.
@@ -186,6 +196,34 @@ impl Database {
             }
         }
         let n = self.bands.len();
+        if let DatabaseKind::Doc32(set) = &self.kind {
+            if !self.hemispheres.is_empty() {
+                return Err(fail(
+                    None,
+                    None,
+                    "a Doc 32 database holds no seed hemispheres".into(),
+                ));
+            }
+            for (h, hemi) in set.hemispheres.iter().enumerate() {
+                hemi.grid(n).map_err(|e| {
+                    fail(
+                        Some(h),
+                        None,
+                        format!("Doc 32 hemisphere {}: {e}", hemi.name),
+                    )
+                })?;
+                let distance = hemi.reference_distance_m;
+                if !(distance.is_finite() && distance > 0.0) {
+                    return Err(fail(
+                        Some(h),
+                        None,
+                        format!("reference distance {distance} m"),
+                    ));
+                }
+            }
+            set.condition_index()
+                .map_err(|e| fail(None, None, format!("Doc 32 conditions: {e}")))?;
+        }
         for (h, hemi) in self.hemispheres.iter().enumerate() {
             if !hemi.keys.iter().all(|k| k.is_finite()) {
                 return Err(fail(

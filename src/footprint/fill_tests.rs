@@ -98,6 +98,7 @@ fn database(hemispheres: Vec<Hemisphere>) -> Database {
             })
             .collect(),
         hemispheres,
+        kind: Default::default(),
     }
 }
 

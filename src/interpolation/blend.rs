@@ -103,6 +103,10 @@ pub trait BlendFloat:
     const NAN: Self;
     /// Neither NaN nor infinite.
     fn is_finite(self) -> bool;
+    /// `10^{x/10}`.
+    fn energy_of_db(self) -> Self;
+    /// `10 lg x`.
+    fn db_of_energy(self) -> Self;
 }
 
 impl BlendFloat for f64 {
@@ -110,6 +114,12 @@ impl BlendFloat for f64 {
     const NAN: f64 = f64::NAN;
     fn is_finite(self) -> bool {
         f64::is_finite(self)
+    }
+    fn energy_of_db(self) -> f64 {
+        10f64.powf(0.1 * self)
+    }
+    fn db_of_energy(self) -> f64 {
+        10.0 * self.log10()
     }
 }
 
@@ -119,6 +129,24 @@ impl BlendFloat for f32 {
     fn is_finite(self) -> bool {
         f32::is_finite(self)
     }
+    fn energy_of_db(self) -> f32 {
+        10f32.powf(0.1 * self)
+    }
+    fn db_of_energy(self) -> f32 {
+        10.0 * self.log10()
+    }
+}
+
+/// What a blend averages: the levels in dB (the seed method's rule), or the energies
+/// `10^{L/10}` (the ECAC Doc 32 / NORAH2 blend of hemispheres across flight conditions,
+/// guidance Eq. 8), with the same missing-data rule.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BlendDomain {
+    /// `L = Σ w L_i / Σ w`.
+    #[default]
+    Decibel,
+    /// `L = 10 lg (Σ w 10^{L_i/10} / Σ w)`.
+    Energy,
 }
 
 /// The blend rule of this module as running sums: per band `Σ w_i` and `Σ w_i L_{i,b}`
@@ -130,14 +158,21 @@ impl BlendFloat for f32 {
 pub struct LevelBlend<T> {
     sum_w: Vec<T>,
     sum_wl: Vec<T>,
+    domain: BlendDomain,
 }
 
 impl<T: BlendFloat> LevelBlend<T> {
-    /// Empty sums over `bands` bands.
+    /// Empty sums over `bands` bands, blending in dB.
     pub fn new(bands: usize) -> LevelBlend<T> {
+        LevelBlend::in_domain(bands, BlendDomain::Decibel)
+    }
+
+    /// Empty sums over `bands` bands, blending in `domain`.
+    pub fn in_domain(bands: usize, domain: BlendDomain) -> LevelBlend<T> {
         LevelBlend {
             sum_w: vec![T::ZERO; bands],
             sum_wl: vec![T::ZERO; bands],
+            domain,
         }
     }
 
@@ -153,6 +188,21 @@ impl<T: BlendFloat> LevelBlend<T> {
     #[inline]
     pub fn add<L: Copy + Into<T>>(&mut self, weight: T, levels: &[L]) {
         let positive = weight > T::ZERO;
+        if self.domain == BlendDomain::Energy {
+            for ((sw, swl), &l) in self
+                .sum_w
+                .iter_mut()
+                .zip(self.sum_wl.iter_mut())
+                .zip(levels)
+            {
+                let l: T = l.into();
+                if positive && l.is_finite() {
+                    *swl += weight * l.energy_of_db();
+                    *sw += weight;
+                }
+            }
+            return;
+        }
         for ((sw, swl), &l) in self
             .sum_w
             .iter_mut()
@@ -166,11 +216,21 @@ impl<T: BlendFloat> LevelBlend<T> {
         }
     }
 
-    /// The blended levels `Σ w L / Σ w` per band into `out` (NaN where no term had data).
+    /// The blended levels `Σ w L / Σ w` per band into `out` (NaN where no term had data;
+    /// in the energy domain `10 lg (Σ w E / Σ w)`).
     #[inline]
     pub fn finish_into(&self, out: &mut [T]) {
+        let energy = self.domain == BlendDomain::Energy;
         for ((o, &sw), &swl) in out.iter_mut().zip(&self.sum_w).zip(&self.sum_wl) {
-            *o = if sw > T::ZERO { swl / sw } else { T::NAN };
+            *o = if sw > T::ZERO {
+                if energy {
+                    (swl / sw).db_of_energy()
+                } else {
+                    swl / sw
+                }
+            } else {
+                T::NAN
+            };
         }
     }
 }
@@ -194,6 +254,17 @@ mod tests {
         let b = [f64::NAN];
         let l = interpolate_levels_db(&[(0.25, &a[..]), (0.75, &b[..])], 1).unwrap();
         assert_eq!(l, vec![80.0]); // 0 dB would have given 20 dB
+    }
+
+    #[test]
+    fn energy_domain_averages_energies_with_the_same_missing_data_rule() {
+        let mut b = LevelBlend::<f64>::in_domain(2, BlendDomain::Energy);
+        b.add(0.5, &[60.0, f64::NAN]);
+        b.add(0.5, &[70.0, 50.0]);
+        let mut out = [0.0; 2];
+        b.finish_into(&mut out);
+        assert!((out[0] - 10.0 * (0.5 * (1e6 + 1e7f64)).log10()).abs() < 1e-12);
+        assert!((out[1] - 50.0).abs() < 1e-12);
     }
 
     #[test]

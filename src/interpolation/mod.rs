@@ -40,7 +40,7 @@ mod line;
 mod planar;
 mod projection;
 
-pub use blend::{BlendError, interpolate_levels_db, interpolate_levels_db_into};
+pub use blend::{BlendDomain, BlendError, interpolate_levels_db, interpolate_levels_db_into};
 pub use delaunay3::{Delaunay3Error, MAX_COORDINATE, PointLocation, Tetrahedralization};
 pub use directivity_index::{DirectionWeights, DirectivityIndex, DirectivityIndexError};
 pub use flight_conditions::{

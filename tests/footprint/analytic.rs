@@ -129,6 +129,7 @@ pub fn synthetic_database(effects: &str) -> Database {
             wind,
         }],
         hemispheres,
+        kind: Default::default(),
     }
 }
 
