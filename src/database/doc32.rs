@@ -122,6 +122,50 @@ pub enum DatabaseKind {
     Doc32(Doc32Set),
 }
 
+/// The effect list a Doc 32 database predicts with unless told otherwise: the Doc 32
+/// propagation, spherical spreading, atmospheric absorption and the ground effect (guidance
+/// §A.4, Eq. 23-35), without Doppler (the hemispheres carry none).
+pub const DOC32_DEFAULT_EFFECTS: &str =
+    "spherical-spreading,atmospheric-absorption,ground-reflection";
+
+impl super::Database {
+    /// A database of the Doc 32 kind: the hemisphere set `set` on band grid `bands`, for
+    /// `helicopter` (which trims a procedure's flight states for the emission parameters
+    /// shown beside the footprint), predicting with `effects`; `name` is its provenance.
+    pub fn from_doc32(
+        name: &str,
+        set: Doc32Set,
+        bands: BandGrid,
+        helicopter: crate::domain::helicopter::Helicopter,
+        effects: &crate::effects::EffectList,
+    ) -> Result<super::Database, super::InvariantError> {
+        let db = super::Database {
+            meta: super::DatabaseMeta {
+                campaign_name: name.to_string(),
+                program_version: env!("CARGO_PKG_VERSION").into(),
+                emission_step_s: f64::NAN,
+                frame_s: f64::NAN,
+                background_db: f64::NAN,
+                excluded_flights: Vec::new(),
+            },
+            bands,
+            helicopter,
+            effects: effects.infos(),
+            normalisation: crate::interpolation::KeyNormalisation {
+                min: [0.0; 3],
+                max: [1.0; 3],
+            },
+            key_metric: super::KeyMetricRecord::default(),
+            microphones: Vec::new(),
+            flights: Vec::new(),
+            hemispheres: Vec::new(),
+            kind: DatabaseKind::Doc32(set),
+        };
+        db.check()?;
+        Ok(db)
+    }
+}
+
 /// Why a Doc 32 hemisphere folder or file cannot be read or written.
 #[derive(Debug, thiserror::Error)]
 pub enum Doc32Error {

@@ -11,9 +11,10 @@ mod inspect;
 mod key_metric;
 
 pub use doc32::{
-    DEFAULT_DOC32_SCALING_FACTOR, DOC32_LAYOUT_VERSION, DOC32_MAGIC, DOC32_REFERENCE_DISTANCE_M,
-    DatabaseKind, Doc32Error, Doc32Hemisphere, Doc32Set, hemisphere_text,
-    icao_reference_atmosphere, parse_hemisphere, read_doc32_folder, write_doc32_folder,
+    DEFAULT_DOC32_SCALING_FACTOR, DOC32_DEFAULT_EFFECTS, DOC32_LAYOUT_VERSION, DOC32_MAGIC,
+    DOC32_REFERENCE_DISTANCE_M, DatabaseKind, Doc32Error, Doc32Hemisphere, Doc32Set,
+    hemisphere_text, icao_reference_atmosphere, parse_hemisphere, read_doc32_folder,
+    write_doc32_folder,
 };
 pub use file::{
     DatabaseFileError, FORMAT_VERSION, LEGACY_FORMAT_VERSION, MAGIC, decode, encode, read_database,

@@ -67,15 +67,16 @@ use crate::acoustics::doppler::{RemapGrid, RemapScratch, remap_energies_into};
 use crate::acoustics::levels::energy_from_db_exp as energy;
 use crate::acoustics::levels::{db_from_energy, energy_from_db};
 use crate::acoustics::weighting::band_a_weighting_db;
-use crate::database::{Database, KeyMetric};
+use crate::database::{Database, DatabaseKind, Doc32Set, KeyMetric};
 use crate::domain::Microphone;
 use crate::domain::atmosphere::{Atmosphere, Wind};
 use crate::effects::{EffectList, KeyContext, KeyedInstant, Registry, SourceCorrection};
 use crate::flight::state::FlightState;
-use crate::geometry::frames::directivity_of_body_vector;
-use crate::interpolation::blend::LevelBlend;
+use crate::geometry::frames::{Directivity, directivity_of_body_vector, track_frame_attitude};
+use crate::interpolation::blend::{BlendDomain, LevelBlend};
 use crate::interpolation::directivity_index::DirectionWeights;
 use crate::interpolation::key_index::{KeyIndex, KeyWeights};
+use crate::interpolation::{FlightConditionIndex, HemisphereGrid, hemisphere_angles};
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -171,8 +172,10 @@ pub struct Predictor {
     /// A-weighting of each band as an energy factor `10^{A_b/10}`.
     a_weighting_db: Vec<f64>,
     remap_grid: RemapGrid,
-    key_index: KeyIndex,
-    /// The space of `key_index` (the database's [`KeyMetric`]).
+    /// Where an instant's emission conditions are found: the key index, or the Doc 32
+    /// flight-condition index and hemispheres.
+    space: ConditionSpace,
+    /// The space of the key index (the database's [`KeyMetric`]).
     metric: KeyMetric,
     /// One per emission condition; shared with the [`PredictorParts`] it was built from.
     hemispheres: Vec<Arc<PreparedHemisphere>>,
@@ -186,6 +189,30 @@ pub struct Predictor {
     fill: Vec<Vec<(u32, f64)>>,
     effects: EffectList,
     helicopter: crate::domain::helicopter::Helicopter,
+}
+
+/// Where the emission conditions of an instant are found.
+#[derive(Debug)]
+enum ConditionSpace {
+    /// The seed method: the 3-D Delaunay index over the conditions' keys.
+    Keys(Box<KeyIndex>),
+    /// A Doc 32 database: its hemispheres keyed by `(V, γ)`.
+    Doc32(Box<Doc32Emission>),
+}
+
+/// The emission of a Doc 32 database, prepared (THEORY.md section 14).
+#[derive(Debug)]
+struct Doc32Emission {
+    /// The flight-condition index (guidance Eq. 3-10).
+    index: FlightConditionIndex,
+    /// One gap-filled grid per hemisphere (Eq. 13-15).
+    grids: Vec<HemisphereGrid>,
+    /// Per hemisphere and band, the level change from the reference distance `r_h` back to
+    /// 1 m, `20 lg (r_h / 1 m) + α_b r_h` dB with `α_b` of the hemisphere's reference
+    /// atmosphere: the hemisphere's levels as 1 m levels for hemiprint's path terms, so that
+    /// `L_1m − 20 lg r − α_b r` is Doc 32's `L_h − 20 lg (r / r_h) − α_b (r − r_h)` (guidance
+    /// Eq. 24-27) when the flight's atmosphere is the reference one.
+    to_one_metre_db: Vec<Vec<f64>>,
 }
 
 /// The per-instant context shared by all receivers.
@@ -245,6 +272,9 @@ impl Predictor {
         effects: Option<&EffectList>,
     ) -> Result<Predictor, FootprintError> {
         pooling.check()?;
+        if let DatabaseKind::Doc32(set) = &db.kind {
+            return Predictor::doc32(db, set, pooling, effects);
+        }
         if db.hemispheres.is_empty() {
             return Err(FootprintError::EmptyDatabase);
         }
@@ -264,6 +294,63 @@ impl Predictor {
             pooling,
             effects,
         )
+    }
+
+    /// The predictor of a Doc 32 database: its hemispheres' grids and flight-condition index.
+    fn doc32(
+        db: &Database,
+        set: &Doc32Set,
+        pooling: ConditionPooling,
+        effects: Option<&EffectList>,
+    ) -> Result<Predictor, FootprintError> {
+        if set.hemispheres.is_empty() {
+            return Err(FootprintError::EmptyDatabase);
+        }
+        let n = db.bands.len();
+        let index = set
+            .condition_index()
+            .map_err(|e| FootprintError::Input(format!("Doc 32 flight conditions: {e}")))?;
+        let mut grids = Vec::with_capacity(set.hemispheres.len());
+        let mut to_one_metre_db = Vec::with_capacity(set.hemispheres.len());
+        for h in &set.hemispheres {
+            grids.push(h.grid(n).map_err(|e| {
+                FootprintError::Input(format!("Doc 32 hemisphere {}: {e}", h.name))
+            })?);
+            let alpha = crate::acoustics::absorption::band_absorption_db_per_m(
+                &db.bands,
+                &h.reference_atmosphere,
+            );
+            let r = h.reference_distance_m;
+            to_one_metre_db.push(alpha.iter().map(|a| 20.0 * r.log10() + a * r).collect());
+        }
+        let effects = match effects {
+            Some(list) => {
+                list.check_against(&db.effects)?;
+                list.clone()
+            }
+            None => Registry::builtin().effects_for(&db.effects)?,
+        };
+        Ok(Predictor {
+            fill: vec![Vec::new(); grids.len()],
+            a_weighting_db: band_a_weighting_db(&db.bands)
+                .iter()
+                .map(|&a| energy_from_db(a))
+                .collect(),
+            remap_grid: RemapGrid::new(&db.bands),
+            bands: db.bands.clone(),
+            space: ConditionSpace::Doc32(Box::new(Doc32Emission {
+                index,
+                grids,
+                to_one_metre_db,
+            })),
+            metric: db.key_metric.metric,
+            hemispheres: Vec::new(),
+            members: Vec::new(),
+            keys: Vec::new(),
+            pooling,
+            effects,
+            helicopter: db.helicopter.clone(),
+        })
     }
 
     /// The predictor from its built indices. The effect list is the one given, checked
@@ -298,7 +385,7 @@ impl Predictor {
                 .collect(),
             remap_grid: RemapGrid::new(&db.bands),
             bands: db.bands.clone(),
-            key_index,
+            space: ConditionSpace::Keys(Box::new(key_index)),
             metric,
             hemispheres,
             members,
@@ -323,7 +410,7 @@ impl Predictor {
             neighbours_q: vec![DirectionWeights::default(); FILL_NEIGHBOURS],
             fades: vec![0.0; FILL_NEIGHBOURS],
             within: LevelBlend::new(n),
-            across: LevelBlend::new(n),
+            across: LevelBlend::in_domain(n, self.condition_blend()),
             blended: vec![0.0; n],
         }
     }
@@ -356,7 +443,36 @@ impl Predictor {
 
     /// Number of emission conditions (occupied pooling cells) of the database.
     pub fn condition_count(&self) -> usize {
-        self.hemispheres.len()
+        match &self.space {
+            ConditionSpace::Keys(_) => self.hemispheres.len(),
+            ConditionSpace::Doc32(d) => d.grids.len(),
+        }
+    }
+
+    /// How the emissions of an instant's conditions are blended: in dB (the seed method),
+    /// or in energy (a Doc 32 database, guidance Eq. 8).
+    pub fn condition_blend(&self) -> BlendDomain {
+        match &self.space {
+            ConditionSpace::Keys(_) => BlendDomain::Decibel,
+            ConditionSpace::Doc32(_) => BlendDomain::Energy,
+        }
+    }
+
+    /// Whether the database is of the Doc 32 kind (conditions keyed by `(V, γ)`).
+    pub fn is_doc32(&self) -> bool {
+        matches!(self.space, ConditionSpace::Doc32(_))
+    }
+
+    /// The rotation G → emission frame of a flight state: the helicopter frame H of its
+    /// attitude, or for a Doc 32 database the hemisphere frame of its track (heading and
+    /// bank, no pitch: [`track_frame_attitude`]).
+    pub fn emission_rotation(&self, state: &FlightState) -> Matrix3<f64> {
+        match &self.space {
+            ConditionSpace::Keys(_) => state.attitude.ground_to_body(),
+            ConditionSpace::Doc32(_) => {
+                track_frame_attitude(&state.velocity_m_s, &state.acceleration_m_s2).ground_to_body()
+            }
+        }
     }
 
     /// The key `(α_TPP in degrees, C_T, μ)` of emission condition `condition`: the mean of
@@ -447,6 +563,33 @@ impl Predictor {
     /// Locates keys already derived with the database's effect list
     /// ([`EffectList::derive_keys`]) in the database's hull.
     pub fn locate_keys(&self, keyed: &[KeyedInstant]) -> Vec<InstantKey> {
+        if let ConditionSpace::Doc32(d) = &self.space {
+            // The air-relative speed and path angle select the hemispheres (guidance
+            // §A.3.3); with no wind they are the track's (Doc 32 Eq. 10, guidance Eq. 17).
+            return keyed
+                .iter()
+                .map(|k| {
+                    let w = d
+                        .index
+                        .locate(k.trim.airspeed_m_s, k.trim.flight_path_angle_air_deg);
+                    InstantKey {
+                        t_s: k.state.t_s,
+                        keys: [
+                            k.keys.alpha_tpp_deg,
+                            k.keys.thrust_coefficient,
+                            k.keys.advance_ratio,
+                        ],
+                        projection_distance: if w.outside_hull {
+                            w.nearest_distance
+                        } else {
+                            0.0
+                        },
+                        outside_hull: w.outside_hull,
+                        weights: w.weights,
+                    }
+                })
+                .collect();
+        }
         keyed
             .iter()
             .map(|k| {
@@ -470,8 +613,18 @@ impl Predictor {
 
     fn locate_key(&self, t_s: f64, keys: [f64; 3]) -> InstantKey {
         let mut w = KeyWeights::default();
-        self.key_index
-            .locate_into(self.metric.coordinates(keys), &mut w);
+        match &self.space {
+            ConditionSpace::Keys(index) => {
+                index.locate_into(self.metric.coordinates(keys), &mut w);
+            }
+            // A Doc 32 database has no key index: its instants are located by airspeed
+            // and path angle (`locate_keys`); a bare key is outside every condition.
+            ConditionSpace::Doc32(_) => {
+                w.weights = vec![(0, 1.0)];
+                w.outside_hull = true;
+                w.projection_distance = f64::INFINITY;
+            }
+        }
         InstantKey {
             t_s,
             keys,
@@ -570,7 +723,7 @@ impl Predictor {
             .zip(&keys)
             .map(|(ki, k)| PreparedInstant {
                 key: k.clone(),
-                ground_to_body: ki.state.attitude.ground_to_body(),
+                ground_to_body: self.emission_rotation(&ki.state),
                 instant: *ki,
                 source_db: per_instant.then(|| source.instant_level_change_db(ki)),
                 frame_offset_deg: self.effects.emission_azimuth_offset_deg(ki),
@@ -736,6 +889,9 @@ impl Predictor {
     /// of a contributing condition, and the largest remaining extrapolation distance
     /// (degrees).
     fn blend(&self, key_weights: &[(usize, f64)], p: [f64; 2], s: &mut Scratch) -> (f64, f64, f64) {
+        if let ConditionSpace::Doc32(d) = &self.space {
+            return doc32_blend(d, key_weights, p, s);
+        }
         s.across.clear();
         let mut ln_d_sum = 0.0;
         let mut ln_w = 0.0;
@@ -882,6 +1038,44 @@ impl Predictor {
         within.finish_into(out);
         (ln_d, w_sum)
     }
+}
+
+/// The Doc 32 emission in plane direction `p` (directivity plane of the hemisphere frame)
+/// for condition weights `key_weights` into `s.blended`: each hemisphere's gap-filled grid
+/// read bilinearly in energy at the direction's `(φ, θ)` (Eq. 13-15), brought to 1 m, then
+/// blended across conditions in energy with the weights (Eq. 8). Returns `ln D̄ = 0` (the
+/// hemispheres carry no Doppler shift), the share of the weight whose hemisphere does not
+/// cover the direction with measured bins (filled or clamped onto the grid's edge), and 0 for
+/// the remaining distance.
+fn doc32_blend(
+    d: &Doc32Emission,
+    key_weights: &[(usize, f64)],
+    p: [f64; 2],
+    s: &mut Scratch,
+) -> (f64, f64, f64) {
+    let u = Directivity::from_plane_point(p[0], p[1]).unit_vector_body();
+    let (phi, theta) = hemisphere_angles([u.x, u.y, u.z]);
+    s.across.clear();
+    let mut uncovered = 0.0;
+    let mut total = 0.0;
+    for &(c, w) in key_weights {
+        if w <= 0.0 {
+            continue;
+        }
+        let grid = &d.grids[c];
+        grid.lookup_db(phi, theta, &mut s.hemi_db);
+        for (l, o) in s.hemi_db.iter_mut().zip(&d.to_one_metre_db[c]) {
+            *l += o;
+        }
+        if !grid.covers(phi, theta) {
+            uncovered += w;
+        }
+        total += w;
+        s.across.add(w, &s.hemi_db);
+    }
+    s.across.finish_into(&mut s.blended);
+    let extrapolated = if total > 0.0 { uncovered / total } else { 0.0 };
+    (0.0, extrapolated, 0.0)
 }
 
 /// Checks the inputs of a prediction (mass, states, receivers); crate-internal.

@@ -138,18 +138,150 @@ fn propagation_differences(effects: &str) -> Vec<(String, Vec<f64>, Vec<f64>)> {
     out
 }
 
+/// Per band, hemiprint's path terms beside Doc 32's (at the atmosphere where both have
+/// the speed of sound 346.1 m/s). Two differences remain, both hemiprint's physics, stated
+/// in THEORY.md section 14: the absorption of a stratified atmosphere (the pressure falls
+/// with height, hydrostatic; Doc 32 holds the ground's), which grows with source height and
+/// path length (0.25 dB in the 10 kHz band over 1.8 km from 400 m, where that band is 180 dB
+/// down; below 0.02 dB from 30 m); and the one-third-octave average of the ground
+/// interference, integrated over the band where Doc 32 takes the analytic in-band factor
+/// with the reflection coefficient at the centre frequency (up to 0.25 dB in interference
+/// dips, 0.02 dB rms).
 #[test]
 fn propagation_terms_beside_phonometry() {
     let d = propagation_differences("spherical-spreading,atmospheric-absorption,ground-reflection");
+    assert_eq!(d.len(), 24);
+    let (mut sum2, mut count) = (0.0, 0);
     for (what, free, ground) in &d {
-        let mf = free.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        let mg = ground.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        println!(
-            "{what}: free {mf:.4} ground {mg:.4} {:?}",
-            ground
-                .iter()
-                .map(|x| (x * 100.0).round() / 100.0)
-                .collect::<Vec<_>>()
+        let low = what.starts_with("hs 30 ");
+        for (b, (f, g)) in free.iter().zip(ground).enumerate() {
+            let free_limit = if low { 0.02 } else { 0.3 };
+            assert!(
+                f.abs() < free_limit,
+                "{what} band {b}: spreading + absorption {f} dB"
+            );
+            assert!(g.abs() < 0.3, "{what} band {b}: ground {g} dB");
+            sum2 += g * g;
+            count += 1;
+        }
+    }
+    let rms = (sum2 / count as f64).sqrt();
+    assert!(rms < 0.05, "ground term rms difference {rms} dB");
+}
+
+/// A Doc 32 database of the reference hemisphere alone, flown at `(40 m/s, 0°)`, with its
+/// absorption out to 60 m in the reference atmosphere.
+pub(crate) fn reference_database() -> hemiprint::database::Database {
+    use hemiprint::acoustics::bands::BandGrid;
+    use hemiprint::database::{DOC32_DEFAULT_EFFECTS, Database, Doc32Hemisphere, Doc32Set};
+    use hemiprint::domain::{Atmosphere, Helicopter};
+    use hemiprint::effects::EffectList;
+    let r = reference();
+    let h = &r["hemisphere"];
+    let atm = &r["atmosphere"];
+    let hemisphere = Doc32Hemisphere {
+        name: "V40_G0".into(),
+        airspeed_m_s: 40.0,
+        path_angle_deg: 0.0,
+        mass_kg: None,
+        rotor_speed_rpm: None,
+        reference_distance_m: 60.0,
+        reference_atmosphere: Atmosphere {
+            temperature_c: atm["temperature_c"].as_f64().unwrap(),
+            relative_humidity_pct: atm["relative_humidity_pct"].as_f64().unwrap(),
+            pressure_kpa: atm["pressure_kpa"].as_f64().unwrap(),
+            temperature_lapse_k_per_m: 0.0,
+        },
+        azimuth_deg: numbers(&h["azimuth_deg"]),
+        polar_deg: numbers(&h["polar_deg"]),
+        levels_db: numbers(&h["levels_db"]).iter().map(|&x| x as f32).collect(),
+    };
+    let set = Doc32Set {
+        hemispheres: vec![hemisphere],
+        scaling_factor: 2.0,
+    };
+    Database::from_doc32(
+        "phonometry reference hemisphere",
+        set,
+        BandGrid::standard_50_to_10k(),
+        Helicopter::ec135_like(),
+        &EffectList::parse(DOC32_DEFAULT_EFFECTS).unwrap(),
+    )
+    .unwrap()
+}
+
+/// One event, the whole Doc 32 chain: a straight level flyover at 40 m/s, 150 m high, of
+/// the reference hemisphere, heard 100 m beside the track over class D ground; hemiprint
+/// predicts it through a Doc 32 database (emission frame of the track, gap fill, bilinear
+/// lookup, its own path terms) within 0.05 dB of phonometry at every instant.
+#[test]
+fn a_flyover_event_beside_phonometry() {
+    use hemiprint::domain::{Atmosphere, Wind};
+    use hemiprint::flight::FlightState;
+    use hemiprint::footprint::{PredictOptions, Predictor, Receiver, receiver_metrics};
+    use nalgebra::Vector3;
+    let r = reference();
+    let e = &r["event"];
+    let db = reference_database();
+    let predictor = Predictor::new(&db).unwrap();
+    let speed = e["airspeed_m_s"].as_f64().unwrap();
+    let height = e["height_m"].as_f64().unwrap();
+    let x0 = e["start_x_m"].as_f64().unwrap();
+    let states: Vec<FlightState> = numbers(&e["emission_times_s"])
+        .iter()
+        .map(|&t| {
+            let mut s = FlightState::steady(
+                Vector3::new(x0 + speed * t, 0.0, height),
+                Vector3::new(speed, 0.0, 0.0),
+            );
+            s.t_s = t;
+            s
+        })
+        .collect();
+    let xy = numbers(&e["receiver_xy_m"]);
+    let hr = e["receiver_height_m"].as_f64().unwrap();
+    let receiver = Receiver {
+        position_m: [xy[0], xy[1], hr],
+        height_m: hr,
+        flow_resistivity_kpa_s_m2: 200.0,
+    };
+    let atm = &r["atmosphere"];
+    let atmosphere = Atmosphere {
+        temperature_c: atm["temperature_c"].as_f64().unwrap(),
+        relative_humidity_pct: atm["relative_humidity_pct"].as_f64().unwrap(),
+        pressure_kpa: atm["pressure_kpa"].as_f64().unwrap(),
+        temperature_lapse_k_per_m: 0.0,
+    };
+    let p = predictor
+        .predict(
+            &states,
+            2500.0,
+            &atmosphere,
+            &Wind::default(),
+            &[receiver],
+            &PredictOptions::default(),
+        )
+        .unwrap();
+    let got = &p.receivers[0];
+    let la = numbers(&e["la_db"]);
+    let reception = numbers(&e["reception_times_s"]);
+    let mut worst: f64 = 0.0;
+    for k in 0..la.len() {
+        worst = worst.max((got.la_db[k] - la[k]).abs());
+        assert!(
+            (got.reception_s[k] - reception[k]).abs() < 1e-6,
+            "instant {k}"
         );
     }
+    // Measured: 0.021 dB at worst, SEL -0.011 dB, LAmax -0.018 dB.
+    assert!(worst < 0.05, "LA(t) differs by {worst} dB");
+    let m = receiver_metrics(&p.instants, got);
+    let sel = e["sel_db"].as_f64().unwrap();
+    let lamax = e["la_max_db"].as_f64().unwrap();
+    assert!((m.sel_db - sel).abs() < 0.05, "SEL {} vs {sel}", m.sel_db);
+    assert!(
+        (m.lamax_db - lamax).abs() < 0.05,
+        "LAmax {} vs {lamax}",
+        m.lamax_db
+    );
 }

@@ -245,7 +245,7 @@ pub fn predict_carpet(
     let step = options.grid_step_deg;
     let lattices: Vec<(LatticeBox, f64)> = states
         .par_iter()
-        .map(|s| instant_lattice(s, &bbox, step))
+        .map(|s| instant_lattice(s, &predictor.emission_rotation(s), &bbox, step))
         .collect();
     // Each condition's lattice grid over the union of the boxes of the instants it feeds.
     let mut needed: Vec<Option<LatticeBox>> = vec![None; predictor.condition_count()];
@@ -769,7 +769,7 @@ mod tests {
         let blend: Vec<f64> = (0..n)
             .map(|b| (wa * a[b] as f64 + wc * c[b] as f64) / (wa + wc))
             .collect();
-        let mut node = FastNode::new(&grid, n);
+        let mut node = FastNode::new(&grid, n, crate::interpolation::BlendDomain::Decibel);
         let mut general = RemapScratch::default();
         for factor in [0.8, 0.95, 1.0, 1.0001, 1.07, 1.25] {
             let mut fast = vec![0.0f32; n];

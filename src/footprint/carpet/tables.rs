@@ -5,6 +5,7 @@
 use super::*;
 use crate::effects::SourceCorrection;
 use crate::geometry::frames::directivity_of_body_vector;
+use crate::interpolation::BlendDomain;
 
 /// The emission of one instant on a regular grid of the directivity plane.
 pub(super) struct EmissionGrid {
@@ -165,10 +166,11 @@ impl ConditionGrid {
 /// on the carpet's boundary, where it is traced; otherwise 180° (every node).
 pub(super) fn instant_lattice(
     state: &crate::flight::state::FlightState,
+    rot: &Matrix3<f64>,
     bbox: &[[f64; 2]; 3],
     step_deg: f64,
 ) -> (LatticeBox, f64) {
-    let rot = state.attitude.ground_to_body();
+    let rot = *rot;
     let (ext, max_theta_deg) = plane_extent(&rot, &state.position_m, bbox);
     let margin = GRID_MARGIN_CELLS * step_deg;
     let down_axis_to_ground = (rot.transpose() * Vector3::new(0.0, 0.0, 1.0)).z < 0.0;
@@ -408,7 +410,7 @@ pub(super) struct FastNode {
 }
 
 impl FastNode {
-    pub(super) fn new(grid: &RemapGrid, bands: usize) -> FastNode {
+    pub(super) fn new(grid: &RemapGrid, bands: usize, domain: BlendDomain) -> FastNode {
         let (below, above) = (grid.padding_below(), grid.padding_above());
         let len = below + bands + above;
         let widths: Vec<f32> = grid.padded_widths_hz().iter().map(|&w| w as f32).collect();
@@ -420,7 +422,7 @@ impl FastNode {
             above,
             bands,
             widths,
-            blend: LevelBlend::new(bands),
+            blend: LevelBlend::in_domain(bands, domain),
             padded: vec![0.0; len],
             energies: vec![0.0; len],
             missing: vec![0.0; len],
@@ -549,7 +551,7 @@ pub(super) fn instant_tables(
     };
     let source = state.position_m;
     let velocity = state.velocity_m_s;
-    let rot = state.attitude.ground_to_body();
+    let rot = predictor.emission_rotation(state);
     let speed = |class: &(f64, f64, f64)| {
         let mean_height = 0.5 * ((source.z - class.2) + class.1);
         atmosphere.speed_of_sound_m_s_at(mean_height.max(0.0))
@@ -633,7 +635,7 @@ pub(super) fn instant_tables(
     let mut fast = RemapScratchF32::default();
     let mut received = vec![0.0; n];
     let mut blended = vec![0.0; n];
-    let mut across = LevelBlend::<f64>::new(n);
+    let mut across = LevelBlend::<f64>::in_domain(n, predictor.condition_blend());
     let nodes = nu * nv;
     let stride = nb + 2;
     let mut grid = EmissionGrid {
@@ -661,7 +663,7 @@ pub(super) fn instant_tables(
         .iter()
         .map(|&(_, w)| (w / weight_sum) as f32)
         .collect();
-    let mut node_fast = FastNode::new(predictor.remap_grid(), n);
+    let mut node_fast = FastNode::new(predictor.remap_grid(), n, predictor.condition_blend());
     for jj in 0..nv {
         for ii in 0..nu {
             let node = jj * nu + ii;
