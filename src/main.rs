@@ -6,7 +6,7 @@
 
 mod cli;
 
-use cli::{ingest as ingest_cli, propagate, validate as validate_cli};
+use cli::{doc32 as doc32_cli, ingest as ingest_cli, propagate, validate as validate_cli};
 
 use clap::{Parser, Subcommand};
 use hemiprint::acoustics::bands::{Band, FIRST_INDEX, LAST_INDEX};
@@ -34,6 +34,13 @@ enum Command {
     Ingest(Box<ingest_cli::IngestArgs>),
     /// Summarise a database: counts, key ranges, effects, hemispheres per flyover.
     Inspect(ingest_cli::InspectArgs),
+    /// Build a database from hemispheres of another tool: ECAC Doc 32 / NORAH2 hemispheres
+    /// keyed by airspeed and path angle (docs/doc32.md); footprints then use the Doc 32
+    /// condition interpolation and gap fill.
+    Import(Box<doc32_cli::ImportArgs>),
+    /// Write a database's emission as hemispheres for another tool: Doc 32 hemispheres at
+    /// 60 m on the 10 deg grid for steady conditions (docs/doc32.md).
+    Export(Box<doc32_cli::ExportArgs>),
     /// Footprint of a procedure: interpolate the database's emission along the procedure's
     /// trajectory, propagate it to every carpet point, write footprint.csv, ESRI ASCII
     /// grids, SEL contours (GeoJSON), SEL/LAmax maps and summary.json (docs/footprint.md).
@@ -256,6 +263,8 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Propagate(args) => propagate::run(&args).map(|()| ExitCode::SUCCESS),
         Command::Ingest(args) => ingest_cli::run_ingest(&args).map(|()| ExitCode::SUCCESS),
         Command::Inspect(args) => ingest_cli::run_inspect(&args).map(|()| ExitCode::SUCCESS),
+        Command::Import(args) => doc32_cli::import(&args).map(|()| ExitCode::SUCCESS),
+        Command::Export(args) => doc32_cli::export(&args).map(|()| ExitCode::SUCCESS),
     }
 }
 

@@ -1,7 +1,8 @@
-//! The application layer: the jobs behind the commands (`fly`, `footprint`, `inspect`,
-//! `optimise`, `propagate`, `validate`). Each job reads its inputs, calls the physics modules (which
+//! The application layer: the jobs behind the commands (`fly`, `footprint`, `import`,
+//! `export`, `inspect`, `optimise`, `propagate`, `validate`). Each job reads its inputs, calls the physics modules (which
 //! return numbers), and is the only caller of [`crate::report`] and of the output writers.
 
+mod doc32;
 mod fly;
 mod footprint;
 mod inspect;
@@ -9,6 +10,9 @@ mod optimise;
 mod propagate;
 mod validate;
 
+pub use doc32::{
+    Doc32JobError, ExportOptions, ImportOptions, export_doc32, flown_conditions, import_doc32,
+};
 pub use fly::{EmissionRow, FlightHistory, FlyError, FlyOptions, FlyOutcome, fly};
 pub use footprint::{
     CoverageSummary, DEFAULT_DATABASE, FlyabilityNote, FootprintJobError, FootprintOptions,

@@ -1,5 +1,6 @@
 //! Argument parsing and printing of the subcommands: thin wrappers over library jobs.
 
+pub mod doc32;
 pub mod ingest;
 pub mod propagate;
 pub mod validate;

@@ -7,6 +7,8 @@
 //!   every receiver with the database's own effect list. Reused by validation.
 //! - `procedure`: [`predict_procedure`], a procedure's keys and carpet with a predictor built
 //!   once (the `footprint` job and the optimiser).
+//! - `doc32`: [`doc32_hemispheres`], the database's emission at steady flight conditions as
+//!   ECAC Doc 32 hemispheres (60 m, 10° grid of azimuth and polar angle).
 //! - `metrics`: LA(t) → LAmax, SEL, SEL 10 dB-down, OASPL max, and coverage flags.
 //! - [`epnl`]: effective perceived noise level, ICAO Annex 16 Vol. I Appendix 2.
 //! - `outputs`: CSV, ESRI ASCII grid, GeoJSON iso-contours, JSON summary.
@@ -33,6 +35,7 @@
 // `epnl` (ICAO Annex 16 Appendix 2) is a namespace of its own, like a standard in
 // `acoustics`; users take the rest from the re-exports below.
 pub(crate) mod carpet;
+mod doc32;
 mod emission;
 pub mod epnl;
 #[cfg(test)]
@@ -48,6 +51,7 @@ pub(crate) mod tabulated;
 pub use carpet::{
     CarpetOptions, CarpetPoint, CarpetPrediction, DEFAULT_GRID_STEP_DEG, Kernel, predict_carpet,
 };
+pub use doc32::{EXPORT_HEIGHT_M, ExportedHemisphere, condition_name, doc32_hemispheres};
 pub use metrics::{ReceiverMetrics, receiver_metrics, sel_weights_s};
 pub use outputs::{GridGeometry, esri_ascii_grid, geojson_contours};
 pub use predictor::{

@@ -536,6 +536,23 @@ impl Predictor {
         }
     }
 
+    /// The database's helicopter.
+    pub fn helicopter(&self) -> &crate::domain::helicopter::Helicopter {
+        &self.helicopter
+    }
+
+    /// The quasi-steady keys of `states` (crate-internal: the Doc 32 export's steady
+    /// conditions).
+    pub(crate) fn keyed_steady(
+        &self,
+        states: &[FlightState],
+        mass_kg: f64,
+        atmosphere: &Atmosphere,
+        wind: &Wind,
+    ) -> Vec<KeyedInstant> {
+        self.quasi_steady(states, mass_kg, atmosphere, wind)
+    }
+
     /// The quasi-steady keys of `states`: the trim with the effect list's trim options.
     fn quasi_steady(
         &self,
