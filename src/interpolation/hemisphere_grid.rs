@@ -255,6 +255,9 @@ fn cell(nodes: &[f64], x: f64) -> (usize, usize, f64) {
 }
 
 /// The gap-filled energies of a grid (Eq. 14/15), layout `(a * polars + p) * bands + b`.
+/// The nearest filled bins of an empty one depend only on which bins of the band hold data,
+/// so they are found once per distinct pattern of filled bins (most bands of a measured
+/// hemisphere share one).
 fn filled_energies(azimuth: &[f64], polar: &[f64], levels: &[f32], bands: usize) -> Vec<f64> {
     let bins: Vec<[f64; 3]> = azimuth
         .iter()
@@ -274,29 +277,42 @@ fn filled_energies(azimuth: &[f64], polar: &[f64], levels: &[f32], bands: usize)
         (bins[i][0] * bins[j][0] + bins[i][1] * bins[j][1] + bins[i][2] * bins[j][2])
             .clamp(-1.0, 1.0)
     };
+    // Per distinct pattern: for each empty bin, its equally nearest filled bins.
+    let mut patterns: Vec<(Vec<bool>, Vec<(usize, Vec<usize>)>)> = Vec::new();
     for b in 0..bands {
-        let filled: Vec<usize> = (0..bins.len())
-            .filter(|&i| levels[i * bands + b].is_finite())
+        let filled: Vec<bool> = (0..bins.len())
+            .map(|i| levels[i * bands + b].is_finite())
             .collect();
-        if filled.is_empty() || filled.len() == bins.len() {
+        let count = filled.iter().filter(|&&f| f).count();
+        if count == 0 || count == bins.len() {
             continue;
         }
-        for i in 0..bins.len() {
-            if levels[i * bands + b].is_finite() {
-                continue;
+        let k = match patterns.iter().position(|(p, _)| *p == filled) {
+            Some(k) => k,
+            None => {
+                let sources: Vec<usize> = (0..bins.len()).filter(|&j| filled[j]).collect();
+                let nearest = (0..bins.len())
+                    .filter(|&i| !filled[i])
+                    .map(|i| {
+                        let best = sources
+                            .iter()
+                            .map(|&j| dot(i, j))
+                            .fold(f64::NEG_INFINITY, f64::max);
+                        let ties = sources
+                            .iter()
+                            .copied()
+                            .filter(|&j| dot(i, j) >= best - TIE_TOLERANCE)
+                            .collect();
+                        (i, ties)
+                    })
+                    .collect();
+                patterns.push((filled, nearest));
+                patterns.len() - 1
             }
-            let best = filled
-                .iter()
-                .map(|&j| dot(i, j))
-                .fold(f64::NEG_INFINITY, f64::max);
-            let (mut sum, mut count) = (0.0, 0usize);
-            for &j in &filled {
-                if dot(i, j) >= best - TIE_TOLERANCE {
-                    sum += energy[j * bands + b];
-                    count += 1;
-                }
-            }
-            energy[i * bands + b] = sum / count as f64;
+        };
+        for (i, ties) in &patterns[k].1 {
+            let sum: f64 = ties.iter().map(|&j| energy[j * bands + b]).sum();
+            energy[i * bands + b] = sum / ties.len() as f64;
         }
     }
     energy
