@@ -145,28 +145,10 @@ impl Default for ExportOptions {
 /// speed (to 1 m/s) and path angle (to 0.5°) over its hemispheres, each distinct pair once,
 /// in increasing order.
 pub fn flown_conditions(db: &Database) -> Vec<[f64; 2]> {
-    let median = |mut v: Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
-    let mut out: Vec<[f64; 2]> = Vec::new();
-    for f in 0..db.flights.len() as u32 {
-        let states: Vec<_> = db
-            .hemispheres
-            .iter()
-            .filter(|h| h.flight == f)
-            .map(|h| h.state)
-            .collect();
-        if states.is_empty() {
-            continue;
-        }
-        let v = median(states.iter().map(|s| s.airspeed_m_s).collect()).round();
-        let g =
-            (median(states.iter().map(|s| s.flight_path_angle_deg).collect()) * 2.0).round() / 2.0;
-        if v > 0.0 {
-            out.push([v, g + 0.0]);
-        }
-    }
+    let mut out: Vec<[f64; 2]> = (0..db.flights.len() as u32)
+        .filter_map(|f| crate::database::flight_condition(db, f))
+        .filter(|c| c[0] > 0.0)
+        .collect();
     out.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
     out.dedup();
     out

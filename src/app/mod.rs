@@ -27,4 +27,4 @@ pub use propagate::{
     BandRow, MAX_SOURCE_MACH, MIN_DISTANCE_M, PropagateError, PropagationInput, PropagationReport,
     calculate,
 };
-pub use validate::{ValidateOptions, ValidateOutcome, validate};
+pub use validate::{ValidateOptions, ValidateOutcome, ValidationMethod, validate};

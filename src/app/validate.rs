@@ -18,7 +18,7 @@ use crate::validation::loo::{
 };
 use crate::validation::residuals::Grain;
 use crate::validation::summary::{Summary, summarise};
-use crate::validation::{choose_key_metric, support_map};
+use crate::validation::{Doc32Core, choose_key_metric, support_map};
 use std::path::{Path, PathBuf};
 
 /// Options of a validation job.
@@ -28,6 +28,11 @@ pub struct ValidateOptions {
     pub effects: String,
     /// A second list to compare with (`--versus`).
     pub versus: Option<String>,
+    /// The emission method validated (`--method`, default the seed method).
+    pub method: ValidationMethod,
+    /// A second method validated on the same folds with the same effect list
+    /// (`--versus-method`): the two methods side by side (the before/after table).
+    pub versus_method: Option<ValidationMethod>,
     /// Leave-one-out options (flyovers, ingest, progress).
     pub loo: LooOptions,
     /// Grain of the `attribution` ranking (default LA per frame).
@@ -56,6 +61,8 @@ impl Default for ValidateOptions {
         ValidateOptions {
             effects: "seed".into(),
             versus: None,
+            method: ValidationMethod::Seed,
+            versus_method: None,
             loo: LooOptions::default(),
             attribution_grain: Grain::La,
             attribution: AttributionOptions::default(),
@@ -78,15 +85,56 @@ pub struct ValidateOutcome {
     pub files: Vec<PathBuf>,
 }
 
-/// Validates `campaign` with the footprint prediction core (its conditions pooled with
-/// `options.pooling`) and writes the outputs into
+/// The emission method a validation predicts with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ValidationMethod {
+    /// The seed method: hemispheres at 1 m keyed by `(α_TPP, C_T, μ)`, the footprint core.
+    #[default]
+    Seed,
+    /// The ECAC Doc 32 / NORAH2 method: hemispheres at 60 m keyed by `(V, γ)`
+    /// ([`Doc32Core`]).
+    Doc32,
+}
+
+impl ValidationMethod {
+    /// Its name (`seed`, `doc32`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ValidationMethod::Seed => "seed",
+            ValidationMethod::Doc32 => "doc32",
+        }
+    }
+}
+
+impl std::str::FromStr for ValidationMethod {
+    type Err = String;
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text.trim() {
+            "seed" => Ok(ValidationMethod::Seed),
+            "doc32" => Ok(ValidationMethod::Doc32),
+            other => Err(format!("method {other:?}: expected seed or doc32")),
+        }
+    }
+}
+
+/// Validates `campaign` with the core of `options.method` (the footprint core, its
+/// conditions pooled with `options.pooling`, or the Doc 32 core) and writes the outputs into
 /// `out` (created if missing). Nothing is written when the validation itself fails.
 pub fn validate(
     campaign: &Campaign,
     out: &Path,
     options: &ValidateOptions,
 ) -> Result<ValidateOutcome, ValidationError> {
-    validate_with(campaign, out, options, &PooledCore(options.pooling))
+    let pooled = PooledCore(options.pooling);
+    validate_with(campaign, out, options, core_of(options.method, &pooled))
+}
+
+/// The prediction core of a method.
+fn core_of(method: ValidationMethod, pooled: &PooledCore) -> &dyn FlyoverPredictor {
+    match method {
+        ValidationMethod::Seed => pooled,
+        ValidationMethod::Doc32 => &Doc32Core,
+    }
 }
 
 /// As [`validate`], with any prediction core. The output folder is made (or checked to be
@@ -171,11 +219,24 @@ fn validate_in(
     } else {
         None
     };
+    let pooled = PooledCore(options.pooling);
+    let b: Option<LooResult> = match (options.versus_method, &b_list) {
+        (Some(_), Some(_)) => {
+            return Err(ValidationError::Nothing(
+                "--versus and --versus-method: give one (a second effect list, or a second method with the same list)".into(),
+            ));
+        }
+        (Some(m), None) => Some(run_loo_on_parts(
+            campaign,
+            &a_list,
+            core_of(m, &pooled),
+            &options.loo,
+            &parts,
+        )?),
+        (None, Some(l)) => Some(run_loo(campaign, l, predictor, &options.loo)?),
+        (None, None) => None,
+    };
     drop(parts);
-    let b: Option<LooResult> = b_list
-        .as_ref()
-        .map(|l| run_loo(campaign, l, predictor, &options.loo))
-        .transpose()?;
     // The summary and the before/after are independent (both serial): side by side.
     let (summary, comparison) = rayon::join(
         || {
@@ -203,7 +264,16 @@ fn validate_in(
         },
     );
     let mut summary = summary?;
-    summary.comparison = comparison?;
+    summary.comparison = comparison?.map(|mut c| {
+        c.before_method = options.method.name().into();
+        c.after_method = options
+            .versus_method
+            .unwrap_or(options.method)
+            .name()
+            .into();
+        c
+    });
+    summary.method = options.method.name().into();
     summary.condition_pooling = Some(options.pooling);
     summary.key_metric = Some(key_metric);
     summary.support_map = support;

@@ -25,6 +25,15 @@ pub struct ValidateArgs {
     /// A second effect list, validated on the same flyovers: the before/after table.
     #[arg(long, allow_hyphen_values = true)]
     pub versus: Option<String>,
+    /// The emission method: seed (hemispheres at 1 m keyed by alpha_TPP, C_T, mu) or doc32
+    /// (ECAC Doc 32 / NORAH2 hemispheres at 60 m keyed by airspeed and path angle, built
+    /// from the other flyovers of each fold; docs/doc32.md).
+    #[arg(long, default_value = "seed")]
+    pub method: hemiprint::app::ValidationMethod,
+    /// A second method validated on the same folds with the same effects: the two methods
+    /// side by side in the before/after table.
+    #[arg(long)]
+    pub versus_method: Option<hemiprint::app::ValidationMethod>,
     /// Flyover ids to validate, comma-separated (default: all).
     #[arg(long, value_delimiter = ',')]
     pub flights: Vec<String>,
@@ -125,6 +134,8 @@ pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
     let options = ValidateOptions {
         effects: args.effects.clone(),
         versus: args.versus.clone(),
+        method: args.method,
+        versus_method: args.versus_method,
         loo: LooOptions {
             ingest: IngestOptions {
                 emission_step_s: args.emission_step,
@@ -166,13 +177,15 @@ pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
         );
     }
     if let Some(c) = &s.comparison {
-        for r in &c.overall {
+        let label = if c.before_method != c.after_method {
+            format!("{} -> {}", c.before_method, c.after_method)
+        } else {
+            c.after_effects.join(",")
+        };
+        for r in c.overall.iter().chain(&c.per_flight_type) {
             println!(
-                "{:>5}: rms {:.2} dB -> {:.2} dB ({}) ",
-                r.group,
-                r.before.rms_db,
-                r.after.rms_db,
-                c.after_effects.join(",")
+                "{:>14}: rms {:.2} dB -> {:.2} dB ({label})",
+                r.group, r.before.rms_db, r.after.rms_db,
             );
         }
     }

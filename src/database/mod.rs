@@ -5,6 +5,7 @@
 //! checked header); [`ingest`] builds a database from a campaign; [`summarise`] describes one.
 
 mod doc32;
+mod doc32_ingest;
 pub(crate) mod file;
 pub(crate) mod ingest;
 mod inspect;
@@ -16,6 +17,7 @@ pub use doc32::{
     hemisphere_text, icao_reference_atmosphere, parse_hemisphere, read_doc32_folder,
     write_doc32_folder,
 };
+pub use doc32_ingest::{DOC32_BIN_STEP_DEG, FlyoverBins, flight_condition};
 pub use file::{
     DatabaseFileError, FORMAT_VERSION, LEGACY_FORMAT_VERSION, MAGIC, decode, encode, read_database,
     read_database_with, write_database,

@@ -254,6 +254,9 @@ fn cell(nodes: &[f64], x: f64) -> (usize, usize, f64) {
     (lower, upper, w.clamp(0.0, 1.0))
 }
 
+/// An empty bin and its equally nearest filled bins.
+type NearestBins = (usize, Vec<usize>);
+
 /// The gap-filled energies of a grid (Eq. 14/15), layout `(a * polars + p) * bands + b`.
 /// The nearest filled bins of an empty one depend only on which bins of the band hold data,
 /// so they are found once per distinct pattern of filled bins (most bands of a measured
@@ -278,7 +281,7 @@ fn filled_energies(azimuth: &[f64], polar: &[f64], levels: &[f32], bands: usize)
             .clamp(-1.0, 1.0)
     };
     // Per distinct pattern: for each empty bin, its equally nearest filled bins.
-    let mut patterns: Vec<(Vec<bool>, Vec<(usize, Vec<usize>)>)> = Vec::new();
+    let mut patterns: Vec<(Vec<bool>, Vec<NearestBins>)> = Vec::new();
     for b in 0..bands {
         let filled: Vec<bool> = (0..bins.len())
             .map(|i| levels[i * bands + b].is_finite())

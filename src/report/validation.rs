@@ -972,11 +972,8 @@ pub fn write_validation_report(
         if let Some(c) = &summary.comparison
             && let Some(v) = c.per_top_variable.iter().find(|v| v.variable == a.variable)
         {
-            series[0].0 = format!("before: {}", c.before_effects.join(","));
-            series.push((
-                format!("after: {}", c.after_effects.join(",")),
-                v.after_curve.clone(),
-            ));
+            series[0].0 = format!("before: {}", c.before_label());
+            series.push((format!("after: {}", c.after_label()), v.after_curve.clone()));
         }
         curves_figure(
             &file,
@@ -1011,11 +1008,11 @@ pub fn write_validation_report(
             &groups,
             &[
                 (
-                    "before".into(),
+                    format!("before: {}", c.before_label()),
                     c.per_flight_type.iter().map(|r| r.before.rms_db).collect(),
                 ),
                 (
-                    "after".into(),
+                    format!("after: {}", c.after_label()),
                     c.per_flight_type.iter().map(|r| r.after.rms_db).collect(),
                 ),
             ],
@@ -1065,8 +1062,8 @@ pub fn write_validation_report(
         tables.push(HtmlTable::new(
             format!(
                 "Before ({}) / after ({}), {} common flyovers",
-                c.before_effects.join(","),
-                c.after_effects.join(","),
+                c.before_label(),
+                c.after_label(),
                 c.common_flyovers
             ),
             &[
@@ -1079,10 +1076,16 @@ pub fn write_validation_report(
             ],
             c.overall
                 .iter()
-                .chain(&c.per_flight_type)
-                .map(|r| {
+                .map(|r| (String::new(), r))
+                .chain(c.per_flight_type.iter().map(|r| ("SEL, ".to_string(), r)))
+                .chain(
+                    c.per_flight_type_lamax
+                        .iter()
+                        .map(|r| ("LAmax, ".to_string(), r)),
+                )
+                .map(|(grain, r)| {
                     vec![
-                        r.group.clone(),
+                        format!("{grain}{}", r.group),
                         format!("{:.2}", r.before.rms_db),
                         format!("{:.2}", r.after.rms_db),
                         format!("{:.2}", r.rms_ratio),

@@ -50,6 +50,12 @@ pub struct Comparison {
     pub before_effects: Vec<String>,
     /// The second effect list.
     pub after_effects: Vec<String>,
+    /// The method of the first run (`seed` or `doc32`).
+    #[serde(default = "super::summary::seed_method")]
+    pub before_method: String,
+    /// The method of the second run (`--versus-method`; else the first's).
+    #[serde(default = "super::summary::seed_method")]
+    pub after_method: String,
     /// Flyovers validated by both (the comparison's population).
     pub common_flyovers: usize,
     /// Grain of the per-variable rows.
@@ -58,8 +64,23 @@ pub struct Comparison {
     pub overall: Vec<BeforeAfter>,
     /// SEL statistics per flight type.
     pub per_flight_type: Vec<BeforeAfter>,
+    /// LAmax statistics per flight type.
+    #[serde(default)]
+    pub per_flight_type_lamax: Vec<BeforeAfter>,
     /// The top variables of the first list's ranking.
     pub per_top_variable: Vec<VariableBeforeAfter>,
+}
+
+impl Comparison {
+    /// The first run: its method and effect list (`seed: spherical-spreading,...`).
+    pub fn before_label(&self) -> String {
+        format!("{}: {}", self.before_method, self.before_effects.join(","))
+    }
+
+    /// The second run: its method and effect list.
+    pub fn after_label(&self) -> String {
+        format!("{}: {}", self.after_method, self.after_effects.join(","))
+    }
 }
 
 /// The table restricted to the flyovers of `keep` (ids).
@@ -123,19 +144,23 @@ pub fn compare(
             )
         })
         .collect();
-    let types_b = grouped_statistics(&tb, Grain::Sel, Grouping::FlightType);
-    let types_a = grouped_statistics(&ta, Grain::Sel, Grouping::FlightType);
-    let per_flight_type = types_b
-        .iter()
-        .filter_map(|(k, sb)| {
-            let (_, sa) = types_a.iter().find(|(ka, _)| ka == k)?;
-            Some(row(
-                k.clone(),
-                GroupStatistics::from_statistics(k.clone(), *sb),
-                GroupStatistics::from_statistics(k.clone(), *sa),
-            ))
-        })
-        .collect();
+    let per_type = |grain: Grain| -> Vec<BeforeAfter> {
+        let types_b = grouped_statistics(&tb, grain, Grouping::FlightType);
+        let types_a = grouped_statistics(&ta, grain, Grouping::FlightType);
+        types_b
+            .iter()
+            .filter_map(|(k, sb)| {
+                let (_, sa) = types_a.iter().find(|(ka, _)| ka == k)?;
+                Some(row(
+                    k.clone(),
+                    GroupStatistics::from_statistics(k.clone(), *sb),
+                    GroupStatistics::from_statistics(k.clone(), *sa),
+                ))
+            })
+            .collect()
+    };
+    let per_flight_type = per_type(Grain::Sel);
+    let per_flight_type_lamax = per_type(Grain::Lamax);
     let (rb, ra) = rayon::join(
         || attribute(&tb, grain, options),
         || attribute(&ta, grain, options),
@@ -161,8 +186,11 @@ pub fn compare(
         after_effects: after.effects.clone(),
         common_flyovers: common.len(),
         attribution_grain: grain,
+        before_method: super::summary::seed_method(),
+        after_method: super::summary::seed_method(),
         overall,
         per_flight_type,
+        per_flight_type_lamax,
         per_top_variable,
     })
 }

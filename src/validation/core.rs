@@ -192,7 +192,7 @@ pub(crate) fn flyover_weights(
 
 /// Predicts the request's flyover at every campaign microphone with `predictor`
 /// (`flight_of`: the flyover of each of its hemispheres).
-fn predict_with(
+pub(crate) fn predict_with(
     predictor: &Predictor,
     flight_of: &[u32],
     request: &FlyoverRequest,

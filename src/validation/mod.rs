@@ -36,6 +36,7 @@ pub(crate) mod attribution;
 pub(crate) mod compare;
 pub(crate) mod core;
 pub(crate) mod diagnosis;
+mod doc32;
 pub mod fit;
 mod frames;
 mod key_metric;
@@ -56,6 +57,7 @@ pub use diagnosis::{
     Role, SupportRegion, SupportVerdict, TermImportance, diagnose, diagnose_with_in_sample,
     role_of,
 };
+pub use doc32::Doc32Core;
 pub use key_metric::{choose_key_metric, key_metric_score};
 pub use loo::{
     FlyoverPredictor, FlyoverRequest, FoldPredictor, Folds, InstantSupport, LooOptions, LooResult,

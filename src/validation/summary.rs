@@ -160,6 +160,10 @@ pub struct Summary {
     pub campaign: String,
     /// The effect list validated.
     pub effects: Vec<String>,
+    /// The emission method validated: `seed` (hemispheres at 1 m keyed by α_TPP, C_T, μ) or
+    /// `doc32` (ECAC Doc 32 hemispheres keyed by V, γ).
+    #[serde(default = "seed_method")]
+    pub method: String,
     /// Flyovers validated.
     pub flyovers_validated: usize,
     /// Flyovers that could not be validated, and why.
@@ -205,6 +209,11 @@ pub struct Summary {
     /// key metric); absent in summaries written before it existed.
     #[serde(default)]
     pub support_map: Option<crate::validation::SupportMap>,
+}
+
+/// The method of a summary that does not name one: the seed method.
+pub(crate) fn seed_method() -> String {
+    "seed".into()
 }
 
 /// The in-sample comparison: the statistics of every grain with the flyover's own
@@ -477,6 +486,7 @@ pub fn summarise(
         attribution_top_pair: primary_attribution.top_pair.clone(),
         attribution_by_grain: by_grain,
         comparison: None,
+        method: seed_method(),
         condition_pooling: None,
         diagnosis,
         in_sample: in_sample.map(|i| in_sample_comparison(result, i)),
