@@ -13,6 +13,11 @@
 //! `1.5 cos θ3` dB with the direction, evaluated at every node of every instant's emission
 //! grid: the most the source stage can cost the tabulated kernel).
 //!
+//! `approach-40k-doc32` is the same run from a database of the Doc 32 kind of the same
+//! campaign: its emission at the conditions the campaign flew, exported as Doc 32 hemispheres
+//! (`hemiprint export`) and read back (`hemiprint import`): the Doc 32 condition
+//! interpolation, gap fill and bilinear lookup through the same carpet kernel.
+//!
 //! `HEMIPRINT_BENCH_NX` shrinks the carpet (nx = ny) for a quick look,
 //! `HEMIPRINT_BENCH_STEP_S` changes the emission step (same 3-minute approach),
 //! `HEMIPRINT_BENCH_EXACT=1` times the exact per-path predictor instead,
@@ -21,13 +26,13 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use hemiprint::campaign::read_campaign;
-use hemiprint::database::{IngestOptions, ingest};
+use hemiprint::database::{DOC32_DEFAULT_EFFECTS, Database, Doc32Set, IngestOptions, ingest};
 use hemiprint::effects::{
     Effect, EffectError, EffectInfo, EffectList, KeyContext, KeyedInstant, PathTabulation,
     PreparedSource, Registry, Stage,
 };
 use hemiprint::flight::Procedure;
-use hemiprint::footprint::{CarpetOptions, Predictor, Receiver, predict_carpet};
+use hemiprint::footprint::{CarpetOptions, Predictor, Receiver, doc32_hemispheres, predict_carpet};
 use hemiprint::geometry::Directivity;
 use std::path::{Path, PathBuf};
 
@@ -159,6 +164,25 @@ fn bench(c: &mut Criterion) {
         Some(&with_source),
     )
     .unwrap();
+    let conditions = hemiprint::app::flown_conditions(&db);
+    let exported = doc32_hemispheres(&predictor, &conditions, 2500.0, 10.0).unwrap();
+    let doc32_db = Database::from_doc32(
+        "approach-40k Doc 32",
+        Doc32Set {
+            hemispheres: exported.into_iter().map(|e| e.hemisphere).collect(),
+            scaling_factor: 2.0,
+        },
+        db.bands.clone(),
+        db.helicopter.clone(),
+        &EffectList::parse(DOC32_DEFAULT_EFFECTS).unwrap(),
+    )
+    .unwrap();
+    let predictor_doc32 = Predictor::new(&doc32_db).unwrap();
+    eprintln!(
+        "approach-40k-doc32: {} Doc 32 hemispheres from {} flyovers",
+        conditions.len(),
+        db.flights.len()
+    );
     let context = KeyContext {
         helicopter: &db.helicopter,
         mass_kg: p.mass_kg,
@@ -198,6 +222,7 @@ fn bench(c: &mut Criterion) {
     };
     let run = || run_with(&predictor);
     let run_source = || run_with(&predictor_source);
+    let run_doc32 = || run_with(&predictor_doc32);
     let t0 = std::time::Instant::now();
     let sel = run();
     eprintln!(
@@ -214,6 +239,7 @@ fn bench(c: &mut Criterion) {
     group.measurement_time(std::time::Duration::from_secs(20));
     group.bench_function("approach-40k", |b| b.iter(&run));
     group.bench_function("approach-40k-source", |b| b.iter(&run_source));
+    group.bench_function("approach-40k-doc32", |b| b.iter(&run_doc32));
     group.finish();
 }
 

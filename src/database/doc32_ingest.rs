@@ -1,8 +1,10 @@
 //! Doc 32 hemispheres from measured flyovers: the NORAH2 way of building a hemisphere set,
 //! as the baseline the seed method is measured against (`validate --method doc32`).
 //!
-//! Each flyover is one flight condition: its median air-relative speed over its emission
-//! instants (to 1 m/s) and median air-relative path angle (to 0.5°) ([`flight_condition`]).
+//! Each steady flyover is one flight condition: its median air-relative speed over its
+//! emission instants (to 1 m/s) and median air-relative path angle (to 0.5°)
+//! ([`flight_condition`]); accelerating passes and manoeuvres make no hemisphere (they are
+//! predicted from the steady ones at their instantaneous `(V, γ)`, as Doc 32 does).
 //! Every directivity sample of its instants (already back-propagated to 1 m by ingest, with
 //! the path's own spreading, absorption, ground and Doppler factor removed) is turned into
 //! the hemisphere frame of the track (heading of the ground velocity, bank of the roll
@@ -26,13 +28,26 @@ use nalgebra::Vector3;
 /// Bin step of the hemispheres built from flyovers, degrees (Doc 32's grid).
 pub const DOC32_BIN_STEP_DEG: f64 = 10.0;
 
+/// Largest median acceleration along the path of a steady flyover, m/s² (0.03 g: the
+/// generator's and the flight-test cards' accelerating passes are 0.05 g and more).
+pub const STEADY_MAX_ACCELERATION_M_S2: f64 = 0.3;
+/// Largest interquartile range of airspeed over a steady flyover's instants, m/s.
+pub const STEADY_MAX_AIRSPEED_IQR_M_S: f64 = 4.0;
+/// Largest interquartile range of path angle over a steady flyover's instants, degrees.
+pub const STEADY_MAX_PATH_ANGLE_IQR_DEG: f64 = 2.0;
+
 /// The steady flight condition `(V m/s, γ deg)` of flyover `flight` of a database of the
 /// seed kind: the median air-relative speed over its hemispheres to 1 m/s and the median
-/// air-relative path angle to 0.5° (`None` without hemispheres).
+/// air-relative path angle to 0.5°. `None` without hemispheres, and for a flyover that is
+/// not steady (median acceleration along the path above
+/// [`STEADY_MAX_ACCELERATION_M_S2`], or airspeed or path angle varying by more than
+/// [`STEADY_MAX_AIRSPEED_IQR_M_S`] or [`STEADY_MAX_PATH_ANGLE_IQR_DEG`] between its
+/// quartiles): Doc 32 hemispheres are of steady flight conditions (NORAH2 guidance §A.2),
+/// and an accelerating pass has no `(V, γ)` of its own.
 pub fn flight_condition(db: &Database, flight: u32) -> Option<[f64; 2]> {
-    let median = |mut v: Vec<f64>| {
+    let quantile = |v: &mut Vec<f64>, q: f64| {
         v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
+        v[((v.len() - 1) as f64 * q).round() as usize]
     };
     let states: Vec<_> = db
         .hemispheres
@@ -43,21 +58,33 @@ pub fn flight_condition(db: &Database, flight: u32) -> Option<[f64; 2]> {
     if states.is_empty() {
         return None;
     }
-    let v = median(states.iter().map(|s| s.airspeed_m_s).collect()).round();
-    let g = (median(states.iter().map(|s| s.flight_path_angle_deg).collect()) * 2.0).round() / 2.0;
-    Some([v, g + 0.0])
+    let mut v: Vec<f64> = states.iter().map(|s| s.airspeed_m_s).collect();
+    let mut g: Vec<f64> = states.iter().map(|s| s.flight_path_angle_deg).collect();
+    let mut a: Vec<f64> = states.iter().map(|s| s.acceleration_along_m_s2).collect();
+    let iqr = |x: &mut Vec<f64>| quantile(x, 0.75) - quantile(x, 0.25);
+    let steady = quantile(&mut a, 0.5).abs() <= STEADY_MAX_ACCELERATION_M_S2
+        && iqr(&mut v) <= STEADY_MAX_AIRSPEED_IQR_M_S
+        && iqr(&mut g) <= STEADY_MAX_PATH_ANGLE_IQR_DEG;
+    if !steady {
+        return None;
+    }
+    let speed = quantile(&mut v, 0.5).round();
+    let angle = (quantile(&mut g, 0.5) * 2.0).round() / 2.0;
+    Some([speed, angle + 0.0])
 }
 
 /// The binned energies of each flyover of a database, from which the hemisphere set of any
 /// subset of its flyovers is made without reading the samples again (leave-one-out).
 #[derive(Debug, Clone)]
 pub struct FlyoverBins {
-    bands: usize,
     azimuth_deg: Vec<f64>,
     polar_deg: Vec<f64>,
     /// Per flyover: its condition (`None`: no hemisphere) and per bin and band the energy
     /// sum and the sample count.
     flights: Vec<Option<FlightBins>>,
+    /// The distinct conditions in increasing order of `(V, γ)`, with the sums over all
+    /// their flyovers (a fold subtracts the held-out ones).
+    conditions: Vec<([f64; 2], FlightBins)>,
     helicopter: crate::domain::helicopter::Helicopter,
     bands_grid: crate::acoustics::bands::BandGrid,
     campaign: String,
@@ -66,9 +93,23 @@ pub struct FlyoverBins {
 #[derive(Debug, Clone)]
 struct FlightBins {
     condition: [f64; 2],
+    /// Its mass (for a condition's sums: the sum of its flyovers' masses).
     mass_kg: f64,
     energy: Vec<f64>,
     count: Vec<u32>,
+}
+
+impl FlightBins {
+    /// Adds (`sign` 1) or removes (`sign` −1) a flyover's bins.
+    fn add(&mut self, other: &FlightBins, sign: f64) {
+        self.mass_kg += sign * other.mass_kg;
+        for (e, x) in self.energy.iter_mut().zip(&other.energy) {
+            *e += sign * x;
+        }
+        for (k, x) in self.count.iter_mut().zip(&other.count) {
+            *k = if sign > 0.0 { *k + x } else { *k - x };
+        }
+    }
 }
 
 impl FlyoverBins {
@@ -148,11 +189,29 @@ impl FlyoverBins {
                 }
             }
         }
+        let mut keys: Vec<[f64; 2]> = flights.iter().flatten().map(|b| b.condition).collect();
+        keys.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+        keys.dedup();
+        let conditions = keys
+            .into_iter()
+            .map(|c| {
+                let mut sum = FlightBins {
+                    condition: c,
+                    mass_kg: 0.0,
+                    energy: vec![0.0; cells],
+                    count: vec![0; cells],
+                };
+                for b in flights.iter().flatten().filter(|b| b.condition == c) {
+                    sum.add(b, 1.0);
+                }
+                (c, sum)
+            })
+            .collect();
         FlyoverBins {
-            bands: n,
             azimuth_deg,
             polar_deg,
             flights,
+            conditions,
             helicopter: db.helicopter.clone(),
             bands_grid: db.bands.clone(),
             campaign: db.meta.campaign_name.clone(),
@@ -163,35 +222,39 @@ impl FlyoverBins {
     /// database's flights): one hemisphere per condition, its repeats pooled in energy, in
     /// increasing order of `(V, γ)`; a condition with no binned sample left is dropped.
     pub fn set_without(&self, without: &[u32]) -> Doc32Set {
-        let mut conditions: Vec<[f64; 2]> = self
-            .flights
+        let held_out: Vec<&FlightBins> = without
             .iter()
-            .enumerate()
-            .filter(|(f, _)| !without.contains(&(*f as u32)))
-            .filter_map(|(_, b)| b.as_ref().map(|b| b.condition))
+            .filter_map(|&f| self.flights.get(f as usize).and_then(Option::as_ref))
             .collect();
-        conditions.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-        conditions.dedup();
-        let cells = self.azimuth_deg.len() * self.polar_deg.len() * self.bands;
-        let mut hemispheres = Vec::with_capacity(conditions.len());
-        for c in conditions {
-            let mut energy = vec![0.0; cells];
-            let mut count = vec![0u32; cells];
-            let mut masses = Vec::new();
-            for (f, b) in self.flights.iter().enumerate() {
-                let Some(b) = b else { continue };
-                if b.condition != c || without.contains(&(f as u32)) {
-                    continue;
-                }
-                masses.push(b.mass_kg);
-                for i in 0..cells {
-                    energy[i] += b.energy[i];
-                    count[i] += b.count[i];
-                }
-            }
-            let levels_db: Vec<f32> = energy
+        let mut hemispheres = Vec::with_capacity(self.conditions.len());
+        for (c, whole) in &self.conditions {
+            let members = self
+                .flights
                 .iter()
-                .zip(&count)
+                .enumerate()
+                .filter(|(f, b)| {
+                    b.as_ref().is_some_and(|b| b.condition == *c) && !without.contains(&(*f as u32))
+                })
+                .count();
+            if members == 0 {
+                continue;
+            }
+            let mine: Vec<&&FlightBins> = held_out.iter().filter(|b| b.condition == *c).collect();
+            let reduced;
+            let sums = if mine.is_empty() {
+                whole
+            } else {
+                let mut r = whole.clone();
+                for b in mine {
+                    r.add(b, -1.0);
+                }
+                reduced = r;
+                &reduced
+            };
+            let levels_db: Vec<f32> = sums
+                .energy
+                .iter()
+                .zip(&sums.count)
                 .map(|(&e, &k)| {
                     if k > 0 && e > 0.0 {
                         (10.0 * (e / f64::from(k)).log10()) as f32
@@ -207,7 +270,7 @@ impl FlyoverBins {
                 name: format!("V{:.1}_G{:.1}", c[0], c[1]),
                 airspeed_m_s: c[0],
                 path_angle_deg: c[1],
-                mass_kg: Some(masses.iter().sum::<f64>() / masses.len() as f64),
+                mass_kg: Some(sums.mass_kg / members as f64),
                 rotor_speed_rpm: None,
                 reference_distance_m: DOC32_REFERENCE_DISTANCE_M,
                 reference_atmosphere: icao_reference_atmosphere(),

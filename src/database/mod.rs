@@ -17,7 +17,10 @@ pub use doc32::{
     hemisphere_text, icao_reference_atmosphere, parse_hemisphere, read_doc32_folder,
     write_doc32_folder,
 };
-pub use doc32_ingest::{DOC32_BIN_STEP_DEG, FlyoverBins, flight_condition};
+pub use doc32_ingest::{
+    DOC32_BIN_STEP_DEG, FlyoverBins, STEADY_MAX_ACCELERATION_M_S2, STEADY_MAX_AIRSPEED_IQR_M_S,
+    STEADY_MAX_PATH_ANGLE_IQR_DEG, flight_condition,
+};
 pub use file::{
     DatabaseFileError, FORMAT_VERSION, LEGACY_FORMAT_VERSION, MAGIC, decode, encode, read_database,
     read_database_with, write_database,
