@@ -635,7 +635,6 @@ pub(super) fn instant_tables(
     let mut fast = RemapScratchF32::default();
     let mut received = vec![0.0; n];
     let mut blended = vec![0.0; n];
-    let mut across = LevelBlend::<f64>::in_domain(n, predictor.condition_blend());
     let nodes = nu * nv;
     let stride = nb + 2;
     let mut grid = EmissionGrid {
@@ -663,7 +662,15 @@ pub(super) fn instant_tables(
         .iter()
         .map(|&(_, w)| (w / weight_sum) as f32)
         .collect();
-    let mut node_fast = FastNode::new(predictor.remap_grid(), n, predictor.condition_blend());
+    // One contributing condition: its levels, whatever the blend's domain (the energy
+    // domain's 10 lg 10^{L/10} is L to rounding, at a power and a logarithm per band).
+    let domain = if contributing.len() > 1 {
+        predictor.condition_blend()
+    } else {
+        BlendDomain::Decibel
+    };
+    let mut across = LevelBlend::<f64>::in_domain(n, domain);
+    let mut node_fast = FastNode::new(predictor.remap_grid(), n, domain);
     for jj in 0..nv {
         for ii in 0..nu {
             let node = jj * nu + ii;
