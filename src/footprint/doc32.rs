@@ -24,7 +24,7 @@ use crate::database::{DOC32_REFERENCE_DISTANCE_M, Doc32Hemisphere, icao_referenc
 use crate::domain::atmosphere::Wind;
 use crate::flight::state::FlightState;
 use crate::flight::{fuselage_attitude, trim};
-use crate::geometry::frames::{directivity_of_body_vector, track_frame_attitude};
+use crate::geometry::frames::directivity_of_body_vector;
 use crate::interpolation::hemisphere_direction;
 use nalgebra::Vector3;
 
@@ -100,7 +100,7 @@ pub fn doc32_hemispheres(
         let key = predictor.locate_keys(&keyed).remove(0);
         let offset = predictor.effects().emission_azimuth_offset_deg(&keyed[0]);
         let ground_to_body = predictor.emission_rotation(&state);
-        let track_to_ground = track_frame_attitude(&velocity, &Vector3::zeros()).body_to_ground();
+        let track_to_ground = state.track_frame_attitude().body_to_ground();
         let mut levels_db = vec![f32::NAN; azimuth.len() * polar.len() * n];
         let mut covered = 0usize;
         for (ia, &phi) in azimuth.iter().enumerate() {

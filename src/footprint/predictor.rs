@@ -72,7 +72,7 @@ use crate::domain::Microphone;
 use crate::domain::atmosphere::{Atmosphere, Wind};
 use crate::effects::{EffectList, KeyContext, KeyedInstant, Registry, SourceCorrection};
 use crate::flight::state::FlightState;
-use crate::geometry::frames::{Directivity, directivity_of_body_vector, track_frame_attitude};
+use crate::geometry::frames::{Directivity, directivity_of_body_vector};
 use crate::interpolation::blend::{BlendDomain, LevelBlend};
 use crate::interpolation::directivity_index::DirectionWeights;
 use crate::interpolation::key_index::{KeyIndex, KeyWeights};
@@ -465,13 +465,11 @@ impl Predictor {
 
     /// The rotation G → emission frame of a flight state: the helicopter frame H of its
     /// attitude, or for a Doc 32 database the hemisphere frame of its track (heading and
-    /// bank, no pitch: [`track_frame_attitude`]).
+    /// bank, no pitch: [`FlightState::track_frame_attitude`]).
     pub fn emission_rotation(&self, state: &FlightState) -> Matrix3<f64> {
         match &self.space {
             ConditionSpace::Keys(_) => state.attitude.ground_to_body(),
-            ConditionSpace::Doc32(_) => {
-                track_frame_attitude(&state.velocity_m_s, &state.acceleration_m_s2).ground_to_body()
-            }
+            ConditionSpace::Doc32(_) => state.track_frame_attitude().ground_to_body(),
         }
     }
 

@@ -90,35 +90,6 @@ impl Attitude {
     }
 }
 
-/// The attitude of the ECAC Doc 32 hemisphere frame (x forward, y starboard, z down) of a
-/// flight with ground velocity `velocity_m_s` and acceleration `acceleration_m_s2` (G):
-/// heading `Θ = atan2(v_x, v_y)` of the ground track, bank `Φ = atan(K V_g² / g)` of the
-/// coordinated turn with the track's curvature `K = (dΘ/dt) / V_g`, and no pitch (NORAH2
-/// modelling guidance Eq. 18-20 and §A.3.4; Doc 32 Eq. 8-9: the pitch attitude is implicit
-/// in the hemispheres). A state without horizontal speed keeps heading north and no bank.
-pub fn track_frame_attitude(
-    velocity_m_s: &Vector3<f64>,
-    acceleration_m_s2: &Vector3<f64>,
-) -> Attitude {
-    let v_g = velocity_m_s.x.hypot(velocity_m_s.y);
-    if v_g.is_nan() || v_g <= 1e-9 {
-        return Attitude::default();
-    }
-    let heading = velocity_m_s
-        .x
-        .atan2(velocity_m_s.y)
-        .rem_euclid(std::f64::consts::TAU);
-    // dΘ/dt with Θ clockwise from north: (v_y a_x − v_x a_y) / V_g²; K V_g² = (dΘ/dt) V_g.
-    let turn_rate =
-        (velocity_m_s.y * acceleration_m_s2.x - velocity_m_s.x * acceleration_m_s2.y) / (v_g * v_g);
-    let bank = (turn_rate * v_g / crate::constants::STANDARD_GRAVITY_M_S2).atan();
-    Attitude {
-        roll_rad: if bank.is_finite() { bank } else { 0.0 },
-        pitch_rad: 0.0,
-        heading_rad: heading,
-    }
-}
-
 /// Permutation taking G (east, north, up) to NED (north, east, down).
 pub fn ground_to_ned() -> Matrix3<f64> {
     Matrix3::new(0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0)
@@ -232,27 +203,6 @@ pub fn heading_unit_vector(heading_deg: f64) -> Vector3<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_track_frame_heads_along_the_track_and_banks_into_the_turn() {
-        // Flying east, turning right (towards south) at 0.1 g: heading 90°, bank atan(0.1).
-        let g = crate::constants::STANDARD_GRAVITY_M_S2;
-        let a = track_frame_attitude(
-            &Vector3::new(40.0, 0.0, -3.0),
-            &Vector3::new(0.0, -0.1 * g, 0.0),
-        );
-        assert!((a.heading_rad.to_degrees() - 90.0).abs() < 1e-12);
-        assert!((a.roll_rad - 0.1f64.atan()).abs() < 1e-12);
-        assert_eq!(a.pitch_rad, 0.0);
-        // A descent keeps no pitch: straight below is theta3 0.
-        let level = track_frame_attitude(&Vector3::new(0.0, 30.0, -5.0), &Vector3::zeros());
-        let d = directivity_of_ground_vector(&level, &Vector3::new(0.0, 0.0, -1.0));
-        assert!(d.theta3_deg.abs() < 1e-9);
-        assert_eq!(
-            track_frame_attitude(&Vector3::zeros(), &Vector3::zeros()),
-            Attitude::default()
-        );
-    }
 
     #[test]
     fn an_azimuth_offset_turns_the_direction_about_h3() {

@@ -5,6 +5,6 @@ pub(crate) mod retarded;
 
 pub use frames::{
     Attitude, Directivity, directivity_of_body_vector, directivity_of_ground_vector,
-    heading_unit_vector, track_frame_attitude,
+    heading_unit_vector,
 };
 pub use retarded::{RetardedTimeError, SampledPath, SourcePath, emission_time_s, reception_time_s};

@@ -4,6 +4,7 @@
 //! (its docstring has the command and the versions).
 
 mod cross_check;
+mod jobs;
 
 use serde_json::Value;
 use std::sync::OnceLock;
