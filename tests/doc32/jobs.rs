@@ -193,3 +193,132 @@ fn the_two_methods_side_by_side_on_the_same_folds() {
     let sel_alone = &outcome.summary.statistics[0].overall;
     assert!((sel_alone.rms_db - sel.after.rms_db).abs() < 1e-9);
 }
+
+/// Export then import reproduces a footprint within the grid's interpolation error: the
+/// shipped database's level flyover at 60 m/s, 150 m, ICAO atmosphere (the export's own
+/// flight state), exported on a 2° grid; at the points whose exposure is covered (less than
+/// 10 % from extrapolated directions) the SEL is the same within 0.05 dB (measured 0.006 dB
+/// rms on a 61 x 41 grid, THEORY.md section 14 §4).
+#[test]
+fn a_footprint_survives_export_and_import() {
+    let dir = tempfile::tempdir().unwrap();
+    let helicopter = util::root().join("examples/ec135.toml");
+    let procedure = dir.path().join("level.toml");
+    std::fs::write(
+        &procedure,
+        format!(
+            r#"name = "level 60 m/s at 150 m"
+helicopter = "{}"
+mass_kg = 2600.0
+emission_step_s = 0.5
+
+[atmosphere]
+temperature_c = 25.0
+relative_humidity_pct = 70.0
+pressure_kpa = 101.325
+
+[[control_points]]
+x_m = -2000.0
+y_m = 0.0
+z_m = 150.0
+v_m_s = 60.0
+
+[[control_points]]
+x_m = 2000.0
+y_m = 0.0
+z_m = 150.0
+v_m_s = 60.0
+
+[carpet]
+kind = "grid"
+x_min_m = -600.0
+x_max_m = 600.0
+nx = 7
+y_min_m = -300.0
+y_max_m = 0.0
+ny = 4
+height_m = 1.2
+ground = "grass"
+
+[outputs]
+maps_png = false
+geojson = false
+"#,
+            helicopter.display()
+        ),
+    )
+    .unwrap();
+    let db = util::root().join("database/default.hemi");
+    let run = |args: &[&str]| {
+        let o = util::hemiprint(dir.path(), args);
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
+    let p = |x: &std::path::Path| x.to_str().unwrap().to_string();
+    let (folder, hemi) = (dir.path().join("h"), dir.path().join("h.hemi"));
+    run(&[
+        "export",
+        &p(&db),
+        "--format",
+        "doc32",
+        "--out",
+        &p(&folder),
+        "--conditions",
+        "60:0",
+        "--mass",
+        "2600",
+        "--step-deg",
+        "2",
+    ]);
+    run(&[
+        "import",
+        &p(&folder),
+        "--format",
+        "doc32",
+        "--out",
+        &p(&hemi),
+    ]);
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    run(&[
+        "footprint",
+        &p(&procedure),
+        "--db",
+        &p(&db),
+        "--out",
+        &p(&a),
+        "--quiet",
+    ]);
+    run(&[
+        "footprint",
+        &p(&procedure),
+        "--db",
+        &p(&hemi),
+        "--out",
+        &p(&b),
+        "--quiet",
+    ]);
+    let rows = |dir: &std::path::Path| -> Vec<Vec<String>> {
+        std::fs::read_to_string(dir.join("footprint.csv"))
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(str::to_string).collect())
+            .collect()
+    };
+    let (ra, rb) = (rows(&a), rows(&b));
+    assert_eq!(ra.len(), 28);
+    let mut compared = 0;
+    for (x, y) in ra.iter().zip(&rb) {
+        let outside = |r: &Vec<String>| r[10].parse::<f64>().unwrap();
+        if outside(x) >= 0.1 || outside(y) >= 0.1 {
+            continue;
+        }
+        let (sa, sb) = (x[3].parse::<f64>().unwrap(), y[3].parse::<f64>().unwrap());
+        assert!((sa - sb).abs() <= 0.05, "{}: SEL {sa} vs {sb}", x[0]);
+        compared += 1;
+    }
+    assert!(compared >= 10, "{compared} covered points");
+}
