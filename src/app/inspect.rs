@@ -41,6 +41,9 @@ pub fn write_plots(
     dir: &Path,
     hemisphere: Option<usize>,
 ) -> Result<Vec<PathBuf>, InspectPlotError> {
+    if let crate::database::DatabaseKind::Doc32(set) = &db.kind {
+        return write_doc32_plots(db, set, dir, hemisphere);
+    }
     // The index is checked before the folder is made: a refused run leaves nothing.
     let index = match hemisphere {
         Some(i) if i >= db.hemispheres.len() => {
@@ -89,6 +92,80 @@ pub fn write_plots(
         );
         draw_atomically(&file, |tmp| {
             directivity_coverage_figure(tmp, &title, &points)
+        })?;
+        files.push(file);
+    }
+    Ok(files)
+}
+
+/// The figures of a Doc 32 database: `doc32_conditions.png` and `hemisphere_{i}.png` (the
+/// one given, else the one with the most measured bins).
+fn write_doc32_plots(
+    db: &Database,
+    set: &crate::database::Doc32Set,
+    dir: &Path,
+    hemisphere: Option<usize>,
+) -> Result<Vec<PathBuf>, InspectPlotError> {
+    let n = db.bands.len().max(1);
+    let measured = |h: &crate::database::Doc32Hemisphere| {
+        h.levels_db
+            .chunks(n)
+            .filter(|b| b.iter().any(|l| l.is_finite()))
+            .count()
+    };
+    let index = match hemisphere {
+        Some(i) if i >= set.hemispheres.len() => {
+            return Err(InspectPlotError::NoHemisphere {
+                index: i,
+                count: set.hemispheres.len(),
+            });
+        }
+        Some(i) => i,
+        None => (0..set.hemispheres.len())
+            .max_by_key(|&i| (measured(&set.hemispheres[i]), usize::MAX - i))
+            .unwrap_or(0),
+    };
+    std::fs::create_dir_all(dir).map_err(|source| InspectPlotError::Folder {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let conditions: Vec<(String, f64, f64)> = set
+        .hemispheres
+        .iter()
+        .map(|h| (h.name.clone(), h.airspeed_m_s, h.path_angle_deg))
+        .collect();
+    let file = dir.join("doc32_conditions.png");
+    draw_atomically(&file, |tmp| {
+        crate::report::database::doc32_conditions_figure(
+            tmp,
+            &format!("{}: flight conditions", db.meta.campaign_name),
+            &conditions,
+        )
+    })?;
+    let mut files = vec![file];
+    if let Some(h) = set.hemispheres.get(index) {
+        let a: Vec<f64> = crate::acoustics::weighting::band_a_weighting_db(&db.bands);
+        let la: Vec<f64> = h
+            .levels_db
+            .chunks(n)
+            .map(|bin| {
+                let levels: Vec<f64> = bin.iter().zip(&a).map(|(&l, w)| f64::from(l) + w).collect();
+                energy_sum_db(&levels)
+            })
+            .collect();
+        let file = dir.join(format!("hemisphere_{index}.png"));
+        let title = format!(
+            "Doc 32 hemisphere {index}: {} (V {} m/s, gamma {} deg) at {} m",
+            h.name, h.airspeed_m_s, h.path_angle_deg, h.reference_distance_m
+        );
+        draw_atomically(&file, |tmp| {
+            crate::report::database::doc32_hemisphere_figure(
+                tmp,
+                &title,
+                &h.azimuth_deg,
+                &h.polar_deg,
+                &la,
+            )
         })?;
         files.push(file);
     }

@@ -263,6 +263,12 @@ pub fn run_inspect(args: &InspectArgs) -> anyhow::Result<()> {
             eprintln!("wrote {}", f.display());
         }
     }
+    if args.support && !matches!(db.kind, hemiprint::database::DatabaseKind::Seed) {
+        anyhow::bail!(
+            "{}: --support holds each flyover out of a database of measured flyovers; a Doc 32 database holds hemispheres, no flyovers",
+            args.database.display()
+        );
+    }
     let support = args
         .support
         .then(|| {

@@ -29,6 +29,23 @@ pub struct FlightCount {
     pub samples: usize,
 }
 
+/// One hemisphere of a Doc 32 database.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Doc32Condition {
+    /// Its name.
+    pub name: String,
+    /// Airspeed, m/s.
+    pub airspeed_m_s: f64,
+    /// Path angle, degrees.
+    pub path_angle_deg: f64,
+    /// Reference distance, m.
+    pub reference_distance_m: f64,
+    /// Bins with data in some band, and bins of the grid.
+    pub measured_bins: usize,
+    /// Bins of the grid.
+    pub bins: usize,
+}
+
 /// The summary (JSON schema `hemiprint-inspect/1`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DatabaseSummary {
@@ -66,6 +83,12 @@ pub struct DatabaseSummary {
     /// The key index's metric and the cross-validation table it was chosen from.
     #[serde(default)]
     pub key_metric: KeyMetricRecord,
+    /// `seed` (measured hemispheres keyed by α_TPP, C_T, μ) or `doc32`.
+    #[serde(default)]
+    pub kind: String,
+    /// A Doc 32 database's hemispheres, one per flight condition (empty otherwise).
+    #[serde(default)]
+    pub doc32_conditions: Vec<Doc32Condition>,
 }
 
 /// Summarises a database.
@@ -157,6 +180,29 @@ pub fn summarise(db: &Database) -> DatabaseSummary {
         flights,
         excluded: db.meta.excluded_flights.clone(),
         key_metric: db.key_metric.clone(),
+        kind: match &db.kind {
+            super::DatabaseKind::Seed => "seed".into(),
+            super::DatabaseKind::Doc32(_) => "doc32".into(),
+        },
+        doc32_conditions: match &db.kind {
+            super::DatabaseKind::Seed => Vec::new(),
+            super::DatabaseKind::Doc32(set) => set
+                .hemispheres
+                .iter()
+                .map(|h| Doc32Condition {
+                    name: h.name.clone(),
+                    airspeed_m_s: h.airspeed_m_s,
+                    path_angle_deg: h.path_angle_deg,
+                    reference_distance_m: h.reference_distance_m,
+                    measured_bins: h
+                        .levels_db
+                        .chunks(db.bands.len().max(1))
+                        .filter(|bin| bin.iter().any(|l| l.is_finite()))
+                        .count(),
+                    bins: h.azimuth_deg.len() * h.polar_deg.len(),
+                })
+                .collect(),
+        },
     }
 }
 
@@ -197,6 +243,28 @@ impl DatabaseSummary {
             "database of campaign \"{}\" (built by hemiprint {}), helicopter {}\n",
             self.campaign, self.built_by, self.helicopter
         );
+        if self.kind == "doc32" {
+            s.push_str(&format!(
+                "ECAC Doc 32 hemispheres keyed by airspeed and path angle; effects: {}; {} bands {}..{} Hz\n",
+                self.effects.join(", "),
+                self.bands_hz.len(),
+                self.bands_hz.first().copied().unwrap_or(0.0),
+                self.bands_hz.last().copied().unwrap_or(0.0),
+            ));
+            s.push_str("condition          V m/s  gamma deg  r_h m  measured bins\n");
+            for c in &self.doc32_conditions {
+                s.push_str(&format!(
+                    "{:<16} {:>7.1} {:>10.1} {:>6.0}  {} of {}\n",
+                    c.name,
+                    c.airspeed_m_s,
+                    c.path_angle_deg,
+                    c.reference_distance_m,
+                    c.measured_bins,
+                    c.bins
+                ));
+            }
+            return s;
+        }
         for (k, v) in &self.helicopter_extra {
             s.push_str(&format!("  helicopter extra: {k} = {v}\n"));
         }

@@ -29,7 +29,7 @@ pub use ingest::{
     FlightHemispheres, IngestError, IngestOptions, UncoveredRow, assemble,
     campaign_flow_resistivities, ingest, ingest_flights,
 };
-pub use inspect::{DatabaseSummary, FlightCount, KeyRange, summarise};
+pub use inspect::{DatabaseSummary, Doc32Condition, FlightCount, KeyRange, summarise};
 pub use key_metric::{
     KeyCoordinate, KeyMetric, KeyMetricParseError, KeyMetricRecord, KeyMetricScore,
 };

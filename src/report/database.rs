@@ -4,7 +4,9 @@
 //!   (μ, α_TPP) and (μ, C_T) projections (seed Figs. 4 and 5);
 //! - [`directivity_coverage_figure`]: the directions of one hemisphere in the directivity
 //!   plane `(θ3 cos φ3, θ3 sin φ3)`, coloured by the sample's OASPL at 1 m;
-//! - [`support_figure`]: the support map (`--support`) in flight-condition space.
+//! - [`support_figure`]: the support map (`--support`) in flight-condition space;
+//! - [`doc32_conditions_figure`] and [`doc32_hemisphere_figure`]: a Doc 32 database's flight
+//!   conditions, and one of its hemispheres on the (φ, θ) grid.
 //!
 //! Inputs are plain numbers; the caller computes them.
 
@@ -312,4 +314,134 @@ pub fn support_map_figure(file: &Path, title: &str, map: &SupportMap) -> Result<
         .filter_map(|p| p.between.map(|b| (b[0], b[1])))
         .collect();
     support_figure(file, title, &points, &suggested)
+}
+
+/// Draws the flight conditions of a Doc 32 database: each hemisphere at its (airspeed, path
+/// angle), labelled with its name.
+pub fn doc32_conditions_figure(
+    file: &Path,
+    title: &str,
+    conditions: &[(String, f64, f64)],
+) -> Result<(), ReportError> {
+    register_fonts();
+    let f = fail(file);
+    let root = BitMapBackend::new(file, (1100, 750)).into_drawing_area();
+    tryd!(root.fill(&WHITE), f);
+    let v = padded_range(conditions.iter().map(|c| c.1));
+    let g = padded_range(conditions.iter().map(|c| c.2));
+    let mut chart = tryd!(
+        ChartBuilder::on(&root)
+            .caption(title, (FONT_FAMILY, 22))
+            .margin(20)
+            .x_label_area_size(50)
+            .y_label_area_size(60)
+            .build_cartesian_2d(v.0..v.1, g.0..g.1),
+        f
+    );
+    tryd!(
+        chart
+            .configure_mesh()
+            .x_desc("airspeed V (m/s)")
+            .y_desc("path angle gamma (deg)")
+            .label_style((FONT_FAMILY, 14))
+            .draw(),
+        f
+    );
+    tryd!(
+        chart.draw_series(conditions.iter().map(|c| Circle::new(
+            (c.1, c.2),
+            5,
+            SERIES_COLOR.filled()
+        ))),
+        f
+    );
+    if conditions.len() <= 40 {
+        tryd!(
+            chart.draw_series(conditions.iter().map(|c| Text::new(
+                c.0.clone(),
+                (c.1, c.2),
+                (FONT_FAMILY, 12)
+            ))),
+            f
+        );
+    }
+    tryd!(root.present(), f);
+    Ok(())
+}
+
+/// Draws one Doc 32 hemisphere: each bin of the (φ, θ) grid coloured by its A-weighted level
+/// at the reference distance, missing bins grey (the gap fill takes them from their nearest
+/// measured bin).
+pub fn doc32_hemisphere_figure(
+    file: &Path,
+    title: &str,
+    azimuth_deg: &[f64],
+    polar_deg: &[f64],
+    la_db: &[f64],
+) -> Result<(), ReportError> {
+    register_fonts();
+    let f = fail(file);
+    let root = BitMapBackend::new(file, (1100, 800)).into_drawing_area();
+    tryd!(root.fill(&WHITE), f);
+    let half = |axis: &[f64]| {
+        if axis.len() > 1 {
+            0.5 * (axis[1] - axis[0])
+        } else {
+            5.0
+        }
+    };
+    let (ha, hp) = (half(azimuth_deg), half(polar_deg));
+    let a_range = (
+        azimuth_deg.first().copied().unwrap_or(-90.0) - ha,
+        azimuth_deg.last().copied().unwrap_or(90.0) + ha,
+    );
+    let p_range = (
+        polar_deg.first().copied().unwrap_or(0.0) - hp,
+        polar_deg.last().copied().unwrap_or(180.0) + hp,
+    );
+    let mut chart = tryd!(
+        ChartBuilder::on(&root)
+            .caption(title, (FONT_FAMILY, 22))
+            .margin(20)
+            .margin_bottom(45)
+            .x_label_area_size(50)
+            .y_label_area_size(60)
+            .build_cartesian_2d(p_range.0..p_range.1, a_range.0..a_range.1),
+        f
+    );
+    tryd!(
+        chart
+            .configure_mesh()
+            .x_desc("polar angle theta (deg): 0 forward, 180 rearward")
+            .y_desc("azimuth phi (deg): -90 port, +90 starboard")
+            .label_style((FONT_FAMILY, 14))
+            .draw(),
+        f
+    );
+    let (lo, hi) = padded_range(la_db.iter().copied().filter(|x| x.is_finite()));
+    let np = polar_deg.len();
+    tryd!(
+        chart.draw_series(azimuth_deg.iter().enumerate().flat_map(|(ia, &a)| {
+            polar_deg.iter().enumerate().map(move |(ip, &p)| {
+                let l = la_db.get(ia * np + ip).copied().unwrap_or(f64::NAN);
+                let color = if l.is_finite() {
+                    ViridisRGB::get_color(((l - lo) / (hi - lo)).clamp(0.0, 1.0))
+                } else {
+                    RGBColor(200, 200, 200)
+                };
+                Rectangle::new([(p - hp, a - ha), (p + hp, a + ha)], color.filled())
+            })
+        })),
+        f
+    );
+    tryd!(
+        root.draw(&Text::new(
+            format!("colour: LA at the reference distance, {lo:.1} (dark) to {hi:.1} dB(A) (light); grey: no data"),
+            (30, 778),
+            (FONT_FAMILY, 16),
+        )),
+        f
+    );
+    tryd!(root.present(), f);
+    Ok(())
 }
