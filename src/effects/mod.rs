@@ -26,6 +26,8 @@
 //! ```
 
 pub mod atmospheric_absorption;
+pub mod doc32_absorption;
+pub mod doc32_ground;
 pub mod doppler;
 pub mod fitted;
 pub mod ground_reflection;
@@ -525,7 +527,7 @@ pub trait Effect: Send + Sync + fmt::Debug {
 }
 
 /// Makers of the built-in effects, in catalog order.
-const CATALOG: [fn() -> Box<dyn Effect>; 9] = [
+const CATALOG: [fn() -> Box<dyn Effect>; 11] = [
     || Box::new(spherical_spreading::SphericalSpreading),
     || Box::new(atmospheric_absorption::AtmosphericAbsorption),
     || Box::new(ground_reflection::GroundReflection),
@@ -535,6 +537,8 @@ const CATALOG: [fn() -> Box<dyn Effect>; 9] = [
     || Box::new(wind_refraction::WindRefraction),
     || Box::new(rotor_speed::RotorSpeed),
     || Box::new(sideslip::Sideslip),
+    || Box::new(doc32_absorption::Doc32Absorption),
+    || Box::new(doc32_ground::Doc32Ground),
 ];
 
 /// Every effect built into hemiprint (a [`Registry`] adds a user's own).
@@ -543,7 +547,7 @@ pub fn catalog() -> Vec<Box<dyn Effect>> {
 }
 
 /// Named presets of effect lists.
-pub const PRESETS: [(&str, &[&str]); 4] = [
+pub const PRESETS: [(&str, &[&str]); 5] = [
     (
         "seed",
         &[
@@ -574,6 +578,13 @@ pub const PRESETS: [(&str, &[&str]); 4] = [
             "wind-trim",
             "transient-wake",
         ],
+    ),
+    // The propagation conventions of ECAC Doc 32 / NORAH2 (uniform absorption of the
+    // ground's air, the guidance's ground term at 346.1 m/s, no Doppler): to reproduce a Doc
+    // 32 tool's numbers.
+    (
+        "doc32",
+        &["spherical-spreading", "doc32-absorption", "doc32-ground"],
     ),
 ];
 

@@ -126,8 +126,9 @@ fn propagation_differences(effects: &str) -> Vec<(String, Vec<f64>, Vec<f64>)> {
             // includes: hemiprint's 1 m terms + 20 lg 60 + alpha 60.
             let alpha = -absorption[b] / (distance - 60.0);
             let doc32 = spreading + absorption[b] - 20.0 * 60f64.log10() - alpha * 60.0;
-            free.push(term("spherical-spreading") + term("atmospheric-absorption") - doc32);
-            reflected.push(term("ground-reflection") - ground[b]);
+            let absorption = term("atmospheric-absorption") + term("doc32-absorption");
+            free.push(term("spherical-spreading") + absorption - doc32);
+            reflected.push(term("ground-reflection") + term("doc32-ground") - ground[b]);
         }
         out.push((
             format!("hs {hs} dp {dp} hr {hr} sigma {sigma}"),
@@ -169,11 +170,32 @@ fn propagation_terms_beside_phonometry() {
     assert!(rms < 0.05, "ground term rms difference {rms} dB");
 }
 
+/// With the Doc 32 conventions selected (the `doc32` preset: uniform absorption of the
+/// ground's air, the guidance's ground term at 346.1 m/s, no Doppler), every per-band term
+/// at the 24 geometries is phonometry's within 0.05 dB.
+#[test]
+fn propagation_terms_with_the_doc32_conventions_match_phonometry() {
+    let d = propagation_differences("doc32");
+    assert_eq!(d.len(), 24);
+    let mut worst: f64 = 0.0;
+    for (what, free, ground) in &d {
+        for (b, (f, g)) in free.iter().zip(ground).enumerate() {
+            assert!(
+                f.abs() < 0.05,
+                "{what} band {b}: spreading + absorption {f} dB"
+            );
+            assert!(g.abs() < 0.05, "{what} band {b}: ground {g} dB");
+            worst = worst.max(f.abs()).max(g.abs());
+        }
+    }
+    println!("worst per-band difference with the Doc 32 conventions: {worst:.2e} dB");
+}
+
 /// A Doc 32 database of the reference hemisphere alone, flown at `(40 m/s, 0°)`, with its
 /// absorption out to 60 m in the reference atmosphere.
-pub(crate) fn reference_database() -> hemiprint::database::Database {
+pub(crate) fn reference_database(effects: &str) -> hemiprint::database::Database {
     use hemiprint::acoustics::bands::BandGrid;
-    use hemiprint::database::{DOC32_DEFAULT_EFFECTS, Database, Doc32Hemisphere, Doc32Set};
+    use hemiprint::database::{Database, Doc32Hemisphere, Doc32Set};
     use hemiprint::domain::{Atmosphere, Helicopter};
     use hemiprint::effects::EffectList;
     let r = reference();
@@ -205,7 +227,7 @@ pub(crate) fn reference_database() -> hemiprint::database::Database {
         set,
         BandGrid::standard_50_to_10k(),
         Helicopter::ec135_like(),
-        &EffectList::parse(DOC32_DEFAULT_EFFECTS).unwrap(),
+        &EffectList::parse(effects).unwrap(),
     )
     .unwrap()
 }
@@ -216,13 +238,23 @@ pub(crate) fn reference_database() -> hemiprint::database::Database {
 /// lookup, its own path terms) within 0.05 dB of phonometry at every instant.
 #[test]
 fn a_flyover_event_beside_phonometry() {
+    // Measured: 0.021 dB at worst, SEL -0.011 dB, LAmax -0.018 dB.
+    event_difference(hemiprint::database::DOC32_DEFAULT_EFFECTS, 0.05);
+    // With the Doc 32 conventions: 3.5e-4 dB at worst (the hemisphere's f32 levels and
+    // the A-weighting's rounding).
+    event_difference("doc32", 1e-3);
+}
+
+/// Predicts the reference event with a Doc 32 database of `effects` and checks LA(t), SEL
+/// and LAmax against phonometry's within `tolerance_db`.
+fn event_difference(effects: &str, tolerance_db: f64) {
     use hemiprint::domain::{Atmosphere, Wind};
     use hemiprint::flight::FlightState;
     use hemiprint::footprint::{PredictOptions, Predictor, Receiver, receiver_metrics};
     use nalgebra::Vector3;
     let r = reference();
     let e = &r["event"];
-    let db = reference_database();
+    let db = reference_database(effects);
     let predictor = Predictor::new(&db).unwrap();
     let speed = e["airspeed_m_s"].as_f64().unwrap();
     let height = e["height_m"].as_f64().unwrap();
@@ -273,15 +305,29 @@ fn a_flyover_event_beside_phonometry() {
             "instant {k}"
         );
     }
-    // Measured: 0.021 dB at worst, SEL -0.011 dB, LAmax -0.018 dB.
-    assert!(worst < 0.05, "LA(t) differs by {worst} dB");
+    println!("{effects}: LA(t) worst {worst:.2e} dB");
+    assert!(
+        worst < tolerance_db,
+        "{effects}: LA(t) differs by {worst} dB"
+    );
     let m = receiver_metrics(&p.instants, got);
     let sel = e["sel_db"].as_f64().unwrap();
     let lamax = e["la_max_db"].as_f64().unwrap();
-    assert!((m.sel_db - sel).abs() < 0.05, "SEL {} vs {sel}", m.sel_db);
+    println!(
+        "{effects}: SEL {:+.4} dB, LAmax {:+.2e} dB",
+        m.sel_db - sel,
+        m.lamax_db - lamax
+    );
+    // hemiprint's SEL integrates LA(t) linearly in dB between instants, phonometry's
+    // trapezoidally in energy.
     assert!(
-        (m.lamax_db - lamax).abs() < 0.05,
-        "LAmax {} vs {lamax}",
+        (m.sel_db - sel).abs() < tolerance_db.max(0.02),
+        "{effects}: SEL {} vs {sel}",
+        m.sel_db
+    );
+    assert!(
+        (m.lamax_db - lamax).abs() < tolerance_db,
+        "{effects}: LAmax {} vs {lamax}",
         m.lamax_db
     );
 }
