@@ -323,19 +323,10 @@ impl Predictor {
             let r = h.reference_distance_m;
             to_one_metre_db.push(alpha.iter().map(|a| 20.0 * r.log10() + a * r).collect());
         }
-        let effects = match effects {
-            Some(list) => {
-                list.check_against(&db.effects)?;
-                list.clone()
-            }
-            None => Registry::builtin().effects_for(&db.effects)?,
-        };
+        let effects = resolve_effects(db, effects)?;
         Ok(Predictor {
             fill: vec![Vec::new(); grids.len()],
-            a_weighting_db: band_a_weighting_db(&db.bands)
-                .iter()
-                .map(|&a| energy_from_db(a))
-                .collect(),
+            a_weighting_db: a_weighting_energy(&db.bands),
             remap_grid: RemapGrid::new(&db.bands),
             bands: db.bands.clone(),
             space: ConditionSpace::Doc32(Box::new(Doc32Emission {
@@ -364,13 +355,7 @@ impl Predictor {
         pooling: ConditionPooling,
         effects: Option<&EffectList>,
     ) -> Result<Predictor, FootprintError> {
-        let effects = match effects {
-            Some(list) => {
-                list.check_against(&db.effects)?;
-                list.clone()
-            }
-            None => Registry::builtin().effects_for(&db.effects)?,
-        };
+        let effects = resolve_effects(db, effects)?;
         let normalised: Vec<[f64; 3]> = keys
             .iter()
             .map(|&k| key_index.index_point(metric.coordinates(k)))
@@ -379,10 +364,7 @@ impl Predictor {
         let fill = fill_neighbours(&normalised, &flights);
         Ok(Predictor {
             fill,
-            a_weighting_db: band_a_weighting_db(&db.bands)
-                .iter()
-                .map(|&a| energy_from_db(a))
-                .collect(),
+            a_weighting_db: a_weighting_energy(&db.bands),
             remap_grid: RemapGrid::new(&db.bands),
             bands: db.bands.clone(),
             space: ConditionSpace::Keys(Box::new(key_index)),
@@ -1091,6 +1073,29 @@ fn doc32_blend(
     s.across.finish_into(&mut s.blended);
     let extrapolated = if total > 0.0 { uncovered / total } else { 0.0 };
     (0.0, extrapolated, 0.0)
+}
+
+/// The effect list a predictor of `db` applies: the one given, checked against the
+/// database's, or rebuilt from the built-in catalog.
+fn resolve_effects(
+    db: &Database,
+    effects: Option<&EffectList>,
+) -> Result<EffectList, FootprintError> {
+    Ok(match effects {
+        Some(list) => {
+            list.check_against(&db.effects)?;
+            list.clone()
+        }
+        None => Registry::builtin().effects_for(&db.effects)?,
+    })
+}
+
+/// The A-weighting of each band of `bands` as an energy factor `10^{A_b/10}`.
+fn a_weighting_energy(bands: &BandGrid) -> Vec<f64> {
+    band_a_weighting_db(bands)
+        .iter()
+        .map(|&a| energy_from_db(a))
+        .collect()
 }
 
 /// Checks the inputs of a prediction (mass, states, receivers); crate-internal.

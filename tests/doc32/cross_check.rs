@@ -36,6 +36,18 @@ fn flight_condition_weights_match_phonometry() {
     }
 }
 
+/// The reference values' atmosphere (24.916 °C, where hemiprint's speed of sound is Doc
+/// 32's 346.1 m/s).
+fn reference_atmosphere() -> hemiprint::domain::Atmosphere {
+    let atm = &reference()["atmosphere"];
+    hemiprint::domain::Atmosphere {
+        temperature_c: atm["temperature_c"].as_f64().unwrap(),
+        relative_humidity_pct: atm["relative_humidity_pct"].as_f64().unwrap(),
+        pressure_kpa: atm["pressure_kpa"].as_f64().unwrap(),
+        temperature_lapse_k_per_m: 0.0,
+    }
+}
+
 /// The reference hemisphere as a [`HemisphereGrid`].
 pub(crate) fn reference_grid() -> HemisphereGrid {
     let h = &reference()["hemisphere"];
@@ -77,17 +89,11 @@ fn propagation_differences(effects: &str) -> Vec<(String, Vec<f64>, Vec<f64>)> {
     use hemiprint::acoustics::bands::BandGrid;
     use hemiprint::app::{PropagationInput, calculate};
     use hemiprint::domain::Ground;
-    use hemiprint::domain::{Atmosphere, Wind};
+    use hemiprint::domain::Wind;
     use hemiprint::effects::EffectList;
     use nalgebra::Vector3;
     let r = reference();
-    let atm = &r["atmosphere"];
-    let atmosphere = Atmosphere {
-        temperature_c: atm["temperature_c"].as_f64().unwrap(),
-        relative_humidity_pct: atm["relative_humidity_pct"].as_f64().unwrap(),
-        pressure_kpa: atm["pressure_kpa"].as_f64().unwrap(),
-        temperature_lapse_k_per_m: 0.0,
-    };
+    let atmosphere = reference_atmosphere();
     let bands = BandGrid::standard_50_to_10k();
     assert_eq!(numbers(&r["band_indices"]).len(), bands.len());
     let list = EffectList::parse(effects).unwrap();
@@ -196,11 +202,10 @@ fn propagation_terms_with_the_doc32_conventions_match_phonometry() {
 pub(crate) fn reference_database(effects: &str) -> hemiprint::database::Database {
     use hemiprint::acoustics::bands::BandGrid;
     use hemiprint::database::{Database, Doc32Hemisphere, Doc32Set};
-    use hemiprint::domain::{Atmosphere, Helicopter};
+    use hemiprint::domain::Helicopter;
     use hemiprint::effects::EffectList;
     let r = reference();
     let h = &r["hemisphere"];
-    let atm = &r["atmosphere"];
     let hemisphere = Doc32Hemisphere {
         name: "V40_G0".into(),
         airspeed_m_s: 40.0,
@@ -208,12 +213,7 @@ pub(crate) fn reference_database(effects: &str) -> hemiprint::database::Database
         mass_kg: None,
         rotor_speed_rpm: None,
         reference_distance_m: 60.0,
-        reference_atmosphere: Atmosphere {
-            temperature_c: atm["temperature_c"].as_f64().unwrap(),
-            relative_humidity_pct: atm["relative_humidity_pct"].as_f64().unwrap(),
-            pressure_kpa: atm["pressure_kpa"].as_f64().unwrap(),
-            temperature_lapse_k_per_m: 0.0,
-        },
+        reference_atmosphere: reference_atmosphere(),
         azimuth_deg: numbers(&h["azimuth_deg"]),
         polar_deg: numbers(&h["polar_deg"]),
         levels_db: numbers(&h["levels_db"]).iter().map(|&x| x as f32).collect(),
@@ -248,7 +248,7 @@ fn a_flyover_event_beside_phonometry() {
 /// Predicts the reference event with a Doc 32 database of `effects` and checks LA(t), SEL
 /// and LAmax against phonometry's within `tolerance_db`.
 fn event_difference(effects: &str, tolerance_db: f64) {
-    use hemiprint::domain::{Atmosphere, Wind};
+    use hemiprint::domain::Wind;
     use hemiprint::flight::FlightState;
     use hemiprint::footprint::{PredictOptions, Predictor, Receiver, receiver_metrics};
     use nalgebra::Vector3;
@@ -277,13 +277,7 @@ fn event_difference(effects: &str, tolerance_db: f64) {
         height_m: hr,
         flow_resistivity_kpa_s_m2: 200.0,
     };
-    let atm = &r["atmosphere"];
-    let atmosphere = Atmosphere {
-        temperature_c: atm["temperature_c"].as_f64().unwrap(),
-        relative_humidity_pct: atm["relative_humidity_pct"].as_f64().unwrap(),
-        pressure_kpa: atm["pressure_kpa"].as_f64().unwrap(),
-        temperature_lapse_k_per_m: 0.0,
-    };
+    let atmosphere = reference_atmosphere();
     let p = predictor
         .predict(
             &states,
