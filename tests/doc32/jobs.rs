@@ -98,6 +98,24 @@ fn export_then_import_reads_the_hemispheres_back() {
     );
 }
 
+/// Runs `hemiprint import FOLDER --format doc32 --out HEMI` in `dir`, which must fail; its
+/// stderr.
+fn import_error(dir: &std::path::Path, folder: &std::path::Path, hemi: &std::path::Path) -> String {
+    let o = util::hemiprint(
+        dir,
+        &[
+            "import",
+            folder.to_str().unwrap(),
+            "--format",
+            "doc32",
+            "--out",
+            hemi.to_str().unwrap(),
+        ],
+    );
+    assert!(!o.status.success());
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
 #[test]
 fn a_bad_hemisphere_file_is_named_and_nothing_is_written() {
     let dir = tempfile::tempdir().unwrap();
@@ -109,19 +127,7 @@ fn a_bad_hemisphere_file_is_named_and_nothing_is_written() {
     )
     .unwrap();
     let hemi = dir.path().join("out.hemi");
-    let o = util::hemiprint(
-        dir.path(),
-        &[
-            "import",
-            folder.to_str().unwrap(),
-            "--format",
-            "doc32",
-            "--out",
-            hemi.to_str().unwrap(),
-        ],
-    );
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = import_error(dir.path(), &folder, &hemi);
     assert!(err.contains("a.csv:6:4") && err.contains("x1"), "{err}");
     assert!(!hemi.exists());
     // Two files of one condition.
@@ -131,19 +137,7 @@ fn a_bad_hemisphere_file_is_named_and_nothing_is_written() {
     )
     .unwrap();
     std::fs::copy(folder.join("a.csv"), folder.join("b.csv")).unwrap();
-    let o = util::hemiprint(
-        dir.path(),
-        &[
-            "import",
-            folder.to_str().unwrap(),
-            "--format",
-            "doc32",
-            "--out",
-            hemi.to_str().unwrap(),
-        ],
-    );
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = import_error(dir.path(), &folder, &hemi);
     assert!(err.contains("a.csv and") && err.contains("b.csv"), "{err}");
     assert!(!hemi.exists());
 }
