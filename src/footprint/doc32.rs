@@ -96,7 +96,7 @@ pub fn doc32_hemispheres(
             &state,
         );
         state.attitude = fuselage_attitude(&trimmed.tpp_normal, 0.0, shaft_tilt);
-        let keyed = predictor.keyed_steady(&[state], mass_kg, &atmosphere, &wind);
+        let keyed = predictor.quasi_steady(&[state], mass_kg, &atmosphere, &wind);
         let key = predictor.locate_keys(&keyed).remove(0);
         let offset = predictor.effects().emission_azimuth_offset_deg(&keyed[0]);
         let ground_to_body = predictor.emission_rotation(&state);
@@ -207,7 +207,7 @@ mod tests {
             let trimmed = trim(&db.helicopter, 2600.0, &atmosphere, Some(&wind), &state);
             let tilt = db.helicopter.shaft_tilt_deg().to_radians();
             state.attitude = fuselage_attitude(&trimmed.tpp_normal, 0.0, tilt);
-            let keyed = seed.keyed_steady(&[state], 2600.0, &atmosphere, &wind);
+            let keyed = seed.quasi_steady(&[state], 2600.0, &atmosphere, &wind);
             let key = seed.locate_keys(&keyed).remove(0);
             let body = seed.emission_rotation(&state);
             // The track frame of a level flight north.

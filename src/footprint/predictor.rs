@@ -521,20 +521,9 @@ impl Predictor {
         &self.helicopter
     }
 
-    /// The quasi-steady keys of `states` (crate-internal: the Doc 32 export's steady
-    /// conditions).
-    pub(crate) fn keyed_steady(
-        &self,
-        states: &[FlightState],
-        mass_kg: f64,
-        atmosphere: &Atmosphere,
-        wind: &Wind,
-    ) -> Vec<KeyedInstant> {
-        self.quasi_steady(states, mass_kg, atmosphere, wind)
-    }
-
-    /// The quasi-steady keys of `states`: the trim with the effect list's trim options.
-    fn quasi_steady(
+    /// The quasi-steady keys of `states`: the trim with the effect list's trim options
+    /// (crate-internal also for the Doc 32 export's steady conditions).
+    pub(crate) fn quasi_steady(
         &self,
         states: &[FlightState],
         mass_kg: f64,
