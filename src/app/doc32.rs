@@ -104,19 +104,12 @@ pub fn import_doc32(
             h.name,
             h.airspeed_m_s,
             h.path_angle_deg,
-            measured_bins(h, db.bands.len()),
+            h.measured_bins(db.bands.len()),
             h.azimuth_deg.len() * h.polar_deg.len()
         );
     }
     let _ = writeln!(s, "wrote {}", out.display());
     Ok(s)
-}
-
-fn measured_bins(h: &crate::database::Doc32Hemisphere, bands: usize) -> usize {
-    h.levels_db
-        .chunks(bands.max(1))
-        .filter(|bin| bin.iter().any(|l| l.is_finite()))
-        .count()
 }
 
 /// Options of the export.

@@ -107,12 +107,6 @@ fn write_doc32_plots(
     hemisphere: Option<usize>,
 ) -> Result<Vec<PathBuf>, InspectPlotError> {
     let n = db.bands.len().max(1);
-    let measured = |h: &crate::database::Doc32Hemisphere| {
-        h.levels_db
-            .chunks(n)
-            .filter(|b| b.iter().any(|l| l.is_finite()))
-            .count()
-    };
     let index = match hemisphere {
         Some(i) if i >= set.hemispheres.len() => {
             return Err(InspectPlotError::NoHemisphere {
@@ -122,7 +116,7 @@ fn write_doc32_plots(
         }
         Some(i) => i,
         None => (0..set.hemispheres.len())
-            .max_by_key(|&i| (measured(&set.hemispheres[i]), usize::MAX - i))
+            .max_by_key(|&i| (set.hemispheres[i].measured_bins(n), usize::MAX - i))
             .unwrap_or(0),
     };
     std::fs::create_dir_all(dir).map_err(|source| InspectPlotError::Folder {

@@ -79,6 +79,19 @@ pub struct Doc32Hemisphere {
 }
 
 impl Doc32Hemisphere {
+    /// The file name of condition `(V, γ)`: `V40.0_G-6.0`.
+    pub fn condition_name(airspeed_m_s: f64, path_angle_deg: f64) -> String {
+        format!("V{airspeed_m_s:.1}_G{path_angle_deg:.1}")
+    }
+
+    /// How many bins hold data in at least one of the `bands` bands.
+    pub fn measured_bins(&self, bands: usize) -> usize {
+        self.levels_db
+            .chunks(bands.max(1))
+            .filter(|bin| bin.iter().any(|l| l.is_finite()))
+            .count()
+    }
+
     /// Its grid, gap-filled (Eq. 14/15).
     pub fn grid(&self, bands: usize) -> Result<HemisphereGrid, HemisphereGridError> {
         HemisphereGrid::new(

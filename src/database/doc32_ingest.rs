@@ -267,7 +267,7 @@ impl FlyoverBins {
                 continue;
             }
             hemispheres.push(Doc32Hemisphere {
-                name: format!("V{:.1}_G{:.1}", c[0], c[1]),
+                name: Doc32Hemisphere::condition_name(c[0], c[1]),
                 airspeed_m_s: c[0],
                 path_angle_deg: c[1],
                 mass_kg: Some(sums.mass_kg / members as f64),

@@ -194,11 +194,7 @@ pub fn summarise(db: &Database) -> DatabaseSummary {
                     airspeed_m_s: h.airspeed_m_s,
                     path_angle_deg: h.path_angle_deg,
                     reference_distance_m: h.reference_distance_m,
-                    measured_bins: h
-                        .levels_db
-                        .chunks(db.bands.len().max(1))
-                        .filter(|bin| bin.iter().any(|l| l.is_finite()))
-                        .count(),
+                    measured_bins: h.measured_bins(db.bands.len()),
                     bins: h.azimuth_deg.len() * h.polar_deg.len(),
                 })
                 .collect(),

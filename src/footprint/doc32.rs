@@ -136,7 +136,7 @@ pub fn doc32_hemispheres(
         }
         out.push(ExportedHemisphere {
             hemisphere: Doc32Hemisphere {
-                name: condition_name(v, gamma),
+                name: Doc32Hemisphere::condition_name(v, gamma),
                 airspeed_m_s: v,
                 path_angle_deg: gamma,
                 mass_kg: Some(mass_kg),
@@ -152,11 +152,6 @@ pub fn doc32_hemispheres(
         });
     }
     Ok(out)
-}
-
-/// The file name of a condition: `V40.0_G-6.0`.
-pub fn condition_name(airspeed_m_s: f64, path_angle_deg: f64) -> String {
-    format!("V{airspeed_m_s:.1}_G{path_angle_deg:.1}")
 }
 
 #[cfg(test)]

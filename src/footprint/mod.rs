@@ -51,7 +51,7 @@ pub(crate) mod tabulated;
 pub use carpet::{
     CarpetOptions, CarpetPoint, CarpetPrediction, DEFAULT_GRID_STEP_DEG, Kernel, predict_carpet,
 };
-pub use doc32::{EXPORT_HEIGHT_M, ExportedHemisphere, condition_name, doc32_hemispheres};
+pub use doc32::{EXPORT_HEIGHT_M, ExportedHemisphere, doc32_hemispheres};
 pub use metrics::{ReceiverMetrics, receiver_metrics, sel_weights_s};
 pub use outputs::{GridGeometry, esri_ascii_grid, geojson_contours};
 pub use predictor::{
