@@ -92,6 +92,11 @@ impl Doc32Hemisphere {
             .count()
     }
 
+    /// Checks its grid without filling the gaps ([`HemisphereGrid::check`]).
+    pub fn check_grid(&self, bands: usize) -> Result<(), HemisphereGridError> {
+        HemisphereGrid::check(&self.azimuth_deg, &self.polar_deg, &self.levels_db, bands)
+    }
+
     /// Its grid, gap-filled (Eq. 14/15).
     pub fn grid(&self, bands: usize) -> Result<HemisphereGrid, HemisphereGridError> {
         HemisphereGrid::new(
@@ -523,7 +528,7 @@ pub fn parse_hemisphere(
         polar_deg,
         levels_db,
     };
-    h.grid(nb).map_err(|source| Doc32Error::Grid {
+    h.check_grid(nb).map_err(|source| Doc32Error::Grid {
         path: path.to_path_buf(),
         source,
     })?;

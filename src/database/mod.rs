@@ -211,7 +211,7 @@ impl Database {
                 ));
             }
             for (h, hemi) in set.hemispheres.iter().enumerate() {
-                hemi.grid(n).map_err(|e| {
+                hemi.check_grid(n).map_err(|e| {
                     fail(
                         Some(h),
                         None,

@@ -137,8 +137,28 @@ impl HemisphereGrid {
         levels_db: Vec<f32>,
         bands: usize,
     ) -> Result<HemisphereGrid, HemisphereGridError> {
-        check_axis("azimuth", &azimuth_deg, -180.0, 180.0, "[-180, 180] deg")?;
-        check_axis("polar", &polar_deg, 0.0, 180.0, "[0, 180] deg")?;
+        HemisphereGrid::check(&azimuth_deg, &polar_deg, &levels_db, bands)?;
+        let filled_energy = filled_energies(&azimuth_deg, &polar_deg, &levels_db, bands);
+        Ok(HemisphereGrid {
+            azimuth_deg,
+            polar_deg,
+            bands,
+            levels_db,
+            filled_energy,
+        })
+    }
+
+    /// Checks what [`HemisphereGrid::new`] checks, without filling the gaps: the axes
+    /// strictly increasing within range, one level per (azimuth, polar angle, band), none
+    /// infinite.
+    pub fn check(
+        azimuth_deg: &[f64],
+        polar_deg: &[f64],
+        levels_db: &[f32],
+        bands: usize,
+    ) -> Result<(), HemisphereGridError> {
+        check_axis("azimuth", azimuth_deg, -180.0, 180.0, "[-180, 180] deg")?;
+        check_axis("polar", polar_deg, 0.0, 180.0, "[0, 180] deg")?;
         let (na, np) = (azimuth_deg.len(), polar_deg.len());
         if levels_db.len() != na * np * bands || bands == 0 {
             return Err(HemisphereGridError::Shape {
@@ -157,14 +177,7 @@ impl HemisphereGrid {
                 value: levels_db[i],
             });
         }
-        let filled_energy = filled_energies(&azimuth_deg, &polar_deg, &levels_db, bands);
-        Ok(HemisphereGrid {
-            azimuth_deg,
-            polar_deg,
-            bands,
-            levels_db,
-            filled_energy,
-        })
+        Ok(())
     }
 
     /// The azimuth axis, degrees.
