@@ -208,11 +208,12 @@ struct Doc32Emission {
     /// One gap-filled grid per hemisphere (Eq. 13-15).
     grids: Vec<HemisphereGrid>,
     /// Per hemisphere and band, the level change from the reference distance `r_h` back to
-    /// 1 m, `20 lg (r_h / 1 m) + α_b r_h` dB with `α_b` of the hemisphere's reference
+    /// 1 m as an energy factor, `10^{ΔL/10}` with `ΔL = 20 lg (r_h / 1 m) + α_b r_h` dB and
+    /// `α_b` of the hemisphere's reference
     /// atmosphere: the hemisphere's levels as 1 m levels for hemiprint's path terms, so that
     /// `L_1m − 20 lg r − α_b r` is Doc 32's `L_h − 20 lg (r / r_h) − α_b (r − r_h)` (guidance
     /// Eq. 24-27) when the flight's atmosphere is the reference one.
-    to_one_metre_db: Vec<Vec<f64>>,
+    to_one_metre_energy: Vec<Vec<f64>>,
 }
 
 /// The per-instant context shared by all receivers.
@@ -311,7 +312,7 @@ impl Predictor {
             .condition_index()
             .map_err(|e| FootprintError::Input(format!("Doc 32 flight conditions: {e}")))?;
         let mut grids = Vec::with_capacity(set.hemispheres.len());
-        let mut to_one_metre_db = Vec::with_capacity(set.hemispheres.len());
+        let mut to_one_metre_energy = Vec::with_capacity(set.hemispheres.len());
         for h in &set.hemispheres {
             grids.push(h.grid(n).map_err(|e| {
                 FootprintError::Input(format!("Doc 32 hemisphere {}: {e}", h.name))
@@ -321,7 +322,12 @@ impl Predictor {
                 &h.reference_atmosphere,
             );
             let r = h.reference_distance_m;
-            to_one_metre_db.push(alpha.iter().map(|a| 20.0 * r.log10() + a * r).collect());
+            to_one_metre_energy.push(
+                alpha
+                    .iter()
+                    .map(|a| energy_from_db(20.0 * r.log10() + a * r))
+                    .collect(),
+            );
         }
         let effects = resolve_effects(db, effects)?;
         Ok(Predictor {
@@ -332,7 +338,7 @@ impl Predictor {
             space: ConditionSpace::Doc32(Box::new(Doc32Emission {
                 index,
                 grids,
-                to_one_metre_db,
+                to_one_metre_energy,
             })),
             metric: db.key_metric.metric,
             hemispheres: Vec::new(),
@@ -1041,25 +1047,40 @@ fn doc32_blend(
 ) -> (f64, f64, f64) {
     let u = Directivity::from_plane_point(p[0], p[1]).unit_vector_body();
     let (phi, theta) = hemisphere_angles([u.x, u.y, u.z]);
-    s.across.clear();
-    let mut uncovered = 0.0;
-    let mut total = 0.0;
+    // Per band Σ w E and Σ w over the conditions with data in the band (the one blend
+    // rule's missing data, in energy).
+    let (sum_e, sum_w) = (&mut s.neighbour_db, &mut s.neighbour_q_db);
+    sum_e.iter_mut().for_each(|x| *x = 0.0);
+    sum_w.iter_mut().for_each(|x| *x = 0.0);
+    let (mut uncovered, mut total) = (0.0, 0.0);
     for &(c, w) in key_weights {
         if w <= 0.0 {
             continue;
         }
-        let grid = &d.grids[c];
-        grid.lookup_db(phi, theta, &mut s.hemi_db);
-        for (l, o) in s.hemi_db.iter_mut().zip(&d.to_one_metre_db[c]) {
-            *l += o;
-        }
-        if !grid.covers(phi, theta) {
+        if !d.grids[c].lookup_energy(phi, theta, &mut s.hemi_db) {
             uncovered += w;
         }
         total += w;
-        s.across.add(w, &s.hemi_db);
+        for (((e, &f), se), sw) in s
+            .hemi_db
+            .iter()
+            .zip(&d.to_one_metre_energy[c])
+            .zip(sum_e.iter_mut())
+            .zip(sum_w.iter_mut())
+        {
+            if e.is_finite() {
+                *se += w * e * f;
+                *sw += w;
+            }
+        }
     }
-    s.across.finish_into(&mut s.blended);
+    for ((o, &se), &sw) in s.blended.iter_mut().zip(sum_e.iter()).zip(sum_w.iter()) {
+        *o = if sw > 0.0 {
+            db_from_energy(se / sw)
+        } else {
+            f64::NAN
+        };
+    }
     let extrapolated = if total > 0.0 { uncovered / total } else { 0.0 };
     (0.0, extrapolated, 0.0)
 }

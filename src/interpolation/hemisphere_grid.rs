@@ -211,6 +211,14 @@ impl HemisphereGrid {
     /// Whether direction `(φ, θ)` lies within the grid's measured coverage: every bin the
     /// lookup gives a positive weight holds data in some band (on a node, that node).
     pub fn covers(&self, azimuth_deg: f64, polar_deg: f64) -> bool {
+        self.corners(azimuth_deg, polar_deg)
+            .iter()
+            .all(|&(a, p, w)| w <= 0.0 || self.is_measured(a, p))
+    }
+
+    /// The four bins `(a, p)` around direction `(φ, θ)` (clamped onto the grid) and their
+    /// bilinear weights.
+    fn corners(&self, azimuth_deg: f64, polar_deg: f64) -> [(usize, usize, f64); 4] {
         let (a0, a1, wa) = cell(&self.azimuth_deg, azimuth_deg);
         let (p0, p1, wp) = cell(&self.polar_deg, polar_deg);
         [
@@ -219,33 +227,35 @@ impl HemisphereGrid {
             (a0, p1, (1.0 - wa) * wp),
             (a1, p1, wa * wp),
         ]
-        .iter()
-        .all(|&(a, p, w)| w <= 0.0 || self.is_measured(a, p))
     }
 
     /// The band energies `10^{L/10}` at direction `(φ, θ)` in degrees into `out` (one per
     /// band; NaN in a band without data anywhere): bilinear in energy over the four bins
-    /// around it on the filled grid, clamped onto the grid's edge (Eq. 13).
-    pub fn lookup_energy(&self, azimuth_deg: f64, polar_deg: f64, out: &mut [f64]) {
-        let (a0, a1, wa) = cell(&self.azimuth_deg, azimuth_deg);
-        let (p0, p1, wp) = cell(&self.polar_deg, polar_deg);
+    /// around it on the filled grid, clamped onto the grid's edge (Eq. 13). Returns whether
+    /// the direction lies within the measured coverage ([`HemisphereGrid::covers`]).
+    pub fn lookup_energy(&self, azimuth_deg: f64, polar_deg: f64, out: &mut [f64]) -> bool {
         let np = self.polar_deg.len();
         let n = self.bands;
-        let at = |a: usize, p: usize| &self.filled_energy[(a * np + p) * n..(a * np + p + 1) * n];
-        let (e00, e10, e01, e11) = (at(a0, p0), at(a1, p0), at(a0, p1), at(a1, p1));
-        let (w00, w10) = ((1.0 - wa) * (1.0 - wp), wa * (1.0 - wp));
-        let (w01, w11) = ((1.0 - wa) * wp, wa * wp);
-        for (b, o) in out.iter_mut().enumerate().take(n) {
-            *o = w00 * e00[b] + w10 * e10[b] + w01 * e01[b] + w11 * e11[b];
+        let corners = self.corners(azimuth_deg, polar_deg);
+        out.iter_mut().take(n).for_each(|o| *o = 0.0);
+        let mut covered = true;
+        for &(a, p, w) in &corners {
+            let at = (a * np + p) * n;
+            for (o, e) in out.iter_mut().zip(&self.filled_energy[at..at + n]) {
+                *o += w * e;
+            }
+            covered &= w <= 0.0 || self.is_measured(a, p);
         }
+        covered
     }
 
     /// As [`HemisphereGrid::lookup_energy`], in dB.
-    pub fn lookup_db(&self, azimuth_deg: f64, polar_deg: f64, out: &mut [f64]) {
-        self.lookup_energy(azimuth_deg, polar_deg, out);
+    pub fn lookup_db(&self, azimuth_deg: f64, polar_deg: f64, out: &mut [f64]) -> bool {
+        let covered = self.lookup_energy(azimuth_deg, polar_deg, out);
         for o in out.iter_mut() {
             *o = 10.0 * o.log10();
         }
+        covered
     }
 }
 
