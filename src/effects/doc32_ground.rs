@@ -8,7 +8,6 @@
 
 use super::{
     Effect, EffectError, EffectInfo, PathTabulation, PreparedPropagation, PropagationSetup, Stage,
-    Variable,
 };
 use crate::acoustics::doc32_ground::{DOC32_SPEED_OF_SOUND_M_S, doc32_ground_effect_db};
 use crate::propagation::{PathGeometry, PathTerms};
@@ -36,13 +35,7 @@ impl Effect for Doc32Ground {
             reference: "ECAC Doc 32 (1st ed.); NORAH2 modelling guidance EASA.2020.FC.06 \
                         SC01.D1.5d, Eq. 28-35"
                 .into(),
-            acts_through: vec![
-                Variable::GroundType,
-                Variable::MicrophoneHeight,
-                Variable::ElevationAngle,
-                Variable::Band,
-                Variable::Distance,
-            ],
+            acts_through: super::ground_reflection::ground_variables(),
             parameters: vec![(
                 "speed_of_sound_m_s".into(),
                 format!("{DOC32_SPEED_OF_SOUND_M_S}"),

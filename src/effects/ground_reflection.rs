@@ -11,6 +11,18 @@ use crate::acoustics::bands::Band;
 use crate::acoustics::ground::{GroundBandModel, GroundGeometry};
 use crate::propagation::{PathGeometry, PathTerms};
 
+/// The variables a ground term of a flat impedance plane acts through (this effect's and
+/// `doc32-ground`'s).
+pub(super) fn ground_variables() -> Vec<Variable> {
+    vec![
+        Variable::GroundType,
+        Variable::MicrophoneHeight,
+        Variable::ElevationAngle,
+        Variable::Band,
+        Variable::Distance,
+    ]
+}
+
 /// The ground-reflection effect.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct GroundReflection;
@@ -35,13 +47,7 @@ impl Effect for GroundReflection {
                         J. Sound Vib. 43 (1975) 9-20; Attenborough, Li & Horoshenkov, \
                         Predicting Outdoor Sound (2007), ch. 2"
                 .into(),
-            acts_through: vec![
-                Variable::GroundType,
-                Variable::MicrophoneHeight,
-                Variable::ElevationAngle,
-                Variable::Band,
-                Variable::Distance,
-            ],
+            acts_through: ground_variables(),
             parameters: vec![],
         }
     }
