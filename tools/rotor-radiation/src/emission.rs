@@ -54,6 +54,24 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
+/// `γ_0` of the Beddoes/FRAME-D tip-vortex circulation (Eq. 15) that the generator's
+/// EC135-like helicopter uses: **a calibration**, not a measurement of roll-up. Fitted so
+/// that the emission 60 m straight below a −6° approach at 30-40 m/s matches NORAH2's
+/// measured EC135 approach hemisphere at azimuth 0°, polar 90° (EASA.2020.FC.06, octave
+/// bands 63 Hz-8 kHz, 77.8 dB(A)) within 1 dB(A) (`examples/approach_level_breakdown.rs`;
+/// THEORY.md section 7). With `γ_0 = 1` the strip-theory BVI loads of [`crate::bvi`] were
+/// 12-17 dB(A) too loud there; the factor lumps what the model leaves out: incomplete roll-up
+/// of the bound circulation into the tip vortex (measured 0.6-0.8 of it), the 3-D relief of
+/// the blade response near the tip, and the wake distortion that raises the miss distance.
+pub const CALIBRATED_VORTEX_STRENGTH_GAMMA_0: f64 = 0.15;
+
+/// [`SourceOptions::broadband_calibration_db`] of the generator's EC135-like helicopter, dB:
+/// Schlegel's 1966 correlation, fitted on rotors of that time, is 4-5 dB above NORAH2's
+/// measured EC135 in the 4 and 8 kHz octaves, which only broadband reaches (the harmonics
+/// stop at half the sampling rate, 3.4 kHz); calibrated on the same reference as
+/// [`CALIBRATED_VORTEX_STRENGTH_GAMMA_0`].
+pub const CALIBRATED_BROADBAND_DB: f64 = -4.0;
+
 /// Resolution and switches of the source computation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SourceOptions {
@@ -70,7 +88,8 @@ pub struct SourceOptions {
     pub include_bvi: bool,
     /// Use the FRAME-D dynamic wake (false: the quasi-steady wake of the instantaneous state).
     pub dynamic_wake: bool,
-    /// Wake parameters.
+    /// Wake parameters. Default: the seed's ([`WakeParameters::default`]) with
+    /// [`CALIBRATED_VORTEX_STRENGTH_GAMMA_0`].
     pub wake: WakeParameters,
     /// Wake release-azimuth samples (dynamic wake), a power of two dividing
     /// `samples_per_revolution`.
@@ -82,6 +101,9 @@ pub struct SourceOptions {
     pub wake_max_age_revolutions: f64,
     /// Smallest evaluation distance, rotor radii (see the module documentation).
     pub min_evaluation_distance_radii: f64,
+    /// Level added to Schlegel's broadband (dB): the rotor's departure from the 1966
+    /// correlation ([`crate::broadband`]). Default [`CALIBRATED_BROADBAND_DB`].
+    pub broadband_calibration_db: f64,
 }
 
 impl Default for SourceOptions {
@@ -93,11 +115,15 @@ impl Default for SourceOptions {
             tail_samples_per_revolution: 512,
             include_bvi: true,
             dynamic_wake: true,
-            wake: WakeParameters::default(),
+            wake: WakeParameters {
+                gamma_0: CALIBRATED_VORTEX_STRENGTH_GAMMA_0,
+                ..WakeParameters::default()
+            },
             wake_release_samples: 64,
             wake_age_samples_per_revolution: 64,
             wake_max_age_revolutions: 2.0,
             min_evaluation_distance_radii: 10.0,
+            broadband_calibration_db: CALIBRATED_BROADBAND_DB,
         }
     }
 }
@@ -606,7 +632,10 @@ fn emission_levels(
     };
     let r_eval = distance_m.max(options.min_evaluation_distance_radii * main.radius_m);
     let spread = (r_eval / distance_m).powi(2);
-    let broadband = broadband_band_levels_db(main, ct, distance_m, grid);
+    let broadband: Vec<f64> = broadband_band_levels_db(main, ct, distance_m, grid)
+        .into_iter()
+        .map(|l| l + options.broadband_calibration_db)
+        .collect();
     let invalid = SourceError::InvalidParameter {
         name: "samples_per_revolution",
         value: n as f64,

@@ -34,7 +34,7 @@ pub mod truth_shift;
 use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::campaign::Campaign;
 use rayon::prelude::*;
-use rotor_radiation::emission::{HelicopterSources, SourceOptions};
+use rotor_radiation::emission::HelicopterSources;
 use simulate::{Context, SimulationError, normal};
 
 /// Why a campaign cannot be generated.
@@ -55,7 +55,8 @@ pub enum GenerateError {
 pub fn context(spec: &spec::CampaignSpec) -> Result<Context, GenerateError> {
     let bands = BandGrid::from_nominal_hz(&spec.bands_hz)
         .map_err(|e| GenerateError::Bands(e.to_string()))?;
-    let helicopter = spec.helicopter.clone().unwrap_or_default().helicopter();
+    let helicopter_spec = spec.helicopter.clone().unwrap_or_default();
+    let helicopter = helicopter_spec.helicopter();
     let microphones = layout::microphones(&spec.microphones)?;
     // Calibration offsets: a stream of its own, independent of the flyovers.
     let mut rng = simulate::flyover_rng(spec.seed, u64::MAX - 1);
@@ -77,7 +78,7 @@ pub fn context(spec: &spec::CampaignSpec) -> Result<Context, GenerateError> {
         bands,
         microphones,
         calibration_db,
-        source_options: SourceOptions::default(),
+        source_options: helicopter_spec.source_options(),
         count_only: false,
         spec: spec.clone(),
     })

@@ -6,6 +6,7 @@ use crate::kinematics::{Manoeuvre, PathSpec};
 use crate::layout::LayoutSpec;
 use hemiprint::acoustics::bands::BandGrid;
 use hemiprint::domain::Helicopter;
+use rotor_radiation::emission::SourceOptions;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -74,6 +75,13 @@ pub struct HelicopterSpec {
     pub blades: Option<u32>,
     /// Chord, m.
     pub blade_chord_m: Option<f64>,
+    /// `γ_0` of the tip-vortex circulation, the BVI strength (default: the EC135
+    /// calibration, `rotor_radiation::emission::CALIBRATED_VORTEX_STRENGTH_GAMMA_0`; 1 is
+    /// the seed's uncalibrated value, a rotor 12-17 dB(A) louder in BVI).
+    pub vortex_strength_gamma_0: Option<f64>,
+    /// Level added to Schlegel's broadband, dB (default: the EC135 calibration,
+    /// `rotor_radiation::emission::CALIBRATED_BROADBAND_DB`; 0 is the published correlation).
+    pub broadband_calibration_db: Option<f64>,
 }
 
 impl HelicopterSpec {
@@ -93,6 +101,18 @@ impl HelicopterSpec {
             h.blade_chord_m = v;
         }
         h
+    }
+
+    /// The source options with these overrides (the default: the calibrated EC135's).
+    pub fn source_options(&self) -> SourceOptions {
+        let mut options = SourceOptions::default();
+        if let Some(v) = self.vortex_strength_gamma_0 {
+            options.wake.gamma_0 = v;
+        }
+        if let Some(v) = self.broadband_calibration_db {
+            options.broadband_calibration_db = v;
+        }
+        options
     }
 }
 
@@ -500,12 +520,25 @@ impl CampaignSpec {
                 }
             }
         }
-        self.helicopter
-            .clone()
-            .unwrap_or_default()
+        let helicopter = self.helicopter.clone().unwrap_or_default();
+        helicopter
             .helicopter()
             .validate()
             .map_err(|e| e.to_string())?;
+        if let Some(g) = helicopter.vortex_strength_gamma_0
+            && !(g.is_finite() && (0.0..=2.0).contains(&g))
+        {
+            return Err(format!(
+                "helicopter: vortex_strength_gamma_0 = {g}: expected a factor in [0, 2]"
+            ));
+        }
+        if let Some(b) = helicopter.broadband_calibration_db
+            && !(b.is_finite() && b.abs() <= 20.0)
+        {
+            return Err(format!(
+                "helicopter: broadband_calibration_db = {b}: expected a level within ±20 dB"
+            ));
+        }
         Ok(())
     }
 

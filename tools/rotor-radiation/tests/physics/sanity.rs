@@ -1,5 +1,5 @@
-//! EC135-like sanity levels: a level flyover below and a 6° descent louder forward-down by
-//! BVI (THEORY.md section 7, "Sanity").
+//! EC135-like levels against a measured reference (NORAH2's EC135 approach hemisphere) and a
+//! 6° descent louder forward-down by BVI (THEORY.md section 7, "Sanity").
 
 use super::helpers::a_weighting_db;
 use hemiprint::acoustics::bands::BandGrid;
@@ -28,6 +28,19 @@ pub fn run(
     dirs: &[Vector3<f64>],
     dist: f64,
 ) -> EmissionSpectra {
+    run_in(mass, speed, gamma_deg, dirs, dist, 1.225, 340.3)
+}
+
+/// [`run`] in air of density `rho` (kg/m³) and speed of sound `c` (m/s).
+pub fn run_in(
+    mass: f64,
+    speed: f64,
+    gamma_deg: f64,
+    dirs: &[Vector3<f64>],
+    dist: f64,
+    rho: f64,
+    c: f64,
+) -> EmissionSpectra {
     let h = Helicopter::ec135_like();
     let sources = HelicopterSources::of(&h);
     let state = quasi_steady_flight_state(
@@ -36,8 +49,8 @@ pub fn run(
         speed,
         gamma_deg.to_radians(),
         h.fuselage_drag_area_m2,
-        1.225,
-        340.3,
+        rho,
+        c,
     );
     let hist = StateHistory::steady(state).unwrap();
     emission_band_levels(
@@ -52,10 +65,47 @@ pub fn run(
     .unwrap()
 }
 
+/// NORAH2 EC135 approach hemisphere, azimuth 0°, polar 90° (straight below), 60 m, octave
+/// bands 63 Hz-8 kHz, dB (EASA.2020.FC.06, as quoted in phonometry's tests).
+const NORAH2_EC135_APPROACH: [(f64, f64); 8] = [
+    (63.0, 68.7),
+    (125.0, 79.4),
+    (250.0, 76.7),
+    (500.0, 75.2),
+    (1000.0, 72.9),
+    (2000.0, 68.9),
+    (4000.0, 65.5),
+    (8000.0, 62.9),
+];
+
 #[test]
-fn ec135_level_flyover_below_and_descent_louder_forward_down_by_bvi() {
-    // Level flight, 2700 kg, 60 m/s, straight below at 150 m; 6° descent at the same speed
-    // towards forward-down on the advancing (port) side and straight below.
+fn ec135_approach_straight_below_matches_norah2_within_2_dba() {
+    // The reference's A-weighted level from its own octaves (IEC 61672-1 weighting).
+    let reference: Vec<f64> = NORAH2_EC135_APPROACH
+        .iter()
+        .map(|(f, l)| l + a_weighting_db(*f))
+        .collect();
+    let reference = sum_levels_db(&reference);
+    assert!((reference - 77.8).abs() < 0.05, "{reference}");
+    // A −6° approach (the ICAO Annex 16 Chapter 8 path angle) at 30-40 m/s, 2550 kg, ICAO
+    // reference air (25 °C: 1.184 kg/m³, 346.1 m/s), free field 60 m straight below.
+    let grid = BandGrid::standard_50_to_10k();
+    let below = [Vector3::new(0.0, 0.0, 1.0)];
+    for speed in [30.0, 35.0, 40.0] {
+        let out = run_in(2550.0, speed, -6.0, &below, 60.0, 1.184, 346.1);
+        let la = a_weighted(&out.total_db[0], &grid);
+        println!("{speed} m/s -6 deg: {la:.1} dB(A), NORAH2 {reference:.1}");
+        assert!(
+            (la - reference).abs() < 2.0,
+            "{speed} m/s: {la:.1} dB(A) against {reference:.1}"
+        );
+    }
+}
+
+#[test]
+fn ec135_descent_louder_forward_down_by_bvi() {
+    // Level flight, 2700 kg, 60 m/s, 150 m; 6° descent at the same speed, towards
+    // forward-down on the advancing (port) side and straight below.
     let grid = BandGrid::standard_50_to_10k();
     let dirs = [Vector3::new(0.0, 0.0, 1.0), Vector3::new(1.0, -0.6, 1.0)];
     let level = run(2700.0, 60.0, 0.0, &dirs, 150.0);
@@ -70,11 +120,6 @@ fn ec135_level_flyover_below_and_descent_louder_forward_down_by_bvi() {
         a_weighted(&descent.bvi_db[1], &grid),
         level.main_rotor_torque_n_m,
         level.tail_rotor_thrust_n
-    );
-    let below = la(&level, 0);
-    assert!(
-        (70.0..90.0).contains(&below),
-        "level flyover below: {below:.1} dB(A)"
     );
     assert!(
         la(&descent, 1) > la(&level, 1) + 5.0,
