@@ -77,7 +77,7 @@ pub struct HelicopterSpec {
     pub blade_chord_m: Option<f64>,
     /// `γ_0` of the tip-vortex circulation, the BVI strength (default: the EC135
     /// calibration, `rotor_radiation::emission::CALIBRATED_VORTEX_STRENGTH_GAMMA_0`; 1 is
-    /// the seed's uncalibrated value, a rotor 12-17 dB(A) louder in BVI).
+    /// the seed's uncalibrated value, 16.5 dB more BVI).
     pub vortex_strength_gamma_0: Option<f64>,
     /// Level added to Schlegel's broadband, dB (default: the EC135 calibration,
     /// `rotor_radiation::emission::CALIBRATED_BROADBAND_DB`; 0 is the published correlation).

@@ -1,5 +1,6 @@
 //! EC135-like levels against a measured reference (NORAH2's EC135 approach hemisphere) and a
-//! 6° descent louder forward-down by BVI (THEORY.md section 7, "Sanity").
+//! 6° descent louder forward-down by BVI (THEORY.md section 7, "Calibration against a
+//! measured reference").
 
 use super::helpers::a_weighting_db;
 use hemiprint::acoustics::bands::BandGrid;
