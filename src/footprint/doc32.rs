@@ -164,7 +164,7 @@ mod tests {
     /// The shipped database's emission at 60 m/s level, exported and read back as a Doc 32
     /// database, in directions well inside its coverage: what remains is the grid's
     /// interpolation (bilinear in energy between bins of the seed's dB-linear field).
-    /// Measured: LA rms 0.088 dB, worst 0.29 dB on the 10° grid; 0.019 / 0.061 dB on 2°.
+    /// Measured: LA rms 0.057 dB, worst 0.14 dB on the 10° grid; 0.032 / 0.068 dB on 2°.
     #[test]
     fn exported_emission_reads_back_in_covered_directions() {
         let db = read_database(std::path::Path::new(concat!(
@@ -233,6 +233,7 @@ mod tests {
             }
             assert!(count >= 30, "{count} covered directions");
             let rms = (sum2 / count as f64).sqrt();
+            eprintln!("step {step} deg: {count} directions, LA rms {rms:.3} dB, worst {worst:.3}");
             assert!(
                 rms < rms_limit && worst < worst_limit,
                 "step {step}: rms {rms}, worst {worst}"
