@@ -611,7 +611,7 @@ fn la_series_of(result: &LooResult, best: usize) -> Option<(String, Vec<LaSeries
     let mut peaks: Vec<(u32, f64)> = t
         .grain(Grain::Lamax)
         .filter(|s| s.flyover as usize == best)
-        .map(|s| (s.mic, s.measured_db))
+        .map(|s| (s.mic, s.measured()))
         .collect();
     peaks.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
     let series = peaks
@@ -621,7 +621,7 @@ fn la_series_of(result: &LooResult, best: usize) -> Option<(String, Vec<LaSeries
             let mut frames: Vec<(f64, f64, f64)> = t
                 .grain(Grain::La)
                 .filter(|s| s.flyover as usize == best && s.mic == mic)
-                .map(|s| (s.t_s, s.measured_db, s.predicted_db))
+                .map(|s| (s.time_s(), s.measured(), s.predicted()))
                 .collect();
             frames.sort_by(|a, b| a.0.total_cmp(&b.0));
             LaSeries {
@@ -739,8 +739,8 @@ fn sel_points(result: &LooResult) -> Vec<SelPoint> {
     let mut sum = vec![(0.0, 0.0, 0usize); n];
     for s in t.grain(Grain::Sel) {
         let e = &mut sum[s.mic as usize];
-        e.0 += s.measured_db;
-        e.1 += s.predicted_db;
+        e.0 += s.measured();
+        e.1 += s.predicted();
         e.2 += 1;
     }
     t.microphones

@@ -48,9 +48,8 @@
 //!                                   flight_type: "level".into() });
 //!     for i in 0..50 {
 //!         let q = ((f * 50 + i) as f64 * 0.7).sin() * 10.0;
-//!         t.samples.push(ResidualSample { grain: Grain::La, flyover: f, mic: 0, t_s: i as f64,
-//!             t_fraction: 0.0, band: None, measured_db: 0.0, predicted_db: 2.0 * q.signum(),
-//!             values: vec![q, 2000.0 + f as f64].into(), band_columns: None });
+//!         t.samples.push(ResidualSample::new(Grain::La, f, 0, i as f64, 0.0, 0.0,
+//!             2.0 * q.signum(), vec![q, 2000.0 + f as f64].into()));
 //!     }
 //! }
 //! let a = attribute(&t, Grain::La, &AttributionOptions::default()).unwrap();

@@ -721,14 +721,14 @@ impl<'a> Data<'a> {
         let lamax: Vec<&ResidualSample> = table.grain(Grain::Lamax).filter(finite).collect();
         let mut peak = std::collections::HashMap::new();
         for s in &lamax {
-            peak.insert((s.flyover, s.mic), s.measured_db);
+            peak.insert((s.flyover, s.mic), s.measured());
         }
         let frames: Vec<&ResidualSample> = table
             .grain(Grain::La)
             .filter(finite)
             .filter(|s| {
                 peak.get(&(s.flyover, s.mic))
-                    .is_some_and(|&p| s.measured_db >= p - o.peak_window_db)
+                    .is_some_and(|&p| s.measured() >= p - o.peak_window_db)
             })
             .collect();
         let stride = frames.len().div_ceil(o.max_frames).max(1);

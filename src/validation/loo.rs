@@ -456,30 +456,7 @@ pub fn run_loo_on_parts(
     } else {
         predictor.prepare(folds)
     };
-    let per_flight: Vec<Result<Vec<ResidualSample>, String>> = chosen
-        .par_iter()
-        .enumerate()
-        .map(|(k, (_, flight))| {
-            let r = validate_flyover(
-                campaign,
-                effects,
-                &*fold_predictor,
-                options,
-                parts,
-                flight,
-                k,
-            );
-            bar.inc(1);
-            // Without the slack of its growth: the flyovers' tables are held together
-            // until they are joined (10^7 samples on the default campaign).
-            r.map(|mut samples| {
-                samples.shrink_to_fit();
-                samples
-            })
-        })
-        .collect();
-    bar.finish_and_clear();
-
+    let bands = campaign.bands.len();
     let mut table = ResidualTable {
         flyovers: chosen
             .iter()
@@ -509,28 +486,59 @@ pub fn run_loo_on_parts(
         samples: Vec::new(),
         effects: effects.infos(),
     };
-    // One allocation for the whole table (10^7 samples on the default campaign): growing
-    // it by doubling copied it several times over.
+    // The table is reserved once at an upper bound of its samples (every measured row of
+    // every chosen flyover with each of its bands, and two per microphone): pages that are
+    // never written are never resident. The flyovers are validated in parallel a chunk at a
+    // time and appended in order, so that only one chunk's own tables are held beside it
+    // (10^7 samples on the default campaign: joining all flyovers' tables at the end held
+    // the whole of it twice).
+    let per_row = if options.without_band_samples {
+        1
+    } else {
+        bands + 1
+    };
     table.samples.reserve_exact(
-        per_flight
+        chosen
             .iter()
-            .map(|r| r.as_ref().map_or(0, Vec::len))
+            .map(|(_, f)| f.levels.t_s.len() * per_row + 2 * campaign.microphones.len())
             .sum(),
     );
     let mut skipped = Vec::new();
-    for ((_, flight), r) in chosen.iter().zip(per_flight) {
-        match r {
-            Ok(samples) if !samples.is_empty() => table.samples.extend(samples),
-            Ok(_) => skipped.push(SkippedFlyover {
-                id: flight.id.clone(),
-                reason: "no measured frame could be compared".into(),
-            }),
-            Err(reason) => skipped.push(SkippedFlyover {
-                id: flight.id.clone(),
-                reason,
-            }),
+    let chunk = 4 * rayon::current_num_threads().max(1);
+    for (c, flights) in chosen.chunks(chunk).enumerate() {
+        let results: Vec<Result<Vec<ResidualSample>, String>> = flights
+            .par_iter()
+            .enumerate()
+            .map(|(k, (_, flight))| {
+                let r = validate_flyover(
+                    campaign,
+                    effects,
+                    &*fold_predictor,
+                    options,
+                    parts,
+                    flight,
+                    c * chunk + k,
+                );
+                bar.inc(1);
+                r
+            })
+            .collect();
+        for ((_, flight), r) in flights.iter().zip(results) {
+            match r {
+                Ok(samples) if !samples.is_empty() => table.samples.extend(samples),
+                Ok(_) => skipped.push(SkippedFlyover {
+                    id: flight.id.clone(),
+                    reason: "no measured frame could be compared".into(),
+                }),
+                Err(reason) => skipped.push(SkippedFlyover {
+                    id: flight.id.clone(),
+                    reason,
+                }),
+            }
         }
     }
+    bar.finish_and_clear();
+    table.samples.shrink_to_fit();
     if table.samples.is_empty() {
         let reasons: Vec<String> = skipped
             .iter()
@@ -878,42 +886,42 @@ impl Comparer<'_> {
                     continue;
                 }
                 let (length, z_s, z_r) = path;
-                let band_columns = [
-                    (band_column, b as f64),
-                    (
-                        attenuation_column,
-                        self.absorption.mean_alpha(b, z_r, z_s) * length,
+                out.push(
+                    ResidualSample::new(
+                        Grain::Band,
+                        self.flyover,
+                        m as u32,
+                        t,
+                        (t - t_first) / span,
+                        lm,
+                        lp,
+                        Arc::clone(&values),
+                    )
+                    .with_band(
+                        b as u16,
+                        [
+                            (band_column, b as f64),
+                            (
+                                attenuation_column,
+                                self.absorption.mean_alpha(b, z_r, z_s) * length,
+                            ),
+                        ],
                     ),
-                ]
-                .map(|(c, v)| (c.map_or(u32::MAX, |c| c as u32), v));
-                out.push(ResidualSample {
-                    grain: Grain::Band,
-                    flyover: self.flyover,
-                    mic: m as u32,
-                    t_s: t,
-                    t_fraction: (t - t_first) / span,
-                    band: Some(b as u16),
-                    measured_db: lm,
-                    predicted_db: lp,
-                    values: Arc::clone(&values),
-                    band_columns: Some(band_columns),
-                });
+                );
             }
             if any {
                 let (la_m, la_p) = (db_from_energy(em), db_from_energy(ep));
                 la_frames.push((t, la_m, la_p, nearest, (t - t_first) / span));
-                out.push(ResidualSample {
-                    grain: Grain::La,
-                    flyover: self.flyover,
-                    mic: m as u32,
-                    t_s: t,
-                    t_fraction: (t - t_first) / span,
-                    band: None,
-                    measured_db: la_m,
-                    predicted_db: la_p,
+                out.push(ResidualSample::new(
+                    Grain::La,
+                    self.flyover,
+                    m as u32,
+                    t,
+                    (t - t_first) / span,
+                    la_m,
+                    la_p,
                     values,
-                    band_columns: None,
-                });
+                ));
             }
         }
         if la_frames.len() < MIN_FRAMES {
@@ -938,18 +946,16 @@ impl Comparer<'_> {
             (Grain::Sel, sel(&|f| f.1), sel(&|f| f.2)),
             (Grain::Lamax, peak.1, lamax_p),
         ] {
-            out.push(ResidualSample {
+            out.push(ResidualSample::new(
                 grain,
-                flyover: self.flyover,
-                mic: m as u32,
-                t_s: peak.0,
-                t_fraction: peak.4,
-                band: None,
-                measured_db: measured,
-                predicted_db: predicted,
-                values: Arc::clone(&values),
-                band_columns: None,
-            });
+                self.flyover,
+                m as u32,
+                peak.0,
+                peak.4,
+                measured,
+                predicted,
+                Arc::clone(&values),
+            ));
         }
     }
 

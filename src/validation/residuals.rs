@@ -194,6 +194,10 @@ pub struct MicrophoneInfo {
 }
 
 /// One residual sample.
+///
+/// Held compactly (56 bytes; the default campaign's leave-one-out holds 8·10⁶ of them):
+/// levels, times and the band sample's own columns in `f32` (the campaign's levels are
+/// `f32`; a level's rounding is below 1e-5 dB), the band as `u16` with [`NO_BAND`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ResidualSample {
     /// Its grain.
@@ -203,34 +207,108 @@ pub struct ResidualSample {
     /// Index into [`ResidualTable::microphones`].
     pub mic: u32,
     /// Reception time (frame centre; for SEL and LAmax the time of the measured LAmax), s.
-    pub t_s: f64,
+    pub t_s: f32,
     /// Position of `t_s` within the flyover's frames at this microphone, 0 (first) to 1
     /// (last).
-    pub t_fraction: f64,
-    /// Band index into the campaign's band grid (band grain only).
-    pub band: Option<u16>,
+    pub t_fraction: f32,
+    /// Band index into the campaign's band grid (band grain only; [`NO_BAND`] otherwise).
+    pub band: u16,
     /// Measured level, dB.
-    pub measured_db: f64,
+    pub measured_db: f32,
     /// Predicted level, dB.
-    pub predicted_db: f64,
+    pub predicted_db: f32,
     /// One value per [`ResidualTable::variables`] column; `NaN` = not defined. Shared
     /// (`Arc`) by the samples of one frame: its band samples differ from its LA sample in
-    /// at most two columns, held in `band_columns`. Read a value with
+    /// at most two columns, held in `own_columns` / `own_values`. Read a value with
     /// [`ResidualSample::value`], which applies them.
     pub values: Arc<[f64]>,
-    /// `(column, value)` that replace `values` in those columns (the band and the band's
-    /// atmospheric attenuation of a band sample); a column `u32::MAX` replaces nothing.
-    #[serde(default)]
-    pub band_columns: Option<[(u32, f64); 2]>,
+    /// Columns whose value `own_values` replaces in `values` (the band and the band's
+    /// atmospheric attenuation of a band sample); [`NO_COLUMN`] replaces nothing.
+    pub own_columns: [u16; 2],
+    /// The values of `own_columns`.
+    pub own_values: [f32; 2],
 }
 
+/// [`ResidualSample::band`] of a sample that is not of the band grain.
+pub const NO_BAND: u16 = u16::MAX;
+/// An unused entry of [`ResidualSample::own_columns`].
+pub const NO_COLUMN: u16 = u16::MAX;
+
 impl ResidualSample {
+    /// A sample with no band and no columns of its own.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        grain: Grain,
+        flyover: u32,
+        mic: u32,
+        t_s: f64,
+        t_fraction: f64,
+        measured_db: f64,
+        predicted_db: f64,
+        values: Arc<[f64]>,
+    ) -> ResidualSample {
+        ResidualSample {
+            grain,
+            flyover,
+            mic,
+            t_s: t_s as f32,
+            t_fraction: t_fraction as f32,
+            band: NO_BAND,
+            measured_db: measured_db as f32,
+            predicted_db: predicted_db as f32,
+            values,
+            own_columns: [NO_COLUMN; 2],
+            own_values: [f32::NAN; 2],
+        }
+    }
+
+    /// This sample as a band sample of band `band`, with `(column, value)` pairs that
+    /// replace the shared values (a column beyond `u16` range, or `None`, replaces nothing).
+    pub fn with_band(mut self, band: u16, own: [(Option<usize>, f64); 2]) -> ResidualSample {
+        self.band = band;
+        for (k, (column, value)) in own.into_iter().enumerate() {
+            self.own_columns[k] = column
+                .and_then(|c| u16::try_from(c).ok())
+                .filter(|&c| c != NO_COLUMN)
+                .unwrap_or(NO_COLUMN);
+            self.own_values[k] = value as f32;
+        }
+        self
+    }
+
+    /// The band index, for a band sample.
+    pub fn band_index(&self) -> Option<usize> {
+        (self.band != NO_BAND).then_some(self.band as usize)
+    }
+
+    /// Reception time, s.
+    pub fn time_s(&self) -> f64 {
+        f64::from(self.t_s)
+    }
+
+    /// Position within the recording, 0 to 1.
+    pub fn time_fraction(&self) -> f64 {
+        f64::from(self.t_fraction)
+    }
+
+    /// Measured level, dB.
+    pub fn measured(&self) -> f64 {
+        f64::from(self.measured_db)
+    }
+
+    /// Predicted level, dB.
+    pub fn predicted(&self) -> f64 {
+        f64::from(self.predicted_db)
+    }
+
     /// The sample's value in column `column` (`NaN` beyond the table's columns).
     pub fn value(&self, column: usize) -> f64 {
-        if let Some(own) = &self.band_columns
-            && let Some(&(_, v)) = own.iter().find(|(c, _)| *c as usize == column)
+        if let Some(k) = self
+            .own_columns
+            .iter()
+            .position(|&c| c != NO_COLUMN && c as usize == column)
         {
-            return v;
+            return f64::from(self.own_values[k]);
         }
         self.values.get(column).copied().unwrap_or(f64::NAN)
     }
@@ -238,10 +316,12 @@ impl ResidualSample {
     /// Sets the sample's value in column `column` (within the table's columns), copying the
     /// shared values first if another sample holds them.
     pub fn set_value(&mut self, column: usize, value: f64) {
-        if let Some(own) = &mut self.band_columns
-            && let Some(slot) = own.iter_mut().find(|(c, _)| *c as usize == column)
+        if let Some(k) = self
+            .own_columns
+            .iter()
+            .position(|&c| c != NO_COLUMN && c as usize == column)
         {
-            slot.1 = value;
+            self.own_values[k] = value as f32;
             return;
         }
         if let Some(v) = Arc::make_mut(&mut self.values).get_mut(column) {
@@ -251,7 +331,30 @@ impl ResidualSample {
 
     /// The residual `predicted - measured`, dB.
     pub fn error_db(&self) -> f64 {
-        self.predicted_db - self.measured_db
+        self.predicted() - self.measured()
+    }
+}
+
+#[cfg(test)]
+mod sample_tests {
+    use super::*;
+
+    #[test]
+    fn a_sample_is_56_bytes_and_its_own_columns_override_the_shared_ones() {
+        assert_eq!(std::mem::size_of::<ResidualSample>(), 56);
+        let shared: Arc<[f64]> = vec![1.0, 2.0, 3.0].into();
+        let la = ResidualSample::new(Grain::La, 0, 0, 1.5, 0.5, 70.0, 71.0, shared.clone());
+        let mut band = la.clone().with_band(4, [(Some(1), 4.0), (None, 9.0)]);
+        assert_eq!((la.band_index(), band.band_index()), (None, Some(4)));
+        assert_eq!(
+            [band.value(0), band.value(1), band.value(2)],
+            [1.0, 4.0, 3.0]
+        );
+        assert!(band.value(3).is_nan());
+        band.set_value(1, 5.0);
+        band.set_value(2, 6.0);
+        assert_eq!([band.value(1), band.value(2), la.value(2)], [5.0, 6.0, 3.0]);
+        assert_eq!(la.error_db(), 1.0);
     }
 }
 
@@ -409,7 +512,7 @@ pub fn grouped_statistics(
             Grouping::Overall => Some(0),
             Grouping::Flyover | Grouping::FlightType => Some(s.flyover as usize),
             Grouping::Microphone | Grouping::Ground => Some(s.mic as usize),
-            Grouping::Band => s.band.map(|b| b as usize),
+            Grouping::Band => s.band_index(),
         };
         if let Some(g) = index.and_then(|i| group_of_index.get(i).copied().flatten()) {
             errors[g].push(s.error_db());

@@ -88,17 +88,17 @@ fn table(
                 let value = |v: Variable| values[col(v)];
                 let e = residual(&mut rng, f, m, &value);
                 let measured = 70.0 - 1.5 * (i as f64 - (FRAMES / 2) as f64).abs();
-                let sample = |grain, measured: f64, e: f64| ResidualSample {
-                    grain,
-                    flyover: f as u32,
-                    mic: m as u32,
-                    t_s: i as f64 * 0.5,
-                    t_fraction: i as f64 / (FRAMES - 1) as f64,
-                    band: None,
-                    measured_db: measured,
-                    predicted_db: measured + e,
-                    values: values.clone().into(),
-                    band_columns: None,
+                let sample = |grain, measured: f64, e: f64| {
+                    ResidualSample::new(
+                        grain,
+                        f as u32,
+                        m as u32,
+                        i as f64 * 0.5,
+                        i as f64 / (FRAMES - 1) as f64,
+                        measured,
+                        measured + e,
+                        values.clone().into(),
+                    )
                 };
                 t.samples.push(sample(Grain::La, measured, e));
                 if i == FRAMES / 2 {

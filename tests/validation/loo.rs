@@ -123,8 +123,9 @@ fn every_residual_equals_the_planted_offset_at_every_grain() {
     let mut counts = [0usize; 4];
     for s in &r.table.samples {
         let m = s.mic as usize;
+        // Levels are held as f32 (ResidualSample): at 100 dB their rounding is 4e-6 dB.
         assert!(
-            (s.error_db() - offset_db(m)).abs() < 1e-9,
+            (s.error_db() - offset_db(m)).abs() < 1e-5,
             "{:?} mic {m}: {} vs {}",
             s.grain,
             s.error_db(),
@@ -132,17 +133,17 @@ fn every_residual_equals_the_planted_offset_at_every_grain() {
         );
         let mic_col = r.table.column(Variable::Microphone).unwrap();
         assert_eq!(s.value(mic_col), m as f64);
-        assert!((0.0..=1.0).contains(&s.t_fraction));
+        assert!((0.0..=1.0).contains(&s.time_fraction()));
         match s.grain {
             Grain::Band => {
-                let b = s.band.unwrap() as usize;
+                let b = s.band_index().unwrap();
                 assert_ne!(b, 23, "a band below the background was compared");
                 assert_ne!(
                     (m, b),
                     NO_PREDICTION,
                     "a band without prediction was compared"
                 );
-                assert!((s.measured_db - level_db(m, b)).abs() < 1e-4);
+                assert!((s.measured() - level_db(m, b)).abs() < 1e-4);
                 let band_col = r.table.column(Variable::Band).unwrap();
                 assert_eq!(s.value(band_col), b as f64);
                 counts[3] += 1;
@@ -150,9 +151,9 @@ fn every_residual_equals_the_planted_offset_at_every_grain() {
             Grain::La => {
                 let expected = la_db(m, m == NO_PREDICTION.0);
                 assert!(
-                    (s.measured_db - expected).abs() < 1e-4,
+                    (s.measured() - expected).abs() < 1e-4,
                     "{} {}",
-                    s.measured_db,
+                    s.measured(),
                     expected
                 );
                 counts[2] += 1;
@@ -167,7 +168,7 @@ fn every_residual_equals_the_planted_offset_at_every_grain() {
                 assert!(frames >= 3);
                 let expected =
                     la_db(m, m == NO_PREDICTION.0) + 10.0 * (frames as f64 * 0.5).log10();
-                assert!((s.measured_db - expected).abs() < 1e-4);
+                assert!((s.measured() - expected).abs() < 1e-4);
                 counts[0] += 1;
             }
             Grain::Lamax => counts[1] += 1,
@@ -202,7 +203,7 @@ fn every_residual_equals_the_planted_offset_at_every_grain() {
         .map(|s| offset_db(s.mic as usize))
         .collect();
     let mean = e.iter().sum::<f64>() / e.len() as f64;
-    assert!((sel.overall.mean_db - mean).abs() < 1e-9);
+    assert!((sel.overall.mean_db - mean).abs() < 1e-5);
     // The microphone offsets repeat over both flyovers: the microphone explains them.
     let v = serde_json::to_value(&summary).unwrap();
     let first = &v["attribution"][0];

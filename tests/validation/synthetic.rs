@@ -101,18 +101,16 @@ pub fn table(
                     })
                     .collect();
                 let e = residual(&mut rng, f, m, &values, &t);
-                t.samples.push(ResidualSample {
+                t.samples.push(ResidualSample::new(
                     grain,
-                    flyover: f as u32,
-                    mic: m as u32,
-                    t_s: i as f64 * 0.5,
-                    t_fraction: i as f64 / shape.frames.max(2) as f64,
-                    band: None,
-                    measured_db: 70.0,
-                    predicted_db: 70.0 + e,
-                    values: values.into(),
-                    band_columns: None,
-                });
+                    f as u32,
+                    m as u32,
+                    i as f64 * 0.5,
+                    i as f64 / shape.frames.max(2) as f64,
+                    70.0,
+                    70.0 + e,
+                    values.into(),
+                ));
             }
         }
     }

@@ -52,7 +52,7 @@ fn atmospheric_attenuation_is_the_iso_9613_1_coefficient_times_the_path() {
             Grain::Band => {
                 let a = s.value(att);
                 assert!(a.is_finite() && a > 0.0, "{s:?}");
-                if s.band == Some(band_1k as u16) {
+                if s.band_index() == Some(band_1k) {
                     let per_km = a / s.value(dist) * 1000.0;
                     // The path climbs to ~80 m, where the pressure is ~1 % lower: the
                     // coefficient moves by well under 2 %.

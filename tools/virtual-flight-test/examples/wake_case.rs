@@ -35,7 +35,7 @@ fn measured_sel(r: &LooResult) -> HashMap<(String, u32), f64> {
         .map(|s| {
             (
                 (r.table.flyovers[s.flyover as usize].id.clone(), s.mic),
-                s.measured_db,
+                s.measured(),
             )
         })
         .collect()

@@ -26,7 +26,7 @@ fn key(r: &LooResult, s: &ResidualSample) -> FrameKey {
     (
         r.table.flyovers[s.flyover as usize].id.clone(),
         s.mic,
-        (s.t_s * 1000.0).round() as i64,
+        (s.time_s() * 1000.0).round() as i64,
     )
 }
 
@@ -36,7 +36,7 @@ pub fn pulse_frames(r: &LooResult, rate_deg_s: f64) -> HashMap<FrameKey, (f64, f
     r.table
         .grain(Grain::La)
         .filter(|s| in_pulse(r, s, rate_deg_s))
-        .map(|s| (key(r, s), (s.measured_db, s.predicted_db)))
+        .map(|s| (key(r, s), (s.measured(), s.predicted())))
         .collect()
 }
 
@@ -75,12 +75,12 @@ pub fn shift_agreement(
     let added: HashMap<FrameKey, f64> = with
         .table
         .grain(Grain::La)
-        .map(|s| (key(with, s), s.predicted_db))
+        .map(|s| (key(with, s), s.predicted()))
         .collect();
     let truth_off: HashMap<FrameKey, f64> = off
         .table
         .grain(Grain::La)
-        .map(|s| (key(off, s), s.measured_db))
+        .map(|s| (key(off, s), s.measured()))
         .collect();
     let mut pairs: Vec<(FrameKey, f64, f64)> = base
         .iter()
