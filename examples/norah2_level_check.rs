@@ -8,26 +8,15 @@
 //! (`hemiprint propagate`'s) is taken out, so that the level is the free field's, as a
 //! Doc 32 hemisphere's is. Run: `cargo run --release --example norah2_level_check`.
 
-use hemiprint::acoustics::weighting::band_a_weighting_db;
+use hemiprint::acoustics::levels::{a_weighted_level_db, octave_level_db};
 use hemiprint::app::{PropagationInput, calculate};
 use hemiprint::database::read_database;
+use hemiprint::database::{NORAH2_EC135_APPROACH_BELOW, norah2_ec135_approach_below_dba};
 use hemiprint::domain::{Atmosphere, Ground, Wind};
 use hemiprint::effects::EffectList;
 use hemiprint::flight::FlightState;
 use hemiprint::footprint::{PredictOptions, Predictor, Receiver};
 use nalgebra::Vector3;
-
-/// NORAH2 EC135 approach, φ 0°, θ 90°, 60 m, octave bands 63 Hz-8 kHz, dB.
-const NORAH2_EC135: [f64; 8] = [68.7, 79.4, 76.7, 75.2, 72.9, 68.9, 65.5, 62.9];
-const OCTAVES_HZ: [f64; 8] = [63.0, 125.0, 250.0, 500.0, 1000.0, 2000.0, 4000.0, 8000.0];
-
-fn energy_sum(levels: impl Iterator<Item = f64>) -> f64 {
-    10.0 * levels
-        .filter(|l| l.is_finite())
-        .map(|l| 10f64.powf(l / 10.0))
-        .sum::<f64>()
-        .log10()
-}
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let db = read_database(&hemiprint::app::default_database())?;
@@ -39,14 +28,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         pressure_kpa: 101.325,
         temperature_lapse_k_per_m: 0.0,
     };
-    let a = band_a_weighting_db(&db.bands);
-    let mids = db.bands.exact_mid_hz();
-    let reference_a = energy_sum(
-        NORAH2_EC135
-            .iter()
-            .zip(OCTAVES_HZ)
-            .map(|(l, f)| l + hemiprint::acoustics::weighting::a_weighting_db(f)),
-    );
+    let reference_a = norah2_ec135_approach_below_dba();
     println!("NORAH2 EC135 approach, 60 m straight below: {reference_a:.1} dB(A)");
     println!(
         "speed  path angle  database (free field)  difference  octaves 63 Hz-8 kHz, database minus NORAH2 (dB)"
@@ -100,17 +82,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         .map_or(0.0, |(_, t)| *t)
                 })
                 .collect();
-            let la = energy_sum(free.iter().zip(&a).map(|(l, w)| l + w));
-            let octaves: Vec<String> = OCTAVES_HZ
+            let la = a_weighted_level_db(&free, &db.bands);
+            let octaves: Vec<String> = NORAH2_EC135_APPROACH_BELOW
                 .iter()
-                .zip(NORAH2_EC135)
-                .map(|(&c, reference)| {
-                    let level = energy_sum(
-                        free.iter()
-                            .zip(&mids)
-                            .filter(|(_, f)| **f > c / 2f64.sqrt() && **f < c * 2f64.sqrt())
-                            .map(|(l, _)| *l),
-                    );
+                .map(|&(c, reference)| {
+                    let level = octave_level_db(&free, &db.bands, c);
                     if level.is_finite() {
                         format!("{:+5.1}", level - reference)
                     } else {

@@ -74,6 +74,21 @@ pub fn energy_sum_db(levels_db: &[f64]) -> f64 {
     if any { db_from_energy(sum) } else { f64::NAN }
 }
 
+/// Octave-band level `L_oct = 10 lg Σ 10^{L_b/10}` from one-third-octave levels on `grid`:
+/// the energy sum of the bands whose exact mid frequency lies within the octave's edges
+/// `f_c/√2 .. f_c √2` around the nominal centre `centre_hz` (IEC 61260-1: an octave holds
+/// three one-third-octave bands). NaN when no band of the grid falls in it.
+pub fn octave_level_db(levels_db: &[f64], grid: &BandGrid, centre_hz: f64) -> f64 {
+    let (lo, hi) = (centre_hz / 2f64.sqrt(), centre_hz * 2f64.sqrt());
+    let inside: Vec<f64> = levels_db
+        .iter()
+        .zip(grid.exact_mid_hz())
+        .filter(|(_, f)| *f > lo && *f < hi)
+        .map(|(l, _)| *l)
+        .collect();
+    energy_sum_db(&inside)
+}
+
 /// Energy mean (dB average) `10 lg[(1/n) Σ 10^{L_i/10}]` over the non-NaN levels; NaN when
 /// none.
 pub fn energy_mean_db(levels_db: &[f64]) -> f64 {
@@ -274,6 +289,27 @@ pub fn energies_from_db_f32(levels_db: &[f32], out: &mut [f32]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_octave_is_the_energy_sum_of_its_three_third_octaves() {
+        // Three equal bands: L + 10 lg 3 = 60 + 4.771 dB; the 1 kHz octave of the 50 Hz-10 kHz
+        // grid holds 800, 1000 and 1250 Hz only.
+        let grid = BandGrid::standard_50_to_10k();
+        let mids = grid.exact_mid_hz();
+        let levels: Vec<f64> = mids
+            .iter()
+            .map(|f| {
+                if (700.0..1400.0).contains(f) {
+                    60.0
+                } else {
+                    30.0
+                }
+            })
+            .collect();
+        let l = octave_level_db(&levels, &grid, 1000.0);
+        assert!((l - (60.0 + 10.0 * 3f64.log10())).abs() < 1e-12, "{l}");
+        assert!(octave_level_db(&levels, &grid, 31.5).is_nan());
+    }
 
     #[test]
     fn f32_energies_match_exp_to_1e_6() {

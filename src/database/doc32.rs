@@ -42,6 +42,32 @@ pub const DOC32_LAYOUT_VERSION: u32 = 1;
 /// The reference distance of the standard Doc 32 / NORAH database, m (guidance Eq. 24).
 pub const DOC32_REFERENCE_DISTANCE_M: f64 = 60.0;
 
+/// NORAH2's measured EC135 approach hemisphere at azimuth 0°, polar 90° (straight below),
+/// at 60 m in the ICAO reference atmosphere: `(octave centre Hz, level dB)`, 63 Hz-8 kHz
+/// (EASA.2020.FC.06, as quoted in phonometry's tests), 77.8 dB(A). The virtual flight
+/// test's source is calibrated on it and the shipped database is checked against it
+/// (THEORY.md section 7, "Calibration against a measured reference").
+pub const NORAH2_EC135_APPROACH_BELOW: [(f64, f64); 8] = [
+    (63.0, 68.7),
+    (125.0, 79.4),
+    (250.0, 76.7),
+    (500.0, 75.2),
+    (1000.0, 72.9),
+    (2000.0, 68.9),
+    (4000.0, 65.5),
+    (8000.0, 62.9),
+];
+
+/// The A-weighted level of [`NORAH2_EC135_APPROACH_BELOW`], dB(A): its octaves weighted by
+/// the IEC 61672-1 A-weighting at their nominal centres and summed in energy (77.8 dB(A)).
+pub fn norah2_ec135_approach_below_dba() -> f64 {
+    let weighted: Vec<f64> = NORAH2_EC135_APPROACH_BELOW
+        .iter()
+        .map(|(f, l)| l + crate::acoustics::weighting::a_weighting_db(*f))
+        .collect();
+    crate::acoustics::levels::energy_sum_db(&weighted)
+}
+
 /// The ICAO reference atmosphere of Doc 32 hemispheres (25 °C, 70 %, 101.325 kPa; ICAO
 /// Annex 16 Vol. I reference conditions), uniform.
 pub fn icao_reference_atmosphere() -> Atmosphere {

@@ -14,8 +14,8 @@ mod key_metric;
 pub use doc32::{
     DEFAULT_DOC32_SCALING_FACTOR, DOC32_DEFAULT_EFFECTS, DOC32_LAYOUT_VERSION, DOC32_MAGIC,
     DOC32_REFERENCE_DISTANCE_M, DatabaseKind, Doc32Error, Doc32Hemisphere, Doc32Set,
-    hemisphere_text, icao_reference_atmosphere, parse_hemisphere, read_doc32_folder,
-    write_doc32_folder,
+    NORAH2_EC135_APPROACH_BELOW, hemisphere_text, icao_reference_atmosphere,
+    norah2_ec135_approach_below_dba, parse_hemisphere, read_doc32_folder, write_doc32_folder,
 };
 pub use doc32_ingest::{
     DOC32_BIN_STEP_DEG, FlyoverBins, STEADY_MAX_ACCELERATION_M_S2, STEADY_MAX_AIRSPEED_IQR_M_S,

@@ -7,44 +7,14 @@
 //! [gamma_0 r_0/R C_v broadband_dB]` (defaults: `SourceOptions::default()`, the calibration).
 
 use hemiprint::acoustics::bands::BandGrid;
-use hemiprint::acoustics::weighting::a_weighting_db;
+use hemiprint::acoustics::levels::{a_weighted_level_db, octave_level_db};
+use hemiprint::database::{NORAH2_EC135_APPROACH_BELOW, norah2_ec135_approach_below_dba};
 use hemiprint::domain::Helicopter;
 use hemiprint::source::StateHistory;
 use nalgebra::Vector3;
 use rotor_radiation::emission::{
     HelicopterSources, SourceOptions, emission_band_levels, quasi_steady_flight_state,
 };
-
-/// NORAH2 EC135 approach, φ 0°, θ 90°, 60 m, octave bands 63 Hz-8 kHz, dB.
-const NORAH2_EC135: [f64; 8] = [68.7, 79.4, 76.7, 75.2, 72.9, 68.9, 65.5, 62.9];
-const OCTAVES_HZ: [f64; 8] = [63.0, 125.0, 250.0, 500.0, 1000.0, 2000.0, 4000.0, 8000.0];
-
-fn energy_sum(levels: impl Iterator<Item = f64>) -> f64 {
-    10.0 * levels
-        .filter(|l| l.is_finite())
-        .map(|l| 10f64.powf(l / 10.0))
-        .sum::<f64>()
-        .log10()
-}
-
-fn octaves(levels: &[f64], mids: &[f64]) -> Vec<f64> {
-    OCTAVES_HZ
-        .iter()
-        .map(|&c| {
-            energy_sum(
-                levels
-                    .iter()
-                    .zip(mids)
-                    .filter(|(_, f)| **f > c / 2f64.sqrt() && **f < c * 2f64.sqrt())
-                    .map(|(l, _)| *l),
-            )
-        })
-        .collect()
-}
-
-fn a_level(levels: &[f64], mids: &[f64]) -> f64 {
-    energy_sum(levels.iter().zip(mids).map(|(l, f)| l + a_weighting_db(*f)))
-}
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<f64> = std::env::args()
@@ -68,13 +38,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let helicopter = Helicopter::ec135_like();
     let sources = HelicopterSources::of(&helicopter);
     let grid = BandGrid::standard_50_to_10k();
-    let mids = grid.exact_mid_hz();
-    let reference_a = energy_sum(
-        NORAH2_EC135
-            .iter()
-            .zip(OCTAVES_HZ)
-            .map(|(l, f)| l + a_weighting_db(f)),
-    );
+    let reference_a = norah2_ec135_approach_below_dba();
     println!("NORAH2 EC135 approach, 60 m below: {reference_a:.1} dB(A)");
     println!(
         "{:>5} {:>5}  {:>9} {:>6}  component dB(A): thick  load   BVI  broad  tail | octaves 63 Hz-8 kHz minus NORAH2",
@@ -96,7 +60,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
             let history = StateHistory::steady(state)?;
             let out = emission_band_levels(&sources, &history, 0.0, &below, 60.0, &grid, &options)?;
-            let total = a_level(&out.total_db[0], &mids);
+            let total = a_weighted_level_db(&out.total_db[0], &grid);
             let parts: Vec<String> = [
                 &out.thickness_db[0],
                 &out.loading_db[0],
@@ -105,12 +69,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 &out.tail_rotor_db[0],
             ]
             .iter()
-            .map(|l| format!("{:5.1}", a_level(l, &mids)))
+            .map(|l| format!("{:5.1}", a_weighted_level_db(l, &grid)))
             .collect();
-            let diff: Vec<String> = octaves(&out.total_db[0], &mids)
+            let diff: Vec<String> = NORAH2_EC135_APPROACH_BELOW
                 .iter()
-                .zip(NORAH2_EC135)
-                .map(|(l, r)| format!("{:+5.1}", l - r))
+                .map(|(c, r)| format!("{:+5.1}", octave_level_db(&out.total_db[0], &grid, *c) - r))
                 .collect();
             println!(
                 "{v:5.0} {gamma:5.0}  {total:9.1} {:+6.1}  {}  | {}",

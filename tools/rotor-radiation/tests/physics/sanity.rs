@@ -4,6 +4,7 @@
 
 use super::helpers::a_weighting_db;
 use hemiprint::acoustics::bands::BandGrid;
+use hemiprint::database::{NORAH2_EC135_APPROACH_BELOW, norah2_ec135_approach_below_dba};
 use hemiprint::domain::Helicopter;
 use hemiprint::source::StateHistory;
 use nalgebra::Vector3;
@@ -66,28 +67,16 @@ pub fn run_in(
     .unwrap()
 }
 
-/// NORAH2 EC135 approach hemisphere, azimuth 0°, polar 90° (straight below), 60 m, octave
-/// bands 63 Hz-8 kHz, dB (EASA.2020.FC.06, as quoted in phonometry's tests).
-const NORAH2_EC135_APPROACH: [(f64, f64); 8] = [
-    (63.0, 68.7),
-    (125.0, 79.4),
-    (250.0, 76.7),
-    (500.0, 75.2),
-    (1000.0, 72.9),
-    (2000.0, 68.9),
-    (4000.0, 65.5),
-    (8000.0, 62.9),
-];
-
 #[test]
 fn ec135_approach_straight_below_matches_norah2_within_2_dba() {
     // The reference's A-weighted level from its own octaves (IEC 61672-1 weighting).
-    let reference: Vec<f64> = NORAH2_EC135_APPROACH
+    let reference: Vec<f64> = NORAH2_EC135_APPROACH_BELOW
         .iter()
         .map(|(f, l)| l + a_weighting_db(*f))
         .collect();
     let reference = sum_levels_db(&reference);
     assert!((reference - 77.8).abs() < 0.05, "{reference}");
+    assert!((norah2_ec135_approach_below_dba() - reference).abs() < 0.01);
     // A −6° approach (the ICAO Annex 16 Chapter 8 path angle) at 30-40 m/s, 2550 kg, ICAO
     // reference air (25 °C: 1.184 kg/m³, 346.1 m/s), free field 60 m straight below.
     let grid = BandGrid::standard_50_to_10k();
