@@ -48,7 +48,7 @@
 //!                                   flight_type: "level".into() });
 //!     for i in 0..50 {
 //!         let q = ((f * 50 + i) as f64 * 0.7).sin() * 10.0;
-//!         t.samples.push(ResidualSample::new(Grain::La, f, 0, i as f64, 0.0, 0.0,
+//!         t.samples.push(ResidualSample::new(Grain::La, f, 0, i as f64, 0.0,
 //!             2.0 * q.signum(), vec![q, 2000.0 + f as f64].into()));
 //!     }
 //! }

@@ -196,8 +196,9 @@ pub struct MicrophoneInfo {
 /// One residual sample.
 ///
 /// Held compactly (56 bytes; the default campaign's leave-one-out holds 8·10⁶ of them):
-/// levels, times and the band sample's own columns in `f32` (the campaign's levels are
-/// `f32`; a level's rounding is below 1e-5 dB), the band as `u16` with [`NO_BAND`].
+/// levels and the band sample's own columns in `f32` (the campaign's levels are `f32`; a
+/// level's rounding is below 1e-5 dB), the band as `u16` with [`NO_BAND`]; the position
+/// within the recording is the [`Variable::TimeInRecording`] column of `values`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ResidualSample {
     /// Its grain.
@@ -206,11 +207,9 @@ pub struct ResidualSample {
     pub flyover: u32,
     /// Index into [`ResidualTable::microphones`].
     pub mic: u32,
-    /// Reception time (frame centre; for SEL and LAmax the time of the measured LAmax), s.
-    pub t_s: f32,
-    /// Position of `t_s` within the flyover's frames at this microphone, 0 (first) to 1
-    /// (last).
-    pub t_fraction: f32,
+    /// Reception time (frame centre; for SEL and LAmax the time of the measured LAmax), s,
+    /// on the campaign's clock.
+    pub t_s: f64,
     /// Band index into the campaign's band grid (band grain only; [`NO_BAND`] otherwise).
     pub band: u16,
     /// Measured level, dB.
@@ -242,7 +241,6 @@ impl ResidualSample {
         flyover: u32,
         mic: u32,
         t_s: f64,
-        t_fraction: f64,
         measured_db: f64,
         predicted_db: f64,
         values: Arc<[f64]>,
@@ -251,8 +249,7 @@ impl ResidualSample {
             grain,
             flyover,
             mic,
-            t_s: t_s as f32,
-            t_fraction: t_fraction as f32,
+            t_s,
             band: NO_BAND,
             measured_db: measured_db as f32,
             predicted_db: predicted_db as f32,
@@ -279,16 +276,6 @@ impl ResidualSample {
     /// The band index, for a band sample.
     pub fn band_index(&self) -> Option<usize> {
         (self.band != NO_BAND).then_some(self.band as usize)
-    }
-
-    /// Reception time, s.
-    pub fn time_s(&self) -> f64 {
-        f64::from(self.t_s)
-    }
-
-    /// Position within the recording, 0 to 1.
-    pub fn time_fraction(&self) -> f64 {
-        f64::from(self.t_fraction)
     }
 
     /// Measured level, dB.
@@ -343,7 +330,7 @@ mod sample_tests {
     fn a_sample_is_56_bytes_and_its_own_columns_override_the_shared_ones() {
         assert_eq!(std::mem::size_of::<ResidualSample>(), 56);
         let shared: Arc<[f64]> = vec![1.0, 2.0, 3.0].into();
-        let la = ResidualSample::new(Grain::La, 0, 0, 1.5, 0.5, 70.0, 71.0, shared.clone());
+        let la = ResidualSample::new(Grain::La, 0, 0, 1.5, 70.0, 71.0, shared.clone());
         let mut band = la.clone().with_band(4, [(Some(1), 4.0), (None, 9.0)]);
         assert_eq!((la.band_index(), band.band_index()), (None, Some(4)));
         assert_eq!(

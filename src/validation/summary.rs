@@ -389,10 +389,10 @@ fn binned_curve(points: &[(f64, f64)], lo: f64, hi: f64, bins: usize) -> Vec<Cur
 /// The "where it fails" views of a table.
 pub fn where_it_fails(table: &ResidualTable) -> WhereItFails {
     let la: Vec<_> = table.grain(Grain::La).collect();
-    let over_time: Vec<(f64, f64)> = la
-        .iter()
-        .map(|s| (s.time_fraction(), s.error_db()))
-        .collect();
+    let over_time: Vec<(f64, f64)> = match table.column(Variable::TimeInRecording) {
+        Some(c) => la.iter().map(|s| (s.value(c), s.error_db())).collect(),
+        None => Vec::new(),
+    };
     let hull = table.column(Variable::OutsideHull);
     let by_hull = |flag: f64| {
         let e: Vec<f64> = la

@@ -94,7 +94,6 @@ fn table(
                         f as u32,
                         m as u32,
                         i as f64 * 0.5,
-                        i as f64 / (FRAMES - 1) as f64,
                         measured,
                         measured + e,
                         values.clone().into(),

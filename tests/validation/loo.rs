@@ -133,7 +133,8 @@ fn every_residual_equals_the_planted_offset_at_every_grain() {
         );
         let mic_col = r.table.column(Variable::Microphone).unwrap();
         assert_eq!(s.value(mic_col), m as f64);
-        assert!((0.0..=1.0).contains(&s.time_fraction()));
+        let time_col = r.table.column(Variable::TimeInRecording).unwrap();
+        assert!((0.0..=1.0).contains(&s.value(time_col)));
         match s.grain {
             Grain::Band => {
                 let b = s.band_index().unwrap();

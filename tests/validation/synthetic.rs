@@ -106,7 +106,6 @@ pub fn table(
                     f as u32,
                     m as u32,
                     i as f64 * 0.5,
-                    i as f64 / shape.frames.max(2) as f64,
                     70.0,
                     70.0 + e,
                     values.into(),
