@@ -765,4 +765,32 @@ mass_kg = [2600.0, 2600.0]
         let p = parse("[[days]]\nname = \"a\"\npressure_kpa = [101.0, 100.0]\n");
         assert!(p.unwrap_err().contains("pressure_kpa"));
     }
+
+    #[test]
+    fn the_source_calibration_is_the_default_and_a_spec_may_set_it_within_range() {
+        use rotor_radiation::emission::{
+            CALIBRATED_BROADBAND_DB, CALIBRATED_VORTEX_STRENGTH_GAMMA_0,
+        };
+        let calibrated = parse("")
+            .unwrap()
+            .helicopter
+            .unwrap_or_default()
+            .source_options();
+        assert_eq!(calibrated.wake.gamma_0, CALIBRATED_VORTEX_STRENGTH_GAMMA_0);
+        assert_eq!(calibrated.broadband_calibration_db, CALIBRATED_BROADBAND_DB);
+        let seed =
+            parse("[helicopter]\nvortex_strength_gamma_0 = 1.0\nbroadband_calibration_db = 0.0\n")
+                .unwrap()
+                .helicopter
+                .unwrap()
+                .source_options();
+        assert_eq!(
+            (seed.wake.gamma_0, seed.broadband_calibration_db),
+            (1.0, 0.0)
+        );
+        let bad = parse("[helicopter]\nvortex_strength_gamma_0 = -0.5\n").unwrap_err();
+        assert!(bad.contains("vortex_strength_gamma_0 = -0.5"), "{bad}");
+        let bad = parse("[helicopter]\nbroadband_calibration_db = 40.0\n").unwrap_err();
+        assert!(bad.contains("broadband_calibration_db = 40"), "{bad}");
+    }
 }
