@@ -1,7 +1,7 @@
 //! The `inspect --plots` job: the database's key coverage and one hemisphere's directivity
 //! coverage as figures.
 
-use crate::acoustics::levels::energy_sum_db;
+use crate::acoustics::levels::{a_weighted_level_db, energy_sum_db};
 use crate::database::Database;
 use crate::report::ReportError;
 use crate::report::database::{
@@ -44,23 +44,10 @@ pub fn write_plots(
     if let crate::database::DatabaseKind::Doc32(set) = &db.kind {
         return write_doc32_plots(db, set, dir, hemisphere);
     }
-    // The index is checked before the folder is made: a refused run leaves nothing.
-    let index = match hemisphere {
-        Some(i) if i >= db.hemispheres.len() => {
-            return Err(InspectPlotError::NoHemisphere {
-                index: i,
-                count: db.hemispheres.len(),
-            });
-        }
-        Some(i) => i,
-        None => (0..db.hemispheres.len())
-            .max_by_key(|&i| (db.hemispheres[i].samples.len(), usize::MAX - i))
-            .unwrap_or(0),
-    };
-    std::fs::create_dir_all(dir).map_err(|source| InspectPlotError::Folder {
-        path: dir.to_path_buf(),
-        source,
+    let index = hemisphere_to_draw(hemisphere, db.hemispheres.len(), |i| {
+        db.hemispheres[i].samples.len()
     })?;
+    make_folder(dir)?;
     let keys: Vec<[f64; 3]> = db.hemispheres.iter().map(|h| h.keys).collect();
     let key_file = dir.join("key_coverage.png");
     draw_atomically(&key_file, |tmp| {
@@ -107,22 +94,10 @@ fn write_doc32_plots(
     hemisphere: Option<usize>,
 ) -> Result<Vec<PathBuf>, InspectPlotError> {
     let n = db.bands.len().max(1);
-    let index = match hemisphere {
-        Some(i) if i >= set.hemispheres.len() => {
-            return Err(InspectPlotError::NoHemisphere {
-                index: i,
-                count: set.hemispheres.len(),
-            });
-        }
-        Some(i) => i,
-        None => (0..set.hemispheres.len())
-            .max_by_key(|&i| (set.hemispheres[i].measured_bins(n), usize::MAX - i))
-            .unwrap_or(0),
-    };
-    std::fs::create_dir_all(dir).map_err(|source| InspectPlotError::Folder {
-        path: dir.to_path_buf(),
-        source,
+    let index = hemisphere_to_draw(hemisphere, set.hemispheres.len(), |i| {
+        set.hemispheres[i].measured_bins(n)
     })?;
+    make_folder(dir)?;
     let conditions: Vec<(String, f64, f64)> = set
         .hemispheres
         .iter()
@@ -138,13 +113,12 @@ fn write_doc32_plots(
     })?;
     let mut files = vec![file];
     if let Some(h) = set.hemispheres.get(index) {
-        let a: Vec<f64> = crate::acoustics::weighting::band_a_weighting_db(&db.bands);
         let la: Vec<f64> = h
             .levels_db
             .chunks(n)
             .map(|bin| {
-                let levels: Vec<f64> = bin.iter().zip(&a).map(|(&l, w)| f64::from(l) + w).collect();
-                energy_sum_db(&levels)
+                let levels: Vec<f64> = bin.iter().map(|&l| f64::from(l)).collect();
+                a_weighted_level_db(&levels, &db.bands)
             })
             .collect();
         let file = dir.join(format!("hemisphere_{index}.png"));
@@ -166,16 +140,38 @@ fn write_doc32_plots(
     Ok(files)
 }
 
+/// The hemisphere to draw: `asked` if the database holds one of that index, else the one
+/// of largest `size` (the first of equals). Checked before the folder is made, so that a
+/// refused run leaves nothing.
+fn hemisphere_to_draw(
+    asked: Option<usize>,
+    count: usize,
+    size: impl Fn(usize) -> usize,
+) -> Result<usize, InspectPlotError> {
+    match asked {
+        Some(index) if index >= count => Err(InspectPlotError::NoHemisphere { index, count }),
+        Some(index) => Ok(index),
+        None => Ok((0..count)
+            .max_by_key(|&i| (size(i), usize::MAX - i))
+            .unwrap_or(0)),
+    }
+}
+
+/// Makes the output folder (and its parents).
+fn make_folder(dir: &Path) -> Result<(), InspectPlotError> {
+    std::fs::create_dir_all(dir).map_err(|source| InspectPlotError::Folder {
+        path: dir.to_path_buf(),
+        source,
+    })
+}
+
 /// Writes `support.png` (the support map in flight-condition space) into `dir`.
 pub fn write_support_plot(
     map: &SupportMap,
     campaign: &str,
     dir: &Path,
 ) -> Result<PathBuf, InspectPlotError> {
-    std::fs::create_dir_all(dir).map_err(|source| InspectPlotError::Folder {
-        path: dir.to_path_buf(),
-        source,
-    })?;
+    make_folder(dir)?;
     let file = dir.join("support.png");
     draw_atomically(&file, |tmp| {
         support_map_figure(
