@@ -1047,11 +1047,7 @@ fn doc32_blend(
 ) -> (f64, f64, f64) {
     let u = Directivity::from_plane_point(p[0], p[1]).unit_vector_body();
     let (phi, theta) = hemisphere_angles([u.x, u.y, u.z]);
-    // Per band Σ w E and Σ w over the conditions with data in the band (the one blend
-    // rule's missing data, in energy).
-    let (sum_e, sum_w) = (&mut s.neighbour_db, &mut s.neighbour_q_db);
-    sum_e.iter_mut().for_each(|x| *x = 0.0);
-    sum_w.iter_mut().for_each(|x| *x = 0.0);
+    s.across.clear();
     let (mut uncovered, mut total) = (0.0, 0.0);
     for &(c, w) in key_weights {
         if w <= 0.0 {
@@ -1061,26 +1057,12 @@ fn doc32_blend(
             uncovered += w;
         }
         total += w;
-        for (((e, &f), se), sw) in s
-            .hemi_db
-            .iter()
-            .zip(&d.to_one_metre_energy[c])
-            .zip(sum_e.iter_mut())
-            .zip(sum_w.iter_mut())
-        {
-            if e.is_finite() {
-                *se += w * e * f;
-                *sw += w;
-            }
+        for (e, &f) in s.hemi_db.iter_mut().zip(&d.to_one_metre_energy[c]) {
+            *e *= f;
         }
+        s.across.add_energies(w, &s.hemi_db);
     }
-    for ((o, &se), &sw) in s.blended.iter_mut().zip(sum_e.iter()).zip(sum_w.iter()) {
-        *o = if sw > 0.0 {
-            db_from_energy(se / sw)
-        } else {
-            f64::NAN
-        };
-    }
+    s.across.finish_into(&mut s.blended);
     let extrapolated = if total > 0.0 { uncovered / total } else { 0.0 };
     (0.0, extrapolated, 0.0)
 }

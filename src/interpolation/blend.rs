@@ -216,6 +216,28 @@ impl<T: BlendFloat> LevelBlend<T> {
         }
     }
 
+    /// Adds the term `(weight, energies)` given as band energies `E = 10^{L/10}` instead of
+    /// levels (NaN: no data in the band), under the rule of [`LevelBlend::add`]: a band
+    /// enters where its level `10 lg E` is finite; in the energy domain as `E`, in the dB
+    /// domain as `10 lg E`.
+    #[inline]
+    pub fn add_energies(&mut self, weight: T, energies: &[T]) {
+        let positive = weight > T::ZERO;
+        let energy = self.domain == BlendDomain::Energy;
+        for ((sw, swl), &e) in self
+            .sum_w
+            .iter_mut()
+            .zip(self.sum_wl.iter_mut())
+            .zip(energies)
+        {
+            let l = e.db_of_energy();
+            if positive && l.is_finite() {
+                *swl += weight * if energy { e } else { l };
+                *sw += weight;
+            }
+        }
+    }
+
     /// The blended levels `Σ w L / Σ w` per band into `out` (NaN where no term had data;
     /// in the energy domain `10 lg (Σ w E / Σ w)`).
     #[inline]
@@ -238,6 +260,32 @@ impl<T: BlendFloat> LevelBlend<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn energies_blend_as_their_levels_do() {
+        // 60 and 70 dB with weights 1 and 3: energy blend 10 lg((1e6 + 3e7)/4), dB blend 67.5;
+        // a band missing in one term takes the other's level alone.
+        let a = [60.0, f64::NAN];
+        let b = [70.0, 50.0];
+        for domain in [BlendDomain::Energy, BlendDomain::Decibel] {
+            let mut by_level = LevelBlend::<f64>::in_domain(2, domain);
+            let mut by_energy = LevelBlend::<f64>::in_domain(2, domain);
+            for (w, l) in [(1.0, &a), (3.0, &b)] {
+                by_level.add(w, l);
+                let e: Vec<f64> = l.iter().map(|x| 10f64.powf(x / 10.0)).collect();
+                by_energy.add_energies(w, &e);
+            }
+            let (mut x, mut y) = ([0.0; 2], [0.0; 2]);
+            by_level.finish_into(&mut x);
+            by_energy.finish_into(&mut y);
+            let expected = match domain {
+                BlendDomain::Energy => 10.0 * ((1e6 + 3e7) / 4.0f64).log10(),
+                BlendDomain::Decibel => 67.5,
+            };
+            assert!((x[0] - expected).abs() < 1e-12 && (y[0] - expected).abs() < 1e-12);
+            assert!((x[1] - 50.0).abs() < 1e-12 && (y[1] - 50.0).abs() < 1e-12);
+        }
+    }
 
     #[test]
     fn all_missing_is_nan_and_zero_weight_carries_nothing() {
