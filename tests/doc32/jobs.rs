@@ -8,7 +8,7 @@ fn export_then_import_reads_the_hemispheres_back() {
     let dir = tempfile::tempdir().unwrap();
     let db = util::root().join("database/default.hemi");
     let out = dir.path().join("hemispheres");
-    let o = util::hemiprint(
+    util::hemiprint_ok(
         dir.path(),
         &[
             "export",
@@ -23,13 +23,12 @@ fn export_then_import_reads_the_hemispheres_back() {
             "2600",
         ],
     );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(out.join("V60.0_G0.0.csv").is_file() && out.join("V40.0_G-6.0.csv").is_file());
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("export.json")).unwrap()).unwrap();
     assert_eq!(report["hemispheres"].as_array().unwrap().len(), 2);
     let hemi = dir.path().join("doc32.hemi");
-    let o = util::hemiprint(
+    util::hemiprint_ok(
         dir.path(),
         &[
             "import",
@@ -40,7 +39,6 @@ fn export_then_import_reads_the_hemispheres_back() {
             hemi.to_str().unwrap(),
         ],
     );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let back = read_database(&hemi).unwrap();
     let DatabaseKind::Doc32(set) = &back.kind else {
         panic!("not a Doc 32 database");
@@ -55,7 +53,7 @@ fn export_then_import_reads_the_hemispheres_back() {
     // A footprint from it: the level flyover over its microphones, every point predicted.
     let procedure = util::root().join("examples/level_flyover.toml");
     let fp = dir.path().join("footprint");
-    let o = util::hemiprint(
+    util::hemiprint_ok(
         dir.path(),
         &[
             "footprint",
@@ -67,7 +65,6 @@ fn export_then_import_reads_the_hemispheres_back() {
             "--quiet",
         ],
     );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(fp.join("footprint.csv")).unwrap();
     let sel: Vec<f64> = csv
         .lines()
@@ -80,7 +77,7 @@ fn export_then_import_reads_the_hemispheres_back() {
     );
     // A Doc 32 database exports its own hemispheres again, to the written precision.
     let again = dir.path().join("again");
-    let o = util::hemiprint(
+    util::hemiprint_ok(
         dir.path(),
         &[
             "export",
@@ -91,7 +88,6 @@ fn export_then_import_reads_the_hemispheres_back() {
             again.to_str().unwrap(),
         ],
     );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(
         std::fs::read_to_string(again.join("V60.0_G0.0.csv")).unwrap(),
         std::fs::read_to_string(out.join("V60.0_G0.0.csv")).unwrap()
@@ -191,7 +187,7 @@ fn the_two_methods_side_by_side_on_the_same_folds() {
 /// Export then import reproduces a footprint within the grid's interpolation error: the
 /// shipped database's level flyover at 60 m/s, 150 m, ICAO atmosphere (the export's own
 /// flight state), exported on a 2° grid; at the points whose exposure is covered (less than
-/// 10 % from extrapolated directions) the SEL is the same within 0.05 dB (measured 0.006 dB
+/// 10 % from extrapolated directions) the SEL is the same within 0.05 dB (measured 0.004 dB
 /// rms on a 61 x 41 grid, THEORY.md section 14 §4).
 #[test]
 fn a_footprint_survives_export_and_import() {
@@ -244,12 +240,7 @@ geojson = false
     .unwrap();
     let db = util::root().join("database/default.hemi");
     let run = |args: &[&str]| {
-        let o = util::hemiprint(dir.path(), args);
-        assert!(
-            o.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
+        util::hemiprint_ok(dir.path(), args);
     };
     let p = |x: &std::path::Path| x.to_str().unwrap().to_string();
     let (folder, hemi) = (dir.path().join("h"), dir.path().join("h.hemi"));

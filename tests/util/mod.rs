@@ -23,6 +23,17 @@ pub fn hemiprint(dir: &Path, args: &[&str]) -> Output {
         .expect("run hemiprint")
 }
 
+/// [`hemiprint`], which must succeed (its stderr in the failure message).
+pub fn hemiprint_ok(dir: &Path, args: &[&str]) -> Output {
+    let o = hemiprint(dir, args);
+    assert!(
+        o.status.success(),
+        "hemiprint {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
 /// Runs `hemiprint ingest` of the foreign test campaign into `out`, in `dir`, with `extra`
 /// arguments after `--out`.
 pub fn ingest_foreign(dir: &Path, out: &Path, extra: &[&str]) -> Output {
