@@ -205,6 +205,17 @@ pub enum Variable {
     /// [`Variable::AtmosphericAttenuation`] for that band): the absorption an A-weighted
     /// level feels, defined at every grain.
     HighBandAttenuation,
+    /// Fuselage pitch attitude minus that of the supporting hemispheres, times the
+    /// forward component `e_H1` of the unit emission direction in H, deg. The fuselage's
+    /// attitude at a given rotor state (a centre-of-gravity offset, a different load)
+    /// moves the body-fixed shielding and reflection of the rotor's sound by the cabin and
+    /// the tail boom, and the tail rotor's position, in the fore-aft plane; to first order
+    /// the level changes with the attitude difference in opposite senses ahead of and
+    /// behind the helicopter, which neither the difference nor the direction alone orders.
+    /// In leave-one-out a missing change `a (v − v_ref)` with a quantity `v` shows as
+    /// `a (v_f − Σ_g w_g v_g)`, the held-out value minus the weighted value of the
+    /// hemispheres that predicted it (they carry their own change), hence the difference.
+    PitchVsSupportForeAft,
 }
 
 impl Variable {

@@ -12,7 +12,7 @@
 
 use super::loo::{
     FlyoverPredictor, FlyoverRequest, FoldPredictor, Folds, InstantSupport, PredictedFlyover,
-    ReceivedHistory,
+    ReceivedHistory, SupportState,
 };
 use crate::database::Database;
 use crate::database::ingest::assemble;
@@ -57,8 +57,7 @@ impl FlyoverPredictor for PooledCore {
     ) -> Result<PredictedFlyover, String> {
         let predictor = Predictor::with_effects(database, self.0, Some(request.effects))
             .map_err(|e| e.to_string())?;
-        let flight_of: Vec<u32> = database.hemispheres.iter().map(|h| h.flight).collect();
-        predict_with(&predictor, &flight_of, request)
+        predict_with(&predictor, &origins(database, |_| true), request)
     }
 
     fn prepare<'a>(&'a self, folds: Folds<'a>) -> Box<dyn FoldPredictor + 'a> {
@@ -76,9 +75,9 @@ fn in_sample_pooled<'a>(
     folds: Folds<'a>,
 ) -> Box<dyn FoldPredictor + 'a> {
     let whole = folds.database_without_none().and_then(|db| {
-        let flight_of = db.hemispheres.iter().map(|h| h.flight).collect();
+        let origin = origins(&db, |_| true);
         Predictor::with_effects(&db, pooling, Some(folds.effects))
-            .map(|p| (p, flight_of))
+            .map(|p| (p, origin))
             .map_err(|e| e.to_string())
     });
     Box::new(InSample { whole })
@@ -86,13 +85,13 @@ fn in_sample_pooled<'a>(
 
 /// The in-sample predictor: the whole campaign's, built once.
 struct InSample {
-    whole: Result<(Predictor, Vec<u32>), String>,
+    whole: Result<(Predictor, Vec<HemisphereOrigin>), String>,
 }
 
 impl FoldPredictor for InSample {
     fn predict_held_out(&self, request: &FlyoverRequest) -> Result<PredictedFlyover, String> {
-        let (predictor, flight_of) = self.whole.as_ref().map_err(Clone::clone)?;
-        predict_with(predictor, flight_of, request)
+        let (predictor, origin) = self.whole.as_ref().map_err(Clone::clone)?;
+        predict_with(predictor, origin, request)
     }
 }
 
@@ -130,16 +129,59 @@ impl FoldPredictor for SharedParts {
         let predictor = parts
             .without_flights(&held_out)
             .map_err(|e| e.to_string())?;
-        // The flyover of each hemisphere left, in order (the predictor's indices).
-        let flight_of: Vec<u32> = parts
-            .database()
-            .hemispheres
-            .iter()
-            .map(|h| h.flight)
-            .filter(|f| !held_out.contains(f))
-            .collect();
-        predict_with(&predictor, &flight_of, request)
+        // The origin of each hemisphere left, in order (the predictor's indices).
+        let origin = origins(parts.database(), |f| !held_out.contains(&f));
+        predict_with(&predictor, &origin, request)
     }
+}
+
+/// Where one of a predictor's hemispheres came from: its flyover (index into the database's
+/// flights) and the emission state the diagnosis compares the held-out flyover's with.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct HemisphereOrigin {
+    /// The flyover.
+    pub flight: u32,
+    /// Its emission state.
+    pub state: SupportState,
+}
+
+/// The origin of every hemisphere of `db` whose flyover `keep` accepts, in database order
+/// (the indices of a predictor built from those hemispheres).
+pub(crate) fn origins(db: &Database, keep: impl Fn(u32) -> bool) -> Vec<HemisphereOrigin> {
+    db.hemispheres
+        .iter()
+        .filter(|h| keep(h.flight))
+        .map(|h| HemisphereOrigin {
+            flight: h.flight,
+            state: SupportState::of_emission(&h.state),
+        })
+        .collect()
+}
+
+/// The weighted mean emission state of the hemispheres behind key weights
+/// `(condition, weight)` (a condition's weight shared equally among its members), `None`
+/// without weight or origins.
+fn support_state(
+    predictor: &Predictor,
+    origin: &[HemisphereOrigin],
+    weights: &[(usize, f64)],
+) -> Option<SupportState> {
+    let mut sum = SupportState::ZERO;
+    let mut total = 0.0;
+    for &(c, w) in weights {
+        let members = predictor.condition_hemispheres(c);
+        if w <= 0.0 || members.is_empty() {
+            continue;
+        }
+        let share = w / members.len() as f64;
+        for &h in members {
+            if let Some(o) = origin.get(h) {
+                sum.add_scaled(&o.state, share);
+                total += share;
+            }
+        }
+    }
+    (total > 0.0).then(|| sum.scaled(1.0 / total))
 }
 
 /// Effective number of distinct flyovers behind key weights `(condition, weight)`:
@@ -191,12 +233,13 @@ pub(crate) fn flyover_weights(
 }
 
 /// Predicts the request's flyover at every campaign microphone with `predictor`
-/// (`flight_of`: the flyover of each of its hemispheres).
+/// (`origin`: where each of its hemispheres came from; empty when unknown).
 pub(crate) fn predict_with(
     predictor: &Predictor,
-    flight_of: &[u32],
+    origin: &[HemisphereOrigin],
     request: &FlyoverRequest,
 ) -> Result<PredictedFlyover, String> {
+    let flight_of: Vec<u32> = origin.iter().map(|o| o.flight).collect();
     let receivers: Vec<Receiver> = request
         .campaign
         .microphones
@@ -223,7 +266,8 @@ pub(crate) fn predict_with(
             .iter()
             .map(|k| InstantSupport {
                 outside_hull: k.outside_hull,
-                support_flyovers: effective_support_flyovers(predictor, flight_of, &k.weights),
+                support_flyovers: effective_support_flyovers(predictor, &flight_of, &k.weights),
+                support_state: support_state(predictor, origin, &k.weights),
                 support_keys: k
                     .weights
                     .iter()

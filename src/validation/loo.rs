@@ -111,10 +111,48 @@ pub struct InstantSupport {
     /// [`Variable::KeySpan`]); empty when the core does not say.
     #[serde(default)]
     pub support_keys: Vec<([f64; 3], f64)>,
+    /// The weighted mean emission state of the hemispheres the key interpolation drew on
+    /// (for the `*-vs-support` variables); `None` when the core does not say.
+    #[serde(default)]
+    pub support_state: Option<SupportState>,
 }
 
 fn nan() -> f64 {
     f64::NAN
+}
+
+/// The emission state of a hemisphere (or the weighted mean of several) that the diagnosis
+/// compares a held-out flyover's with: in leave-one-out, a missing change `a (v − v_ref)`
+/// of the level with a quantity `v` shows as `a (v_f − Σ_g w_g v_g)`, the held-out value
+/// minus the weighted value of the hemispheres that predicted it, not as a function of
+/// `v_f` alone (the supporting flyovers carry their own change).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SupportState {
+    /// Fuselage pitch attitude, deg.
+    pub pitch_deg: f64,
+}
+
+impl SupportState {
+    /// Every quantity zero (the start of a weighted sum).
+    pub const ZERO: SupportState = SupportState { pitch_deg: 0.0 };
+
+    /// The state of a hemisphere emitted at `state`.
+    pub fn of_emission(state: &crate::database::EmissionState) -> SupportState {
+        SupportState {
+            pitch_deg: state.attitude_deg[1],
+        }
+    }
+
+    /// Adds `w` times `other`.
+    pub fn add_scaled(&mut self, other: &SupportState, w: f64) {
+        self.pitch_deg += w * other.pitch_deg;
+    }
+
+    /// Every quantity times `k`.
+    pub fn scaled(mut self, k: f64) -> SupportState {
+        self.pitch_deg *= k;
+        self
+    }
 }
 
 /// What one microphone receives from every emission instant.
@@ -708,6 +746,9 @@ fn validate_flyover(
                 .map_or(f64::NAN, |s| s.support_flyovers)
         })
         .collect();
+    let support_state: Vec<Option<SupportState>> = (0..instants.len())
+        .map(|i| predicted.instants.get(i).and_then(|s| s.support_state))
+        .collect();
     let rotor = crate::source::rotor::RotorGeometry::main_rotor(&campaign.helicopter);
     let wake = crate::effects::transient_wake::TransientWakeConfig::default();
     // The miss distance at the key rounded to the cells of MISS_DISTANCE_CELL (one wake
@@ -750,6 +791,7 @@ fn validate_flyover(
         key_offset: &key_offset,
         key_span: &key_span,
         support_flyovers: &support_flyovers,
+        support_state: &support_state,
         miss_distance: &miss_distance,
         outside: &outside,
         alpha_rate: &alpha_rate,
@@ -803,6 +845,8 @@ struct Comparer<'a> {
     key_offset: &'a [[f64; 3]],
     key_span: &'a [f64],
     support_flyovers: &'a [f64],
+    /// The mean emission state of each instant's support (the `*-vs-support` variables).
+    support_state: &'a [Option<SupportState>],
     miss_distance: &'a [f64],
     outside: &'a [f64],
     alpha_rate: &'a [f64],
@@ -1086,6 +1130,9 @@ impl Comparer<'_> {
                         / c_hub
                 }
                 Variable::MissDistance => self.miss_distance[i],
+                Variable::PitchVsSupportForeAft => self.support_state[i].map_or(f64::NAN, |s| {
+                    (state.attitude.pitch_rad.to_degrees() - s.pitch_deg) * d.unit_vector_body().x
+                }),
                 Variable::HighBandAttenuation => match self.high_band {
                     Some(b) => {
                         let (length, z_s, z_r) = self.straight_path(m, i);

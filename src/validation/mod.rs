@@ -61,7 +61,7 @@ pub use doc32::Doc32Core;
 pub use key_metric::{choose_key_metric, key_metric_score};
 pub use loo::{
     FlyoverPredictor, FlyoverRequest, FoldPredictor, Folds, InstantSupport, LooOptions, LooResult,
-    PredictedFlyover, ReceivedHistory, SkippedFlyover, run_loo, run_loo_on_parts,
+    PredictedFlyover, ReceivedHistory, SkippedFlyover, SupportState, run_loo, run_loo_on_parts,
 };
 pub use residuals::{
     ErrorStatistics, FlyoverInfo, Grain, MicrophoneInfo, ResidualSample, ResidualTable,

@@ -91,6 +91,7 @@ impl FlyoverPredictor for OffsetPredictor {
                     outside_hull: false,
                     support_flyovers: f64::NAN,
                     support_keys: Vec::new(),
+                    support_state: None,
                 };
                 request.states.len()
             ],

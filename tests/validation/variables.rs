@@ -1,14 +1,18 @@
-//! The two composite candidate variables of the residual table against analytic cases
+//! The composite candidate variables of the residual table against analytic cases
 //! (THEORY.md section 12): the path's atmospheric attenuation against ISO 9613-1:1993
-//! Table 1, and the sign of the sideslip towards the microphone (windward positive) in a
-//! crosswind. The campaign is the constant-spectrum foreign campaign of `loo.rs` with its
+//! Table 1, the sign of the sideslip towards the microphone (windward positive) in a
+//! crosswind, and the pitch difference from the support times the direction's forward
+//! component. The campaign is the constant-spectrum foreign campaign of `loo.rs` with its
 //! atmosphere and wind replaced; the variables do not depend on the predictor.
 
 use super::loo::{OffsetPredictor, constant_campaign};
 use crate::util;
+use hemiprint::database::Database;
 use hemiprint::domain::Wind;
 use hemiprint::effects::{EffectList, Variable};
-use hemiprint::validation::{Grain, LooOptions, run_loo};
+use hemiprint::validation::{
+    FlyoverPredictor, FlyoverRequest, Grain, LooOptions, PredictedFlyover, SupportState, run_loo,
+};
 
 /// ISO 9613-1:1993 Table 1 at (`t_c`, `rh`, `f_hz`), dB/km, from the transcription in
 /// `tests/data`.
@@ -141,4 +145,68 @@ fn campaign_mics(_flight: &str) -> Vec<(f64, f64)> {
         .iter()
         .map(|m| (m.x_m, m.y_m))
         .collect()
+}
+
+/// The offset predictor with every instant's support flown at a pitch attitude of
+/// `SUPPORT_PITCH_DEG`.
+struct SupportPitched;
+
+const SUPPORT_PITCH_DEG: f64 = -20.0;
+
+impl FlyoverPredictor for SupportPitched {
+    fn predict_flyover(
+        &self,
+        database: &Database,
+        request: &FlyoverRequest,
+    ) -> Result<PredictedFlyover, String> {
+        let mut p = OffsetPredictor.predict_flyover(database, request)?;
+        for s in &mut p.instants {
+            s.support_state = Some(SupportState {
+                pitch_deg: SUPPORT_PITCH_DEG,
+            });
+        }
+        Ok(p)
+    }
+}
+
+#[test]
+fn pitch_versus_support_changes_sign_between_ahead_and_behind() {
+    // Every flyover pitched above its support (trim pitch > -20 deg): the variable is the
+    // pitch difference times the forward component of the direction, positive towards
+    // microphones ahead of the nose, negative behind, never larger than the difference.
+    let campaign = constant_campaign();
+    let options = LooOptions {
+        flights: vec!["S001".into(), "S002".into()],
+        ..LooOptions::default()
+    };
+    let r = run_loo(campaign, &EffectList::seed(), &SupportPitched, &options).unwrap();
+    let t = &r.table;
+    let col = t.column(Variable::PitchVsSupportForeAft).unwrap();
+    let pitch = t.column(Variable::PitchAttitude).unwrap();
+    let phi3 = t.column(Variable::Phi3).unwrap();
+    let theta3 = t.column(Variable::Theta3).unwrap();
+    let (mut ahead, mut behind) = (0, 0);
+    for s in t.grain(Grain::La) {
+        let difference = s.value(pitch) - SUPPORT_PITCH_DEG;
+        assert!(difference > 0.0, "{difference}");
+        let value = s.value(col);
+        // e_H1 = sin(theta3) cos(phi3) (frames.rs).
+        let e1 = s.value(theta3).to_radians().sin() * s.value(phi3).to_radians().cos();
+        assert!(
+            (value - difference * e1).abs() < 1e-6 * difference,
+            "{value} vs {difference} x {e1}"
+        );
+        if e1 > 0.3 {
+            assert!(value > 0.0);
+            ahead += 1;
+        } else if e1 < -0.3 {
+            assert!(value < 0.0);
+            behind += 1;
+        }
+    }
+    assert!(ahead > 10 && behind > 10, "{ahead} {behind}");
+    // Without a stated support the variable is undefined.
+    let plain = run_loo(campaign, &EffectList::seed(), &OffsetPredictor, &options).unwrap();
+    let c = plain.table.column(Variable::PitchVsSupportForeAft).unwrap();
+    assert!(plain.table.samples.iter().all(|s| s.value(c).is_nan()));
 }

@@ -754,3 +754,19 @@ fn subtle_sideslip_scatter_is_found_through_the_sideslip_to_the_microphone() {
     );
     assert!(top.significant, "{}", s.diagnosis.verdict);
 }
+
+/// A centre-of-gravity pitch offset per flight (3 deg rms; the fuselage's shielding of the
+/// rotor changes fore and aft in opposite senses; the files state no CG): the pitch
+/// difference from the supporting hemispheres towards the nose is first and significant.
+#[test]
+fn subtle_attitude_is_found_through_the_pitch_difference_fore_and_aft() {
+    let s = subtle("attitude");
+    let top = &s.diagnosis.ranking[0];
+    assert_eq!(
+        top.carrier_id,
+        Variable::PitchVsSupportForeAft,
+        "{}",
+        s.diagnosis.verdict
+    );
+    assert!(top.significant, "{}", s.diagnosis.verdict);
+}
