@@ -24,7 +24,8 @@ use super::key_metric::visit_held_out;
 use crate::campaign::Campaign;
 use crate::database::{KeyMetric, ingest::FlightHemispheres};
 use crate::effects::fitted::{
-    FittedSource, depends_on_direction, depends_on_instant, emission_value, flight_value,
+    EmissionAttitude, FittedSource, depends_on_direction, depends_on_instant, emission_value,
+    flight_value, side_of,
 };
 use crate::effects::{EffectList, KeyContext, Variable};
 use crate::footprint::PredictorParts;
@@ -34,11 +35,11 @@ use rayon::prelude::*;
 /// One held-out directivity sample's residual.
 #[derive(Debug, Clone)]
 struct Row {
-    /// The hemispheres the interpolation drew on: `(flyover, weight, sideslip deg)`, the
+    /// The hemispheres the interpolation drew on: `(flyover, weight, attitude)`, the
     /// weights summing to 1.
-    support: Vec<(u32, f64, f64)>,
-    /// The held-out instant's sideslip, deg.
-    sideslip_deg: f64,
+    support: Vec<(u32, f64, EmissionAttitude)>,
+    /// The held-out instant's attitude.
+    attitude: EmissionAttitude,
     /// The sample's direction (as the database stores it).
     direction: Directivity,
     /// `r_b`, dB; `NaN` where either level is missing.
@@ -81,7 +82,7 @@ impl EmissionResiduals {
                 let mut rows = Vec::new();
                 let mut all: Vec<u32> = Vec::new();
                 visit_held_out(parts, metric, f, |s| {
-                    let mut support: Vec<(u32, f64, f64)> = Vec::new();
+                    let mut support: Vec<(u32, f64, EmissionAttitude)> = Vec::new();
                     for &(c, w) in s.key_weights {
                         let members = s.predictor.condition_hemispheres(c);
                         if w <= 0.0 || members.is_empty() {
@@ -90,7 +91,7 @@ impl EmissionResiduals {
                         let share = w / members.len() as f64;
                         for &m in members {
                             if let Some(h) = db_index.get(m).map(|&i| &db.hemispheres[i]) {
-                                support.push((h.flight, share, h.state.sideslip_deg));
+                                support.push((h.flight, share, attitude_of(&h.state)));
                             }
                         }
                     }
@@ -114,7 +115,7 @@ impl EmissionResiduals {
                     let a_weighted_db = (10.0 * (s.measured / s.interpolated).log10()) as f32;
                     rows.push(Row {
                         support,
-                        sideslip_deg: s.hemisphere.state.sideslip_deg,
+                        attitude: attitude_of(&s.hemisphere.state),
                         direction: Directivity {
                             theta3_deg: s.sample.theta3_deg as f64,
                             phi3_deg: s.sample.phi3_deg as f64,
@@ -194,8 +195,8 @@ impl EmissionResiduals {
         };
         let values: Vec<f64> = (0..self.held_out.len() as u32).map(value).collect();
         // The value at an emission: the flyover's, or the instant's (module documentation).
-        let at = |g: u32, sideslip_deg: f64, d: &Directivity| -> f64 {
-            emission_value(variable, values.get(g as usize).copied(), sideslip_deg, d)
+        let at = |g: u32, attitude: EmissionAttitude, d: &Directivity| -> f64 {
+            emission_value(variable, values.get(g as usize).copied(), attitude, d)
                 .unwrap_or(f64::NAN)
         };
         // Per training flyover and band: the mean residual r̄ and mean offset x̄ of its rows
@@ -206,7 +207,7 @@ impl EmissionResiduals {
             let rows = &self.held_out[f as usize].rows;
             let v_f = if depends_on_instant(variable) {
                 rows.iter()
-                    .map(|r| at(f, r.sideslip_deg, &r.direction))
+                    .map(|r| at(f, r.attitude, &r.direction))
                     .sum::<f64>()
                     / rows.len().max(1) as f64
             } else {
@@ -216,28 +217,28 @@ impl EmissionResiduals {
                 continue;
             }
             for r in rows {
-                let v = at(f, r.sideslip_deg, &r.direction);
+                let v = at(f, r.attitude, &r.direction);
                 lo = lo.min(v);
                 hi = hi.max(v);
             }
             sum += v_f;
             count += 1;
             // Band b's sums in acc[side][b], the A-weighted residual's in acc[side][bands];
-            // a direction-dependent variable keeps the two sides of the helicopter (H2 > 0,
-            // H2 <= 0) apart, where its value has opposite signs.
+            // a direction-dependent variable keeps the two sides of the helicopter where its
+            // value has opposite signs apart ([`side_of`]).
             let sides = if depends_on_direction(variable) { 2 } else { 1 };
             let mut acc = vec![vec![(0.0f64, 0.0f64, 0.0f64); self.bands + 1]; sides];
             for row in rows {
                 let mean: f64 = row
                     .support
                     .iter()
-                    .map(|&(g, w, beta)| w * at(g, beta, &row.direction))
+                    .map(|&(g, w, attitude)| w * at(g, attitude, &row.direction))
                     .sum();
-                let x = at(f, row.sideslip_deg, &row.direction) - mean;
+                let x = at(f, row.attitude, &row.direction) - mean;
                 if !x.is_finite() {
                     continue;
                 }
-                let side = usize::from(sides == 2 && row.direction.unit_vector_body().y > 0.0);
+                let side = usize::from(sides == 2 && side_of(variable, &row.direction));
                 let all = row
                     .residual_db
                     .iter()
@@ -334,14 +335,14 @@ pub fn normalised_parts(
                 .map(|f| flight_value(f.variable, &context))
                 .collect();
             for h in p.hemispheres.iter_mut() {
-                let sideslip = h.state.sideslip_deg;
+                let attitude = attitude_of(&h.state);
                 for s in h.samples.iter_mut() {
                     let d = Directivity {
                         theta3_deg: s.theta3_deg as f64,
                         phi3_deg: s.phi3_deg as f64,
                     };
                     for (f, &flight) in fits.iter().zip(&flight_values) {
-                        let v = emission_value(f.variable, flight, sideslip, &d).unwrap_or(0.0);
+                        let v = emission_value(f.variable, flight, attitude, &d).unwrap_or(0.0);
                         for (b, l) in s.levels_db.iter_mut().enumerate() {
                             *l -= f.level_change_db(b, v) as f32;
                         }
@@ -351,6 +352,14 @@ pub fn normalised_parts(
             p
         })
         .collect()
+}
+
+/// The attitude of a hemisphere's emission instant.
+fn attitude_of(state: &crate::database::EmissionState) -> EmissionAttitude {
+    EmissionAttitude {
+        sideslip_deg: state.sideslip_deg,
+        pitch_deg: state.attitude_deg[1],
+    }
 }
 
 /// The least-squares slope through the origin of points `(x, r)` (one per flyover),

@@ -621,41 +621,8 @@ struct Subtle {
 }
 
 fn subtle(name: &str) -> Subtle {
-    use hemiprint::database::{IngestOptions, assemble, ingest_flights};
-    use hemiprint::footprint::PredictorParts;
-    use hemiprint::validation::{choose_key_metric, run_loo_on_parts};
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("specs")
-        .join(format!("subtle-{name}.toml"));
-    let campaign = campaign_of(&CampaignSpec::read(&path).unwrap());
-    let effects = EffectList::parse("seed").unwrap();
-    let ingest = IngestOptions::default();
-    let parts = ingest_flights(&campaign, &effects, &ingest).unwrap();
-    let whole = PredictorParts::with_effects(
-        assemble(&campaign, &effects, &ingest, &parts, &[]).unwrap(),
-        ConditionPooling::DEFAULT,
-        Some(effects.clone()),
-    );
-    let metric = choose_key_metric(&whole, false).unwrap().metric;
-    drop(whole);
-    let run = |in_sample| {
-        run_loo_on_parts(
-            &campaign,
-            &effects,
-            &PooledCore(ConditionPooling::DEFAULT),
-            &LooOptions {
-                ingest: IngestOptions {
-                    key_metric: metric,
-                    ..IngestOptions::default()
-                },
-                in_sample,
-                ..LooOptions::default()
-            },
-            &parts,
-        )
-        .unwrap()
-    };
-    let (loo, in_sample) = (run(false), run(true));
+    let run = SubtleRun::new(name);
+    let (loo, in_sample) = (run.loo("seed", false), run.loo("seed", true));
     let diagnosis = hemiprint::validation::diagnose_with_in_sample(
         &loo.table,
         &in_sample.table,
@@ -663,7 +630,8 @@ fn subtle(name: &str) -> Subtle {
     )
     .unwrap();
     eprintln!(
-        "subtle-{name} ({metric}): SEL rms {:.2} dB; {}",
+        "subtle-{name} ({}): SEL rms {:.2} dB; {}",
+        run.metric,
         loo.rms_db(Grain::Sel, &all),
         diagnosis.verdict
     );
@@ -674,6 +642,59 @@ fn subtle(name: &str) -> Subtle {
         );
     }
     Subtle { loo, diagnosis }
+}
+
+/// A subtle campaign read into memory with the key metric `hemiprint validate` chooses on
+/// it (cross-validation over the whole campaign with the seed model).
+struct SubtleRun {
+    campaign: hemiprint::campaign::Campaign,
+    metric: hemiprint::database::KeyMetric,
+}
+
+impl SubtleRun {
+    fn new(name: &str) -> SubtleRun {
+        use hemiprint::database::{IngestOptions, assemble, ingest_flights};
+        use hemiprint::footprint::PredictorParts;
+        use hemiprint::validation::choose_key_metric;
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("specs")
+            .join(format!("subtle-{name}.toml"));
+        let campaign = campaign_of(&CampaignSpec::read(&path).unwrap());
+        let effects = EffectList::parse("seed").unwrap();
+        let ingest = IngestOptions::default();
+        let parts = ingest_flights(&campaign, &effects, &ingest).unwrap();
+        let whole = PredictorParts::with_effects(
+            assemble(&campaign, &effects, &ingest, &parts, &[]).unwrap(),
+            ConditionPooling::DEFAULT,
+            Some(effects.clone()),
+        );
+        let metric = choose_key_metric(&whole, false).unwrap().metric;
+        SubtleRun { campaign, metric }
+    }
+
+    /// Leave-one-out (or the in-sample run) with `effects` in the campaign's key metric.
+    fn loo(&self, effects: &str, in_sample: bool) -> LooResult {
+        use hemiprint::database::{IngestOptions, ingest_flights};
+        use hemiprint::validation::run_loo_on_parts;
+        let effects = EffectList::parse(effects).unwrap();
+        let ingest = IngestOptions {
+            key_metric: self.metric,
+            ..IngestOptions::default()
+        };
+        let parts = ingest_flights(&self.campaign, &effects, &ingest).unwrap();
+        run_loo_on_parts(
+            &self.campaign,
+            &effects,
+            &PooledCore(ConditionPooling::DEFAULT),
+            &LooOptions {
+                ingest,
+                in_sample,
+                ..LooOptions::default()
+            },
+            &parts,
+        )
+        .unwrap()
+    }
 }
 
 #[test]
@@ -769,4 +790,36 @@ fn subtle_attitude_is_found_through_the_pitch_difference_fore_and_aft() {
         s.diagnosis.verdict
     );
     assert!(top.significant, "{}", s.diagnosis.verdict);
+}
+
+/// The fitted correction the attitude case's verdict suggests, `fit:pitch-fore-aft` (a line
+/// per band in `θ · e_H1`, fitted in each fold on the other flyovers), removes more than half
+/// of the SEL error the hidden CG offset adds in quadrature, `sqrt(rms² − rms_clean²)`, and
+/// does not worsen the clean campaign by more than 0.05 dB.
+#[test]
+fn subtle_attitude_falls_with_the_fitted_pitch_correction() {
+    let sel = |name: &str, effects: &str| {
+        SubtleRun::new(name)
+            .loo(effects, false)
+            .rms_db(Grain::Sel, &all)
+    };
+    let clean = sel("clean", "seed");
+    let clean_fitted = sel("clean", "seed,fit:pitch-fore-aft");
+    let hidden = sel("attitude", "seed");
+    let fitted = sel("attitude", "seed,fit:pitch-fore-aft");
+    let part = |rms: f64| (rms * rms - clean * clean).max(0.0).sqrt();
+    eprintln!(
+        "SEL rms: clean {clean:.3} (fitted {clean_fitted:.3}), attitude {hidden:.3} -> \
+         {fitted:.3} dB; hidden part {:.3} -> {:.3} dB",
+        part(hidden),
+        part(fitted)
+    );
+    assert!(part(hidden) > 0.5, "{}", part(hidden));
+    assert!(
+        part(fitted) <= 0.5 * part(hidden),
+        "{} {}",
+        part(fitted),
+        part(hidden)
+    );
+    assert!(clean_fitted <= clean + 0.05, "{clean_fitted} vs {clean}");
 }
