@@ -14,8 +14,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone)]
 pub(crate) struct PreparedHemisphere {
     pub(crate) index: DirectivityIndex,
-    /// Sample-major `f64` levels, NaN = no data.
-    pub(crate) levels_db: Vec<f64>,
+    /// Sample-major levels, NaN = no data: the database's `f32` levels as they are (every
+    /// use widens them to `f64`, exactly), half the memory of a widened copy.
+    pub(crate) levels_db: Vec<f32>,
     /// `ln D_s` per sample.
     pub(crate) ln_doppler: Vec<f64>,
     /// Directivity-plane point of each sample, degrees.
@@ -239,10 +240,11 @@ pub(crate) fn prepare_condition(
                 s.levels_db.len()
             )));
         }
-        levels_db.extend(s.levels_db.iter().map(|&l| {
-            let l = l as f64;
-            if l.is_finite() { l } else { f64::NAN }
-        }));
+        levels_db.extend(
+            s.levels_db
+                .iter()
+                .map(|&l| if l.is_finite() { l } else { f32::NAN }),
+        );
     }
     let ln_doppler = samples
         .iter()

@@ -361,7 +361,9 @@ enum Location {
 /// formula, with the divisions done once).
 #[derive(Debug, Clone)]
 struct FastTriangle {
-    vertices: [usize; 3],
+    /// Vertex indices (`u32`: a condition's directivity samples number in the thousands;
+    /// a footprint's whole database holds 10⁶ triangles, so 4 bytes less each count).
+    vertices: [u32; 3],
     p3: [f64; 2],
     /// `λ1 = a1 (x - x3) + b1 (y - y3)`, `λ2 = a2 (x - x3) + b2 (y - y3)`, `λ3 = 1 - λ1 - λ2`.
     coefficients: [f64; 4],
@@ -380,7 +382,7 @@ impl FastTriangle {
         let l2 = a2 * dx + b2 * dy;
         let l3 = 1.0 - l1 - l2;
         (l1 > INTERIOR_MARGIN && l2 > INTERIOR_MARGIN && l3 > INTERIOR_MARGIN)
-            .then_some((self.vertices, [l1, l2, l3]))
+            .then_some((self.vertices.map(|v| v as usize), [l1, l2, l3]))
     }
 }
 
@@ -400,7 +402,9 @@ struct TriangleGrid {
 
 impl TriangleGrid {
     fn new(tri: &Tri) -> TriangleGrid {
-        let mut triangles = Vec::new();
+        // Exact capacities: a leave-one-out holds the grids of every emission condition of a
+        // campaign at once (10⁶ triangles), where doubling growth would leave up to half unused.
+        let mut triangles = Vec::with_capacity(tri.num_inner_faces());
         let mut lo = [f64::INFINITY; 2];
         let mut hi = [f64::NEG_INFINITY; 2];
         for face in tri.inner_faces() {
@@ -415,7 +419,7 @@ impl TriangleGrid {
             let [[x1, y1], [x2, y2], [x3, y3]] = p;
             let det = (y2 - y3) * (x1 - x3) + (x3 - x2) * (y1 - y3);
             triangles.push(FastTriangle {
-                vertices: vs.map(|v| v.fix().index()),
+                vertices: vs.map(|v| v.fix().index() as u32),
                 p3: [x3, y3],
                 coefficients: [
                     (y2 - y3) / det,
@@ -449,8 +453,9 @@ impl TriangleGrid {
                 }
             }
         }
-        let mut offsets = vec![0u32];
-        let mut items = Vec::new();
+        let mut offsets = Vec::with_capacity(cells.len() + 1);
+        offsets.push(0u32);
+        let mut items = Vec::with_capacity(cells.iter().map(Vec::len).sum());
         for c in &cells {
             items.extend_from_slice(c);
             offsets.push(items.len() as u32);

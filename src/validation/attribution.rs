@@ -37,7 +37,7 @@
 //! use hemiprint::effects::Variable;
 //! use hemiprint::validation::{
 //!     AttributionOptions, FlyoverInfo, Grain, ResidualSample, ResidualTable, VariableColumn,
-//!     attribute,
+//!     attribute, share_values,
 //! };
 //! // 20 flyovers x 50 frames; residual = 2 dB * sign(pitch rate).
 //! let mut t = ResidualTable::default();
@@ -49,7 +49,7 @@
 //!     for i in 0..50 {
 //!         let q = ((f * 50 + i) as f64 * 0.7).sin() * 10.0;
 //!         t.samples.push(ResidualSample::new(Grain::La, f, 0, i as f64, 0.0,
-//!             2.0 * q.signum(), vec![q, 2000.0 + f as f64].into()));
+//!             2.0 * q.signum(), share_values(&[q, 2000.0 + f as f64])));
 //!     }
 //! }
 //! let a = attribute(&t, Grain::La, &AttributionOptions::default()).unwrap();

@@ -1203,13 +1203,7 @@ fn collinear_groups(
     let n = physical.len();
     let stride = data.samples.len().div_ceil(20_000).max(1);
     let idx: Vec<usize> = (0..data.samples.len()).step_by(stride).collect();
-    let value = |t: usize, i: usize| {
-        data.samples[i]
-            .values
-            .get(design.terms[t].column)
-            .copied()
-            .unwrap_or(f64::NAN)
-    };
+    let value = |t: usize, i: usize| data.samples[i].value(design.terms[t].column);
     // A discrete label per sample for each term: its category, or one of
     // [`COLLINEARITY_BINS`] equal-count bins of its values.
     let labels: Vec<Vec<usize>> = physical

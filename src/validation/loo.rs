@@ -55,7 +55,7 @@ pub use super::frames::sel_of_frames_db;
 use super::frames::{bracket, frame_leq_energy};
 use super::residuals::{
     FlyoverInfo, Grain, MicrophoneInfo, ResidualSample, ResidualTable, error_statistics,
-    flight_type_of, standard_columns,
+    flight_type_of, share_values, standard_columns,
 };
 use super::support::KeySupport;
 pub use super::support::{KEY_DENSITY_RADIUS, MISS_DISTANCE_CELL};
@@ -809,7 +809,15 @@ fn validate_flyover(
             .map(|v| standard_columns().iter().position(|c| c.variable == v)),
         variables: standard_columns().iter().map(|c| c.variable).collect(),
     };
-    let mut samples = Vec::new();
+    // At most one sample per measured row and band, one per row, and a SEL and a LAmax
+    // per microphone: reserved once (growth by doubling would hold up to twice that).
+    let bands = if options.without_band_samples {
+        0
+    } else {
+        campaign.bands.len()
+    };
+    let mut samples =
+        Vec::with_capacity(flight.levels.t_s.len() * (bands + 1) + 2 * campaign.microphones.len());
     for (m, history) in predicted.microphones.iter().enumerate() {
         compare.microphone(m, history, &mut samples);
     }
@@ -905,7 +913,7 @@ impl Comparer<'_> {
             let mut values = self.values(m, nearest);
             self.fill_frame(&mut values, history, nearest, (t - t_first) / span);
             // Shared by the frame's LA sample and its band samples.
-            let values: Arc<[f64]> = values.into();
+            let values = share_values(&values);
             let path = self.straight_path(m, nearest);
             let measured = self.flight.levels.row(row);
             let (mut em, mut ep, mut any) = (0.0, 0.0, false);
@@ -983,7 +991,7 @@ impl Comparer<'_> {
             .fold(f64::NEG_INFINITY, f64::max);
         let mut values = self.values(m, peak.3);
         self.fill_frame(&mut values, history, peak.3, peak.4);
-        let values: Arc<[f64]> = values.into();
+        let values = share_values(&values);
         for (grain, measured, predicted) in [
             (Grain::Sel, sel(&|f| f.1), sel(&|f| f.2)),
             (Grain::Lamax, peak.1, lamax_p),

@@ -65,7 +65,8 @@ pub use loo::{
 };
 pub use residuals::{
     ErrorStatistics, FlyoverInfo, Grain, MicrophoneInfo, ResidualSample, ResidualTable,
-    VariableColumn, VariableKind, error_statistics, flight_type_of, standard_columns,
+    SharedValues, VariableColumn, VariableKind, error_statistics, flight_type_of, share_values,
+    standard_columns,
 };
 pub use summary::{
     AttributionEntry, Cell, CellMap, GrainAttribution, GrainStatistics, GroupStatistics, InSample,

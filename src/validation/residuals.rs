@@ -194,12 +194,25 @@ pub struct MicrophoneInfo {
     pub y_m: f64,
 }
 
+/// The candidate-variable values of one frame, one per [`ResidualTable::variables`]
+/// column, shared by the frame's samples ([`ResidualSample::values`]). Held in `f32` (seven
+/// significant digits: finer than any variable is known, a thrust coefficient to 1e-9)
+/// behind a thin pointer: the default campaign's leave-one-out holds 3.8·10⁵ of them and
+/// 8·10⁶ samples pointing at them.
+pub type SharedValues = Arc<Vec<f32>>;
+
+/// `values` shared for the samples of one frame ([`SharedValues`]).
+pub fn share_values(values: &[f64]) -> SharedValues {
+    Arc::new(values.iter().map(|&v| v as f32).collect())
+}
+
 /// One residual sample.
 ///
-/// Held compactly (56 bytes; the default campaign's leave-one-out holds 8·10⁶ of them):
+/// Held compactly (48 bytes; the default campaign's leave-one-out holds 8·10⁶ of them):
 /// levels and the band sample's own columns in `f32` (the campaign's levels are `f32`; a
-/// level's rounding is below 1e-5 dB), the band as `u16` with [`NO_BAND`]; the position
-/// within the recording is the [`Variable::TimeInRecording`] column of `values`.
+/// level's rounding is below 1e-5 dB), the band as `u16` with [`NO_BAND`], the frame's
+/// values behind one thin shared pointer; the position within the recording is the
+/// [`Variable::TimeInRecording`] column of `values`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ResidualSample {
     /// Its grain.
@@ -218,10 +231,10 @@ pub struct ResidualSample {
     /// Predicted level, dB.
     pub predicted_db: f32,
     /// One value per [`ResidualTable::variables`] column; `NaN` = not defined. Shared
-    /// (`Arc`) by the samples of one frame: its band samples differ from its LA sample in
-    /// at most two columns, held in `own_columns` / `own_values`. Read a value with
-    /// [`ResidualSample::value`], which applies them.
-    pub values: Arc<[f64]>,
+    /// ([`SharedValues`]) by the samples of one frame: its band samples differ from its LA
+    /// sample in at most two columns, held in `own_columns` / `own_values`. Read a value
+    /// with [`ResidualSample::value`], which applies them.
+    pub values: SharedValues,
     /// Columns whose value `own_values` replaces in `values` (the band and the band's
     /// atmospheric attenuation of a band sample); [`NO_COLUMN`] replaces nothing.
     pub own_columns: [u16; 2],
@@ -244,7 +257,7 @@ impl ResidualSample {
         t_s: f64,
         measured_db: f64,
         predicted_db: f64,
-        values: Arc<[f64]>,
+        values: SharedValues,
     ) -> ResidualSample {
         ResidualSample {
             grain,
@@ -298,7 +311,7 @@ impl ResidualSample {
         {
             return f64::from(self.own_values[k]);
         }
-        self.values.get(column).copied().unwrap_or(f64::NAN)
+        self.values.get(column).map_or(f64::NAN, |&v| f64::from(v))
     }
 
     /// Sets the sample's value in column `column` (within the table's columns), copying the
@@ -313,7 +326,7 @@ impl ResidualSample {
             return;
         }
         if let Some(v) = Arc::make_mut(&mut self.values).get_mut(column) {
-            *v = value;
+            *v = value as f32;
         }
     }
 
@@ -328,9 +341,9 @@ mod sample_tests {
     use super::*;
 
     #[test]
-    fn a_sample_is_56_bytes_and_its_own_columns_override_the_shared_ones() {
-        assert_eq!(std::mem::size_of::<ResidualSample>(), 56);
-        let shared: Arc<[f64]> = vec![1.0, 2.0, 3.0].into();
+    fn a_sample_is_48_bytes_and_its_own_columns_override_the_shared_ones() {
+        assert_eq!(std::mem::size_of::<ResidualSample>(), 48);
+        let shared = share_values(&[1.0, 2.0, 3.0]);
         let la = ResidualSample::new(Grain::La, 0, 0, 1.5, 70.0, 71.0, shared.clone());
         let mut band = la.clone().with_band(4, [(Some(1), 4.0), (None, 9.0)]);
         assert_eq!((la.band_index(), band.band_index()), (None, Some(4)));

@@ -8,7 +8,7 @@ use hemiprint::database::{Database, IngestOptions, assemble, ingest_flights};
 use hemiprint::effects::EffectList;
 use hemiprint::validation::{
     FlyoverPredictor, FlyoverRequest, FootprintCore, Grain, LooOptions, PredictedFlyover,
-    error_statistics, run_loo,
+    error_statistics, run_loo, standard_columns,
 };
 
 /// The footprint core on the full database (the held-out flyover put back).
@@ -87,7 +87,7 @@ fn validate_writes_summary_and_report_and_diagnose_reads_them() {
     // Every variable but the band and the band's atmospheric attenuation, which the LA
     // grain does not have.
     assert_eq!(a.len(), s["attribution"].as_array().unwrap().len());
-    assert_eq!(a.len(), 46);
+    assert_eq!(a.len(), standard_columns().len() - 2);
     // The in-sample run beside leave-one-out: each flyover predicted from a database holding
     // it is closer to its measurement (the support error is gone).
     let rows = s["in_sample"]["overall"].as_array().unwrap();

@@ -7,7 +7,7 @@ use super::synthetic::Rng;
 use hemiprint::effects::Variable;
 use hemiprint::validation::{
     DiagnosisOptions, FlyoverInfo, Grain, MicrophoneInfo, ResidualSample, ResidualTable, Role,
-    VariableKind, diagnose, diagnose_with_in_sample, role_of, standard_columns,
+    VariableKind, diagnose, diagnose_with_in_sample, role_of, share_values, standard_columns,
 };
 
 const FLYOVERS: usize = 40;
@@ -96,7 +96,7 @@ fn table(
                         i as f64 * 0.5,
                         measured,
                         measured + e,
-                        values.clone().into(),
+                        share_values(&values),
                     )
                 };
                 t.samples.push(sample(Grain::La, measured, e));

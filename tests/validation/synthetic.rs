@@ -3,7 +3,7 @@
 
 use hemiprint::effects::Variable;
 use hemiprint::validation::{
-    FlyoverInfo, Grain, MicrophoneInfo, ResidualSample, ResidualTable, VariableKind,
+    FlyoverInfo, Grain, MicrophoneInfo, ResidualSample, ResidualTable, VariableKind, share_values,
     standard_columns,
 };
 
@@ -108,7 +108,7 @@ pub fn table(
                     i as f64 * 0.5,
                     70.0,
                     70.0 + e,
-                    values.into(),
+                    share_values(&values),
                 ));
             }
         }

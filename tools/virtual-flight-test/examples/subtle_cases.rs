@@ -248,7 +248,7 @@ fn main() {
                         .table
                         .grain(Grain::La)
                         .filter(|s| this(&r.table.flyovers[s.flyover as usize].id))
-                        .map(|s| s.values[c])
+                        .map(|s| s.value(c))
                         .filter(|x| x.is_finite())
                         .collect();
                     x.iter().sum::<f64>() / x.len().max(1) as f64

@@ -19,7 +19,7 @@ pub type FrameKey = (String, u32, i64);
 pub fn in_pulse(r: &LooResult, s: &ResidualSample, rate_deg_s: f64) -> bool {
     r.table
         .column(Variable::PitchRate)
-        .is_some_and(|c| s.values[c].abs() >= rate_deg_s)
+        .is_some_and(|c| s.value(c).abs() >= rate_deg_s)
 }
 
 fn key(r: &LooResult, s: &ResidualSample) -> FrameKey {
