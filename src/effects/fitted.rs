@@ -28,9 +28,9 @@ use crate::geometry::frames::Directivity;
 
 /// The variables `fit:` accepts, with their effects' names: flight-level quantities a
 /// source change can follow, the instant's sideslip, the sideslip towards the microphone and
-/// the pitch attitude towards the nose (`fit:pitch-fore-aft`, the fit of the diagnosis
-/// variable `pitch-vs-support-fore-aft`: its value `θ · e_H1`, whose leave-one-out residual
-/// follows `(θ_f − Σ_g w_g θ_g) · e_H1`).
+/// the fuselage's tilt from the tip-path plane towards the nose (`fit:tilt-fore-aft`, the
+/// fit of the diagnosis variable `tilt-vs-support-fore-aft`: its value `τ · e_H1`, whose
+/// leave-one-out residual follows `(τ_f − Σ_g w_g τ_g) · e_H1`).
 pub const FITTABLE: [(Variable, &str); 10] = [
     (Variable::Temperature, "fit:temperature"),
     (Variable::Humidity, "fit:humidity"),
@@ -41,7 +41,7 @@ pub const FITTABLE: [(Variable, &str); 10] = [
     (Variable::WindSpeed, "fit:wind-speed"),
     (Variable::Sideslip, "fit:sideslip"),
     (Variable::SideslipToMicrophone, "fit:sideslip-to-microphone"),
-    (Variable::PitchVsSupportForeAft, "fit:pitch-fore-aft"),
+    (Variable::TiltVsSupportForeAft, "fit:tilt-fore-aft"),
 ];
 
 /// The attitude of an emission that the instant-level fitted variables follow.
@@ -49,15 +49,17 @@ pub const FITTABLE: [(Variable, &str); 10] = [
 pub struct EmissionAttitude {
     /// The trim's air-relative sideslip `β`, deg.
     pub sideslip_deg: f64,
-    /// The fuselage pitch attitude `θ`, deg (nose up positive).
-    pub pitch_deg: f64,
+    /// The fuselage's tilt relative to the tip-path plane `τ = θ − (γ + α_TPP)`, deg (nose
+    /// up positive; `crate::flight::trim::fuselage_tilt_deg`).
+    pub tilt_deg: f64,
 }
 
 /// The value of a fittable `variable` at an emission: `flight`, the flight's value
 /// ([`flight_value`], evaluated once per flight by the caller), for a flight-level variable;
 /// the instant's sideslip `β` (deg, the trim's); `β · e_H2` with `e_H2` the H2 component of
 /// the unit emission direction `direction` (deg; the diagnosis variable of the same name); or
-/// `θ · e_H1`, the pitch attitude times the H1 (forward) component (deg; `fit:pitch-fore-aft`).
+/// `τ · e_H1`, the fuselage's tilt from the tip-path plane times the H1 (forward) component
+/// (deg; `fit:tilt-fore-aft`).
 pub fn emission_value(
     variable: Variable,
     flight: Option<f64>,
@@ -69,9 +71,7 @@ pub fn emission_value(
         Variable::SideslipToMicrophone => {
             Some(attitude.sideslip_deg * direction.unit_vector_body().y)
         }
-        Variable::PitchVsSupportForeAft => {
-            Some(attitude.pitch_deg * direction.unit_vector_body().x)
-        }
+        Variable::TiltVsSupportForeAft => Some(attitude.tilt_deg * direction.unit_vector_body().x),
         _ => flight,
     }
 }
@@ -80,18 +80,18 @@ pub fn emission_value(
 pub fn depends_on_direction(variable: Variable) -> bool {
     matches!(
         variable,
-        Variable::SideslipToMicrophone | Variable::PitchVsSupportForeAft
+        Variable::SideslipToMicrophone | Variable::TiltVsSupportForeAft
     )
 }
 
 /// The side of the helicopter a direction lies on for a direction-dependent `variable`,
 /// where its value changes sign: starboard (`e_H2 > 0`) for the sideslip towards the
-/// microphone, ahead (`e_H1 > 0`) for the pitch towards the nose; `false` for the others.
+/// microphone, ahead (`e_H1 > 0`) for the tilt towards the nose; `false` for the others.
 pub fn side_of(variable: Variable, direction: &Directivity) -> bool {
     let e = direction.unit_vector_body();
     match variable {
         Variable::SideslipToMicrophone => e.y > 0.0,
-        Variable::PitchVsSupportForeAft => e.x > 0.0,
+        Variable::TiltVsSupportForeAft => e.x > 0.0,
         _ => false,
     }
 }
@@ -100,7 +100,7 @@ pub fn side_of(variable: Variable, direction: &Directivity) -> bool {
 pub fn depends_on_instant(variable: Variable) -> bool {
     matches!(
         variable,
-        Variable::Sideslip | Variable::SideslipToMicrophone | Variable::PitchVsSupportForeAft
+        Variable::Sideslip | Variable::SideslipToMicrophone | Variable::TiltVsSupportForeAft
     )
 }
 
@@ -326,7 +326,11 @@ impl PreparedSource for Prepared {
     fn add_level_change_db(&self, instant: &KeyedInstant, d: &Directivity, band_db: &mut [f64]) {
         let attitude = EmissionAttitude {
             sideslip_deg: instant.trim.sideslip_deg,
-            pitch_deg: instant.state.attitude.pitch_rad.to_degrees(),
+            tilt_deg: crate::flight::trim::fuselage_tilt_deg(
+                instant.state.attitude.pitch_rad.to_degrees(),
+                instant.trim.flight_path_angle_air_deg,
+                instant.keys.alpha_tpp_deg,
+            ),
         };
         let Some(value) =
             emission_value(self.fit.variable, self.flight, attitude, d).filter(|v| v.is_finite())
@@ -344,24 +348,24 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_pitch_towards_the_nose_changes_sign_fore_and_aft() {
+    fn the_tilt_towards_the_nose_changes_sign_fore_and_aft() {
         let attitude = EmissionAttitude {
             sideslip_deg: 7.0,
-            pitch_deg: 4.0,
+            tilt_deg: 4.0,
         };
-        let v = Variable::PitchVsSupportForeAft;
+        let v = Variable::TiltVsSupportForeAft;
         let towards = |phi3_deg: f64| Directivity {
             theta3_deg: 90.0,
             phi3_deg,
         };
         let value = |phi3_deg| emission_value(v, None, attitude, &towards(phi3_deg)).unwrap();
-        // Straight ahead in the rotor plane: the whole pitch; behind: minus it; abeam: 0.
+        // Straight ahead in the rotor plane: the whole tilt; behind: minus it; abeam: 0.
         assert!((value(0.0) - 4.0).abs() < 1e-12);
         assert!((value(180.0) + 4.0).abs() < 1e-12);
         assert!(value(90.0).abs() < 1e-12);
         assert!(side_of(v, &towards(10.0)) && !side_of(v, &towards(170.0)));
         assert!(depends_on_direction(v) && depends_on_instant(v));
-        assert_eq!(name_of(v), Some("fit:pitch-fore-aft"));
+        assert_eq!(name_of(v), Some("fit:tilt-fore-aft"));
         // The sideslip variables keep their value and side.
         let s = Variable::SideslipToMicrophone;
         assert!((emission_value(s, None, attitude, &towards(90.0)).unwrap() - 7.0).abs() < 1e-12);

@@ -205,17 +205,22 @@ pub enum Variable {
     /// [`Variable::AtmosphericAttenuation`] for that band): the absorption an A-weighted
     /// level feels, defined at every grain.
     HighBandAttenuation,
-    /// Fuselage pitch attitude minus that of the supporting hemispheres, times the
-    /// forward component `e_H1` of the unit emission direction in H, deg. The fuselage's
-    /// attitude at a given rotor state (a centre-of-gravity offset, a different load)
-    /// moves the body-fixed shielding and reflection of the rotor's sound by the cabin and
-    /// the tail boom, and the tail rotor's position, in the fore-aft plane; to first order
-    /// the level changes with the attitude difference in opposite senses ahead of and
-    /// behind the helicopter, which neither the difference nor the direction alone orders.
-    /// In leave-one-out a missing change `a (v − v_ref)` with a quantity `v` shows as
-    /// `a (v_f − Σ_g w_g v_g)`, the held-out value minus the weighted value of the
-    /// hemispheres that predicted it (they carry their own change), hence the difference.
-    PitchVsSupportForeAft,
+    /// The fuselage's tilt relative to the tip-path plane, `τ = θ − (γ + α_TPP)` (pitch
+    /// attitude minus the TPP's pitch, the air-relative flight-path angle plus α_TPP), minus
+    /// that of the supporting hemispheres, times the forward component `e_H1` of the unit
+    /// emission direction in H, deg. At a given rotor state the fuselage's tilt (a
+    /// centre-of-gravity offset, a different load) moves the body-fixed shielding and
+    /// reflection of the rotor's sound by the cabin and the tail boom, and the tail rotor's
+    /// position, in the fore-aft plane, and turns the rotor's pattern in the body frame the
+    /// hemispheres are stored in; to first order the level changes with the tilt difference
+    /// in opposite senses ahead of and behind the helicopter, which neither the difference
+    /// nor the direction alone orders. In leave-one-out a missing change `a (v − v_ref)`
+    /// with a quantity `v` shows as `a (v_f − Σ_g w_g v_g)`, the held-out value minus the
+    /// weighted value of the hemispheres that predicted it (they carry their own change),
+    /// hence the difference. Relative to the TPP, not the horizon: a support flown on
+    /// another flight path at the same keys has its whole airframe turned with the path,
+    /// which changes no direction in H.
+    TiltVsSupportForeAft,
 }
 
 impl Variable {

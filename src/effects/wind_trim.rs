@@ -37,6 +37,10 @@ impl Effect for WindTrim {
                 Variable::AlphaTpp,
                 Variable::AdvanceRatio,
                 Variable::Airspeed,
+                // A trim with the ground velocity puts the tip-path plane where the measured
+                // attitude (which follows the air) says it is not: the fuselage's tilt from
+                // the model's TPP, `θ − (γ + α_TPP)`, moves with the headwind difference.
+                Variable::TiltVsSupportForeAft,
             ],
             parameters: vec![],
         }

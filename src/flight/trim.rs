@@ -341,6 +341,13 @@ pub fn fuselage_attitude(
     a
 }
 
+/// The fuselage's tilt relative to the tip-path plane, deg: the pitch attitude `θ` minus the
+/// TPP's pitch `γ + α_TPP` (`γ` the air-relative flight-path angle, `α_TPP` positive with the
+/// air from below the disk, DESIGN.md "Keys"), nose up positive.
+pub fn fuselage_tilt_deg(pitch_deg: f64, flight_path_angle_deg: f64, alpha_tpp_deg: f64) -> f64 {
+    pitch_deg - (flight_path_angle_deg + alpha_tpp_deg)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

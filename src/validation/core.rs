@@ -153,7 +153,7 @@ pub(crate) fn origins(db: &Database, keep: impl Fn(u32) -> bool) -> Vec<Hemisphe
         .filter(|h| keep(h.flight))
         .map(|h| HemisphereOrigin {
             flight: h.flight,
-            state: SupportState::of_emission(&h.state),
+            state: SupportState::of_hemisphere(h),
         })
         .collect()
 }

@@ -91,7 +91,7 @@ impl EmissionResiduals {
                         let share = w / members.len() as f64;
                         for &m in members {
                             if let Some(h) = db_index.get(m).map(|&i| &db.hemispheres[i]) {
-                                support.push((h.flight, share, attitude_of(&h.state)));
+                                support.push((h.flight, share, attitude_of(h)));
                             }
                         }
                     }
@@ -115,7 +115,7 @@ impl EmissionResiduals {
                     let a_weighted_db = (10.0 * (s.measured / s.interpolated).log10()) as f32;
                     rows.push(Row {
                         support,
-                        attitude: attitude_of(&s.hemisphere.state),
+                        attitude: attitude_of(s.hemisphere),
                         direction: Directivity {
                             theta3_deg: s.sample.theta3_deg as f64,
                             phi3_deg: s.sample.phi3_deg as f64,
@@ -335,7 +335,7 @@ pub fn normalised_parts(
                 .map(|f| flight_value(f.variable, &context))
                 .collect();
             for h in p.hemispheres.iter_mut() {
-                let attitude = attitude_of(&h.state);
+                let attitude = attitude_of(h);
                 for s in h.samples.iter_mut() {
                     let d = Directivity {
                         theta3_deg: s.theta3_deg as f64,
@@ -355,10 +355,14 @@ pub fn normalised_parts(
 }
 
 /// The attitude of a hemisphere's emission instant.
-fn attitude_of(state: &crate::database::EmissionState) -> EmissionAttitude {
+fn attitude_of(h: &crate::database::Hemisphere) -> EmissionAttitude {
     EmissionAttitude {
-        sideslip_deg: state.sideslip_deg,
-        pitch_deg: state.attitude_deg[1],
+        sideslip_deg: h.state.sideslip_deg,
+        tilt_deg: crate::flight::trim::fuselage_tilt_deg(
+            h.state.attitude_deg[1],
+            h.state.flight_path_angle_deg,
+            h.keys[0],
+        ),
     }
 }
 

@@ -73,6 +73,7 @@ use crate::effects::{EffectList, KeyContext, KeyedInstant, Variable};
 use crate::flight::state::FlightState;
 use crate::flight::trajectory::EmissionRefinement;
 use crate::flight::trajectory::Trajectory;
+use crate::flight::trim::fuselage_tilt_deg;
 use crate::geometry::frames::directivity_of_ground_vector;
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -128,29 +129,34 @@ fn nan() -> f64 {
 /// `v_f` alone (the supporting flyovers carry their own change).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SupportState {
-    /// Fuselage pitch attitude, deg.
-    pub pitch_deg: f64,
+    /// The fuselage's tilt relative to the tip-path plane, `θ − (γ + α_TPP)`, deg (pitch
+    /// attitude minus the TPP's pitch: `γ` the air-relative flight-path angle).
+    pub tilt_deg: f64,
 }
 
 impl SupportState {
     /// Every quantity zero (the start of a weighted sum).
-    pub const ZERO: SupportState = SupportState { pitch_deg: 0.0 };
+    pub const ZERO: SupportState = SupportState { tilt_deg: 0.0 };
 
-    /// The state of a hemisphere emitted at `state`.
-    pub fn of_emission(state: &crate::database::EmissionState) -> SupportState {
+    /// The state of hemisphere `h`.
+    pub fn of_hemisphere(h: &crate::database::Hemisphere) -> SupportState {
         SupportState {
-            pitch_deg: state.attitude_deg[1],
+            tilt_deg: fuselage_tilt_deg(
+                h.state.attitude_deg[1],
+                h.state.flight_path_angle_deg,
+                h.keys[0],
+            ),
         }
     }
 
     /// Adds `w` times `other`.
     pub fn add_scaled(&mut self, other: &SupportState, w: f64) {
-        self.pitch_deg += w * other.pitch_deg;
+        self.tilt_deg += w * other.tilt_deg;
     }
 
     /// Every quantity times `k`.
     pub fn scaled(mut self, k: f64) -> SupportState {
-        self.pitch_deg *= k;
+        self.tilt_deg *= k;
         self
     }
 }
@@ -1138,8 +1144,13 @@ impl Comparer<'_> {
                         / c_hub
                 }
                 Variable::MissDistance => self.miss_distance[i],
-                Variable::PitchVsSupportForeAft => self.support_state[i].map_or(f64::NAN, |s| {
-                    (state.attitude.pitch_rad.to_degrees() - s.pitch_deg) * d.unit_vector_body().x
+                Variable::TiltVsSupportForeAft => self.support_state[i].map_or(f64::NAN, |s| {
+                    let tilt = fuselage_tilt_deg(
+                        state.attitude.pitch_rad.to_degrees(),
+                        trim.flight_path_angle_air_deg,
+                        instant.keys.alpha_tpp_deg,
+                    );
+                    (tilt - s.tilt_deg) * d.unit_vector_body().x
                 }),
                 Variable::HighBandAttenuation => match self.high_band {
                     Some(b) => {

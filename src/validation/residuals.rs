@@ -153,7 +153,7 @@ pub fn standard_columns() -> Vec<VariableColumn> {
         c(TipMach, "-"),
         c(MissDistance, "R"),
         c(HighBandAttenuation, "dB"),
-        c(PitchVsSupportForeAft, "deg"),
+        c(TiltVsSupportForeAft, "deg"),
     ]
 }
 

@@ -1,8 +1,8 @@
 //! The composite candidate variables of the residual table against analytic cases
 //! (THEORY.md section 12): the path's atmospheric attenuation against ISO 9613-1:1993
 //! Table 1, the sign of the sideslip towards the microphone (windward positive) in a
-//! crosswind, and the pitch difference from the support times the direction's forward
-//! component. The campaign is the constant-spectrum foreign campaign of `loo.rs` with its
+//! crosswind, and the fuselage tilt's difference from the support times the direction's
+//! forward component. The campaign is the constant-spectrum foreign campaign of `loo.rs` with its
 //! atmosphere and wind replaced; the variables do not depend on the predictor.
 
 use super::loo::{OffsetPredictor, constant_campaign};
@@ -147,11 +147,11 @@ fn campaign_mics(_flight: &str) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// The offset predictor with every instant's support flown at a pitch attitude of
-/// `SUPPORT_PITCH_DEG`.
+/// The offset predictor with every instant's support flown at a fuselage tilt from the
+/// tip-path plane of `SUPPORT_TILT_DEG`.
 struct SupportPitched;
 
-const SUPPORT_PITCH_DEG: f64 = -20.0;
+const SUPPORT_TILT_DEG: f64 = -30.0;
 
 impl FlyoverPredictor for SupportPitched {
     fn predict_flyover(
@@ -162,7 +162,7 @@ impl FlyoverPredictor for SupportPitched {
         let mut p = OffsetPredictor.predict_flyover(database, request)?;
         for s in &mut p.instants {
             s.support_state = Some(SupportState {
-                pitch_deg: SUPPORT_PITCH_DEG,
+                tilt_deg: SUPPORT_TILT_DEG,
             });
         }
         Ok(p)
@@ -170,10 +170,11 @@ impl FlyoverPredictor for SupportPitched {
 }
 
 #[test]
-fn pitch_versus_support_changes_sign_between_ahead_and_behind() {
-    // Every flyover pitched above its support (trim pitch > -20 deg): the variable is the
-    // pitch difference times the forward component of the direction, positive towards
-    // microphones ahead of the nose, negative behind, never larger than the difference.
+fn tilt_versus_support_changes_sign_between_ahead_and_behind() {
+    // Every flyover's fuselage tilted above its support's (tilt > -30 deg): the variable is
+    // the tilt difference times the forward component of the direction, positive towards
+    // microphones ahead of the nose, negative behind. The tilt is the pitch attitude minus
+    // the tip-path plane's pitch, flight-path angle plus alpha_TPP.
     let campaign = constant_campaign();
     let options = LooOptions {
         flights: vec!["S001".into(), "S002".into()],
@@ -181,13 +182,16 @@ fn pitch_versus_support_changes_sign_between_ahead_and_behind() {
     };
     let r = run_loo(campaign, &EffectList::seed(), &SupportPitched, &options).unwrap();
     let t = &r.table;
-    let col = t.column(Variable::PitchVsSupportForeAft).unwrap();
+    let col = t.column(Variable::TiltVsSupportForeAft).unwrap();
     let pitch = t.column(Variable::PitchAttitude).unwrap();
+    let gamma = t.column(Variable::FlightPathAngle).unwrap();
+    let alpha = t.column(Variable::AlphaTpp).unwrap();
     let phi3 = t.column(Variable::Phi3).unwrap();
     let theta3 = t.column(Variable::Theta3).unwrap();
     let (mut ahead, mut behind) = (0, 0);
     for s in t.grain(Grain::La) {
-        let difference = s.value(pitch) - SUPPORT_PITCH_DEG;
+        let tilt = s.value(pitch) - (s.value(gamma) + s.value(alpha));
+        let difference = tilt - SUPPORT_TILT_DEG;
         assert!(difference > 0.0, "{difference}");
         let value = s.value(col);
         // e_H1 = sin(theta3) cos(phi3) (frames.rs).
@@ -207,6 +211,6 @@ fn pitch_versus_support_changes_sign_between_ahead_and_behind() {
     assert!(ahead > 10 && behind > 10, "{ahead} {behind}");
     // Without a stated support the variable is undefined.
     let plain = run_loo(campaign, &EffectList::seed(), &OffsetPredictor, &options).unwrap();
-    let c = plain.table.column(Variable::PitchVsSupportForeAft).unwrap();
+    let c = plain.table.column(Variable::TiltVsSupportForeAft).unwrap();
     assert!(plain.table.samples.iter().all(|s| s.value(c).is_nan()));
 }

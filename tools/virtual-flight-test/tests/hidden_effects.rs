@@ -348,14 +348,16 @@ fn adding_ground_reflection_halves_the_sel_error() {
     assert_ratio("ground", 0.5);
 }
 
-/// Without pooling (bit-identical keys only) the headwind ranks first (EF 0.194). With the
-/// default pooling it does not: each condition then holds the directions of a whole pass,
-/// and the missing key effect shows as a directional pattern along the path rather than as
-/// a per-flyover offset (THEORY.md section 12, "Criteria not met").
+/// Without pooling (bit-identical keys only) the fuselage's tilt from the model's tip-path
+/// plane ranks first (EF 0.353; the model trims with the ground velocity, the measured
+/// attitude follows the air) and the headwind second (EF 0.217); both name wind-trim. With
+/// the default pooling the headwind does not rank first: each condition then holds the
+/// directions of a whole pass, and the missing key effect shows as a directional pattern along the path
+/// rather than as a per-flyover offset (THEORY.md section 12, "Criteria not met").
 #[test]
 fn hidden_wind_trim_is_found_through_the_headwind_without_pooling() {
     let (_, o) = case_pooled("wind-trim", ConditionPooling::NONE);
-    assert_top(o, &[Variable::Headwind]);
+    assert_top(o, &[Variable::TiltVsSupportForeAft, Variable::Headwind]);
     assert_names(o, "wind-trim");
 }
 
@@ -777,36 +779,37 @@ fn subtle_sideslip_scatter_is_found_through_the_sideslip_to_the_microphone() {
 }
 
 /// A centre-of-gravity pitch offset per flight (3 deg rms; the fuselage's shielding of the
-/// rotor changes fore and aft in opposite senses; the files state no CG): the pitch
-/// difference from the supporting hemispheres towards the nose is first and significant.
+/// rotor changes fore and aft in opposite senses; the files state no CG): the fuselage
+/// tilt's difference from the supporting hemispheres towards the nose is first and
+/// significant.
 #[test]
-fn subtle_attitude_is_found_through_the_pitch_difference_fore_and_aft() {
+fn subtle_attitude_is_found_through_the_tilt_difference_fore_and_aft() {
     let s = subtle("attitude");
     let top = &s.diagnosis.ranking[0];
     assert_eq!(
         top.carrier_id,
-        Variable::PitchVsSupportForeAft,
+        Variable::TiltVsSupportForeAft,
         "{}",
         s.diagnosis.verdict
     );
     assert!(top.significant, "{}", s.diagnosis.verdict);
 }
 
-/// The fitted correction the attitude case's verdict suggests, `fit:pitch-fore-aft` (a line
-/// per band in `θ · e_H1`, fitted in each fold on the other flyovers), removes more than half
+/// The fitted correction the attitude case's verdict suggests, `fit:tilt-fore-aft` (a line
+/// per band in `τ · e_H1`, fitted in each fold on the other flyovers), removes more than half
 /// of the SEL error the hidden CG offset adds in quadrature, `sqrt(rms² − rms_clean²)`, and
 /// does not worsen the clean campaign by more than 0.05 dB.
 #[test]
-fn subtle_attitude_falls_with_the_fitted_pitch_correction() {
+fn subtle_attitude_falls_with_the_fitted_tilt_correction() {
     let sel = |name: &str, effects: &str| {
         SubtleRun::new(name)
             .loo(effects, false)
             .rms_db(Grain::Sel, &all)
     };
     let clean = sel("clean", "seed");
-    let clean_fitted = sel("clean", "seed,fit:pitch-fore-aft");
+    let clean_fitted = sel("clean", "seed,fit:tilt-fore-aft");
     let hidden = sel("attitude", "seed");
-    let fitted = sel("attitude", "seed,fit:pitch-fore-aft");
+    let fitted = sel("attitude", "seed,fit:tilt-fore-aft");
     let part = |rms: f64| (rms * rms - clean * clean).max(0.0).sqrt();
     eprintln!(
         "SEL rms: clean {clean:.3} (fitted {clean_fitted:.3}), attitude {hidden:.3} -> \
