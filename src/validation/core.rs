@@ -158,9 +158,29 @@ pub(crate) fn origins(db: &Database, keep: impl Fn(u32) -> bool) -> Vec<Hemisphe
         .collect()
 }
 
+/// The hemispheres behind key weights `(condition, weight)`, each with its share: a
+/// condition's weight shared equally among its member hemispheres (the predictor's
+/// indices); conditions without weight or members give none.
+fn member_shares<'a>(
+    predictor: &'a Predictor,
+    weights: &'a [(usize, f64)],
+) -> impl Iterator<Item = (usize, f64)> + 'a {
+    weights.iter().flat_map(move |&(c, w)| {
+        let members = predictor.condition_hemispheres(c);
+        let share = if w > 0.0 && !members.is_empty() {
+            w / members.len() as f64
+        } else {
+            0.0
+        };
+        members
+            .iter()
+            .filter(move |_| share > 0.0)
+            .map(move |&h| (h, share))
+    })
+}
+
 /// The weighted mean emission state of the hemispheres behind key weights
-/// `(condition, weight)` (a condition's weight shared equally among its members), `None`
-/// without weight or origins.
+/// `(condition, weight)` ([`member_shares`]), `None` without weight or origins.
 fn support_state(
     predictor: &Predictor,
     origin: &[HemisphereOrigin],
@@ -168,17 +188,10 @@ fn support_state(
 ) -> Option<SupportState> {
     let mut sum = SupportState::ZERO;
     let mut total = 0.0;
-    for &(c, w) in weights {
-        let members = predictor.condition_hemispheres(c);
-        if w <= 0.0 || members.is_empty() {
-            continue;
-        }
-        let share = w / members.len() as f64;
-        for &h in members {
-            if let Some(o) = origin.get(h) {
-                sum.add_scaled(&o.state, share);
-                total += share;
-            }
+    for (h, share) in member_shares(predictor, weights) {
+        if let Some(o) = origin.get(h) {
+            sum.add_scaled(&o.state, share);
+            total += share;
         }
     }
     (total > 0.0).then(|| sum.scaled(1.0 / total))
@@ -215,18 +228,11 @@ pub(crate) fn flyover_weights(
     weights: &[(usize, f64)],
 ) -> Vec<(u32, f64)> {
     let mut per: Vec<(u32, f64)> = Vec::new();
-    for &(c, w) in weights {
-        let members = predictor.condition_hemispheres(c);
-        if w <= 0.0 || members.is_empty() {
-            continue;
-        }
-        let share = w / members.len() as f64;
-        for &h in members {
-            let f = flight_of.get(h).copied().unwrap_or(u32::MAX);
-            match per.iter_mut().find(|(g, _)| *g == f) {
-                Some(p) => p.1 += share,
-                None => per.push((f, share)),
-            }
+    for (h, share) in member_shares(predictor, weights) {
+        let f = flight_of.get(h).copied().unwrap_or(u32::MAX);
+        match per.iter_mut().find(|(g, _)| *g == f) {
+            Some(p) => p.1 += share,
+            None => per.push((f, share)),
         }
     }
     per

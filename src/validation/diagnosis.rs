@@ -182,8 +182,13 @@ pub struct RankedUnit {
     pub significant: bool,
     /// What each member recovers of the unit's importance on its own, dB² (groups).
     pub member_importance_db2: Vec<(String, f64)>,
-    /// Effects of the catalog acting through the carrier (or any member).
+    /// Effects of the catalog acting through the carrier (or any member), but not those of
+    /// the validated model ([`Diagnosis::against_model`]).
     pub effects: Vec<String>,
+    /// Effects acting through it that the validated model holds already: what is left is
+    /// not what they model.
+    #[serde(default)]
+    pub effects_in_model: Vec<String>,
     /// The report's sentence.
     pub note: String,
     /// The carrier's partial residual (error minus every other fitted term), binned, with
@@ -584,6 +589,7 @@ fn diagnose_weighted(
             member_importance_db2: member_importance,
             note: String::new(),
             effects,
+            effects_in_model: Vec::new(),
             curve: partial_curve(&design, &data, &fit_all, &fitted, carrier, options.knots),
             flyover_gains: top_gains(table, &data, &d),
         });
@@ -598,11 +604,7 @@ fn diagnose_weighted(
         u.significant = u.p_adjusted <= options.alpha
             && u.importance_db2 > 0.0
             && u.explained_rms_db >= options.min_explained_rms_db;
-        u.note = if u.effects.is_empty() {
-            super::attribution::NO_EFFECT_NOTE.to_string()
-        } else {
-            format!("acting through it: {}", u.effects.join(", "))
-        };
+        u.note = unit_note(u);
     }
     // What is established first: the significant units by importance, then the others.
     ranking.sort_by(|a, b| {
@@ -1737,6 +1739,50 @@ fn support_sentence(d: &Diagnosis) -> String {
     out
 }
 
+/// The report's sentence of a ranked unit: the effects that act through it, and those of
+/// them the validated model holds already.
+fn unit_note(u: &RankedUnit) -> String {
+    match (u.effects.is_empty(), u.effects_in_model.is_empty()) {
+        (true, true) => super::attribution::NO_EFFECT_NOTE.to_string(),
+        (false, true) => format!("acting through it: {}", u.effects.join(", ")),
+        (false, false) => format!(
+            "acting through it: {}; in the validated model already: {}",
+            u.effects.join(", "),
+            u.effects_in_model.join(", ")
+        ),
+        (true, false) => format!(
+            "no effect outside the validated model acts through this variable ({} in it \
+             already)",
+            u.effects_in_model.join(", ")
+        ),
+    }
+}
+
+impl Diagnosis {
+    /// Separates, for each ranked unit, the effects the validated model holds already
+    /// (`model`: its effect names) from those a user could add, and rewrites the notes and
+    /// the verdict: an effect already in the model does not model what is left, so a unit
+    /// through which only such effects act is one to write an effect (or a fitted
+    /// correction) for.
+    pub fn against_model(&mut self, model: &[String], options: &DiagnosisOptions) {
+        for u in &mut self.ranking {
+            split_model_effects(u, model);
+        }
+        self.verdict = verdict(self, options);
+    }
+}
+
+/// Moves the effects of `u` that `model` holds into [`RankedUnit::effects_in_model`] and
+/// rewrites its note.
+fn split_model_effects(u: &mut RankedUnit, model: &[String]) {
+    let (inside, outside): (Vec<String>, Vec<String>) = std::mem::take(&mut u.effects)
+        .into_iter()
+        .partition(|e| model.contains(e));
+    u.effects = outside;
+    u.effects_in_model.extend(inside);
+    u.note = unit_note(u);
+}
+
 fn verdict(d: &Diagnosis, o: &DiagnosisOptions) -> String {
     let mut out = format!("Support: {}.", d.support.sentence);
     match d.ranking.iter().find(|u| u.significant) {
@@ -1804,6 +1850,39 @@ mod tests {
     }
 
     #[test]
+    fn effects_the_model_holds_are_not_offered_as_the_remedy() {
+        let mut u = RankedUnit {
+            name: "tilt-vs-support-fore-aft".into(),
+            carrier: "tilt-vs-support-fore-aft".into(),
+            carrier_id: Variable::TiltVsSupportForeAft,
+            members: vec![],
+            importance_db2: 1.0,
+            explained_rms_db: 1.0,
+            share: 0.5,
+            p_value: 0.001,
+            p_adjusted: 0.01,
+            significant: true,
+            member_importance_db2: vec![],
+            effects: vec!["wind-trim".into()],
+            effects_in_model: vec![],
+            note: String::new(),
+            curve: vec![],
+            flyover_gains: vec![],
+        };
+        let mut v = u.clone();
+        split_model_effects(&mut u, &["doppler".into(), "wind-trim".into()]);
+        assert!(u.effects.is_empty() && u.effects_in_model == ["wind-trim"]);
+        assert!(
+            u.note.starts_with("no effect outside the validated model"),
+            "{}",
+            u.note
+        );
+        split_model_effects(&mut v, &["doppler".into()]);
+        assert_eq!(v.effects, ["wind-trim"]);
+        assert_eq!(v.note, "acting through it: wind-trim");
+    }
+
+    #[test]
     fn holm_adjusts_step_down_and_keeps_monotone() {
         let unit = |p: f64| RankedUnit {
             name: String::new(),
@@ -1819,6 +1898,7 @@ mod tests {
             member_importance_db2: vec![],
             effects: vec![],
             note: String::new(),
+            effects_in_model: vec![],
             curve: vec![],
             flyover_gains: vec![],
         };

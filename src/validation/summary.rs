@@ -450,9 +450,15 @@ pub fn summarise(
                 },
             )
         },
-        || match in_sample {
-            Some(i) => diagnose_with_in_sample(table, &i.table, diagnosis_options).ok(),
-            None => diagnose(table, diagnosis_options).ok(),
+        || {
+            match in_sample {
+                Some(i) => diagnose_with_in_sample(table, &i.table, diagnosis_options).ok(),
+                None => diagnose(table, diagnosis_options).ok(),
+            }
+            .map(|mut d| {
+                d.against_model(&result.effects, diagnosis_options);
+                d
+            })
         },
     );
     let primary_attribution = primary_attribution?;
