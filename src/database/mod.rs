@@ -183,6 +183,19 @@ fn place(hemisphere: Option<usize>, sample: Option<usize>) -> String {
     }
 }
 
+impl Hemisphere {
+    /// The fuselage's tilt from the tip-path plane at its emission instant, deg
+    /// ([`crate::flight::trim::fuselage_tilt_deg`] of the stored pitch, air-relative
+    /// flight-path angle and α_TPP key).
+    pub fn fuselage_tilt_deg(&self) -> f64 {
+        crate::flight::trim::fuselage_tilt_deg(
+            self.state.attitude_deg[1],
+            self.state.flight_path_angle_deg,
+            self.keys[0],
+        )
+    }
+}
+
 impl Database {
     /// Verifies the invariants: finite keys inside the normalisation range, directions on
     /// the sphere (theta3 in [0, 180], phi3 in (-180, 180]), one level per band (finite or

@@ -50,7 +50,7 @@ pub struct EmissionAttitude {
     /// The trim's air-relative sideslip `β`, deg.
     pub sideslip_deg: f64,
     /// The fuselage's tilt relative to the tip-path plane `τ = θ − (γ + α_TPP)`, deg (nose
-    /// up positive; `crate::flight::trim::fuselage_tilt_deg`).
+    /// up positive; [`KeyedInstant::fuselage_tilt_deg`]).
     pub tilt_deg: f64,
 }
 
@@ -326,11 +326,7 @@ impl PreparedSource for Prepared {
     fn add_level_change_db(&self, instant: &KeyedInstant, d: &Directivity, band_db: &mut [f64]) {
         let attitude = EmissionAttitude {
             sideslip_deg: instant.trim.sideslip_deg,
-            tilt_deg: crate::flight::trim::fuselage_tilt_deg(
-                instant.state.attitude.pitch_rad.to_degrees(),
-                instant.trim.flight_path_angle_air_deg,
-                instant.keys.alpha_tpp_deg,
-            ),
+            tilt_deg: instant.fuselage_tilt_deg(),
         };
         let Some(value) =
             emission_value(self.fit.variable, self.flight, attitude, d).filter(|v| v.is_finite())

@@ -378,6 +378,19 @@ pub struct KeyedInstant {
     pub keys: EmissionKeys,
 }
 
+impl KeyedInstant {
+    /// The fuselage's tilt from the tip-path plane at this instant, deg
+    /// ([`crate::flight::trim::fuselage_tilt_deg`] of the measured pitch, the trim's
+    /// air-relative flight-path angle and the instant's α_TPP).
+    pub fn fuselage_tilt_deg(&self) -> f64 {
+        crate::flight::trim::fuselage_tilt_deg(
+            self.state.attitude.pitch_rad.to_degrees(),
+            self.trim.flight_path_angle_air_deg,
+            self.keys.alpha_tpp_deg,
+        )
+    }
+}
+
 /// Why an effect list or an effect cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EffectError {

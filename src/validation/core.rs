@@ -104,20 +104,27 @@ fn prepare_pooled<'a>(pooling: ConditionPooling, folds: Folds<'a>) -> Box<dyn Fo
         folds.parts,
         &[],
     )
-    .map(|db| PredictorParts::with_effects(db, pooling, Some(folds.effects.clone())))
+    .map(|db| {
+        let origin = origins(&db, |_| true);
+        (
+            PredictorParts::with_effects(db, pooling, Some(folds.effects.clone())),
+            origin,
+        )
+    })
     .map_err(|e| format!("database without it: {e}"));
     Box::new(SharedParts { whole })
 }
 
-/// The emission conditions of the whole campaign, shared by every fold.
+/// The emission conditions of the whole campaign, shared by every fold, with the origin of
+/// each of its hemispheres.
 struct SharedParts {
     /// `Err` when the whole campaign assembles into no database (then no fold does).
-    whole: Result<PredictorParts, String>,
+    whole: Result<(PredictorParts, Vec<HemisphereOrigin>), String>,
 }
 
 impl FoldPredictor for SharedParts {
     fn predict_held_out(&self, request: &FlyoverRequest) -> Result<PredictedFlyover, String> {
-        let parts = self.whole.as_ref().map_err(Clone::clone)?;
+        let (parts, whole_origin) = self.whole.as_ref().map_err(Clone::clone)?;
         let held_out: Vec<u32> = parts
             .database()
             .flights
@@ -130,7 +137,11 @@ impl FoldPredictor for SharedParts {
             .without_flights(&held_out)
             .map_err(|e| e.to_string())?;
         // The origin of each hemisphere left, in order (the predictor's indices).
-        let origin = origins(parts.database(), |f| !held_out.contains(&f));
+        let origin: Vec<HemisphereOrigin> = whole_origin
+            .iter()
+            .filter(|o| !held_out.contains(&o.flight))
+            .copied()
+            .collect();
         predict_with(&predictor, &origin, request)
     }
 }
@@ -161,7 +172,7 @@ pub(crate) fn origins(db: &Database, keep: impl Fn(u32) -> bool) -> Vec<Hemisphe
 /// The hemispheres behind key weights `(condition, weight)`, each with its share: a
 /// condition's weight shared equally among its member hemispheres (the predictor's
 /// indices); conditions without weight or members give none.
-fn member_shares<'a>(
+pub(crate) fn member_shares<'a>(
     predictor: &'a Predictor,
     weights: &'a [(usize, f64)],
 ) -> impl Iterator<Item = (usize, f64)> + 'a {

@@ -20,6 +20,7 @@
 //! flyovers `f ≠ h` whose held-out interpolation did not draw on `h` either (`h` not in
 //! `f`'s support): neither `h`'s levels nor its hemispheres enter its own fold's slopes.
 
+use super::core::member_shares;
 use super::key_metric::visit_held_out;
 use crate::campaign::Campaign;
 use crate::database::{KeyMetric, ingest::FlightHemispheres};
@@ -82,19 +83,13 @@ impl EmissionResiduals {
                 let mut rows = Vec::new();
                 let mut all: Vec<u32> = Vec::new();
                 visit_held_out(parts, metric, f, |s| {
-                    let mut support: Vec<(u32, f64, EmissionAttitude)> = Vec::new();
-                    for &(c, w) in s.key_weights {
-                        let members = s.predictor.condition_hemispheres(c);
-                        if w <= 0.0 || members.is_empty() {
-                            continue;
-                        }
-                        let share = w / members.len() as f64;
-                        for &m in members {
-                            if let Some(h) = db_index.get(m).map(|&i| &db.hemispheres[i]) {
-                                support.push((h.flight, share, attitude_of(h)));
-                            }
-                        }
-                    }
+                    let mut support: Vec<(u32, f64, EmissionAttitude)> =
+                        member_shares(s.predictor, s.key_weights)
+                            .filter_map(|(m, share)| {
+                                let h = &db.hemispheres[*db_index.get(m)?];
+                                Some((h.flight, share, attitude_of(h)))
+                            })
+                            .collect();
                     let total: f64 = support.iter().map(|p| p.1).sum();
                     if total <= 0.0 {
                         return;
@@ -358,11 +353,7 @@ pub fn normalised_parts(
 fn attitude_of(h: &crate::database::Hemisphere) -> EmissionAttitude {
     EmissionAttitude {
         sideslip_deg: h.state.sideslip_deg,
-        tilt_deg: crate::flight::trim::fuselage_tilt_deg(
-            h.state.attitude_deg[1],
-            h.state.flight_path_angle_deg,
-            h.keys[0],
-        ),
+        tilt_deg: h.fuselage_tilt_deg(),
     }
 }
 

@@ -73,7 +73,6 @@ use crate::effects::{EffectList, KeyContext, KeyedInstant, Variable};
 use crate::flight::state::FlightState;
 use crate::flight::trajectory::EmissionRefinement;
 use crate::flight::trajectory::Trajectory;
-use crate::flight::trim::fuselage_tilt_deg;
 use crate::geometry::frames::directivity_of_ground_vector;
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -141,11 +140,7 @@ impl SupportState {
     /// The state of hemisphere `h`.
     pub fn of_hemisphere(h: &crate::database::Hemisphere) -> SupportState {
         SupportState {
-            tilt_deg: fuselage_tilt_deg(
-                h.state.attitude_deg[1],
-                h.state.flight_path_angle_deg,
-                h.keys[0],
-            ),
+            tilt_deg: h.fuselage_tilt_deg(),
         }
     }
 
@@ -500,7 +495,6 @@ pub fn run_loo_on_parts(
     } else {
         predictor.prepare(folds)
     };
-    let bands = campaign.bands.len();
     let mut table = ResidualTable {
         flyovers: chosen
             .iter()
@@ -536,15 +530,10 @@ pub fn run_loo_on_parts(
     // time and appended in order, so that only one chunk's own tables are held beside it
     // (10^7 samples on the default campaign: joining all flyovers' tables at the end held
     // the whole of it twice).
-    let per_row = if options.without_band_samples {
-        1
-    } else {
-        bands + 1
-    };
     table.samples.reserve_exact(
         chosen
             .iter()
-            .map(|(_, f)| f.levels.t_s.len() * per_row + 2 * campaign.microphones.len())
+            .map(|(_, f)| sample_bound(campaign, f, options))
             .sum(),
     );
     let mut skipped = Vec::new();
@@ -752,8 +741,15 @@ fn validate_flyover(
                 .map_or(f64::NAN, |s| s.support_flyovers)
         })
         .collect();
-    let support_state: Vec<Option<SupportState>> = (0..instants.len())
-        .map(|i| predicted.instants.get(i).and_then(|s| s.support_state))
+    // The tilt difference from the support, once per instant (NaN without a stated support).
+    let tilt_vs_support: Vec<f64> = (0..instants.len())
+        .map(|i| {
+            predicted
+                .instants
+                .get(i)
+                .and_then(|s| s.support_state)
+                .map_or(f64::NAN, |s| instants[i].fuselage_tilt_deg() - s.tilt_deg)
+        })
         .collect();
     let rotor = crate::source::rotor::RotorGeometry::main_rotor(&campaign.helicopter);
     let wake = crate::effects::transient_wake::TransientWakeConfig::default();
@@ -797,7 +793,7 @@ fn validate_flyover(
         key_offset: &key_offset,
         key_span: &key_span,
         support_flyovers: &support_flyovers,
-        support_state: &support_state,
+        tilt_vs_support: &tilt_vs_support,
         miss_distance: &miss_distance,
         outside: &outside,
         alpha_rate: &alpha_rate,
@@ -815,19 +811,24 @@ fn validate_flyover(
             .map(|v| standard_columns().iter().position(|c| c.variable == v)),
         variables: standard_columns().iter().map(|c| c.variable).collect(),
     };
-    // At most one sample per measured row and band, one per row, and a SEL and a LAmax
-    // per microphone: reserved once (growth by doubling would hold up to twice that).
+    // Reserved once (growth by doubling would hold up to twice the samples).
+    let mut samples = Vec::with_capacity(sample_bound(campaign, flight, options));
+    for (m, history) in predicted.microphones.iter().enumerate() {
+        compare.microphone(m, history, &mut samples);
+    }
+    Ok(samples)
+}
+
+/// An upper bound of the residual samples of `flight`: one per measured row and band (none
+/// with [`LooOptions::without_band_samples`]), one per row, and a SEL and a LAmax per
+/// microphone.
+fn sample_bound(campaign: &Campaign, flight: &Flight, options: &LooOptions) -> usize {
     let bands = if options.without_band_samples {
         0
     } else {
         campaign.bands.len()
     };
-    let mut samples =
-        Vec::with_capacity(flight.levels.t_s.len() * (bands + 1) + 2 * campaign.microphones.len());
-    for (m, history) in predicted.microphones.iter().enumerate() {
-        compare.microphone(m, history, &mut samples);
-    }
-    Ok(samples)
+    flight.levels.t_s.len() * (bands + 1) + 2 * campaign.microphones.len()
 }
 
 /// Rate of change of alpha_TPP by central differences over the instants, deg/s.
@@ -859,8 +860,9 @@ struct Comparer<'a> {
     key_offset: &'a [[f64; 3]],
     key_span: &'a [f64],
     support_flyovers: &'a [f64],
-    /// The mean emission state of each instant's support (the `*-vs-support` variables).
-    support_state: &'a [Option<SupportState>],
+    /// Each instant's fuselage tilt minus its support's, deg (NaN without a stated support):
+    /// [`Variable::TiltVsSupportForeAft`] is this times the direction's forward component.
+    tilt_vs_support: &'a [f64],
     miss_distance: &'a [f64],
     outside: &'a [f64],
     alpha_rate: &'a [f64],
@@ -1144,14 +1146,7 @@ impl Comparer<'_> {
                         / c_hub
                 }
                 Variable::MissDistance => self.miss_distance[i],
-                Variable::TiltVsSupportForeAft => self.support_state[i].map_or(f64::NAN, |s| {
-                    let tilt = fuselage_tilt_deg(
-                        state.attitude.pitch_rad.to_degrees(),
-                        trim.flight_path_angle_air_deg,
-                        instant.keys.alpha_tpp_deg,
-                    );
-                    (tilt - s.tilt_deg) * d.unit_vector_body().x
-                }),
+                Variable::TiltVsSupportForeAft => self.tilt_vs_support[i] * d.unit_vector_body().x,
                 Variable::HighBandAttenuation => match self.high_band {
                     Some(b) => {
                         let (length, z_s, z_r) = self.straight_path(m, i);
