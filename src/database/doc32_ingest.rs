@@ -157,7 +157,7 @@ impl FlyoverBins {
                 heading
             };
             let ground_to_track = Attitude::from_degrees(roll, 0.0, track_heading).ground_to_body();
-            for sample in &h.samples {
+            for sample in h.samples.iter() {
                 let d = Directivity {
                     theta3_deg: f64::from(sample.theta3_deg),
                     phi3_deg: f64::from(sample.phi3_deg),

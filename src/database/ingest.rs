@@ -378,7 +378,7 @@ pub fn ingest_flight(
                 alpha_tpp_rate_deg_s: alpha_rate,
                 sideslip_deg: trimmed.sideslip_deg,
             },
-            samples,
+            samples: samples.into(),
         });
     }
     Ok(FlightHemispheres {

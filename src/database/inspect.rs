@@ -124,7 +124,7 @@ pub fn summarise(db: &Database) -> DatabaseSummary {
         let f = &mut flights[h.flight as usize];
         f.hemispheres += 1;
         f.samples += h.samples.len();
-        for s in &h.samples {
+        for s in h.samples.iter() {
             values += s.levels_db.len();
             missing += s.levels_db.iter().filter(|l| l.is_nan()).count();
         }

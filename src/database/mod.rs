@@ -41,6 +41,7 @@ use crate::domain::helicopter::Helicopter;
 use crate::effects::EffectInfo;
 use crate::interpolation::key_index::KeyNormalisation;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// Provenance of a database.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -131,8 +132,10 @@ pub struct Hemisphere {
     pub keys: [f64; 3],
     /// Flight state of the instant.
     pub state: EmissionState,
-    /// Directivity samples.
-    pub samples: Vec<DirectivitySample>,
+    /// Directivity samples, shared between the copies of a hemisphere (leave-one-out's
+    /// fold databases and the assembled database hold the ingested samples, not copies);
+    /// [`Hemisphere::samples_mut`] changes one hemisphere's own.
+    pub samples: Arc<Vec<DirectivitySample>>,
 }
 
 /// The whole database.
@@ -184,6 +187,12 @@ fn place(hemisphere: Option<usize>, sample: Option<usize>) -> String {
 }
 
 impl Hemisphere {
+    /// The directivity samples of this hemisphere, for changing (copied first when another
+    /// hemisphere shares them).
+    pub fn samples_mut(&mut self) -> &mut Vec<DirectivitySample> {
+        Arc::make_mut(&mut self.samples)
+    }
+
     /// The fuselage's tilt from the tip-path plane at its emission instant, deg
     /// ([`crate::flight::trim::fuselage_tilt_deg`] of the stored pitch, air-relative
     /// flight-path angle and α_TPP key).

@@ -59,7 +59,7 @@ fn hemisphere(
             alpha_tpp_rate_deg_s: 0.0,
             sideslip_deg: 0.0,
         },
-        samples,
+        samples: samples.into(),
     }
 }
 

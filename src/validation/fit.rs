@@ -331,7 +331,7 @@ pub fn normalised_parts(
                 .collect();
             for h in p.hemispheres.iter_mut() {
                 let attitude = attitude_of(h);
-                for s in h.samples.iter_mut() {
+                for s in h.samples_mut().iter_mut() {
                     let d = Directivity {
                         theta3_deg: s.theta3_deg as f64,
                         phi3_deg: s.phi3_deg as f64,

@@ -130,7 +130,7 @@ pub(crate) fn visit_held_out(
     // The measured peak at each microphone, over every band with data: the samples more
     // than 10 dB below it are not compared.
     let mut peak = vec![0.0f64; db.microphones.len()];
-    for s in hemispheres().flat_map(|h| &h.samples) {
+    for s in hemispheres().flat_map(|h| h.samples.iter()) {
         let e = received_energy(s, a, |_| true);
         if let Some(p) = peak.get_mut(s.mic as usize) {
             *p = p.max(e);
@@ -139,7 +139,7 @@ pub(crate) fn visit_held_out(
     let mut scratch = predictor.blend_scratch();
     for h in hemispheres() {
         let weights = predictor.locate(h.keys).weights;
-        for s in &h.samples {
+        for s in h.samples.iter() {
             let Some(&peak) = peak.get(s.mic as usize) else {
                 continue;
             };

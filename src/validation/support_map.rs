@@ -234,7 +234,7 @@ pub fn support_map(
     let mut covering: Vec<Vec<bool>> = vec![vec![false; db.flights.len()]; cells * 4];
     let mut samples = vec![0usize; cells * 4];
     for h in &db.hemispheres {
-        for s in &h.samples {
+        for s in h.samples.iter() {
             if let Some((b, q)) = cell_below_horizon(s.theta3_deg as f64, s.phi3_deg as f64) {
                 covering[b * 4 + q][h.flight as usize] = true;
                 samples[b * 4 + q] += 1;

@@ -83,7 +83,7 @@ fn back_then_forward_reproduces_every_measured_sample_within_0_05_db() {
         let fl = &db.flights[h.flight as usize];
         let fi = campaign.flights.iter().position(|f| f.id == fl.id).unwrap();
         let p = &propagators[h.flight as usize];
-        for s in &h.samples {
+        for s in h.samples.iter() {
             let mic = &db.microphones[s.mic as usize];
             let path = PathGeometry::new(
                 Vector3::from(h.state.position_m),
@@ -134,7 +134,7 @@ fn keys_of_level_flights_are_in_the_seed_ranges() {
         assert!((0.07..=0.31).contains(&mu), "mu {mu}");
         // Level flight: the disk tilts into the air, alpha < 0.
         assert!(alpha < 0.0);
-        for s in &h.samples {
+        for s in h.samples.iter() {
             assert!(s.theta3_deg >= 0.0 && s.theta3_deg <= 180.0);
         }
     }
@@ -239,17 +239,17 @@ fn check_finds_broken_invariants() {
     db.hemispheres[1].keys[0] = f64::NAN;
     assert_eq!(db.check().unwrap_err().hemisphere, Some(1));
     let mut db = tiny_db();
-    db.hemispheres[0].samples[2].theta3_deg = 190.0;
+    db.hemispheres[0].samples_mut()[2].theta3_deg = 190.0;
     assert_eq!(db.check().unwrap_err().sample, Some(2));
     let mut db = tiny_db();
-    db.hemispheres[2].samples[0].levels_db.pop();
+    db.hemispheres[2].samples_mut()[0].levels_db.pop();
     assert!(db.check().is_err());
     let mut db = tiny_db();
     let stray = DirectivitySample {
         mic: 999,
-        ..db.hemispheres[0].samples[0].clone()
+        ..db.hemispheres[0].samples_mut()[0].clone()
     };
-    db.hemispheres[0].samples.push(stray);
+    db.hemispheres[0].samples_mut().push(stray);
     assert!(db.check().is_err());
     // A database breaking an invariant is refused when written and when read.
     let dir = tempfile::tempdir().unwrap();

@@ -95,7 +95,7 @@ pub fn synthetic_database(effects: &str) -> Database {
                 alpha_tpp_rate_deg_s: 0.0,
                 sideslip_deg: 0.0,
             },
-            samples,
+            samples: samples.into(),
         });
     }
     let keys: Vec<[f64; 3]> = hemispheres.iter().map(|h| h.keys).collect();
@@ -207,7 +207,7 @@ fn linear_field_is_reproduced_with_spherical_spreading() {
 fn constant_field_gives_constant_la_with_its_a_weighted_sum() {
     let mut db = synthetic_database("none");
     for h in &mut db.hemispheres {
-        for s in &mut h.samples {
+        for s in h.samples_mut() {
             s.levels_db.iter_mut().for_each(|l| *l = 70.0);
             // A hole in one band of some samples must not change a constant field.
             if s.theta3_deg > 90.0 {

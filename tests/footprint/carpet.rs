@@ -99,7 +99,7 @@ fn constant_emission_gives_the_closed_form_free_field_level() {
     let mut db = super::analytic::synthetic_database("spherical-spreading,atmospheric-absorption");
     let l0 = |b: usize| 95.0 - 0.5 * b as f64;
     for h in &mut db.hemispheres {
-        for s in &mut h.samples {
+        for s in h.samples_mut() {
             for (b, l) in s.levels_db.iter_mut().enumerate() {
                 *l = l0(b) as f32;
             }

@@ -44,7 +44,7 @@ fn the_key_space_plan_lists_the_flyovers_above_the_threshold() {
     let mut db = util::foreign_database(false);
     let loud = db.flights.iter().position(|f| f.id == "S004").unwrap() as u32;
     for h in db.hemispheres.iter_mut().filter(|h| h.flight == loud) {
-        for s in &mut h.samples {
+        for s in h.samples_mut() {
             s.levels_db.iter_mut().for_each(|l| *l += 5.0);
         }
     }
@@ -82,7 +82,7 @@ fn a_direction_one_flyover_measured_is_thin_and_gets_the_placement_rule() {
     let mut db = util::foreign_database(false);
     for h in &mut db.hemispheres {
         if h.flight != 0 {
-            h.samples.retain(|s| {
+            h.samples_mut().retain(|s| {
                 let (t, p) = (s.theta3_deg as f64, (s.phi3_deg as f64).rem_euclid(360.0));
                 !((30.0..60.0).contains(&t) && (45.0..135.0).contains(&p))
             });
