@@ -25,6 +25,7 @@
 //! assert_eq!(custom.names(), vec!["spherical-spreading", "doppler"]);
 //! ```
 
+pub mod ambient_scaling;
 pub mod atmospheric_absorption;
 pub mod doc32_absorption;
 pub mod doc32_ground;
@@ -556,7 +557,7 @@ pub trait Effect: Send + Sync + fmt::Debug {
 }
 
 /// Makers of the built-in effects, in catalog order.
-const CATALOG: [fn() -> Box<dyn Effect>; 11] = [
+const CATALOG: [fn() -> Box<dyn Effect>; 12] = [
     || Box::new(spherical_spreading::SphericalSpreading),
     || Box::new(atmospheric_absorption::AtmosphericAbsorption),
     || Box::new(ground_reflection::GroundReflection),
@@ -565,6 +566,7 @@ const CATALOG: [fn() -> Box<dyn Effect>; 11] = [
     || Box::new(transient_wake::TransientWake::default()),
     || Box::new(wind_refraction::WindRefraction),
     || Box::new(rotor_speed::RotorSpeed),
+    || Box::new(ambient_scaling::AmbientScaling),
     || Box::new(sideslip::Sideslip),
     || Box::new(doc32_absorption::Doc32Absorption),
     || Box::new(doc32_ground::Doc32Ground),

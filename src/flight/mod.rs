@@ -8,7 +8,7 @@
 //! emission-parameter history and its plots.
 
 mod bezier;
-pub(crate) mod density;
+pub mod density;
 pub(crate) mod flyability;
 mod helicopter_file;
 pub(crate) mod inflow;

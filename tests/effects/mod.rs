@@ -356,6 +356,50 @@ fn a_source_effect_removes_the_error_of_its_hidden_truth() {
     assert!((added - base).abs() < 0.05, "{added} vs {base}");
 }
 
+/// The foreign campaign with the ambient law of `ambient-scaling` hidden in its levels (each
+/// flight's change `20 lg(p_0/p_ref) − 30 lg(T/T_ref)` at its mean hub height; its flights
+/// span 3.5-29 °C): the built-in effect undoes it, leave-one-out returns to the clean
+/// campaign's, and the diagnosis names it through the temperature.
+#[test]
+fn the_ambient_scaling_effect_removes_its_hidden_law() {
+    use hemiprint::effects::ambient_scaling::ambient_level_change_db;
+    use hemiprint::flight::density::{pressure_at_height_kpa, temperature_at_height_k};
+    use hemiprint::validation::Grain;
+    let clean = foreign_campaign();
+    let mut hidden = clean.clone();
+    let mut changes = Vec::new();
+    for f in &mut hidden.flights {
+        let z = f.track.iter().map(|s| s.position_m[2]).sum::<f64>() / f.track.len() as f64;
+        let dl = ambient_level_change_db(
+            pressure_at_height_kpa(&f.atmosphere, z),
+            temperature_at_height_k(&f.atmosphere, z),
+        );
+        changes.push(dl);
+        f.levels.values.iter_mut().for_each(|v| *v += dl as f32);
+    }
+    let all = |_: &str| true;
+    let base = loo(&clean, &EffectList::seed()).rms_db(Grain::Sel, &all);
+    let missing = loo(&hidden, &EffectList::seed()).rms_db(Grain::Sel, &all);
+    let list = EffectList::parse("seed,ambient-scaling").unwrap();
+    let with_effect = loo(&hidden, &list);
+    let added = with_effect.rms_db(Grain::Sel, &all);
+    assert!(
+        with_effect
+            .table
+            .effects_acting_through(Variable::Temperature)
+            .contains(&"ambient-scaling".to_string())
+    );
+    eprintln!(
+        "hidden changes {changes:.2?} dB; SEL rms: clean {base:.3}, hidden {missing:.3}, \
+         with ambient-scaling {added:.3} dB"
+    );
+    let spread = changes.iter().cloned().fold(f64::MIN, f64::max)
+        - changes.iter().cloned().fold(f64::MAX, f64::min);
+    assert!(spread > 0.8, "{changes:?}");
+    assert!(missing > base + 0.1, "{missing} vs {base}");
+    assert!((added - base).abs() < 0.05, "{added} vs {base}");
+}
+
 /// A change with the direction only (1.5 dB cos θ3) is normalised at ingest and added back
 /// at the predicted direction, in the exact path kernel and in the tabulated carpet kernel's
 /// emission grid: both footprints stay within 0.1 dB SEL of the footprint without it (only
