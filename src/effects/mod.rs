@@ -577,6 +577,22 @@ pub fn catalog() -> Vec<Box<dyn Effect>> {
     CATALOG.iter().map(|make| make()).collect()
 }
 
+/// Built-in effects that model one physical term by another convention (ECAC Doc 32's,
+/// to reproduce a Doc 32 tool, against the seed model's): a model holding one of a pair is
+/// not offered the other as a missing effect.
+pub const ALTERNATIVE_CONVENTIONS: [(&str, &str); 2] = [
+    ("doc32-absorption", "atmospheric-absorption"),
+    ("doc32-ground", "ground-reflection"),
+];
+
+/// Whether effects `a` and `b` are two conventions of one physical term
+/// ([`ALTERNATIVE_CONVENTIONS`], either order).
+pub fn alternative_conventions(a: &str, b: &str) -> bool {
+    ALTERNATIVE_CONVENTIONS
+        .iter()
+        .any(|&(x, y)| (x == a && y == b) || (x == b && y == a))
+}
+
 /// Named presets of effect lists.
 pub const PRESETS: [(&str, &[&str]); 5] = [
     (

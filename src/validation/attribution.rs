@@ -230,6 +230,46 @@ pub struct Attribution {
 /// The sentence said of a variable with no effect in the catalog acting through it.
 pub const NO_EFFECT_NOTE: &str = "no effect in the catalog acts through this variable";
 
+/// Splits the effects acting through a variable against the validated model's effect
+/// names `model`: those a user could add, and those the model holds already. An effect that
+/// is another convention of one in the model ([`crate::effects::alternative_conventions`]:
+/// Doc 32's absorption beside the seed's) is neither: it models nothing the model lacks.
+pub(crate) fn split_against_model(
+    effects: Vec<String>,
+    model: &[String],
+) -> (Vec<String>, Vec<String>) {
+    let (in_model, outside): (Vec<String>, Vec<String>) =
+        effects.into_iter().partition(|e| model.contains(e));
+    let offered = outside
+        .into_iter()
+        .filter(|e| {
+            !model
+                .iter()
+                .any(|m| crate::effects::alternative_conventions(e, m))
+        })
+        .collect();
+    (offered, in_model)
+}
+
+/// The sentence said of a variable or group: the effects that act through it and could be
+/// added (`offered`), and those the validated model holds already (`in_model`).
+pub(crate) fn effects_note(offered: &[String], in_model: &[String]) -> String {
+    match (offered.is_empty(), in_model.is_empty()) {
+        (true, true) => NO_EFFECT_NOTE.to_string(),
+        (false, true) => format!("acting through it: {}", offered.join(", ")),
+        (false, false) => format!(
+            "acting through it: {}; in the validated model already: {}",
+            offered.join(", "),
+            in_model.join(", ")
+        ),
+        (true, false) => format!(
+            "no effect outside the validated model acts through this variable ({} in it \
+             already)",
+            in_model.join(", ")
+        ),
+    }
+}
+
 /// Ranks the variables of `table` on `grain` (module documentation).
 pub fn attribute(
     table: &ResidualTable,
@@ -256,6 +296,8 @@ pub fn attribute(
     let stride = all.len().div_ceil(options.max_samples.max(1)).max(1);
     let used: Vec<usize> = all.into_iter().step_by(stride).collect();
     let errors: Vec<f64> = used.iter().map(|&i| table.samples[i].error_db()).collect();
+    // The validated model's effects: the notes offer only what it lacks.
+    let model: Vec<String> = table.effects.iter().map(|e| e.name.clone()).collect();
     // Folds: flyovers present, in flyover order, round robin.
     let mut present: Vec<u32> = used.iter().map(|&i| table.samples[i].flyover).collect();
     present.sort_unstable();
@@ -334,11 +376,8 @@ pub fn attribute(
         let perm_max = perm.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let perm_max = if perm_max.is_finite() { perm_max } else { 0.0 };
         let effects = table.effects_acting_through(column.variable);
-        let note = if effects.is_empty() {
-            NO_EFFECT_NOTE.to_string()
-        } else {
-            format!("acting through it: {}", effects.join(", "))
-        };
+        let (offered, in_model) = split_against_model(effects.clone(), &model);
+        let note = effects_note(&offered, &in_model);
         let explained_rms_db = explained_rms_db(ef, variance);
         ranking.push(VariableAttribution {
             variable: column.variable.name(),

@@ -1742,20 +1742,7 @@ fn support_sentence(d: &Diagnosis) -> String {
 /// The report's sentence of a ranked unit: the effects that act through it, and those of
 /// them the validated model holds already.
 fn unit_note(u: &RankedUnit) -> String {
-    match (u.effects.is_empty(), u.effects_in_model.is_empty()) {
-        (true, true) => super::attribution::NO_EFFECT_NOTE.to_string(),
-        (false, true) => format!("acting through it: {}", u.effects.join(", ")),
-        (false, false) => format!(
-            "acting through it: {}; in the validated model already: {}",
-            u.effects.join(", "),
-            u.effects_in_model.join(", ")
-        ),
-        (true, false) => format!(
-            "no effect outside the validated model acts through this variable ({} in it \
-             already)",
-            u.effects_in_model.join(", ")
-        ),
-    }
+    super::attribution::effects_note(&u.effects, &u.effects_in_model)
 }
 
 impl Diagnosis {
@@ -1775,10 +1762,9 @@ impl Diagnosis {
 /// Moves the effects of `u` that `model` holds into [`RankedUnit::effects_in_model`] and
 /// rewrites its note.
 fn split_model_effects(u: &mut RankedUnit, model: &[String]) {
-    let (inside, outside): (Vec<String>, Vec<String>) = std::mem::take(&mut u.effects)
-        .into_iter()
-        .partition(|e| model.contains(e));
-    u.effects = outside;
+    let (offered, inside) =
+        super::attribution::split_against_model(std::mem::take(&mut u.effects), model);
+    u.effects = offered;
     u.effects_in_model.extend(inside);
     u.note = unit_note(u);
 }
@@ -1880,6 +1866,24 @@ mod tests {
         split_model_effects(&mut v, &["doppler".into()]);
         assert_eq!(v.effects, ["wind-trim"]);
         assert_eq!(v.note, "acting through it: wind-trim");
+        // Another convention of an effect in the model is not offered: Doc 32's
+        // absorption beside the seed's models nothing the model lacks.
+        let mut w = RankedUnit {
+            effects: vec![
+                "wind-refraction".into(),
+                "doc32-absorption".into(),
+                "atmospheric-absorption".into(),
+            ],
+            ..v.clone()
+        };
+        split_model_effects(&mut w, &["atmospheric-absorption".into()]);
+        assert_eq!(w.effects, ["wind-refraction"]);
+        assert_eq!(w.effects_in_model, ["atmospheric-absorption"]);
+        assert_eq!(
+            w.note,
+            "acting through it: wind-refraction; in the validated model already: \
+             atmospheric-absorption"
+        );
     }
 
     #[test]
