@@ -300,7 +300,7 @@ fn add_in_sample(
         direction_regions: region(false),
     });
     d.support.sentence = support_sentence(d);
-    d.verdict = verdict(d, options);
+    d.verdict = verdict(d, options, &[]);
 }
 
 /// The weight and count of one grain in the diagnosis.
@@ -658,7 +658,7 @@ fn diagnose_weighted(
         ),
     };
     d.support.sentence = support_sentence(&d);
-    d.verdict = verdict(&d, options);
+    d.verdict = verdict(&d, options, &[]);
     Ok(d)
 }
 
@@ -1755,7 +1755,7 @@ impl Diagnosis {
         for u in &mut self.ranking {
             split_model_effects(u, model);
         }
-        self.verdict = verdict(self, options);
+        self.verdict = verdict(self, options, model);
     }
 }
 
@@ -1769,7 +1769,31 @@ fn split_model_effects(u: &mut RankedUnit, model: &[String]) {
     u.note = unit_note(u);
 }
 
-fn verdict(d: &Diagnosis, o: &DiagnosisOptions) -> String {
+/// An effect list as a user writes it: the names joined by commas, a leading run of a
+/// preset's effects written as the preset's name ("seed" when not known).
+fn compact_effect_list(model: &[String]) -> String {
+    if model.is_empty() {
+        return "seed".to_string();
+    }
+    for (preset, members) in crate::effects::PRESETS {
+        if !members.is_empty()
+            && model.len() >= members.len()
+            && model.iter().zip(members.iter()).all(|(a, b)| a == b)
+        {
+            return std::iter::once(preset.to_string())
+                .chain(model[members.len()..].iter().cloned())
+                .collect::<Vec<_>>()
+                .join(",");
+        }
+    }
+    model.join(",")
+}
+
+/// The verdict: support first, then the first significant physical unit with what to try
+/// (the catalog's effects acting through it, each added to `model`, the validated model's
+/// effect names, "seed" when not known; else a fitted correction).
+fn verdict(d: &Diagnosis, o: &DiagnosisOptions, model: &[String]) -> String {
+    let model = compact_effect_list(model);
     let mut out = format!("Support: {}.", d.support.sentence);
     match d.ranking.iter().find(|u| u.significant) {
         Some(u) => {
@@ -1785,11 +1809,23 @@ fn verdict(d: &Diagnosis, o: &DiagnosisOptions) -> String {
                      and validated) and validate with it.",
                     u.name
                 ));
+            } else {
+                out.push_str(&format!(
+                    " To see whether {} models it, validate with it added: `hemiprint \
+                     validate CAMPAIGN --effects {model} --versus {model},{}`{}.",
+                    u.effects[0],
+                    u.effects[0],
+                    if u.effects.len() > 1 {
+                        format!(" (likewise {})", u.effects[1..].join(", "))
+                    } else {
+                        String::new()
+                    }
+                ));
             }
             if let Some(fit) = crate::effects::fitted::name_of(u.carrier_id) {
                 out.push_str(&format!(
                     " A fitted correction measures it before any physics is written: \
-                     `hemiprint validate CAMPAIGN --effects seed --versus seed,{fit}` (a line \
+                     `hemiprint validate CAMPAIGN --effects {model} --versus {model},{fit}` (a line \
                      per band in {}, fitted in each fold on the other flyovers only, THEORY.md \
                      section 3.7).",
                     u.carrier

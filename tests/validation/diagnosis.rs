@@ -182,6 +182,43 @@ fn a_flight_level_effect_is_found_among_per_flyover_errors() {
         "{}",
         d.verdict
     );
+    // And the catalog's effects acting through it, each to try added to the model.
+    assert!(
+        d.verdict
+            .contains(&format!("--effects seed --versus seed,{}", top.effects[0])),
+        "{}",
+        d.verdict
+    );
+    // Against the validated model: its own effects are not offered, and the commands add
+    // to its list.
+    let model: Vec<String> = hemiprint::effects::EffectList::seed()
+        .infos()
+        .into_iter()
+        .map(|e| e.name)
+        .collect();
+    let mut d = d;
+    d.against_model(&model, &DiagnosisOptions::default());
+    let top = &d.ranking[0];
+    assert!(
+        !top.effects.iter().any(|e| model.contains(e)),
+        "{:?}",
+        top.effects
+    );
+    assert!(
+        top.effects_in_model
+            .contains(&"atmospheric-absorption".to_string())
+    );
+    let list = "seed";
+    assert!(
+        d.verdict.contains(&format!(
+            "--effects {list} --versus {list},{}",
+            top.effects[0]
+        )) && d
+            .verdict
+            .contains(&format!("--versus {list},fit:temperature")),
+        "{}",
+        d.verdict
+    );
 }
 
 #[test]
