@@ -655,12 +655,17 @@ struct SubtleRun {
 
 impl SubtleRun {
     fn new(name: &str) -> SubtleRun {
+        SubtleRun::of_spec(&format!("subtle-{name}.toml"))
+    }
+
+    /// The campaign of `specs/<file>`.
+    fn of_spec(file: &str) -> SubtleRun {
         use hemiprint::database::{IngestOptions, assemble, ingest_flights};
         use hemiprint::footprint::PredictorParts;
         use hemiprint::validation::choose_key_metric;
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("specs")
-            .join(format!("subtle-{name}.toml"));
+            .join(file);
         let campaign = campaign_of(&CampaignSpec::read(&path).unwrap());
         let effects = EffectList::parse("seed").unwrap();
         let ingest = IngestOptions::default();
@@ -697,6 +702,61 @@ impl SubtleRun {
         )
         .unwrap()
     }
+}
+
+/// Each flyover in its own atmosphere (`specs/per-flight-atmospheres.toml`, 2-30 °C): the
+/// generator's rotor radiates `p_0 M_H³` at equal keys (−0.045 dB/K), which the keys do not
+/// hold. The diagnosis ranks the temperature group first beyond support, significant,
+/// naming `ambient-scaling`; with that effect the group is no longer significant and the
+/// level flights' SEL error falls (THEORY.md section 3.9).
+#[test]
+fn per_flight_atmospheres_point_at_the_temperature_and_ambient_scaling_takes_it_out() {
+    let run = SubtleRun::of_spec("per-flight-atmospheres.toml");
+    // The level flights at 150 m (not the low passes).
+    let level_ids: Vec<String> = run
+        .campaign
+        .flights
+        .iter()
+        .filter(|f| f.description.starts_with("level "))
+        .map(|f| f.id.clone())
+        .collect();
+    let is_level = |id: &str| level_ids.iter().any(|l| l == id);
+    let diagnosed = |effects: &str| {
+        let loo = run.loo(effects, false);
+        let d = hemiprint::validation::diagnose_with_in_sample(
+            &loo.table,
+            &run.loo(effects, true).table,
+            &hemiprint::validation::DiagnosisOptions::default(),
+        )
+        .unwrap();
+        eprintln!(
+            "{effects} ({}): SEL rms {:.2} dB, level {:.2} dB; {}",
+            run.metric,
+            loo.rms_db(Grain::Sel, &all),
+            loo.rms_db(Grain::Sel, &is_level),
+            d.verdict
+        );
+        (loo, d)
+    };
+    let temperature =
+        |u: &hemiprint::validation::RankedUnit| u.members.iter().any(|m| m == "temperature");
+    let (seed, d) = diagnosed("seed");
+    let top = &d.ranking[0];
+    assert!(temperature(top) && top.significant, "{}", d.verdict);
+    assert!(top.effects.contains(&"ambient-scaling".to_string()));
+    let (with, d) = diagnosed("seed,ambient-scaling");
+    assert!(
+        !d.ranking.iter().any(|u| temperature(u) && u.significant),
+        "{}",
+        d.verdict
+    );
+    let level = |r: &LooResult| r.rms_db(Grain::Sel, &is_level);
+    assert!(
+        level(&with) < level(&seed) - 0.1,
+        "{} vs {}",
+        level(&with),
+        level(&seed)
+    );
 }
 
 #[test]
