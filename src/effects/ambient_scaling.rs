@@ -13,12 +13,12 @@
 //! `ΔL = 20 lg(p_0 / p_ref) + 60 lg(M_H / M_H,ref) = 20 lg(p_0 / p_ref) − 30 lg(T / T_ref)` dB,
 //!
 //! `p_0` and `T` at the hub (the flight's atmosphere at the hub's height: the lapsed
-//! temperature and the hydrostatic pressure, ISO 2533:1975 Eqs. 8-9), in every band. A flight at 30 °C is 1.36 dB quieter than one at 0 °C at
-//! the same `C_T`, `μ` and `α_TPP` (`p_0` fixed): the hot day's thinner air needs a larger
-//! `C_T`, which the keys hold, but the pressure the blades radiate is `p_0 M_H³ ∝ ρ (Ω R)³ / c`
-//! times the non-dimensional field, which they do not. Normalised out at ingest (the
-//! hemispheres hold the emission of the reference atmosphere) and applied in every
-//! prediction.
+//! temperature and the hydrostatic pressure, ISO 2533:1975 Eqs. 8-9), in every band. A
+//! flight at 30 °C is 1.36 dB quieter than one at 0 °C at the same `C_T`, `μ` and `α_TPP`
+//! (`p_0` fixed): the hot day's thinner air needs a larger `C_T`, which the keys hold, but
+//! the pressure the blades radiate is `p_0 M_H³ ∝ ρ (Ω R)³ / c` times the non-dimensional
+//! field, which they do not. Normalised out at ingest (the hemispheres hold the emission of
+//! the reference atmosphere) and applied in every prediction.
 //!
 //! With `rotor-speed` in the list, that effect adds `60 lg(Ω / Ω_nom)`, and the two together
 //! are the whole `p_0 M_H³` law (this one holds the nominal `Ω`, so neither counts the other).

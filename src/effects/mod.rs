@@ -577,6 +577,24 @@ pub fn catalog() -> Vec<Box<dyn Effect>> {
     CATALOG.iter().map(|make| make()).collect()
 }
 
+/// An effect list as a user writes it (the inverse of the registry's parse): the names
+/// joined by commas, a leading run of the first preset whose members open the list in
+/// order written as the preset's name (`seed,ambient-scaling`).
+pub fn written_with_presets(names: &[String]) -> String {
+    for (preset, members) in PRESETS {
+        if !members.is_empty()
+            && names.len() >= members.len()
+            && names.iter().zip(members.iter()).all(|(a, b)| a == b)
+        {
+            return std::iter::once(preset.to_string())
+                .chain(names[members.len()..].iter().cloned())
+                .collect::<Vec<_>>()
+                .join(",");
+        }
+    }
+    names.join(",")
+}
+
 /// Built-in effects that model one physical term by another convention (ECAC Doc 32's,
 /// to reproduce a Doc 32 tool, against the seed model's): a model holding one of a pair is
 /// not offered the other as a missing effect.

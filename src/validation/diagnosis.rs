@@ -1769,31 +1769,15 @@ fn split_model_effects(u: &mut RankedUnit, model: &[String]) {
     u.note = unit_note(u);
 }
 
-/// An effect list as a user writes it: the names joined by commas, a leading run of a
-/// preset's effects written as the preset's name ("seed" when not known).
-fn compact_effect_list(model: &[String]) -> String {
-    if model.is_empty() {
-        return "seed".to_string();
-    }
-    for (preset, members) in crate::effects::PRESETS {
-        if !members.is_empty()
-            && model.len() >= members.len()
-            && model.iter().zip(members.iter()).all(|(a, b)| a == b)
-        {
-            return std::iter::once(preset.to_string())
-                .chain(model[members.len()..].iter().cloned())
-                .collect::<Vec<_>>()
-                .join(",");
-        }
-    }
-    model.join(",")
-}
-
 /// The verdict: support first, then the first significant physical unit with what to try
 /// (the catalog's effects acting through it, each added to `model`, the validated model's
 /// effect names, "seed" when not known; else a fitted correction).
 fn verdict(d: &Diagnosis, o: &DiagnosisOptions, model: &[String]) -> String {
-    let model = compact_effect_list(model);
+    let model = if model.is_empty() {
+        "seed".to_string()
+    } else {
+        crate::effects::written_with_presets(model)
+    };
     let mut out = format!("Support: {}.", d.support.sentence);
     match d.ranking.iter().find(|u| u.significant) {
         Some(u) => {

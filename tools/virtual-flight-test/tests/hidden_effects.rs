@@ -624,26 +624,9 @@ struct Subtle {
 
 fn subtle(name: &str) -> Subtle {
     let run = SubtleRun::new(name);
-    let (loo, in_sample) = (run.loo("seed", false), run.loo("seed", true));
-    let diagnosis = hemiprint::validation::diagnose_with_in_sample(
-        &loo.table,
-        &in_sample.table,
-        &hemiprint::validation::DiagnosisOptions::default(),
-    )
-    .unwrap();
-    eprintln!(
-        "subtle-{name} ({}): SEL rms {:.2} dB; {}",
-        run.metric,
-        loo.rms_db(Grain::Sel, &all),
-        diagnosis.verdict
-    );
-    for u in diagnosis.ranking.iter().take(3) {
-        eprintln!(
-            "  {} {:.2} dB rms, p {:.4}, Holm {:.4}",
-            u.name, u.explained_rms_db, u.p_value, u.p_adjusted
-        );
-    }
-    Subtle { loo, diagnosis }
+    let s = run.diagnosed("seed");
+    eprintln!("subtle-{name}: {}", s.diagnosis.verdict);
+    s
 }
 
 /// A subtle campaign read into memory with the key metric `hemiprint validate` chooses on
@@ -677,6 +660,31 @@ impl SubtleRun {
         );
         let metric = choose_key_metric(&whole, false).unwrap().metric;
         SubtleRun { campaign, metric }
+    }
+
+    /// Leave-one-out with `effects` and its diagnosis with the in-sample run, as
+    /// `hemiprint validate --effects EFFECTS` gives them (the SEL rms and the top three
+    /// units printed).
+    fn diagnosed(&self, effects: &str) -> Subtle {
+        let (loo, in_sample) = (self.loo(effects, false), self.loo(effects, true));
+        let diagnosis = hemiprint::validation::diagnose_with_in_sample(
+            &loo.table,
+            &in_sample.table,
+            &hemiprint::validation::DiagnosisOptions::default(),
+        )
+        .unwrap();
+        eprintln!(
+            "{effects} ({}): SEL rms {:.2} dB",
+            self.metric,
+            loo.rms_db(Grain::Sel, &all)
+        );
+        for u in diagnosis.ranking.iter().take(3) {
+            eprintln!(
+                "  {} {:.2} dB rms, p {:.4}, Holm {:.4}",
+                u.name, u.explained_rms_db, u.p_value, u.p_adjusted
+            );
+        }
+        Subtle { loo, diagnosis }
     }
 
     /// Leave-one-out (or the in-sample run) with `effects` in the campaign's key metric.
@@ -721,22 +729,11 @@ fn per_flight_atmospheres_point_at_the_temperature_and_ambient_scaling_takes_it_
         .map(|f| f.id.clone())
         .collect();
     let is_level = |id: &str| level_ids.iter().any(|l| l == id);
+    let level = |r: &LooResult| r.rms_db(Grain::Sel, &is_level);
     let diagnosed = |effects: &str| {
-        let loo = run.loo(effects, false);
-        let d = hemiprint::validation::diagnose_with_in_sample(
-            &loo.table,
-            &run.loo(effects, true).table,
-            &hemiprint::validation::DiagnosisOptions::default(),
-        )
-        .unwrap();
-        eprintln!(
-            "{effects} ({}): SEL rms {:.2} dB, level {:.2} dB; {}",
-            run.metric,
-            loo.rms_db(Grain::Sel, &all),
-            loo.rms_db(Grain::Sel, &is_level),
-            d.verdict
-        );
-        (loo, d)
+        let s = run.diagnosed(effects);
+        eprintln!("  level {:.2} dB; {}", level(&s.loo), s.diagnosis.verdict);
+        (s.loo, s.diagnosis)
     };
     let temperature =
         |u: &hemiprint::validation::RankedUnit| u.members.iter().any(|m| m == "temperature");
@@ -750,7 +747,6 @@ fn per_flight_atmospheres_point_at_the_temperature_and_ambient_scaling_takes_it_
         "{}",
         d.verdict
     );
-    let level = |r: &LooResult| r.rms_db(Grain::Sel, &is_level);
     assert!(
         level(&with) < level(&seed) - 0.1,
         "{} vs {}",
