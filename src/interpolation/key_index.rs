@@ -19,6 +19,10 @@
 //!    hull facet, found with an R*-tree of the facets, the projection clamped into the facet's
 //!    triangle), with `outside_hull = true` and `projection_distance`, the Euclidean distance
 //!    from the normalised query to that point.
+//! 4. Where that simplex (or facet) is not local, a sliver whose vertices lie far beyond
+//!    the nearest keys, the weights are blended with inverse-distance weights of the
+//!    nearest keys ([`LOCAL_REACH_RATIO`], `local_weights`; THEORY.md section 6, "Where
+//!    the simplex is not local"), continuously; [`KeyWeights::local_share`] says how much.
 //!
 //! Lower-dimensional databases (all keys co-planar, e.g. one C_T only; co-linear; or a single
 //! key) have no tetrahedron. The index then interpolates in the keys' affine hull: a 2-D
@@ -49,6 +53,7 @@
 //! References: DLR seed paper (see `/work/shared/seeds/README.md`); the algorithms of
 //! [`super::delaunay3`] and [`super::directivity_index`].
 
+use rstar::primitives::GeomWithData;
 use rstar::{AABB, PointDistance, RTree, RTreeObject};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -153,9 +158,10 @@ impl KeyNormalisation {
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct KeyWeights {
     /// `(hemisphere index, weight)` with indices into the key list given to
-    /// [`KeyIndex::build`]: non-negative, summing to 1; at most four distinct keys (three
-    /// outside the hull), a duplicated key's weight split equally among its hemispheres. Empty
-    /// only for a non-finite query.
+    /// [`KeyIndex::build`]: non-negative, summing to 1, each index once; the four keys of
+    /// the enclosing tetrahedron (three outside the hull), and with `local_share > 0` also
+    /// up to [`LOCAL_NEIGHBOURS`] nearest keys; a duplicated key's weight split equally
+    /// among its hemispheres. Empty only for a non-finite query.
     pub weights: Vec<(usize, f64)>,
     /// The key lies outside the hull of the database's keys; the weights are those of its
     /// projection onto the hull surface.
@@ -164,6 +170,10 @@ pub struct KeyWeights {
     /// the scale, [`KeyIndex::index_point`]; 0 inside; +∞ for a non-finite or absurdly
     /// large query).
     pub projection_distance: f64,
+    /// The share `g` of the weight taken by the local rule where the simplex (or the hull
+    /// facet projected on) reaches far beyond the nearest keys ([`LOCAL_REACH_RATIO`]);
+    /// 0 where the weights are the barycentric ones.
+    pub local_share: f64,
 }
 
 /// A hull facet in the R*-tree used for the nearest-facet search.
@@ -214,6 +224,9 @@ enum Support {
         tri: Box<Tetrahedralization>,
         groups: Groups,
         facets: RTree<HullFacet>,
+        /// The vertices (distinct keys) in the index space, for the local rule outside
+        /// the hull ([`local_weights`]).
+        vertices: RTree<GeomWithData<[f64; 3], usize>>,
     },
     Plane {
         coordinates: PlaneCoordinates,
@@ -305,10 +318,17 @@ impl KeyIndex {
                         }
                     })
                     .collect();
+                let vertices = RTree::bulk_load(
+                    v.iter()
+                        .enumerate()
+                        .map(|(i, &p)| GeomWithData::new(p, i))
+                        .collect(),
+                );
                 Support::Volume {
                     tri: Box::new(tri),
                     groups,
                     facets: RTree::bulk_load(facets),
+                    vertices,
                 }
             }
             Err(Delaunay3Error::Degenerate { .. }) => Self::lower_dimensional(&points),
@@ -461,6 +481,7 @@ impl KeyIndex {
     /// ([`KeyIndex::index_point`]).
     pub fn locate_normalised_into(&self, q: [f64; 3], out: &mut KeyWeights) {
         out.weights.clear();
+        out.local_share = 0.0;
         if q.iter().any(|x| !x.is_finite() || x.abs() > MAX_COORDINATE) {
             out.outside_hull = true;
             out.projection_distance = f64::INFINITY;
@@ -471,19 +492,20 @@ impl KeyIndex {
                 tri,
                 groups,
                 facets,
+                vertices: vertices_tree,
             } => match tri.locate(q) {
                 PointLocation::Inside { vertices, weights } => {
-                    for (v, w) in vertices.into_iter().zip(weights) {
-                        groups.push_split(v, w, &mut out.weights);
-                    }
+                    let v = tri.vertices();
+                    let simplex = vertices.map(|i| v[i]);
+                    out.local_share =
+                        blend_local(groups, vertices_tree, q, &vertices, &simplex, &weights, out);
                     (false, 0.0)
                 }
                 PointLocation::OutsideHull => match facets.nearest_neighbor(q) {
                     Some(f) => {
                         let (foot, w) = nearest_point_on_triangle(q, f.corners);
-                        for (v, wi) in f.vertices.into_iter().zip(w) {
-                            groups.push_split(v, wi, &mut out.weights);
-                        }
+                        out.local_share =
+                            blend_local(groups, vertices_tree, q, &f.vertices, &f.corners, &w, out);
                         (true, distance(q, foot))
                     }
                     None => (true, f64::INFINITY),
@@ -538,6 +560,122 @@ impl KeyIndex {
 /// hull (inside): rounding of the trim and of the normalisation, far below any physical key
 /// resolution (1e-9 of the [-1, 1] range; in the raw unit of a zero-range coordinate).
 pub const ON_HULL_TOLERANCE: f64 = 1e-9;
+
+/// Neighbours of the local rule ([`local_weights`]).
+pub const LOCAL_NEIGHBOURS: usize = 4;
+
+/// The reach ratio `ρ = r_f / d_1` up to which a key keeps the barycentric weights of its
+/// simplex (or projection), and from which it takes the local rule's only
+/// ([`local_weights`]).
+pub const LOCAL_REACH_RATIO: [f64; 2] = [2.0, 4.0];
+
+/// Pushes the weights `(1 − g) λ + g u` of the simplex (or facet) `vertices` at `corners`
+/// with barycentric weights `lambda`, and the local rule's `u` ([`local_weights`]), into
+/// `out` (each hemisphere once, in the order first met); returns `g`.
+fn blend_local(
+    groups: &Groups,
+    tree: &RTree<GeomWithData<[f64; 3], usize>>,
+    q: [f64; 3],
+    vertices: &[usize],
+    corners: &[[f64; 3]],
+    lambda: &[f64],
+    out: &mut KeyWeights,
+) -> f64 {
+    let reach: f64 = lambda
+        .iter()
+        .zip(corners)
+        .map(|(w, c)| w * distance(q, *c))
+        .sum();
+    let local = local_weights(tree, q, reach);
+    let g = local.as_ref().map_or(0.0, |l| l.0);
+    for (&v, &w) in vertices.iter().zip(lambda) {
+        groups.push_split(v, (1.0 - g) * w, &mut out.weights);
+    }
+    if let Some((g, near)) = local {
+        for (v, w) in near {
+            groups.push_split(v, g * w, &mut out.weights);
+        }
+        // A key of the simplex that is also among the nearest: one entry.
+        let mut merged: Vec<(usize, f64)> = Vec::with_capacity(out.weights.len());
+        for &(i, w) in &out.weights {
+            match merged.iter_mut().find(|p| p.0 == i) {
+                Some(p) => p.1 += w,
+                None => merged.push((i, w)),
+            }
+        }
+        out.weights = merged;
+    }
+    g
+}
+
+/// The local rule: `(g, u)`, `None` where the simplex's own weights stand (`g = 0`).
+///
+/// Barycentric weights are local only where the simplex is: a Delaunay tetrahedron of
+/// flight-test keys (lines of instants along each flyover, repeats of a condition a small
+/// offset apart, a metric that stretches one axis eightfold) is often a sliver whose far
+/// vertices are conditions of other kinds of flight (a steep descent, an acceleration, a
+/// pitch-up), and a key in it, or just outside a large hull facet, next to a repeat of its
+/// own condition, takes little or nothing of that repeat. With `r_f = Σ λ_i |q − v_i|`
+/// the mean reach of the barycentric weights `λ_i` of the enclosing simplex (or of the
+/// projection onto the nearest hull facet) and `d_1` the distance to the nearest key, the
+/// reach ratio `ρ = r_f / d_1` is about 1 in a well-shaped simplex (1 at the centre of a
+/// cubic grid's cell) and large in a sliver (in 9 % of the queries among uniformly random
+/// keys, tested, it exceeds 2). The weights are blended,
+///
+/// `w = (1 − g) λ + g u`,  `g = s((ρ − ρ_0) / (ρ_1 − ρ_0))`,  `s(x) = 3x² − 2x³` on [0, 1],
+///
+/// `(ρ_0, ρ_1)` = [`LOCAL_REACH_RATIO`], `u` the inverse-distance weights of the
+/// [`LOCAL_NEIGHBOURS`] nearest keys in Franke and Little's form,
+/// `u_i ∝ ((R − d_i)₊ / (R d_i))²` with `R` the distance of the next key (Franke, Math.
+/// Comp. 38, 1982, Eq. 3; Renka, ACM TOMS 14, 1988): weight 1 on a key the query sits on,
+/// and zero on the farthest of them as another key comes nearer, so that the weights are
+/// continuous in the query as neighbours change.
+fn local_weights(
+    vertices: &RTree<GeomWithData<[f64; 3], usize>>,
+    q: [f64; 3],
+    reach: f64,
+) -> Option<(f64, Vec<(usize, f64)>)> {
+    let near: Vec<(usize, f64)> = vertices
+        .nearest_neighbor_iter(q)
+        .take(LOCAL_NEIGHBOURS + 1)
+        .map(|p| (p.data, distance(q, *p.geom())))
+        .collect();
+    let &(_, d1) = near.first()?;
+    let [r0, r1] = LOCAL_REACH_RATIO;
+    let g = if d1 > 0.0 {
+        let x = ((reach / d1 - r0) / (r1 - r0)).clamp(0.0, 1.0);
+        x * x * (3.0 - 2.0 * x)
+    } else {
+        1.0
+    };
+    if g <= 0.0 {
+        return None;
+    }
+    if d1 <= 0.0 {
+        return Some((g, vec![(near[0].0, 1.0)]));
+    }
+    let (used, r) = if near.len() > LOCAL_NEIGHBOURS {
+        (&near[..LOCAL_NEIGHBOURS], near[LOCAL_NEIGHBOURS].1)
+    } else {
+        // Fewer keys than neighbours: all of them, R beyond the farthest.
+        (&near[..], 2.0 * near[near.len() - 1].1)
+    };
+    let mut u: Vec<(usize, f64)> = used
+        .iter()
+        .map(|&(v, d)| {
+            let x = ((r - d).max(0.0) / (r * d)).powi(2);
+            (v, x)
+        })
+        .collect();
+    let sum: f64 = u.iter().map(|p| p.1).sum();
+    if !(sum > 0.0 && sum.is_finite()) {
+        return Some((g, vec![(near[0].0, 1.0)]));
+    }
+    for p in &mut u {
+        p.1 /= sum;
+    }
+    Some((g, u))
+}
 
 fn c3(p: [f64; 3]) -> robust::Coord3D<f64> {
     robust::Coord3D {

@@ -49,5 +49,8 @@ pub use flight_conditions::{
 pub use hemisphere_grid::{
     HemisphereGrid, HemisphereGridError, hemisphere_angles, hemisphere_direction,
 };
-pub use key_index::{KeyIndex, KeyIndexError, KeyNormalisation, KeyWeights, ON_HULL_TOLERANCE};
+pub use key_index::{
+    KeyIndex, KeyIndexError, KeyNormalisation, KeyWeights, LOCAL_NEIGHBOURS, LOCAL_REACH_RATIO,
+    ON_HULL_TOLERANCE,
+};
 pub use projection::nearest_point_on_triangle;

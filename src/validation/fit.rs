@@ -194,9 +194,9 @@ impl EmissionResiduals {
             emission_value(variable, values.get(g as usize).copied(), attitude, d)
                 .unwrap_or(f64::NAN)
         };
-        // Per training flyover and band: the mean residual r̄ and mean offset x̄ of its rows
-        // (the rows of one flyover share its errors: the flyover is the unit of the fit).
-        let mut means: Vec<Vec<(f64, f64)>> = Vec::new();
+        // Per training flyover and band: the means of x² and x r over its rows (the rows of
+        // one flyover share its errors: the flyover is the unit of the fit, [`slope`]).
+        let mut means: Vec<Vec<[f64; 4]>> = Vec::new();
         let (mut lo, mut hi, mut sum, mut count) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0);
         for &f in training {
             let rows = &self.held_out[f as usize].rows;
@@ -222,7 +222,7 @@ impl EmissionResiduals {
             // a direction-dependent variable keeps the two sides of the helicopter where its
             // value has opposite signs apart ([`side_of`]).
             let sides = if depends_on_direction(variable) { 2 } else { 1 };
-            let mut acc = vec![vec![(0.0f64, 0.0f64, 0.0f64); self.bands + 1]; sides];
+            let mut acc = vec![vec![[0.0f64; 5]; self.bands + 1]; sides];
             for row in rows {
                 let mean: f64 = row
                     .support
@@ -240,38 +240,58 @@ impl EmissionResiduals {
                     .chain(std::iter::once(&row.a_weighted_db));
                 for (b, &r) in all.enumerate() {
                     if r.is_finite() && b < acc[side].len() {
-                        acc[side][b].0 += 1.0;
-                        acc[side][b].1 += x;
-                        acc[side][b].2 += r as f64;
+                        let r = r as f64;
+                        let a = &mut acc[side][b];
+                        a[0] += 1.0;
+                        a[1] += x;
+                        a[2] += r;
+                        a[3] += x * x;
+                        a[4] += x * r;
                     }
                 }
             }
             for unit in &acc {
                 means.push(
                     unit.iter()
-                        .map(|&(n, x, r)| {
+                        .map(|&[n, x, r, xx, xr]| {
                             if n > 0.0 {
-                                (x / n, r / n)
+                                [x / n, r / n, xx / n, xr / n]
                             } else {
-                                (f64::NAN, f64::NAN)
+                                [f64::NAN; 4]
                             }
                         })
                         .collect(),
                 );
             }
         }
-        let points = |b: usize| -> Vec<(f64, f64)> {
+        // A flight-level variable's offset changes within a flyover only with the support
+        // (another supporting flyover per direction), not with the flight: its unit is the
+        // point of the means `(x̄, r̄)` ([`slope`]). An emission variable (attitude,
+        // sideslip, direction) changes with the rows themselves, which then enter one by
+        // one ([`slope_of_rows`]).
+        let rows_enter = depends_on_instant(variable) || depends_on_direction(variable);
+        let kept = |b: usize| {
             means
                 .iter()
-                .map(|m| m[b])
-                .filter(|(x, r)| x.is_finite() && r.is_finite())
-                .collect()
+                .map(move |m| m[b])
+                .filter(|m| m.iter().all(|v| v.is_finite()))
+        };
+        let fitted = |b: usize| -> (f64, f64) {
+            if rows_enter {
+                let units: Vec<UnitMoments> = kept(b)
+                    .map(|m| UnitMoments { xx: m[2], xr: m[3] })
+                    .collect();
+                (slope_of_rows(&units).0, shrinkage_of_rows(&units))
+            } else {
+                let points: Vec<(f64, f64)> = kept(b).map(|m| (m[0], m[1])).collect();
+                (slope(&points).0, shrinkage_factor(&points))
+            }
         };
         // The shape per band, its significance from the A-weighted level (module
         // documentation): one gate for the whole spectrum, decided where the residual is
         // least noisy.
-        let gate = shrinkage_factor(&points(self.bands));
-        let raw: Vec<f64> = (0..self.bands).map(|b| slope(&points(b)).0).collect();
+        let gate = fitted(self.bands).1;
+        let raw: Vec<f64> = (0..self.bands).map(|b| fitted(b).0).collect();
         let slope_db = smoothed_across_bands(&raw)
             .into_iter()
             .map(|a| a * gate)
@@ -377,11 +397,62 @@ pub fn slope(points: &[(f64, f64)]) -> (f64, f64) {
 /// flyovers do not determine (few flyovers, a support error that happens to correlate with
 /// the variable) is dropped instead of extrapolated.
 pub fn shrinkage_factor(points: &[(f64, f64)]) -> f64 {
-    let (a, var) = slope(points);
+    gate(slope(points))
+}
+
+/// `(1 − t₀² σ̂_a² / â²)₊` of a slope and its variance.
+fn gate((a, var): (f64, f64)) -> f64 {
     if a == 0.0 || !var.is_finite() {
         return 0.0;
     }
     (1.0 - SHRINKAGE_T2 * var / (a * a)).max(0.0)
+}
+
+/// One unit of a fit row by row (a flyover, or one side of it): the means over its rows
+/// of `x²` and `x r`, `x` the offset of the variable from the support, `r` the residual.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UnitMoments {
+    /// `mean x²`.
+    pub xx: f64,
+    /// `mean x r`.
+    pub xr: f64,
+}
+
+impl UnitMoments {
+    /// A unit whose rows all have offset `x` and mean residual `r`.
+    pub fn of_point(x: f64, r: f64) -> UnitMoments {
+        UnitMoments {
+            xx: x * x,
+            xr: x * r,
+        }
+    }
+}
+
+/// The least-squares slope through the origin over the rows of every unit, each unit
+/// weighing alike, `â = Σ_u xr_u / Σ_u xx_u`, and its variance with the unit as the
+/// cluster of the errors (cluster-robust sandwich, Liang & Zeger, Biometrika 73, 1986,
+/// with the small-sample factor `n / (n − 1)`):
+/// `σ̂_a² = n / (n − 1) · Σ_u (xr_u − â xx_u)² / (Σ_u xx_u)²`;
+/// `(0, ∞)` with fewer than three units or no spread. The rows of a unit share its support
+/// error, so a unit counts once however many rows it has; and the offsets within a unit
+/// (an acceleration's attitude moves during the run) enter the slope row by row, not
+/// averaged away, so a slope that the flyovers' means follow but their rows do not is
+/// not taken for one that holds at every emission.
+pub fn slope_of_rows(units: &[UnitMoments]) -> (f64, f64) {
+    let n = units.len();
+    let sxx: f64 = units.iter().map(|u| u.xx).sum();
+    if n < 3 || sxx <= 0.0 {
+        return (0.0, f64::INFINITY);
+    }
+    let a = units.iter().map(|u| u.xr).sum::<f64>() / sxx;
+    let ss: f64 = units.iter().map(|u| (u.xr - a * u.xx).powi(2)).sum();
+    let nf = n as f64;
+    (a, nf / (nf - 1.0) * ss / (sxx * sxx))
+}
+
+/// [`shrinkage_factor`] of a slope fitted row by row ([`slope_of_rows`]).
+pub fn shrinkage_of_rows(units: &[UnitMoments]) -> f64 {
+    gate(slope_of_rows(units))
 }
 
 /// `t₀²` of [`shrinkage_factor`].
@@ -458,6 +529,53 @@ mod tests {
             (k - (1.0 - 4.0 * var / (a * a))).abs() < 1e-12 && k < 1.0,
             "{k}"
         );
+    }
+
+    #[test]
+    fn a_slope_fitted_row_by_row_clusters_its_errors_by_unit() {
+        let units = |p: &[(f64, f64)]| -> Vec<UnitMoments> {
+            p.iter()
+                .map(|&(x, r)| UnitMoments::of_point(x, r))
+                .collect()
+        };
+        let exact = units(&[(-1.0, -0.15), (0.5, 0.075), (2.0, 0.3)]);
+        assert!((slope_of_rows(&exact).0 - 0.15).abs() < 1e-12);
+        assert_eq!(shrinkage_of_rows(&exact), 1.0);
+        // Residuals that do not follow x: Σxx = 6, Σxr = −1, â = −1/6, scores
+        // x (r − â x) = −1/3, 0, 7/15, −2/15, σ̂_a² = 4/3 · Σ score² / 36:
+        // t² = â² / σ̂_a² = 2.16 < 4, the slope is dropped.
+        let noise = units(&[(-1.0, 0.5), (0.0, -0.7), (1.0, 0.3), (2.0, -0.4)]);
+        let (a, var) = slope_of_rows(&noise);
+        assert!((a + 1.0 / 6.0).abs() < 1e-12, "{a}");
+        let scores = 1.0 / 9.0 + (7.0f64 / 15.0).powi(2) + (2.0f64 / 15.0).powi(2);
+        assert!((var - 4.0 / 3.0 * scores / 36.0).abs() < 1e-12, "{var}");
+        assert_eq!(shrinkage_of_rows(&noise), 0.0);
+        // A clear slope: Σxr = 0.98, Σxx = 10, â = 0.098, scores ±0.008,
+        // σ̂_a² = 4/3 · 2.56e-4 / 100.
+        let clear = units(&[(-2.0, -0.2), (-1.0, -0.09), (1.0, 0.09), (2.0, 0.2)]);
+        let (a, var) = slope_of_rows(&clear);
+        assert!(
+            (a - 0.098).abs() < 1e-12 && (var - 4.0 / 3.0 * 2.56e-4 / 100.0).abs() < 1e-12,
+            "{a} {var}"
+        );
+        // Rows that spread x within a unit weigh in the slope: two units of small offset
+        // (x = ±0.1, r = ±1.6: 16 dB per unit on their own) and one whose rows lie at
+        // x = ±1 with residuals that do not follow x (xx = 1, xr = 0, a mean offset of 0)
+        // give Σxr / Σxx = 0.32 / 1.02.
+        let spread = [
+            UnitMoments { xx: 1.0, xr: 0.0 },
+            UnitMoments::of_point(0.1, 1.6),
+            UnitMoments::of_point(-0.1, -1.6),
+        ];
+        assert!((slope_of_rows(&spread).0 - 0.32 / 1.02).abs() < 1e-12);
+        assert_eq!(slope_of_rows(&exact[..2]), (0.0, f64::INFINITY));
+    }
+
+    #[test]
+    fn fewer_than_three_points_fit_nothing_and_bands_are_smoothed() {
+        let exact: Vec<(f64, f64)> = (0..6)
+            .map(|i| (i as f64 - 2.5, 0.15 * (i as f64 - 2.5)))
+            .collect();
         assert_eq!(slope(&exact[..2]), (0.0, f64::INFINITY));
         assert_eq!(
             smoothed_across_bands(&[3.0, 0.0, 0.0]),

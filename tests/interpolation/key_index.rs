@@ -1,6 +1,8 @@
 //! The key index on analytic fields, outside-hull projections and degenerate databases.
 
-use hemiprint::interpolation::{KeyIndex, KeyIndexError, KeyNormalisation, KeyWeights};
+use hemiprint::interpolation::{
+    KeyIndex, KeyIndexError, KeyNormalisation, KeyWeights, LOCAL_NEIGHBOURS,
+};
 use proptest::prelude::*;
 use rayon::prelude::*;
 
@@ -65,6 +67,7 @@ fn constant_and_linear_fields_are_reproduced_inside() {
     let lin: Vec<f64> = keys.iter().map(|&k| linear(k)).collect();
     let constant = vec![7.25; keys.len()];
     let mut rng = Rng(3);
+    let mut local = 0;
     for _ in 0..5000 {
         let q = [
             rng.range(-10.0, 10.0),
@@ -74,10 +77,20 @@ fn constant_and_linear_fields_are_reproduced_inside() {
         let w = index.locate(q);
         assert!(!w.outside_hull && w.projection_distance == 0.0);
         assert_weights_valid(&w, keys.len());
-        assert!(w.weights.len() <= 4);
         assert!((interpolate(&w, &constant) - 7.25).abs() < 1e-12);
-        assert!((interpolate(&w, &lin) - linear(q)).abs() < 1e-12);
+        // Barycentric where the tetrahedron is local: at most four keys, linear fields exact.
+        if w.local_share == 0.0 {
+            assert!(w.weights.len() <= 4);
+            assert!((interpolate(&w, &lin) - linear(q)).abs() < 1e-12);
+        } else {
+            local += 1;
+            assert!(w.local_share <= 1.0 && w.weights.len() <= 4 + LOCAL_NEIGHBOURS);
+        }
     }
+    // Uniformly random keys make slivers too: the local rule takes part in about one
+    // query in ten (469 of 5000).
+    eprintln!("local rule in {local} of 5000 queries");
+    assert!(local > 0 && local < 600, "{local}");
 }
 
 #[test]
@@ -137,6 +150,7 @@ fn outside_projection_lands_on_the_cube_hull_at_the_right_distance() {
     assert!((w.projection_distance - 2.0).abs() < 1e-12);
     let w = index.locate([2.0, 2.0, 0.5]);
     assert!((w.projection_distance - 8f64.sqrt()).abs() < 1e-12);
+    let mut local = 0;
     for _ in 0..3000 {
         let q = [
             rng.range(-2.0, 3.0),
@@ -153,6 +167,10 @@ fn outside_projection_lands_on_the_cube_hull_at_the_right_distance() {
         assert_weights_valid(&w, keys.len());
         assert_eq!(w.outside_hull, expected > 0.0, "{q:?}");
         assert!((w.projection_distance - expected).abs() < 1e-12);
+        if w.local_share > 0.0 {
+            local += 1;
+            continue;
+        }
         assert!(w.weights.len() <= 4);
         if w.outside_hull {
             assert!(w.weights.len() <= 3);
@@ -163,6 +181,8 @@ fn outside_projection_lands_on_the_cube_hull_at_the_right_distance() {
             assert!((x - foot[k]).abs() < 1e-12, "{x} vs {}", foot[k]);
         }
     }
+    eprintln!("local rule in {local} of 3000 queries");
+    assert!(local < 300, "{local}");
 }
 
 /// Quadratic field `f = |x'|^2` on the 15^3 grid (normalised spacing h = 2/14). For linear
@@ -392,6 +412,9 @@ fn a_scaled_index_measures_in_the_scaled_space() {
         let w = index.locate(q);
         assert_weights_valid(&w, keys.len());
         assert!(!w.outside_hull, "{q:?}");
+        if w.local_share > 0.0 {
+            continue;
+        }
         for k in 0..3 {
             let x: f64 = w.weights.iter().map(|&(i, wi)| wi * keys[i][k]).sum();
             assert!((x - q[k]).abs() < 1e-12, "{x} vs {}", q[k]);
@@ -403,4 +426,88 @@ fn a_scaled_index_measures_in_the_scaled_space() {
             Err(KeyIndexError::InvalidScale { .. })
         ));
     }
+}
+
+/// A repeat of the queried condition next to a large hull facet: four corners far apart
+/// (a steep descent, a climb, two accelerations) and one key `P` just inside the facet
+/// `z = 0`. A key just outside that facet, or between `P` and it, is a condition's repeat
+/// a small offset from `P`: the barycentric weights (the projection onto the facet, or the
+/// sliver between `P` and the facet) give `P` nothing or little and the far corners the
+/// rest; the local rule gives it nearly all, on both sides of the facet alike.
+#[test]
+fn a_key_next_to_a_repeat_beside_a_large_facet_takes_the_repeat() {
+    let keys = vec![
+        [0.0, 0.0, 0.0],
+        [10.0, 0.0, 0.0],
+        [0.0, 10.0, 0.0],
+        [0.0, 0.0, 10.0],
+        [3.0, 3.0, 0.05],
+    ];
+    let index = KeyIndex::build(&keys).unwrap();
+    let p = 4;
+    let weight_of_p = |w: &KeyWeights| {
+        w.weights
+            .iter()
+            .filter(|x| x.0 == p)
+            .map(|x| x.1)
+            .sum::<f64>()
+    };
+    let outside = index.locate([3.0, 3.0, -0.05]);
+    assert!(outside.outside_hull, "{outside:?}");
+    assert_weights_valid(&outside, keys.len());
+    assert_eq!(outside.local_share, 1.0);
+    assert!(weight_of_p(&outside) > 0.95, "{outside:?}");
+    let between = index.locate([3.0, 3.0, 0.01]);
+    assert!(!between.outside_hull);
+    assert!(weight_of_p(&between) > 0.95, "{between:?}");
+    // Across the facet the weights do not jump.
+    let below = index.locate([3.0, 3.0, -1e-7]);
+    let above = index.locate([3.0, 3.0, 1e-7]);
+    assert!(!above.outside_hull && below.outside_hull);
+    for i in 0..keys.len() {
+        let w = |k: &KeyWeights| {
+            k.weights
+                .iter()
+                .filter(|x| x.0 == i)
+                .map(|x| x.1)
+                .sum::<f64>()
+        };
+        assert!(
+            (w(&below) - w(&above)).abs() < 1e-4,
+            "key {i}: {below:?} {above:?}"
+        );
+    }
+    // Far from every key the projection stands: the reach is about the distance itself.
+    let far = index.locate([3.0, 3.0, -40.0]);
+    assert_eq!(far.local_share, 0.0, "{far:?}");
+    assert!(far.weights.len() <= 3);
+}
+
+/// The interpolant is continuous: along a fine path through random keys (barycentric,
+/// blended and local parts alike) a random field moves by at most a bounded multiple of
+/// the step.
+#[test]
+fn weights_are_continuous_along_a_path() {
+    let keys = random_keys(300, 31);
+    let index = KeyIndex::build(&keys).unwrap();
+    let mut rng = Rng(32);
+    let field: Vec<f64> = keys.iter().map(|_| rng.uniform()).collect();
+    let steps = 200_000;
+    let (a, b) = ([-9.0, 0.0031, 0.01], [9.0, 0.0079, 0.39]);
+    let at = |t: f64| -> [f64; 3] { std::array::from_fn(|k| a[k] + t * (b[k] - a[k])) };
+    let mut previous = interpolate(&index.locate(at(0.0)), &field);
+    let mut largest: f64 = 0.0;
+    let mut local = 0;
+    for s in 1..=steps {
+        let w = index.locate(at(s as f64 / steps as f64));
+        if w.local_share > 0.0 {
+            local += 1;
+        }
+        let v = interpolate(&w, &field);
+        largest = largest.max((v - previous).abs());
+        previous = v;
+    }
+    eprintln!("largest step {largest:.2e}, local rule on {local} of {steps} points");
+    assert!(local > 0);
+    assert!(largest < 2e-3, "a jump of {largest}");
 }
