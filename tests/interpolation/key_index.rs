@@ -428,6 +428,11 @@ fn a_scaled_index_measures_in_the_scaled_space() {
     }
 }
 
+/// The total weight on key `i`.
+fn weight_of(w: &KeyWeights, i: usize) -> f64 {
+    w.weights.iter().filter(|x| x.0 == i).map(|x| x.1).sum()
+}
+
 /// A repeat of the queried condition next to a large hull facet: four corners far apart
 /// (a steep descent, a climb, two accelerations) and one key `P` just inside the facet
 /// `z = 0`. A key just outside that facet, or between `P` and it, is a condition's repeat
@@ -444,14 +449,7 @@ fn a_key_next_to_a_repeat_beside_a_large_facet_takes_the_repeat() {
         [3.0, 3.0, 0.05],
     ];
     let index = KeyIndex::build(&keys).unwrap();
-    let p = 4;
-    let weight_of_p = |w: &KeyWeights| {
-        w.weights
-            .iter()
-            .filter(|x| x.0 == p)
-            .map(|x| x.1)
-            .sum::<f64>()
-    };
+    let weight_of_p = |w: &KeyWeights| weight_of(w, 4);
     let outside = index.locate([3.0, 3.0, -0.05]);
     assert!(outside.outside_hull, "{outside:?}");
     assert_weights_valid(&outside, keys.len());
@@ -465,15 +463,8 @@ fn a_key_next_to_a_repeat_beside_a_large_facet_takes_the_repeat() {
     let above = index.locate([3.0, 3.0, 1e-7]);
     assert!(!above.outside_hull && below.outside_hull);
     for i in 0..keys.len() {
-        let w = |k: &KeyWeights| {
-            k.weights
-                .iter()
-                .filter(|x| x.0 == i)
-                .map(|x| x.1)
-                .sum::<f64>()
-        };
         assert!(
-            (w(&below) - w(&above)).abs() < 1e-4,
+            (weight_of(&below, i) - weight_of(&above, i)).abs() < 1e-4,
             "key {i}: {below:?} {above:?}"
         );
     }
