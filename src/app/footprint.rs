@@ -180,6 +180,9 @@ pub struct CoverageSummary {
     pub instants_outside_hull: usize,
     /// Largest key projection distance over the instants (normalised units).
     pub max_key_distance: f64,
+    /// Emission instants whose key weights the key index's local rule took part in (a
+    /// sliver simplex or facet: THEORY.md section 6, "Where the simplex is not local").
+    pub instants_on_local_rule: usize,
     /// Carpet points whose exposure has more than the warning share from outside the hull.
     pub points_leaning_on_key_extrapolation: usize,
     /// Carpet points whose exposure has more than the warning share from directions outside
@@ -688,6 +691,7 @@ pub fn footprint_summary(
         coverage: CoverageSummary {
             instants_outside_hull: outside.len(),
             max_key_distance: max_key,
+            instants_on_local_rule: fp.instants.iter().filter(|k| k.local_share > 0.0).count(),
             points_leaning_on_key_extrapolation: lean_key,
             points_leaning_on_direction_extrapolation: lean_dir,
             warning_fraction: w,

@@ -313,6 +313,7 @@ mod tests {
             weights: vec![],
             outside_hull: outside,
             projection_distance: d,
+            local_share: 0.0,
         }
     }
 

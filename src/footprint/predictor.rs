@@ -124,14 +124,20 @@ pub struct InstantKey {
     pub t_s: f64,
     /// Keys (α_TPP in degrees, C_T, μ) from the trim.
     pub keys: [f64; 3],
-    /// `(condition index, weight)` of the key (up to 4; 3 when projected): indices into the
-    /// predictor's emission conditions, each one or more database hemispheres whose keys
-    /// share a pooling cell ([`Predictor::condition_hemispheres`], [`ConditionPooling`]).
+    /// `(condition index, weight)` of the key (up to 4; 3 when projected; up to 4 more
+    /// nearest keys where the local rule takes part, [`crate::interpolation::KeyWeights`]):
+    /// indices into the predictor's emission conditions, each one or more database
+    /// hemispheres whose keys share a pooling cell ([`Predictor::condition_hemispheres`],
+    /// [`ConditionPooling`]).
     pub weights: Vec<(usize, f64)>,
     /// The key lies outside the database's hull.
     pub outside_hull: bool,
     /// Projection distance onto the hull, normalised key units (0 inside).
     pub projection_distance: f64,
+    /// The share of the weights from the key index's local rule, where the simplex is a
+    /// sliver (`KeyWeights::local_share`; 0 for a Doc 32 database).
+    #[serde(default)]
+    pub local_share: f64,
 }
 
 /// What one receiver receives from every emission instant.
@@ -578,6 +584,7 @@ impl Predictor {
                         },
                         outside_hull: w.outside_hull,
                         weights: w.weights,
+                        local_share: 0.0,
                     }
                 })
                 .collect();
@@ -623,6 +630,7 @@ impl Predictor {
             weights: w.weights,
             outside_hull: w.outside_hull,
             projection_distance: w.projection_distance,
+            local_share: w.local_share,
         }
     }
 
