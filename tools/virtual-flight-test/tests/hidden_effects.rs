@@ -781,7 +781,7 @@ fn subtle_clean_is_support_and_no_physical_variable_is_significant() {
 
 #[test]
 fn subtle_mic_calibration_is_found_through_the_microphone_under_support() {
-    // 0.70 dB rms of SEL from calibration offsets under 2.09 dB of leave-one-out error.
+    // 0.70 dB rms of SEL from calibration offsets under 1.75 dB of leave-one-out error.
     let s = subtle("mic-calibration");
     let top = &s.diagnosis.ranking[0];
     assert_eq!(
@@ -832,8 +832,8 @@ fn subtle_lapse_attenuation_is_found_through_the_lapse_rate() {
 
 /// The pilot's sideslip scatter (20 deg; the tail rotor's and fuselage's directivity turn
 /// with it): the sideslip towards the microphone is first and significant, and the catalog
-/// names `sideslip` for it (which takes the SEL rms from 2.92 to 1.96 dB against the clean
-/// campaign's 1.94: THEORY.md section 12).
+/// names `sideslip` for it (which takes the SEL rms from 2.53 to 1.64 dB against the clean
+/// campaign's 1.59: docs/validation.md).
 #[test]
 fn subtle_sideslip_scatter_is_found_through_the_sideslip_to_the_microphone() {
     let s = subtle("sideslip-scatter");
