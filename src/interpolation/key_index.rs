@@ -224,8 +224,8 @@ enum Support {
         tri: Box<Tetrahedralization>,
         groups: Groups,
         facets: RTree<HullFacet>,
-        /// The vertices (distinct keys) in the index space, for the local rule outside
-        /// the hull ([`local_weights`]).
+        /// The vertices (distinct keys) in the index space, for the local rule's nearest
+        /// keys ([`local_weights`]).
         vertices: RTree<GeomWithData<[f64; 3], usize>>,
     },
     Plane {
@@ -626,8 +626,9 @@ fn blend_local(
 ///
 /// `(ρ_0, ρ_1)` = [`LOCAL_REACH_RATIO`], `u` the inverse-distance weights of the
 /// [`LOCAL_NEIGHBOURS`] nearest keys in Franke and Little's form,
-/// `u_i ∝ ((R − d_i)₊ / (R d_i))²` with `R` the distance of the next key (Franke, Math.
-/// Comp. 38, 1982, Eq. 3; Renka, ACM TOMS 14, 1988): weight 1 on a key the query sits on,
+/// `u_i ∝ ((R − d_i)₊ / (R d_i))²` with `R` the distance of the next key (the modified
+/// Shepard method's weights: Franke & Nielson, Int. J. Numer. Methods Eng. 15, 1980; Renka,
+/// ACM Trans. Math. Softw. 14, 1988, its `W_k` with radius `R_w`): weight 1 on a key the query sits on,
 /// and zero on the farthest of them as another key comes nearer, so that the weights are
 /// continuous in the query as neighbours change.
 fn local_weights(

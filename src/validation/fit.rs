@@ -194,8 +194,8 @@ impl EmissionResiduals {
             emission_value(variable, values.get(g as usize).copied(), attitude, d)
                 .unwrap_or(f64::NAN)
         };
-        // Per training flyover and band: the means of x² and x r over its rows (the rows of
-        // one flyover share its errors: the flyover is the unit of the fit, [`slope`]).
+        // Per training flyover and band: the means of x, r, x² and x r over its rows (the
+        // rows of one flyover share its errors: the flyover is the unit of the fit).
         let mut means: Vec<Vec<[f64; 4]>> = Vec::new();
         let (mut lo, mut hi, mut sum, mut count) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0);
         for &f in training {
@@ -276,21 +276,22 @@ impl EmissionResiduals {
                 .map(move |m| m[b])
                 .filter(|m| m.iter().all(|v| v.is_finite()))
         };
+        // `(â, σ̂_a²)` of band `b` (`self.bands`: the A-weighted residual).
         let fitted = |b: usize| -> (f64, f64) {
             if rows_enter {
                 let units: Vec<UnitMoments> = kept(b)
                     .map(|m| UnitMoments { xx: m[2], xr: m[3] })
                     .collect();
-                (slope_of_rows(&units).0, shrinkage_of_rows(&units))
+                slope_of_rows(&units)
             } else {
                 let points: Vec<(f64, f64)> = kept(b).map(|m| (m[0], m[1])).collect();
-                (slope(&points).0, shrinkage_factor(&points))
+                slope(&points)
             }
         };
         // The shape per band, its significance from the A-weighted level (module
         // documentation): one gate for the whole spectrum, decided where the residual is
         // least noisy.
-        let gate = fitted(self.bands).1;
+        let gate = gate(fitted(self.bands));
         let raw: Vec<f64> = (0..self.bands).map(|b| fitted(b).0).collect();
         let slope_db = smoothed_across_bands(&raw)
             .into_iter()
@@ -400,7 +401,7 @@ pub fn shrinkage_factor(points: &[(f64, f64)]) -> f64 {
     gate(slope(points))
 }
 
-/// `(1 − t₀² σ̂_a² / â²)₊` of a slope and its variance.
+/// `(1 − t₀² σ̂_a² / â²)₊` of a slope and its variance ([`shrinkage_factor`]).
 fn gate((a, var): (f64, f64)) -> f64 {
     if a == 0.0 || !var.is_finite() {
         return 0.0;
@@ -448,11 +449,6 @@ pub fn slope_of_rows(units: &[UnitMoments]) -> (f64, f64) {
     let ss: f64 = units.iter().map(|u| (u.xr - a * u.xx).powi(2)).sum();
     let nf = n as f64;
     (a, nf / (nf - 1.0) * ss / (sxx * sxx))
-}
-
-/// [`shrinkage_factor`] of a slope fitted row by row ([`slope_of_rows`]).
-pub fn shrinkage_of_rows(units: &[UnitMoments]) -> f64 {
-    gate(slope_of_rows(units))
 }
 
 /// `t₀²` of [`shrinkage_factor`].
@@ -540,7 +536,7 @@ mod tests {
         };
         let exact = units(&[(-1.0, -0.15), (0.5, 0.075), (2.0, 0.3)]);
         assert!((slope_of_rows(&exact).0 - 0.15).abs() < 1e-12);
-        assert_eq!(shrinkage_of_rows(&exact), 1.0);
+        assert_eq!(gate(slope_of_rows(&exact)), 1.0);
         // Residuals that do not follow x: Σxx = 6, Σxr = −1, â = −1/6, scores
         // x (r − â x) = −1/3, 0, 7/15, −2/15, σ̂_a² = 4/3 · Σ score² / 36:
         // t² = â² / σ̂_a² = 2.16 < 4, the slope is dropped.
@@ -549,7 +545,7 @@ mod tests {
         assert!((a + 1.0 / 6.0).abs() < 1e-12, "{a}");
         let scores = 1.0 / 9.0 + (7.0f64 / 15.0).powi(2) + (2.0f64 / 15.0).powi(2);
         assert!((var - 4.0 / 3.0 * scores / 36.0).abs() < 1e-12, "{var}");
-        assert_eq!(shrinkage_of_rows(&noise), 0.0);
+        assert_eq!(gate(slope_of_rows(&noise)), 0.0);
         // A clear slope: Σxr = 0.98, Σxx = 10, â = 0.098, scores ±0.008,
         // σ̂_a² = 4/3 · 2.56e-4 / 100.
         let clear = units(&[(-2.0, -0.2), (-1.0, -0.09), (1.0, 0.09), (2.0, 0.2)]);
