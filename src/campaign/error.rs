@@ -402,7 +402,7 @@ impl CampaignError {
 }
 
 /// Something in a campaign that was read but deserves attention; reading went on.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum CampaignWarning {
     /// A key of `campaign.toml` or `flight.toml` that FORMAT.md does not define; it was
     /// ignored (a misspelt optional key would silently take its default). Extra keys of
@@ -424,6 +424,23 @@ pub enum CampaignWarning {
         /// Line of the first occurrence.
         first_line: usize,
     },
+    /// A run of `track.csv` rows whose attitude turns faster than any helicopter can and
+    /// back (`campaign::sanity`, "Attitude glitches"); its attitudes were replaced by the
+    /// interpolation between the rows before and after it.
+    AttitudeGlitch {
+        /// File, first line of the run and the roll column.
+        at: Location,
+        /// Last line of the run.
+        last_line: usize,
+        /// The rotation that enters the run, deg.
+        change_deg: f64,
+        /// Its rate, deg/s.
+        rate_deg_s: f64,
+        /// The rows interpolated between: lines before and after the run.
+        from_line: usize,
+        /// See `from_line`.
+        to_line: usize,
+    },
 }
 
 impl fmt::Display for CampaignWarning {
@@ -441,6 +458,23 @@ impl fmt::Display for CampaignWarning {
                     "{at}: same t_s, mic and levels as line {first_line}; duplicate dropped"
                 )
             }
+            CampaignWarning::AttitudeGlitch {
+                at,
+                last_line,
+                change_deg,
+                rate_deg_s,
+                from_line,
+                to_line,
+            } => write!(
+                f,
+                "{at}: the attitude turns {change_deg:.1} deg in one step ({rate_deg_s:.0} deg/s, \
+                 beyond the {} deg/s a helicopter can) and back by line {}; the attitudes of \
+                 lines {}..={last_line} are replaced by the interpolation between lines \
+                 {from_line} and {to_line}",
+                super::sanity::MAX_ATTITUDE_RATE_DEG_S,
+                to_line,
+                at.line.unwrap_or(0),
+            ),
         }
     }
 }

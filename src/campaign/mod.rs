@@ -18,5 +18,8 @@ pub use reader::{
     parse_flight_toml, parse_helicopter_toml, parse_levels, parse_microphones, parse_track,
     parse_track_with_lines, read_campaign, read_campaign_with,
 };
-pub use sanity::{ExcludedFlight, TrackLimits, screen_track, screen_track_at};
+pub use sanity::{
+    ExcludedFlight, MAX_ATTITUDE_GLITCH_S, MAX_ATTITUDE_RATE_DEG_S, TrackLimits,
+    attitude_change_deg, repair_attitude_glitches, screen_track, screen_track_at,
+};
 pub use writer::write_campaign;

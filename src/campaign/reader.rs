@@ -80,7 +80,8 @@
 //! Reference: `shared/FORMAT.md`, version 1.
 use super::error::{CampaignError, CampaignWarning, Location};
 use super::sanity::{
-    ExcludedFlight, LEVEL_MAX_DB, LEVEL_MIN_DB, TrackLimits, all_excluded, screen_track_at,
+    ExcludedFlight, LEVEL_MAX_DB, LEVEL_MIN_DB, TrackLimits, all_excluded,
+    repair_attitude_glitches, screen_track_at,
 };
 use crate::acoustics::bands::{Band, BandGrid};
 use crate::campaign::model::{Campaign, FORMAT_NAME, Flight, Levels};
@@ -308,7 +309,7 @@ fn read_flight(
     let text = read_text(&toml_path, "the flight description (flight.toml)")?;
     let head = parse_flight_toml(&text, &toml_path, Some(name), &mut warnings)?;
     let track_path = folder.join("track.csv");
-    let (track, track_lines) = parse_track_with_lines(
+    let (mut track, track_lines) = parse_track_with_lines(
         &read_bytes(&track_path, "the track (track.csv)")?,
         &track_path,
     )?;
@@ -327,7 +328,16 @@ fn read_flight(
         &track_path,
         ground_z_m,
         limits,
-    );
+    )
+    .or_else(|| {
+        repair_attitude_glitches(
+            &head.id,
+            &mut track,
+            &track_lines,
+            &track_path,
+            &mut warnings,
+        )
+    });
     Ok(FlightRead {
         flight: Flight {
             id: head.id,

@@ -26,6 +26,17 @@
 //! - attitude: `|roll|` and `|pitch|` at most [`MAX_ROLL_PITCH_DEG`] (180°), `|heading|` at
 //!   most [`MAX_HEADING_DEG`] (3600°).
 //!
+//! **Attitude glitches are repaired** ([`repair_attitude_glitches`]): a run of rows that the
+//! attitude enters and leaves by rotations faster than [`MAX_ATTITUDE_RATE_DEG_S`], while the
+//! rows on either side of it agree with each other, is replaced by the spherical linear
+//! interpolation between those two rows, with a [`CampaignWarning::AttitudeGlitch`] naming
+//! the file, the lines and the rate. Such a run cannot be flown (the independent campaign of
+//! `shared/data` writes 1.4 s of two pitch-ups' recoveries turned 180° about a body axis and
+//! back); taken as written it puts the samples of those seconds on the wrong side of the
+//! hemispheres and gives roll and pitch rates of 1800°/s to every rate-driven effect and
+//! diagnosis variable. A glitch longer than [`MAX_ATTITUDE_GLITCH_S`], or one the track does
+//! not leave, excludes the flyover.
+//!
 //! **`levels.csv`: the campaign is refused** ([`CampaignError::Implausible`],
 //! [`CampaignError::ConflictingRow`]): a level is the measured quantity itself, and a file
 //! holding impossible values or two different spectra for one frame is inconsistent as a
@@ -56,10 +67,10 @@
 //! assert_eq!(why.at.line, Some(3));
 //! ```
 
-#[cfg(doc)]
-use super::error::CampaignWarning;
-use super::error::{CampaignError, Location};
+use super::error::{CampaignError, CampaignWarning, Location};
 use crate::domain::TrackSample;
+use crate::geometry::frames::Attitude;
+use nalgebra::UnitQuaternion;
 use std::fmt;
 use std::path::Path;
 
@@ -114,6 +125,17 @@ pub const MAX_ROLL_PITCH_DEG: f64 = 180.0;
 /// more than 360° after a turn, but a flyover over an array lasts a few minutes, a turn at
 /// the standard rate two.
 pub const MAX_HEADING_DEG: f64 = 3600.0;
+
+/// Fastest plausible change of attitude between two track rows, deg/s: the angle of the
+/// rotation from one row's attitude to the next (independent of how the Euler angles are
+/// written) over their time step. A helicopter's body rates stay far below it (an
+/// aerobatic roll is flown at the order of 100 deg/s); a step beyond it is an attitude
+/// glitch (an Euler-angle wrap written at the wrong place, a tracking reset).
+pub const MAX_ATTITUDE_RATE_DEG_S: f64 = 360.0;
+
+/// Longest attitude glitch that is repaired, s ([`repair_attitude_glitches`]); a longer
+/// one excludes the flyover.
+pub const MAX_ATTITUDE_GLITCH_S: f64 = 3.0;
 
 /// The limits of the track checks (module documentation); options of `ingest` and
 /// `validate`.
@@ -315,6 +337,97 @@ pub fn screen_track_at(
     None
 }
 
+/// The angle of the rotation between two attitudes, deg (the geodesic distance on SO(3):
+/// `acos((tr(C_a C_bᵀ) − 1) / 2)`).
+pub fn attitude_change_deg(a: &TrackSample, b: &TrackSample) -> f64 {
+    let c = a.attitude().ned_to_body() * b.attitude().ned_to_body().transpose();
+    ((c.trace() - 1.0) / 2.0)
+        .clamp(-1.0, 1.0)
+        .acos()
+        .to_degrees()
+}
+
+/// The rate of the attitude change from row `a` to row `b`, deg/s.
+fn attitude_rate_deg_s(a: &TrackSample, b: &TrackSample) -> f64 {
+    attitude_change_deg(a, b) / (b.t_s - a.t_s).max(f64::MIN_POSITIVE)
+}
+
+/// Repairs the attitude glitches of `track` in place (module documentation): each run of
+/// rows entered by a step faster than [`MAX_ATTITUDE_RATE_DEG_S`] and left by the first
+/// later step as fast that returns to an attitude within that rate of the row before the
+/// run is replaced by
+/// the spherical linear interpolation (in time) between those two rows; one warning per
+/// run goes to `warnings`. Returns the reason to exclude flyover `id` when a run lasts
+/// longer than [`MAX_ATTITUDE_GLITCH_S`] or the track ends inside it. `lines` as in
+/// [`screen_track_at`].
+pub fn repair_attitude_glitches(
+    id: &str,
+    track: &mut [TrackSample],
+    lines: &[usize],
+    path: &Path,
+    warnings: &mut Vec<CampaignWarning>,
+) -> Option<ExcludedFlight> {
+    let line = |row: usize| lines.get(row).copied().unwrap_or(row + 2);
+    let mut row = 1;
+    while row < track.len() {
+        let before = row - 1;
+        let rate = attitude_rate_deg_s(&track[before], &track[row]);
+        if rate <= MAX_ATTITUDE_RATE_DEG_S || !rate.is_finite() {
+            row += 1;
+            continue;
+        }
+        let t0 = track[before].t_s;
+        let end = (row + 1..track.len())
+            .take_while(|&b| track[b].t_s - t0 <= MAX_ATTITUDE_GLITCH_S)
+            .find(|&b| {
+                attitude_rate_deg_s(&track[b - 1], &track[b]) > MAX_ATTITUDE_RATE_DEG_S
+                    && attitude_rate_deg_s(&track[before], &track[b]) <= MAX_ATTITUDE_RATE_DEG_S
+            });
+        let Some(after) = end else {
+            return Some(ExcludedFlight {
+                id: id.to_string(),
+                at: Location::cell(path, line(row), COLUMN_ROLL.0, COLUMN_ROLL.1),
+                value: format!(
+                    "an attitude change of {:.1} deg in {} s ({rate:.0} deg/s) not undone within {MAX_ATTITUDE_GLITCH_S} s",
+                    attitude_change_deg(&track[before], &track[row]),
+                    track[row].t_s - t0
+                ),
+                expected: format!(
+                    "attitude changes of at most {MAX_ATTITUDE_RATE_DEG_S} deg/s between rows"
+                ),
+            });
+        };
+        let change_deg = attitude_change_deg(&track[before], &track[row]);
+        let (a, b) = (track[before], track[after]);
+        let qa = UnitQuaternion::from_matrix(&a.attitude().ned_to_body());
+        let qb = UnitQuaternion::from_matrix(&b.attitude().ned_to_body());
+        let span = b.t_s - a.t_s;
+        for s in &mut track[row..after] {
+            let f = (s.t_s - a.t_s) / span;
+            let q = qa
+                .try_slerp(&qb, f, 1e-9)
+                .unwrap_or(if f < 0.5 { qa } else { qb });
+            let attitude = Attitude::from_ned_to_body(q.to_rotation_matrix().matrix());
+            s.roll_deg = attitude.roll_rad.to_degrees();
+            s.pitch_deg = attitude.pitch_rad.to_degrees();
+            // Keep the heading on the branch of the rows around it (a recorder may unwrap
+            // it beyond 360°).
+            let h = attitude.heading_rad.to_degrees();
+            s.heading_deg = a.heading_deg + (h - a.heading_deg + 180.0).rem_euclid(360.0) - 180.0;
+        }
+        warnings.push(CampaignWarning::AttitudeGlitch {
+            at: Location::cell(path, line(row), COLUMN_ROLL.0, COLUMN_ROLL.1),
+            last_line: line(after - 1),
+            change_deg,
+            rate_deg_s: rate,
+            from_line: line(before),
+            to_line: line(after),
+        });
+        row = after + 1;
+    }
+    None
+}
+
 /// The error for a campaign whose every flyover was excluded (`excluded` not empty).
 pub(crate) fn all_excluded(flights_dir: &Path, excluded: &[ExcludedFlight]) -> CampaignError {
     CampaignError::AllExcluded {
@@ -373,5 +486,86 @@ mod tests {
             .collect();
         let p = Path::new("track.csv");
         assert!(screen_track("F", &track, p, (0.0, 0.0), &TrackLimits::default()).is_none());
+    }
+
+    /// A level track at 10 Hz whose pitch follows `pitch(t)`, the roll `roll(t)`.
+    fn attitude_track(n: usize, attitude: impl Fn(f64) -> (f64, f64)) -> Vec<TrackSample> {
+        (0..n)
+            .map(|i| {
+                let t = 0.1 * i as f64;
+                let mut s = row(t, 40.0 * t);
+                (s.roll_deg, s.pitch_deg) = attitude(t);
+                s
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_run_turned_half_a_turn_and_back_is_interpolated_with_a_warning() {
+        // Pitch falls from 0 to -20 deg over 2 s; between 0.95 and 1.45 s the rows are
+        // written as roll 180 deg and pitch -180 - theta: the attitude turned half a turn
+        // (nose backwards), as the independent campaign's pitch-ups write their recoveries.
+        let truth = |t: f64| -10.0 * t;
+        let mut track = attitude_track(21, |t| {
+            if (0.95..1.45).contains(&t) {
+                (180.0, -180.0 - truth(t))
+            } else {
+                (0.0, truth(t))
+            }
+        });
+        let mut warnings = Vec::new();
+        let p = Path::new("track.csv");
+        assert!(repair_attitude_glitches("F", &mut track, &[], p, &mut warnings).is_none());
+        assert_eq!(warnings.len(), 1);
+        let CampaignWarning::AttitudeGlitch {
+            at,
+            last_line,
+            from_line,
+            to_line,
+            rate_deg_s,
+            ..
+        } = &warnings[0]
+        else {
+            panic!("{:?}", warnings[0]);
+        };
+        // Rows 10..=14 (t = 1.0 .. 1.4 s) are on lines 12..=16.
+        assert_eq!(
+            (at.line, *last_line, *from_line, *to_line),
+            (Some(12), 16, 11, 17)
+        );
+        assert!(*rate_deg_s > 1000.0, "{rate_deg_s}");
+        // The slerp between two attitudes that differ in pitch only is linear in pitch.
+        for s in &track {
+            assert!(s.roll_deg.abs() < 1e-9, "{s:?}");
+            assert!((s.pitch_deg - truth(s.t_s)).abs() < 1e-9, "{s:?}");
+            assert!((s.heading_deg - 90.0).abs() < 1e-9, "{s:?}");
+        }
+        assert!(
+            warnings[0].to_string().contains("lines 12..=16"),
+            "{}",
+            warnings[0]
+        );
+    }
+
+    #[test]
+    fn a_fast_but_flyable_roll_is_left_alone_and_a_flip_not_undone_excludes() {
+        // A roll at 120 deg/s, faster than most helicopters fly, is not a glitch.
+        let flown = attitude_track(21, |t| (120.0 * t - 120.0, 0.0));
+        let mut track = flown.clone();
+        let mut warnings = Vec::new();
+        let p = Path::new("track.csv");
+        assert!(repair_attitude_glitches("F", &mut track, &[], p, &mut warnings).is_none());
+        assert!(warnings.is_empty());
+        assert_eq!(track, flown);
+        // Written upside down from 1 s on and never back: the flyover is excluded there.
+        let mut track = attitude_track(41, |t| if t > 0.95 { (180.0, 0.0) } else { (0.0, 0.0) });
+        let why = repair_attitude_glitches("F", &mut track, &[], p, &mut warnings).unwrap();
+        assert_eq!(why.at.line, Some(12));
+        assert!(why.value.contains("180.0 deg"), "{}", why.value);
+        // The rotation angle does not depend on how the Euler angles write it.
+        let a = row(0.0, 0.0);
+        let mut b = a;
+        (b.roll_deg, b.pitch_deg, b.heading_deg) = (180.0, 180.0, 270.0);
+        assert!(attitude_change_deg(&a, &b) < 1e-6);
     }
 }
