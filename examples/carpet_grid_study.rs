@@ -39,9 +39,14 @@ fn main() {
             t0.elapsed().as_secs_f64()
         );
     }
-    let (points, worst, mean) = carpet_compare::compare_epnl(0.5, 31, 15);
+    let (differences, mean) = carpet_compare::compare_epnl(0.5, 31, 15);
+    let (points, worst) = (
+        differences.len(),
+        differences.last().copied().unwrap_or(f64::NAN),
+    );
+    let median = differences.get(points / 2).copied().unwrap_or(f64::NAN);
     println!(
         "EPNL from the tabulated band histories against the exact kernel: {points} points, \
-         worst {worst:.3} dB, mean {mean:+.4} dB"
+         median {median:.3} dB, worst {worst:.3} dB, mean {mean:+.4} dB"
     );
 }

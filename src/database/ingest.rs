@@ -7,10 +7,14 @@
 //!
 //! 1. the path terms of the model's effects give the travel time and the reception time
 //!    `t_r = τ + T(τ)` (straight rays: `|x − y(τ)|/c`);
-//! 2. the measured band levels at `t_r` are interpolated in energy between the two frames of
-//!    that microphone whose centres bracket `t_r` (both must exist, be finite and above the
-//!    background, and lie at most 1.5 frames apart); a band at or below `background_db`, or
-//!    missing, is no data (`NaN`), never a number;
+//! 2. the measured band levels at `t_r` are interpolated between the two frames of that
+//!    microphone whose centres bracket `t_r` (both must exist, be finite and above the
+//!    background, and lie at most 1.5 frames apart): each frame is an Leq, so the
+//!    instantaneous energy is that of the quadratic whose frame means are the frame and its
+//!    two neighbours' ([`frame_mean_quadratic_energy`]), the two frames' quadratics blended
+//!    linearly; where a neighbour is missing the two frames' energies are interpolated
+//!    linearly. A band at or below `background_db`, or missing, is no data (`NaN`), never a
+//!    number;
 //! 3. the directivity `(θ3, φ3)` is that of the launch direction in the track's attitude;
 //! 4. the level terms of the effects are removed ([`crate::propagation::Propagator::backward_levels`]); the
 //!    sample keeps its own Doppler factor, so that a prediction at the same path is exact
@@ -181,8 +185,13 @@ fn frames_by_microphone(flight: &Flight, microphones: usize) -> Vec<Vec<(f64, us
     by_mic
 }
 
-/// Measured band levels at reception time `t_r`, interpolated in energy between the two
-/// bracketing frames (module docs, step 2). `None` when no bracketing pair exists.
+/// Measured band levels at reception time `t_r`, the instantaneous level that the frames'
+/// Leqs imply (module docs, step 2): per band, the blend `(1 − w) Q_k(t_r) + w Q_{k+1}(t_r)`
+/// of the frame-mean-matching quadratics ([`frame_mean_quadratic_energy`]) of the two
+/// frames `k`, `k + 1` whose centres bracket `t_r` (`w` the position between them), or the
+/// linear interpolation of the two frames' energies where a quadratic is not defined (a
+/// recording's first or last frame, a gap, a band missing or at the background in a
+/// neighbour) or not positive. `None` when no bracketing pair exists.
 fn measured_at(
     flight: &Flight,
     frames: &[(f64, usize)],
@@ -200,27 +209,71 @@ fn measured_at(
         return None;
     }
     let (t0, r0) = frames[i - 1];
-    let (t1, r1) = frames[i];
+    let t1 = frames[i].0;
     if t1 - t0 > 1.5 * frame_s || t1 <= t0 {
         return None;
     }
     let w = (t_r - t0) / (t1 - t0);
+    let energy = |j: usize, b: usize| -> Option<f64> {
+        let l = clean(flight.levels.row(frames[j].1)[b], background_db);
+        l.is_finite().then(|| 10f64.powf(l / 10.0))
+    };
     let a = flight.levels.row(r0);
-    let b = flight.levels.row(r1);
     Some(
-        a.iter()
-            .zip(b)
-            .map(|(&la, &lb)| {
-                let (la, lb) = (clean(la, background_db), clean(lb, background_db));
-                if la.is_nan() || lb.is_nan() {
-                    f64::NAN
-                } else {
-                    let e = (1.0 - w) * 10f64.powf(la / 10.0) + w * 10f64.powf(lb / 10.0);
-                    10.0 * e.log10()
-                }
+        (0..a.len())
+            .map(|b| {
+                let (Some(e0), Some(e1)) = (energy(i - 1, b), energy(i, b)) else {
+                    return f64::NAN;
+                };
+                let linear = (1.0 - w) * e0 + w * e1;
+                let quadratic = |k: usize| -> Option<f64> {
+                    let (tm, tc, tp) = (
+                        frames.get(k.checked_sub(1)?)?.0,
+                        frames[k].0,
+                        frames.get(k + 1)?.0,
+                    );
+                    let h = 0.5 * (tp - tm);
+                    let uniform = (tc - tm - h).abs() <= 1e-6 * h && h <= 1.5 * frame_s;
+                    if !uniform {
+                        return None;
+                    }
+                    let q = frame_mean_quadratic_energy(
+                        [energy(k - 1, b)?, energy(k, b)?, energy(k + 1, b)?],
+                        h,
+                        frame_s,
+                        t_r - tc,
+                    );
+                    (q.is_finite() && q > 0.0).then_some(q)
+                };
+                let e = match (quadratic(i - 1), quadratic(i)) {
+                    (Some(q0), Some(q1)) => (1.0 - w) * q0 + w * q1,
+                    _ => linear,
+                };
+                10.0 * e.log10()
             })
             .collect(),
     )
+}
+
+/// The instantaneous energy `e(τ)` at `τ` from the centre of frame `k` (s) of the quadratic
+/// `e(τ) = a + bτ + cτ²` whose means over three frames of duration `frame_s` centred at
+/// `−h, 0, h` are the frames' Leq energies `[E_{k−1}, E_k, E_{k+1}]` (the frames of
+/// `levels.csv` are Leqs, FORMAT.md): the mean of the quadratic over `[τ_j − T/2, τ_j + T/2]`
+/// is `a + bτ_j + c(τ_j² + T²/12)`, hence
+///
+/// `c = (E_{k+1} − 2E_k + E_{k−1}) / (2h²)`, `b = (E_{k+1} − E_{k−1}) / (2h)`,
+/// `a = E_k − c T²/12`
+///
+/// (area-matching, or histopolating, interpolation: the midpoint rule's error term
+/// `∫_{−T/2}^{T/2} e = T e(0) + T³ e''/24`, Davis & Rabinowitz, *Methods of Numerical
+/// Integration*, 2nd ed., 1984, §2.6). A frame's Leq is not the level at its centre: at a
+/// peak of curvature `e''` it is `e'' T²/24` lower; the linear interpolation of frame
+/// energies lowers a peak further, by up to `e'' h²/8` halfway between two frames.
+pub fn frame_mean_quadratic_energy(e: [f64; 3], h: f64, frame_s: f64, tau: f64) -> f64 {
+    let c = (e[2] - 2.0 * e[1] + e[0]) / (2.0 * h * h);
+    let b = (e[2] - e[0]) / (2.0 * h);
+    let a = e[1] - c * frame_s * frame_s / 12.0;
+    a + b * tau + c * tau * tau
 }
 
 fn clean(level: f32, background_db: f64) -> f64 {
@@ -543,4 +596,31 @@ pub fn ingest(
     let db = assemble(campaign, effects, options, &parts, &[])?;
     let warnings = parts.into_iter().flat_map(|p| p.uncovered_rows).collect();
     Ok((db, warnings))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::frame_mean_quadratic_energy;
+
+    #[test]
+    fn the_frame_mean_quadratic_recovers_a_quadratic_from_its_frame_means() {
+        // e(t) = 5 + 2t − 3t²: its mean over [t − T/2, t + T/2] is e(t) − 3 T²/12 = e(t) − T²/4.
+        let e = |t: f64| 5.0 + 2.0 * t - 3.0 * t * t;
+        for (h, frame) in [(0.5, 0.5), (0.5, 0.25), (0.25, 0.5)] {
+            let mean = |t: f64| e(t) - 3.0 * frame * frame / 12.0;
+            let means = [mean(-h), mean(0.0), mean(h)];
+            for tau in [-0.5 * h, -0.1, 0.0, 0.2 * h, 0.5 * h] {
+                let got = frame_mean_quadratic_energy(means, h, frame, tau);
+                assert!(
+                    (got - e(tau)).abs() < 1e-12,
+                    "h {h} T {frame} τ {tau}: {got}"
+                );
+            }
+            // The frame's Leq itself is below the peak of a concave history...
+            assert!(means[1] < e(0.0));
+        }
+        // ... and a linear history is its own frame means.
+        let got = frame_mean_quadratic_energy([1.0, 2.0, 3.0], 0.5, 0.5, 0.125);
+        assert!((got - 2.25).abs() < 1e-12);
+    }
 }

@@ -20,11 +20,17 @@ pub fn sel_of_frames_db(la_db: &[f64], frame_s: f64) -> f64 {
 }
 
 /// The mean energy `(1/|W|) ∫_W e(t) dt` of a reception history over the frame
-/// `W = [t0, t1) ∩ [times[0], times[n−1]]`, with `e` linear between the instants (the
-/// interpolation of [`bracket`]): the prediction of a `levels.csv` row, which FORMAT.md
-/// defines as the Leq over `[t − frame_s/2, t + frame_s/2)`. A frame reaching past the
-/// first or last reception time is averaged over the part covered. `None` when the frame
-/// centre is not bracketed, the times do not increase, or an energy it needs is not finite.
+/// `W = [t0, t1) ∩ [times[0], times[n−1]]`: the prediction of a `levels.csv` row, which
+/// FORMAT.md defines as the Leq over `[t − frame_s/2, t + frame_s/2)`. Between two instants
+/// `e` is the cubic Hermite interpolant whose slope at each instant is that of the parabola
+/// through it and its two neighbours ([`hermite_slope`]; a secant at the history's ends and
+/// next to a missing energy), integrated exactly: it reproduces a quadratic energy history,
+/// where the linear interpolation of instants `h` apart lowers a peak's frame mean by
+/// `e'' h²/12` (as much again as the frame's own averaging, `e'' T²/24` at `T = h`; the
+/// hemispheres hold instantaneous levels, `database::ingest` step 2). A segment whose cubic
+/// integral is not positive is integrated linearly. A frame reaching past the first or last
+/// reception time is averaged over the part covered. `None` when the frame centre is not
+/// bracketed, the times do not increase, or an energy it needs is not finite.
 pub(crate) fn frame_leq_energy(
     times: &[f64],
     e: &dyn Fn(usize) -> f64,
@@ -62,11 +68,59 @@ pub(crate) fn frame_leq_energy(
         if !(e0.is_finite() && e1.is_finite()) {
             return None;
         }
-        let at = |x: f64| e0 + (e1 - e0) * (x - a) / (b - a);
-        integral += 0.5 * (at(x0) + at(x1)) * (x1 - x0);
+        let h = b - a;
+        let secant = (e1 - e0) / h;
+        let neighbour = |j: Option<usize>| {
+            j.filter(|&j| j < n)
+                .map(|j| (times[j], e(j)))
+                .filter(|(_, v)| v.is_finite())
+        };
+        let m0 =
+            hermite_slope(neighbour(k.checked_sub(1)), (a, e0), Some((b, e1))).unwrap_or(secant);
+        let m1 = hermite_slope(Some((a, e0)), (b, e1), neighbour(Some(k + 2))).unwrap_or(secant);
+        let (s0, s1) = ((x0 - a) / h, (x1 - a) / h);
+        let cubic = h
+            * (hermite_integral(s1, e0, e1, h * m0, h * m1)
+                - hermite_integral(s0, e0, e1, h * m0, h * m1));
+        let at = |x: f64| e0 + (e1 - e0) * (x - a) / h;
+        let linear = 0.5 * (at(x0) + at(x1)) * (x1 - x0);
+        integral += if cubic.is_finite() && cubic > 0.0 {
+            cubic
+        } else {
+            linear
+        };
         covered += x1 - x0;
     }
     (covered > 0.0).then(|| integral / covered)
+}
+
+/// The slope at `(t, e)` of the parabola through it and its neighbours `before` and
+/// `after`, `(d₁ h₂ + d₂ h₁) / (h₁ + h₂)` with `d` the two secants and `h` the two steps (the
+/// three-point derivative on an uneven grid, exact for a quadratic: Fornberg, Math. Comp.
+/// 51, 1988, the first derivative on three nodes); `None` without both neighbours.
+pub(crate) fn hermite_slope(
+    before: Option<(f64, f64)>,
+    (t, e): (f64, f64),
+    after: Option<(f64, f64)>,
+) -> Option<f64> {
+    let ((ta, ea), (tb, eb)) = (before?, after?);
+    let (h1, h2) = (t - ta, tb - t);
+    if !(h1 > 0.0 && h2 > 0.0) {
+        return None;
+    }
+    let (d1, d2) = ((e - ea) / h1, (eb - e) / h2);
+    Some((d1 * h2 + d2 * h1) / (h1 + h2))
+}
+
+/// `∫_0^s p(σ) dσ` of the cubic Hermite polynomial on the unit interval with end values
+/// `p0`, `p1` and end slopes (per unit interval) `m0`, `m1`: the integral of the basis
+/// `h00 = 2s³ − 3s² + 1`, `h10 = s³ − 2s² + s`, `h01 = −2s³ + 3s²`, `h11 = s³ − s²`.
+fn hermite_integral(s: f64, p0: f64, p1: f64, m0: f64, m1: f64) -> f64 {
+    let (s2, s3, s4) = (s * s, s * s * s, s * s * s * s);
+    p0 * (0.5 * s4 - s3 + s)
+        + m0 * (0.25 * s4 - 2.0 * s3 / 3.0 + 0.5 * s2)
+        + p1 * (-0.5 * s4 + s3)
+        + m1 * (0.25 * s4 - s3 / 3.0)
 }
 
 /// The instants `(i, fraction)` with `times[i] <= t <= times[i + 1]` and
@@ -116,20 +170,40 @@ mod tests {
     }
 
     #[test]
-    fn frame_leq_of_piecewise_linear_energy() {
+    fn frame_leq_of_a_linear_and_a_quadratic_energy_history_is_exact() {
+        // A linear history: the cubic reproduces it, so a frame mean is the line's mean.
         let t = [0.0, 1.0, 2.0, 3.0];
-        let e = [1.0, 3.0, 3.0, 7.0];
-        let f = |k: usize| e[k];
-        // Inside one segment: the energy at the centre (linear).
-        assert!((frame_leq_energy(&t, &f, 0.25, 0.75).unwrap() - 2.0).abs() < 1e-12);
-        // Across segments: (∫_0.5^1 + ∫_1^2.5) / 2 = (1.25 + 3 + 2.0) / 2... exactly:
-        // [0.5,1]: mean 2.5 over 0.5 = 1.25; [1,2]: 3; [2,2.5]: mean 4 over 0.5 = 2.
-        assert!((frame_leq_energy(&t, &f, 0.5, 2.5).unwrap() - 6.25 / 2.0).abs() < 1e-12);
-        // Past the last reception time: averaged over the covered part [2.5, 3].
-        assert!((frame_leq_energy(&t, &f, 2.5, 3.5).unwrap() - 6.0).abs() < 1e-12);
-        // Centre outside: none; a peak between instants is averaged, never point-sampled.
-        assert_eq!(frame_leq_energy(&t, &f, 3.2, 3.8), None);
-        let nan = |k: usize| if k == 3 { f64::NAN } else { e[k] };
+        let line = |k: usize| 1.0 + 2.0 * t[k];
+        let mean_of_line = |a: f64, b: f64| 1.0 + (a + b);
+        for (a, b) in [(0.25, 0.75), (0.5, 2.5), (1.2, 1.4)] {
+            let got = frame_leq_energy(&t, &line, a, b).unwrap();
+            assert!((got - mean_of_line(a, b)).abs() < 1e-12, "{a} {b}: {got}");
+        }
+        // A quadratic peak e = 10 − (t − 1.5)² on uneven instants: the interior segments
+        // (whose both slopes come from parabolas) give the exact frame mean
+        // 10 − ((b − 1.5)³ − (a − 1.5)³) / (3 (b − a)); a linear interpolation would not.
+        let t = [0.0, 0.7, 1.5, 2.1, 3.0];
+        let peak = |k: usize| 10.0 - (t[k] - 1.5f64).powi(2);
+        let exact =
+            |a: f64, b: f64| 10.0 - ((b - 1.5f64).powi(3) - (a - 1.5f64).powi(3)) / (3.0 * (b - a));
+        for (a, b) in [(1.25, 1.75), (0.8, 2.0)] {
+            let got = frame_leq_energy(&t, &peak, a, b).unwrap();
+            assert!(
+                (got - exact(a, b)).abs() < 1e-12,
+                "{a} {b}: {got} vs {}",
+                exact(a, b)
+            );
+        }
+        // Past the last reception time: averaged over the covered part.
+        let t = [0.0, 1.0, 2.0, 3.0];
+        let flat = |_: usize| 4.0;
+        assert!((frame_leq_energy(&t, &flat, 2.5, 3.5).unwrap() - 4.0).abs() < 1e-12);
+        // Centre outside: none; a missing energy the frame needs: none.
+        assert_eq!(frame_leq_energy(&t, &flat, 3.2, 3.8), None);
+        let nan = |k: usize| if k == 3 { f64::NAN } else { 4.0 };
         assert_eq!(frame_leq_energy(&t, &nan, 1.5, 2.5), None);
+        // A missing neighbour only turns the slope next to it into a secant.
+        let nan0 = |k: usize| if k == 0 { f64::NAN } else { 4.0 };
+        assert!((frame_leq_energy(&t, &nan0, 1.5, 2.5).unwrap() - 4.0).abs() < 1e-12);
     }
 }

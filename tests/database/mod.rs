@@ -30,8 +30,12 @@ fn foreign_db() -> &'static Database {
     })
 }
 
-/// Measured band levels of a microphone at a reception time, interpolated in energy
-/// between its two bracketing frames, written out independently of the ingest code.
+/// Measured band levels of a microphone at a reception time, written out independently of
+/// the ingest code: the instantaneous energy of the quadratic whose means over a frame and
+/// its two neighbours are their Leqs (`e(τ) = E_k − c T²/12 + bτ + cτ²`, `c = Δ²E / 2h²`,
+/// `b = (E_{k+1} − E_{k−1}) / 2h`), the quadratics of the two bracketing frames blended
+/// linearly; the two frames' energies interpolated linearly where a neighbour is missing
+/// (or the quadratic not positive).
 fn measured(campaign: &hemiprint::campaign::Campaign, flight: usize, mic: u32, t: f64) -> Vec<f64> {
     let f = &campaign.flights[flight];
     let mut rows: Vec<(f64, usize)> = (0..f.levels.len())
@@ -40,19 +44,38 @@ fn measured(campaign: &hemiprint::campaign::Campaign, flight: usize, mic: u32, t
         .collect();
     rows.sort_by(|a, b| a.0.total_cmp(&b.0));
     let k = rows.iter().position(|(tr, _)| *tr > t).unwrap();
-    let ((t0, r0), (t1, r1)) = (rows[k - 1], rows[k]);
+    let ((t0, _), (t1, _)) = (rows[k - 1], rows[k]);
     let w = (t - t0) / (t1 - t0);
-    f.levels
-        .row(r0)
-        .iter()
-        .zip(f.levels.row(r1))
-        .map(|(&a, &b)| {
-            let bg = campaign.background_db;
-            if !(a as f64 > bg && b as f64 > bg) {
+    let bg = campaign.background_db;
+    let frame = campaign.frame_s;
+    let energy = |j: usize, b: usize| -> Option<f64> {
+        let l = f.levels.row(rows[j].1)[b] as f64;
+        (l > bg).then(|| 10f64.powf(l / 10.0))
+    };
+    let quadratic = |j: usize, b: usize| -> Option<f64> {
+        if j == 0 || j + 1 >= rows.len() {
+            return None;
+        }
+        let h = rows[j].0 - rows[j - 1].0;
+        if (rows[j + 1].0 - rows[j].0 - h).abs() > 1e-6 * h || h > 1.5 * frame {
+            return None;
+        }
+        let (em, ec, ep) = (energy(j - 1, b)?, energy(j, b)?, energy(j + 1, b)?);
+        let c = (ep - 2.0 * ec + em) / (2.0 * h * h);
+        let tau = t - rows[j].0;
+        let e = ec - c * frame * frame / 12.0 + (ep - em) / (2.0 * h) * tau + c * tau * tau;
+        (e > 0.0).then_some(e)
+    };
+    (0..campaign.bands.len())
+        .map(|b| {
+            let (Some(e0), Some(e1)) = (energy(k - 1, b), energy(k, b)) else {
                 return f64::NAN;
-            }
-            10.0 * ((1.0 - w) * 10f64.powf(a as f64 / 10.0) + w * 10f64.powf(b as f64 / 10.0))
-                .log10()
+            };
+            let e = match (quadratic(k - 1, b), quadratic(k, b)) {
+                (Some(q0), Some(q1)) => (1.0 - w) * q0 + w * q1,
+                _ => (1.0 - w) * e0 + w * e1,
+            };
+            10.0 * e.log10()
         })
         .collect()
 }

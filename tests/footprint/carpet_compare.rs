@@ -193,9 +193,9 @@ pub fn compare(step_s: f64, nx: usize, ny: usize, grid_step_deg: f64) -> Compari
 }
 
 /// EPNL of the tabulated kernel (from its band histories) against the exact kernel's, on
-/// an `nx` x `ny` carpet: (points with an EPNL in both, worst |difference| dB, mean
-/// difference dB).
-pub fn compare_epnl(step_s: f64, nx: usize, ny: usize) -> (usize, f64, f64) {
+/// an `nx` x `ny` carpet: the |differences| sorted, dB, and the mean difference dB, over
+/// the points with an EPNL in both.
+pub fn compare_epnl(step_s: f64, nx: usize, ny: usize) -> (Vec<f64>, f64) {
     let (predictor, keyed, p, receivers) = approach(step_s, nx, ny);
     let positions = hemiprint::footprint::epnl::epnl_band_positions(predictor.bands());
     assert!(positions.is_some(), "the default grid holds the EPNL bands");
@@ -215,7 +215,7 @@ pub fn compare_epnl(step_s: f64, nx: usize, ny: usize) -> (usize, f64, f64) {
             ..options
         },
     );
-    let (mut count, mut worst, mut sum) = (0usize, 0.0f64, 0.0);
+    let (mut differences, mut sum) = (Vec::new(), 0.0);
     for (f, e) in fast.points.iter().zip(&exact.points) {
         let (a, b) = (f.metrics.epnl_db, e.metrics.epnl_db);
         assert_eq!(
@@ -224,10 +224,11 @@ pub fn compare_epnl(step_s: f64, nx: usize, ny: usize) -> (usize, f64, f64) {
             "EPNL defined in one kernel only"
         );
         if a.is_finite() {
-            count += 1;
-            worst = worst.max((a - b).abs());
+            differences.push((a - b).abs());
             sum += a - b;
         }
     }
-    (count, worst, sum / count.max(1) as f64)
+    differences.sort_by(f64::total_cmp);
+    let mean = sum / differences.len().max(1) as f64;
+    (differences, mean)
 }
