@@ -1,7 +1,8 @@
 //! The sanity rule of `campaign::sanity`: implausible levels and conflicting rows refuse
 //! the campaign with file, line, column and value; an identical duplicate row is dropped
 //! with a warning; a flyover with an implausible track is excluded with its reason, and
-//! `ingest`, `inspect` and `validate` report it.
+//! `ingest`, `inspect` and `validate` report it; an attitude glitch is repaired with a
+//! warning.
 
 use super::{copy_dir, error_after, fixture_copy, replace_once};
 use crate::util;
@@ -364,4 +365,58 @@ fn validate_lists_a_flyover_excluded_by_the_track_checks_as_skipped() {
         stderr.contains("flyover S003 not validated: track check"),
         "{stderr}"
     );
+}
+
+#[test]
+fn an_attitude_turned_half_a_turn_for_half_a_second_is_repaired_with_a_warning() {
+    // The independent writer's fault, put into the foreign campaign's level flight S001:
+    // lines 400-404 written with roll 180 deg and pitch theta - 180 deg (the attitude turned
+    // half a turn about H3, nose backwards), 1800 deg/s in and out.
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("c");
+    copy_dir(&util::data("foreign-campaign"), &dir);
+    let path = dir.join("flights/S001/track.csv");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let edited: Vec<String> = text
+        .lines()
+        .enumerate()
+        .map(|(i, line)| {
+            if !(399..=403).contains(&i) {
+                return line.to_string();
+            }
+            let mut cells: Vec<String> = line.split(',').map(str::to_string).collect();
+            let pitch: f64 = cells[8].parse().unwrap();
+            cells[7] = "180.0".into();
+            cells[8] = format!("{}", pitch - 180.0);
+            cells.join(",")
+        })
+        .collect();
+    std::fs::write(&path, edited.join("\n") + "\n").unwrap();
+    let r = read_campaign(&dir).unwrap();
+    let glitches: Vec<&CampaignWarning> = r
+        .warnings
+        .iter()
+        .filter(|w| matches!(w, CampaignWarning::AttitudeGlitch { .. }))
+        .collect();
+    assert_eq!(glitches.len(), 1, "{:?}", r.warnings);
+    let message = glitches[0].to_string();
+    assert!(
+        message.contains("flights/S001/track.csv:400:8 [roll_deg]")
+            && message.contains("lines 400..=404")
+            && message.contains("lines 399 and 405"),
+        "{message}"
+    );
+    assert!(r.excluded.is_empty(), "{:?}", r.excluded);
+    // The level flight's attitude is constant around the run, so the repair restores it.
+    let clean = read_campaign(&util::data("foreign-campaign")).unwrap();
+    let (a, b) = (
+        &r.campaign.flights[0].track,
+        &clean.campaign.flights[0].track,
+    );
+    for (s, t) in a.iter().zip(b) {
+        assert!((s.roll_deg - t.roll_deg).abs() < 1e-9, "{s:?} {t:?}");
+        assert!((s.pitch_deg - t.pitch_deg).abs() < 1e-9, "{s:?} {t:?}");
+        let dh = (s.heading_deg - t.heading_deg + 180.0).rem_euclid(360.0) - 180.0;
+        assert!(dh.abs() < 1e-9, "{s:?} {t:?}");
+    }
 }
