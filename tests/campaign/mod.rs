@@ -42,6 +42,17 @@ pub fn fixture_copy() -> (tempfile::TempDir, PathBuf) {
     (tmp, dir)
 }
 
+/// A temporary copy of the foreign campaign of `tests/data`, with the text of its file
+/// `rel`: (the folder's guard, the campaign folder, the file's path, its text).
+pub fn foreign_copy_with(rel: &str) -> (tempfile::TempDir, PathBuf, PathBuf, String) {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("foreign");
+    copy_dir(&util::data("foreign-campaign"), &dir);
+    let path = dir.join(rel);
+    let text = std::fs::read_to_string(&path).unwrap();
+    (tmp, dir, path, text)
+}
+
 /// The clean fixture with file `rel` changed by `edit`; returns the read's error.
 pub fn error_after(rel: &str, edit: impl FnOnce(String) -> String) -> CampaignError {
     let (_tmp, dir) = fixture_copy();

@@ -4,7 +4,7 @@
 //! `ingest`, `inspect` and `validate` report it; an attitude glitch is repaired with a
 //! warning.
 
-use super::{copy_dir, error_after, fixture_copy, replace_once};
+use super::{copy_dir, error_after, fixture_copy, foreign_copy_with, replace_once};
 use crate::util;
 use hemiprint::campaign::{CampaignError, CampaignWarning, read_campaign};
 use std::path::Path;
@@ -299,11 +299,7 @@ fn ingest_reports_a_flyover_excluded_and_inspect_shows_why() {
 
 #[test]
 fn validate_refuses_a_level_of_1e30_db_and_writes_nothing() {
-    let tmp = tempfile::tempdir().unwrap();
-    let campaign = tmp.path().join("foreign");
-    copy_dir(&util::data("foreign-campaign"), &campaign);
-    let path = campaign.join("flights/S002/levels.csv");
-    let text = std::fs::read_to_string(&path).unwrap();
+    let (tmp, campaign, path, text) = foreign_copy_with("flights/S002/levels.csv");
     let mut lines: Vec<String> = text.lines().map(String::from).collect();
     let mut fields: Vec<String> = lines[4].split(',').map(String::from).collect();
     fields[5] = "1e30".into();
@@ -372,11 +368,7 @@ fn an_attitude_turned_half_a_turn_for_half_a_second_is_repaired_with_a_warning()
     // The independent writer's fault, put into the foreign campaign's level flight S001:
     // lines 400-404 written with roll 180 deg and pitch theta - 180 deg (the attitude turned
     // half a turn about H3, nose backwards), 1800 deg/s in and out.
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("c");
-    copy_dir(&util::data("foreign-campaign"), &dir);
-    let path = dir.join("flights/S001/track.csv");
-    let text = std::fs::read_to_string(&path).unwrap();
+    let (_tmp, dir, path, text) = foreign_copy_with("flights/S001/track.csv");
     let edited: Vec<String> = text
         .lines()
         .enumerate()
