@@ -377,6 +377,7 @@ pub fn repair_attitude_glitches(
             continue;
         }
         let t0 = track[before].t_s;
+        let change_deg = attitude_change_deg(&track[before], &track[row]);
         let end = (row + 1..track.len())
             .take_while(|&b| track[b].t_s - t0 <= MAX_ATTITUDE_GLITCH_S)
             .find(|&b| {
@@ -388,8 +389,7 @@ pub fn repair_attitude_glitches(
                 id: id.to_string(),
                 at: Location::cell(path, line(row), COLUMN_ROLL.0, COLUMN_ROLL.1),
                 value: format!(
-                    "an attitude change of {:.1} deg in {} s ({rate:.0} deg/s) not undone within {MAX_ATTITUDE_GLITCH_S} s",
-                    attitude_change_deg(&track[before], &track[row]),
+                    "an attitude change of {change_deg:.1} deg in {} s ({rate:.0} deg/s) not undone within {MAX_ATTITUDE_GLITCH_S} s",
                     track[row].t_s - t0
                 ),
                 expected: format!(
@@ -397,7 +397,6 @@ pub fn repair_attitude_glitches(
                 ),
             });
         };
-        let change_deg = attitude_change_deg(&track[before], &track[row]);
         let (a, b) = (track[before], track[after]);
         let qa = UnitQuaternion::from_matrix(&a.attitude().ned_to_body());
         let qb = UnitQuaternion::from_matrix(&b.attitude().ned_to_body());

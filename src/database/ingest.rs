@@ -214,42 +214,52 @@ fn measured_at(
         return None;
     }
     let w = (t_r - t0) / (t1 - t0);
-    let energy = |j: usize, b: usize| -> Option<f64> {
-        let l = clean(flight.levels.row(frames[j].1)[b], background_db);
-        l.is_finite().then(|| 10f64.powf(l / 10.0))
+    // Frame k's quadratic needs its two neighbours on the frame grid (the same for every
+    // band): the grid step `h`, or `None`.
+    let grid_step = |k: usize| -> Option<f64> {
+        let (tm, tc, tp) = (
+            frames.get(k.checked_sub(1)?)?.0,
+            frames[k].0,
+            frames.get(k + 1)?.0,
+        );
+        let h = 0.5 * (tp - tm);
+        ((tc - tm - h).abs() <= 1e-6 * h && h <= 1.5 * frame_s).then_some(h)
     };
-    let a = flight.levels.row(r0);
+    let (h0, h1) = (grid_step(i - 1), grid_step(i));
+    let rows: [Option<&[f32]>; 4] = [
+        i.checked_sub(2).map(|j| flight.levels.row(frames[j].1)),
+        Some(flight.levels.row(frames[i - 1].1)),
+        Some(flight.levels.row(frames[i].1)),
+        frames.get(i + 1).map(|f| flight.levels.row(f.1)),
+    ];
+    let bands = flight.levels.row(r0).len();
     Some(
-        (0..a.len())
+        (0..bands)
             .map(|b| {
-                let (Some(e0), Some(e1)) = (energy(i - 1, b), energy(i, b)) else {
+                // The energies of frames i − 2 ..= i + 1 in this band (`None`: no data).
+                let e: [Option<f64>; 4] = rows.map(|r| {
+                    let l = clean(r?[b], background_db);
+                    l.is_finite().then(|| 10f64.powf(l / 10.0))
+                });
+                let (Some(e0), Some(e1)) = (e[1], e[2]) else {
                     return f64::NAN;
                 };
-                let linear = (1.0 - w) * e0 + w * e1;
-                let quadratic = |k: usize| -> Option<f64> {
-                    let (tm, tc, tp) = (
-                        frames.get(k.checked_sub(1)?)?.0,
-                        frames[k].0,
-                        frames.get(k + 1)?.0,
-                    );
-                    let h = 0.5 * (tp - tm);
-                    let uniform = (tc - tm - h).abs() <= 1e-6 * h && h <= 1.5 * frame_s;
-                    if !uniform {
-                        return None;
-                    }
+                let quadratic = |h: Option<f64>, three: [Option<f64>; 3], tc: f64| {
                     let q = frame_mean_quadratic_energy(
-                        [energy(k - 1, b)?, energy(k, b)?, energy(k + 1, b)?],
-                        h,
+                        [three[0]?, three[1]?, three[2]?],
+                        h?,
                         frame_s,
                         t_r - tc,
                     );
                     (q.is_finite() && q > 0.0).then_some(q)
                 };
-                let e = match (quadratic(i - 1), quadratic(i)) {
+                let q0 = quadratic(h0, [e[0], e[1], e[2]], t0);
+                let q1 = quadratic(h1, [e[1], e[2], e[3]], t1);
+                let energy = match (q0, q1) {
                     (Some(q0), Some(q1)) => (1.0 - w) * q0 + w * q1,
-                    _ => linear,
+                    _ => (1.0 - w) * e0 + w * e1,
                 };
-                10.0 * e.log10()
+                10.0 * energy.log10()
             })
             .collect(),
     )

@@ -98,7 +98,7 @@ pub(crate) fn frame_leq_energy(
 /// `after`, `(d₁ h₂ + d₂ h₁) / (h₁ + h₂)` with `d` the two secants and `h` the two steps (the
 /// three-point derivative on an uneven grid, exact for a quadratic: Fornberg, Math. Comp.
 /// 51, 1988, the first derivative on three nodes); `None` without both neighbours.
-pub(crate) fn hermite_slope(
+fn hermite_slope(
     before: Option<(f64, f64)>,
     (t, e): (f64, f64),
     after: Option<(f64, f64)>,
@@ -114,7 +114,9 @@ pub(crate) fn hermite_slope(
 
 /// `∫_0^s p(σ) dσ` of the cubic Hermite polynomial on the unit interval with end values
 /// `p0`, `p1` and end slopes (per unit interval) `m0`, `m1`: the integral of the basis
-/// `h00 = 2s³ − 3s² + 1`, `h10 = s³ − 2s² + s`, `h01 = −2s³ + 3s²`, `h11 = s³ − s²`.
+/// `h00 = 2s³ − 3s² + 1`, `h10 = s³ − 2s² + s`, `h01 = −2s³ + 3s²`, `h11 = s³ − s²`
+/// (the cubic Hermite basis of piecewise cubic interpolation: C. de Boor, *A Practical
+/// Guide to Splines*, Springer, 1978, chapter IV).
 fn hermite_integral(s: f64, p0: f64, p1: f64, m0: f64, m1: f64) -> f64 {
     let (s2, s3, s4) = (s * s, s * s * s, s * s * s * s);
     p0 * (0.5 * s4 - s3 + s)
