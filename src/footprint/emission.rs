@@ -1,7 +1,8 @@
 //! The emission side of a prediction: the database's hemispheres pooled into emission
 //! conditions by cell of (α_TPP, C_T, μ) ([`ConditionPooling`]), each condition's key and
 //! the 3-D key index over them, and each condition's directivity index with its levels
-//! ready for the hot loop. The blend over them is [`crate::interpolation::blend`]'s one
+//! ready for the hot loop (with the directions beyond its coverage that its flyover measured
+//! within half a cell of its key, [`prepare_condition`]). The blend over them is [`crate::interpolation::blend`]'s one
 //! rule, applied by the predictor and the carpet.
 
 use super::FootprintError;
@@ -205,33 +206,100 @@ pub(crate) fn condition_key(mut members: impl Iterator<Item = [f64; 3]>) -> [f64
     [0, 1, 2].map(|a| first[a] + sum[a] / n)
 }
 
+/// The other instants of a condition's flyovers whose directions it may borrow
+/// ([`prepare_condition`]): with [`ConditionPooling::per_flight`], every present
+/// hemisphere of the members' flyovers, not a member, whose key lies within half a cell of
+/// the condition's key on every axis (bit-identical on an axis of size 0), in index order.
+pub(crate) fn neighbouring_instants(
+    db: &Database,
+    members: &[usize],
+    pooling: &ConditionPooling,
+    present: &(dyn Fn(usize) -> bool + Sync),
+) -> Vec<usize> {
+    if !pooling.per_flight || members.is_empty() {
+        return Vec::new();
+    }
+    let key = condition_key(members.iter().map(|&h| db.hemispheres[h].keys));
+    let sizes = [
+        pooling.alpha_deg,
+        pooling.thrust_coefficient,
+        pooling.advance_ratio,
+    ];
+    let mut flights: Vec<u32> = members.iter().map(|&h| db.hemispheres[h].flight).collect();
+    flights.sort_unstable();
+    flights.dedup();
+    db.hemispheres
+        .iter()
+        .enumerate()
+        .filter(|&(h, hemi)| {
+            flights.binary_search(&hemi.flight).is_ok()
+                && members.binary_search(&h).is_err()
+                && present(h)
+                && (0..3).all(|a| {
+                    if sizes[a] > 0.0 {
+                        (hemi.keys[a] - key[a]).abs() <= 0.5 * sizes[a]
+                    } else {
+                        hemi.keys[a].to_bits() == key[a].to_bits()
+                    }
+                })
+        })
+        .map(|(h, _)| h)
+        .collect()
+}
+
 /// The directivity index, `f64` levels and `ln D_s` of the condition made of the database
-/// hemispheres `members` (their samples in member order); errors name hemisphere `label`.
+/// hemispheres `members` (their samples in member order), with the samples of
+/// [`neighbouring_instants`] whose directions lie outside the members' coverage after them
+/// (`present` says which database hemispheres a leave-one-out fold holds). A pass whose
+/// keys cross a cell boundary is two conditions that saw complementary directions (ahead of
+/// the array, behind it); each then interpolates among the other's directions where it has
+/// none instead of projecting onto its own coverage edge (THEORY.md section 8 §1, "A pass
+/// cut by a cell boundary"). Errors name hemisphere `label`.
 pub(crate) fn prepare_condition(
     db: &Database,
     members: &[usize],
     label: usize,
+    pooling: &ConditionPooling,
+    present: &(dyn Fn(usize) -> bool + Sync),
 ) -> Result<PreparedHemisphere, FootprintError> {
     let n = db.bands.len();
-    let samples: Vec<&crate::database::DirectivitySample> = members
+    let point = |s: &crate::database::DirectivitySample| {
+        crate::geometry::frames::Directivity {
+            theta3_deg: s.theta3_deg as f64,
+            phi3_deg: s.phi3_deg as f64,
+        }
+        .plane_point()
+    };
+    let build = |points: &[[f64; 2]]| {
+        DirectivityIndex::build(points).map_err(|source| FootprintError::DirectivityIndex {
+            hemisphere: label,
+            source,
+        })
+    };
+    let mut samples: Vec<&crate::database::DirectivitySample> = members
         .iter()
         .flat_map(|&h| db.hemispheres[h].samples.iter())
         .collect();
-    let points: Vec<[f64; 2]> = samples
-        .iter()
-        .map(|s| {
-            crate::geometry::frames::Directivity {
-                theta3_deg: s.theta3_deg as f64,
-                phi3_deg: s.phi3_deg as f64,
+    let mut points: Vec<[f64; 2]> = samples.iter().map(|s| point(s)).collect();
+    let mut index = build(&points)?;
+    // The directions beyond the members' coverage that the flyover measured at instants
+    // within half a cell of the condition's key (a pass whose keys cross a cell boundary
+    // is two conditions that saw complementary directions).
+    let mut located = crate::interpolation::directivity_index::DirectionWeights::default();
+    let before = samples.len();
+    for h in neighbouring_instants(db, members, pooling, present) {
+        for s in db.hemispheres[h].samples.iter() {
+            let p = point(s);
+            index.locate_into(p, &mut located);
+            if located.outside && located.distance_deg > 0.0 {
+                samples.push(s);
+                points.push(p);
             }
-            .plane_point()
-        })
-        .collect();
-    let index =
-        DirectivityIndex::build(&points).map_err(|source| FootprintError::DirectivityIndex {
-            hemisphere: label,
-            source,
-        })?;
+        }
+    }
+    if samples.len() > before {
+        index = build(&points)?;
+    }
     let mut levels_db = Vec::with_capacity(samples.len() * n);
     for s in &samples {
         if s.levels_db.len() != n {

@@ -225,3 +225,57 @@ fn conditions_of_the_same_flight_are_not_fill_neighbours() {
         "{l} {d}"
     );
 }
+
+/// Condition `key`'s own value at plane point `(u, 0)` (level of band 0, e, distance).
+fn own_at(predictor: &Predictor, key: [f64; 3], u: f64) -> (f64, f64, f64) {
+    let mut scratch = predictor.blend_scratch();
+    let c = (0..predictor.condition_count())
+        .find(|&c| predictor.condition_key(c) == Some(key))
+        .unwrap();
+    let (levels, _, e, d) = predictor.blend_direction(&[(c, 1.0)], [u, 0.0], &mut scratch);
+    (levels[0], e, d)
+}
+
+#[test]
+fn a_pass_cut_by_a_cell_boundary_lends_each_half_the_directions_of_the_other() {
+    // One flyover, its thrust coefficient drifting across the grid line C_T = 0.0056 of the
+    // default 2e-4 cells: the early half (A, 0.00561) saw θ3 <= 40° at 80 dB, the late half
+    // (B, 0.00559, within half a cell of A) saw θ3 <= 80° at 70 − 0.2 u dB.
+    let n = BandGrid::standard_50_to_10k().len();
+    let (a, b) = ([1.4, 0.00561, 0.17], [1.4, 0.00559, 0.17]);
+    let pass = Predictor::new(&database(vec![
+        hemisphere(0, a, 40, (80.0, 0.0), n),
+        hemisphere(0, b, 80, (70.0, -0.2), n),
+    ]))
+    .unwrap();
+    assert_eq!(pass.condition_count(), 2, "two cells, two conditions");
+    // A, 20° beyond its own coverage, interpolates among B's directions there, measured:
+    // inside, no extrapolation, B's level (70 − 0.2 · 60); B inside A's coverage keeps its own.
+    let (l, e, d) = own_at(&pass, a, 60.0);
+    assert!(
+        (l - 58.0).abs() < 1e-9 && e == 0.0 && d == 0.0,
+        "{l} {e} {d}"
+    );
+    let (l, e, _) = own_at(&pass, b, 20.0);
+    assert!((l - 66.0).abs() < 1e-9 && e == 0.0, "{l} {e}");
+    // Another flyover at B's key lends no directions, only its directivity's change from A's
+    // coverage edge (the fill: 80 + 58 − 62); an instant of the pass more than half a cell
+    // away lends nothing (A keeps its projection).
+    let two = Predictor::new(&database(vec![
+        hemisphere(0, a, 40, (80.0, 0.0), n),
+        hemisphere(1, b, 80, (70.0, -0.2), n),
+    ]))
+    .unwrap();
+    assert!((own_at(&two, a, 60.0).0 - 76.0).abs() < 1e-9);
+    let far = [1.4, 0.00549, 0.17];
+    let apart = Predictor::new(&database(vec![
+        hemisphere(0, a, 40, (80.0, 0.0), n),
+        hemisphere(0, far, 80, (70.0, -0.2), n),
+    ]))
+    .unwrap();
+    let (l, _, d) = own_at(&apart, a, 60.0);
+    assert!(
+        (l - 80.0).abs() < 1e-9 && (d - 20.0).abs() < 1e-9,
+        "{l} {d}"
+    );
+}

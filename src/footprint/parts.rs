@@ -85,9 +85,10 @@ impl PredictorParts {
             )
             .into_par_iter()
             .map(|members| {
-                let prepared = prepare_condition(&database, &members, members[0])
-                    .ok()
-                    .map(Arc::new);
+                let prepared =
+                    prepare_condition(&database, &members, members[0], &pooling, &|_| true)
+                        .ok()
+                        .map(Arc::new);
                 PartCondition { members, prepared }
             })
             .collect()
@@ -174,8 +175,14 @@ impl PredictorParts {
                         members: m,
                         prepared: Some(p),
                     }) if m == members => Ok(Arc::clone(p)),
-                    _ => prepare_condition(db, members, reduced[members[0]].unwrap_or(0))
-                        .map(Arc::new),
+                    _ => prepare_condition(
+                        db,
+                        members,
+                        reduced[members[0]].unwrap_or(0),
+                        &self.pooling,
+                        &|h| reduced[h].is_some(),
+                    )
+                    .map(Arc::new),
                 }
             })
             .collect::<Result<Vec<_>, FootprintError>>()?;

@@ -291,7 +291,9 @@ impl Predictor {
         let (key_index, keys) = condition_index(db, &conditions, &metric)?;
         let hemispheres = conditions
             .iter()
-            .map(|members| prepare_condition(db, members, members[0]).map(Arc::new))
+            .map(|members| {
+                prepare_condition(db, members, members[0], &pooling, &|_| true).map(Arc::new)
+            })
             .collect::<Result<Vec<_>, FootprintError>>()?;
         Predictor::assemble(
             db,
