@@ -621,7 +621,7 @@ fn la_series_of(result: &LooResult, best: usize) -> Option<(String, Vec<LaSeries
             let mut frames: Vec<(f64, f64, f64)> = t
                 .grain(Grain::La)
                 .filter(|s| s.flyover as usize == best && s.mic == mic)
-                .map(|s| (s.t_s, s.measured(), s.predicted()))
+                .map(|s| (t.reception_s(s), s.measured(), s.predicted()))
                 .collect();
             frames.sort_by(|a, b| a.0.total_cmp(&b.0));
             LaSeries {

@@ -45,7 +45,7 @@
 //!                    VariableColumn::continuous(Variable::Mass, "kg")];
 //! for f in 0..20u32 {
 //!     t.flyovers.push(FlyoverInfo { id: format!("F{f}"), description: "level".into(),
-//!                                   flight_type: "level".into() });
+//!                                   flight_type: "level".into(), t0_s: 0.0 });
 //!     for i in 0..50 {
 //!         let q = ((f * 50 + i) as f64 * 0.7).sin() * 10.0;
 //!         t.samples.push(ResidualSample::new(Grain::La, f, 0, i as f64, 0.0,

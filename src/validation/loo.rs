@@ -502,6 +502,7 @@ pub fn run_loo_on_parts(
                 id: f.id.clone(),
                 description: f.description.clone(),
                 flight_type: flight_type_of(&f.description),
+                t0_s: recording_origin_s(f),
             })
             .collect(),
         microphones: campaign
@@ -847,6 +848,18 @@ fn alpha_rates(instants: &[KeyedInstant]) -> Vec<f64> {
         .collect()
 }
 
+/// The origin of a flight's sample times in a residual table
+/// ([`FlyoverInfo::t0_s`]): its first frame (0 for no frames).
+fn recording_origin_s(flight: &Flight) -> f64 {
+    let first = flight
+        .levels
+        .t_s
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    if first.is_finite() { first } else { 0.0 }
+}
+
 /// A compared frame: (t, measured LA, predicted LA, nearest instant, time fraction).
 type LaFrame = (f64, f64, f64, usize, f64);
 
@@ -908,6 +921,8 @@ impl Comparer<'_> {
             _ => return,
         };
         let span = (t_last - t_first).max(f64::MIN_POSITIVE);
+        // Sample times are held after the flyover's origin (`ResidualSample::t_rel_s`).
+        let t0 = recording_origin_s(self.flight);
         let background = self.campaign.background_db;
         let band_column = self.column(Variable::Band);
         let attenuation_column = self.column(Variable::AtmosphericAttenuation);
@@ -951,20 +966,18 @@ impl Comparer<'_> {
                         Grain::Band,
                         self.flyover,
                         m as u32,
-                        t,
+                        t - t0,
                         lm,
                         lp,
                         Arc::clone(&values),
                     )
                     .with_band(
                         b as u16,
-                        [
-                            (band_column, b as f64),
-                            (
-                                attenuation_column,
-                                self.absorption.mean_alpha(b, z_r, z_s) * length,
-                            ),
-                        ],
+                        band_column,
+                        (
+                            attenuation_column,
+                            self.absorption.mean_alpha(b, z_r, z_s) * length,
+                        ),
                     ),
                 );
             }
@@ -975,7 +988,7 @@ impl Comparer<'_> {
                     Grain::La,
                     self.flyover,
                     m as u32,
-                    t,
+                    t - t0,
                     la_m,
                     la_p,
                     values,
@@ -1008,7 +1021,7 @@ impl Comparer<'_> {
                 grain,
                 self.flyover,
                 m as u32,
-                peak.0,
+                peak.0 - t0,
                 measured,
                 predicted,
                 Arc::clone(&values),

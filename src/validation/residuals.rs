@@ -164,6 +164,10 @@ pub struct FlyoverInfo {
     pub id: String,
     /// Its description.
     pub description: String,
+    /// The origin of its samples' reception times ([`ResidualSample::t_rel_s`]), s, on the
+    /// campaign's clock: the first frame of its levels.
+    #[serde(default)]
+    pub t0_s: f64,
     /// Flight type: the description's first word, lower case (`level`, `descent`, ...).
     pub flight_type: String,
 }
@@ -208,81 +212,101 @@ pub fn share_values(values: &[f64]) -> SharedValues {
 
 /// One residual sample.
 ///
-/// Held compactly (48 bytes; the default campaign's leave-one-out holds 8·10⁶ of them):
-/// levels and the band sample's own columns in `f32` (the campaign's levels are `f32`; a
-/// level's rounding is below 1e-5 dB), the band as `u16` with [`NO_BAND`], the frame's
-/// values behind one thin shared pointer; the position within the recording is the
+/// Held compactly (40 bytes; the default campaign's leave-one-out holds 9·10⁶ of them):
+/// levels, the reception time and the band sample's own value in `f32` (the campaign's
+/// levels are `f32`, a level's rounding is below 1e-5 dB; the time is counted from its
+/// flyover's [`FlyoverInfo::t0_s`], so that `f32` resolves 0.1 ms over a recording of
+/// 10 minutes on any clock), the band as `u16` with [`NO_BAND`], the frame's values behind
+/// one thin shared pointer; the position within the recording is the
 /// [`Variable::TimeInRecording`] column of `values`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ResidualSample {
     /// Its grain.
     pub grain: Grain,
+    /// Band index into the campaign's band grid (band grain only; [`NO_BAND`] otherwise).
+    pub band: u16,
+    /// The columns a band sample holds itself instead of reading `values`: `[0]` reads the
+    /// band index, `[1]` reads `own_value` (the band's atmospheric attenuation);
+    /// [`NO_COLUMN`] replaces nothing.
+    pub own_columns: [u8; 2],
     /// Index into [`ResidualTable::flyovers`].
     pub flyover: u32,
     /// Index into [`ResidualTable::microphones`].
     pub mic: u32,
     /// Reception time (frame centre; for SEL and LAmax the time of the measured LAmax), s,
-    /// on the campaign's clock.
-    pub t_s: f64,
-    /// Band index into the campaign's band grid (band grain only; [`NO_BAND`] otherwise).
-    pub band: u16,
+    /// after the flyover's [`FlyoverInfo::t0_s`] ([`ResidualTable::reception_s`]).
+    pub t_rel_s: f32,
     /// Measured level, dB.
     pub measured_db: f32,
     /// Predicted level, dB.
     pub predicted_db: f32,
+    /// The value of `own_columns[1]`.
+    pub own_value: f32,
     /// One value per [`ResidualTable::variables`] column; `NaN` = not defined. Shared
     /// ([`SharedValues`]) by the samples of one frame: its band samples differ from its LA
-    /// sample in at most two columns, held in `own_columns` / `own_values`. Read a value
-    /// with [`ResidualSample::value`], which applies them.
+    /// sample in at most two columns ([`ResidualSample::own_columns`]). Read a value with
+    /// [`ResidualSample::value`], which applies them.
     pub values: SharedValues,
-    /// Columns whose value `own_values` replaces in `values` (the band and the band's
-    /// atmospheric attenuation of a band sample); [`NO_COLUMN`] replaces nothing.
-    pub own_columns: [u16; 2],
-    /// The values of `own_columns`.
-    pub own_values: [f32; 2],
 }
 
 /// [`ResidualSample::band`] of a sample that is not of the band grain.
 pub const NO_BAND: u16 = u16::MAX;
 /// An unused entry of [`ResidualSample::own_columns`].
-pub const NO_COLUMN: u16 = u16::MAX;
+pub const NO_COLUMN: u8 = u8::MAX;
 
 impl ResidualSample {
-    /// A sample with no band and no columns of its own.
+    /// A sample with no band and no columns of its own; `t_rel_s` the reception time after
+    /// its flyover's [`FlyoverInfo::t0_s`].
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         grain: Grain,
         flyover: u32,
         mic: u32,
-        t_s: f64,
+        t_rel_s: f64,
         measured_db: f64,
         predicted_db: f64,
         values: SharedValues,
     ) -> ResidualSample {
         ResidualSample {
             grain,
+            band: NO_BAND,
+            own_columns: [NO_COLUMN; 2],
             flyover,
             mic,
-            t_s,
-            band: NO_BAND,
+            t_rel_s: t_rel_s as f32,
             measured_db: measured_db as f32,
             predicted_db: predicted_db as f32,
+            own_value: f32::NAN,
             values,
-            own_columns: [NO_COLUMN; 2],
-            own_values: [f32::NAN; 2],
         }
     }
 
-    /// This sample as a band sample of band `band`, with `(column, value)` pairs that
-    /// replace the shared values (a column beyond `u16` range, or `None`, replaces nothing).
-    pub fn with_band(mut self, band: u16, own: [(Option<usize>, f64); 2]) -> ResidualSample {
+    /// This sample as a band sample of band `band`: column `band_column` reads the band
+    /// index and `own.0` reads `own.1`, instead of the shared values (`None` replaces
+    /// nothing; a column beyond `u8` range is written into a copy of the values instead).
+    pub fn with_band(
+        mut self,
+        band: u16,
+        band_column: Option<usize>,
+        own: (Option<usize>, f64),
+    ) -> ResidualSample {
         self.band = band;
-        for (k, (column, value)) in own.into_iter().enumerate() {
-            self.own_columns[k] = column
-                .and_then(|c| u16::try_from(c).ok())
-                .filter(|&c| c != NO_COLUMN)
-                .unwrap_or(NO_COLUMN);
-            self.own_values[k] = value as f32;
+        for (k, (column, value)) in [(band_column, f64::from(band)), own]
+            .into_iter()
+            .enumerate()
+        {
+            let Some(column) = column else { continue };
+            match u8::try_from(column).ok().filter(|&c| c != NO_COLUMN) {
+                Some(c) => self.own_columns[k] = c,
+                None => {
+                    if let Some(v) = Arc::make_mut(&mut self.values).get_mut(column) {
+                        *v = value as f32;
+                    }
+                }
+            }
+            if k == 1 {
+                self.own_value = value as f32;
+            }
         }
         self
     }
@@ -302,28 +326,33 @@ impl ResidualSample {
         f64::from(self.predicted_db)
     }
 
-    /// The sample's value in column `column` (`NaN` beyond the table's columns).
-    pub fn value(&self, column: usize) -> f64 {
-        if let Some(k) = self
-            .own_columns
+    /// Which own column `column` is (0: the band's, 1: `own_value`'s).
+    fn own(&self, column: usize) -> Option<usize> {
+        self.own_columns
             .iter()
             .position(|&c| c != NO_COLUMN && c as usize == column)
-        {
-            return f64::from(self.own_values[k]);
+    }
+
+    /// The sample's value in column `column` (`NaN` beyond the table's columns).
+    pub fn value(&self, column: usize) -> f64 {
+        match self.own(column) {
+            Some(0) => f64::from(self.band),
+            Some(_) => f64::from(self.own_value),
+            None => self.values.get(column).map_or(f64::NAN, |&v| f64::from(v)),
         }
-        self.values.get(column).map_or(f64::NAN, |&v| f64::from(v))
     }
 
     /// Sets the sample's value in column `column` (within the table's columns), copying the
     /// shared values first if another sample holds them.
     pub fn set_value(&mut self, column: usize, value: f64) {
-        if let Some(k) = self
-            .own_columns
-            .iter()
-            .position(|&c| c != NO_COLUMN && c as usize == column)
-        {
-            self.own_values[k] = value as f32;
-            return;
+        match self.own(column) {
+            Some(1) => {
+                self.own_value = value as f32;
+                return;
+            }
+            // The band column reads the band index: the value goes to the sample's own copy.
+            Some(_) => self.own_columns[0] = NO_COLUMN,
+            None => {}
         }
         if let Some(v) = Arc::make_mut(&mut self.values).get_mut(column) {
             *v = value as f32;
@@ -341,21 +370,34 @@ mod sample_tests {
     use super::*;
 
     #[test]
-    fn a_sample_is_48_bytes_and_its_own_columns_override_the_shared_ones() {
-        assert_eq!(std::mem::size_of::<ResidualSample>(), 48);
+    fn a_sample_is_40_bytes_and_its_own_columns_override_the_shared_ones() {
+        assert_eq!(std::mem::size_of::<ResidualSample>(), 40);
         let shared = share_values(&[1.0, 2.0, 3.0]);
         let la = ResidualSample::new(Grain::La, 0, 0, 1.5, 70.0, 71.0, shared.clone());
-        let mut band = la.clone().with_band(4, [(Some(1), 4.0), (None, 9.0)]);
+        let mut band = la.clone().with_band(4, Some(0), (Some(1), 4.0));
         assert_eq!((la.band_index(), band.band_index()), (None, Some(4)));
         assert_eq!(
             [band.value(0), band.value(1), band.value(2)],
-            [1.0, 4.0, 3.0]
+            [4.0, 4.0, 3.0]
         );
         assert!(band.value(3).is_nan());
         band.set_value(1, 5.0);
         band.set_value(2, 6.0);
         assert_eq!([band.value(1), band.value(2), la.value(2)], [5.0, 6.0, 3.0]);
+        band.set_value(0, 9.0);
+        assert_eq!([band.value(0), la.value(0)], [9.0, 1.0]);
         assert_eq!(la.error_db(), 1.0);
+        // A column beyond u8 range is written into the sample's own copy of the values.
+        let wide = share_values(&vec![0.0; 300]);
+        let far = ResidualSample::new(Grain::La, 0, 0, 0.0, 0.0, 0.0, wide.clone()).with_band(
+            2,
+            Some(299),
+            (Some(280), 7.5),
+        );
+        assert_eq!(
+            [far.value(299), far.value(280), wide[280] as f64],
+            [2.0, 7.5, 0.0]
+        );
     }
 }
 
@@ -395,6 +437,14 @@ impl ResidualTable {
     /// The column index of `variable`, if the table carries it.
     pub fn column(&self, variable: Variable) -> Option<usize> {
         self.variables.iter().position(|c| c.variable == variable)
+    }
+
+    /// The reception time of sample `s` on the campaign's clock, s.
+    pub fn reception_s(&self, s: &ResidualSample) -> f64 {
+        self.flyovers
+            .get(s.flyover as usize)
+            .map_or(0.0, |f| f.t0_s)
+            + f64::from(s.t_rel_s)
     }
 
     /// The samples of one grain.

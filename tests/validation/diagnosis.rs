@@ -49,6 +49,7 @@ fn table(
                 id: format!("F{f:03}"),
                 description: "level".into(),
                 flight_type: "level".into(),
+                t0_s: 0.0,
             })
             .collect(),
         microphones: (0..MICS)

@@ -72,6 +72,7 @@ pub fn table(
                 }
                 .into(),
                 flight_type: if f % 2 == 0 { "level" } else { "descent" }.into(),
+                t0_s: 0.0,
             })
             .collect(),
         microphones: (0..shape.mics)

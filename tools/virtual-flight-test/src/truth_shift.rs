@@ -26,7 +26,7 @@ fn key(r: &LooResult, s: &ResidualSample) -> FrameKey {
     (
         r.table.flyovers[s.flyover as usize].id.clone(),
         s.mic,
-        (s.t_s * 1000.0).round() as i64,
+        (r.table.reception_s(s) * 1000.0).round() as i64,
     )
 }
 
