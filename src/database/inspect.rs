@@ -150,12 +150,25 @@ pub fn summarise(db: &Database) -> DatabaseSummary {
             .iter()
             .filter_map(|e| crate::effects::fitted::FittedSource::from_info(e).ok())
             .map(|f| {
-                let slopes: Vec<String> = db
-                    .bands
-                    .nominal_hz()
-                    .iter()
-                    .zip(&f.slope_db)
-                    .map(|(hz, a)| format!("{hz} Hz {a:+.4}"))
+                let hz = db.bands.nominal_hz();
+                let n = f.bands().max(1);
+                // One list per part of the directions (ahead of the rotor, then behind).
+                let parts: Vec<String> = f
+                    .slope_db
+                    .chunks(n)
+                    .enumerate()
+                    .map(|(part, slopes)| {
+                        let listed: Vec<String> = hz
+                            .iter()
+                            .zip(slopes)
+                            .map(|(hz, a)| format!("{hz} Hz {a:+.4}"))
+                            .collect();
+                        match (f.parts, part) {
+                            (1, _) => listed.join(", "),
+                            (_, 0) => format!("ahead {}", listed.join(", ")),
+                            _ => format!("behind {}", listed.join(", ")),
+                        }
+                    })
                     .collect();
                 format!(
                     "{}: reference {:.4}, fitted on {} flyovers from {:.4} to {:.4}; dB per unit: {}",
@@ -164,7 +177,7 @@ pub fn summarise(db: &Database) -> DatabaseSummary {
                     f.flyovers,
                     f.range.0,
                     f.range.1,
-                    slopes.join(", ")
+                    parts.join("; ")
                 )
             })
             .collect(),

@@ -96,6 +96,29 @@ pub fn side_of(variable: Variable, direction: &Directivity) -> bool {
     }
 }
 
+/// How many parts of the directions `variable` is fitted in, each with its own slopes: two
+/// for the sideslip towards the microphone (ahead of the rotor, `e_H1 > 0`, and behind),
+/// one for the others. A sideslip `β` turns the emission's pattern about the rotor axis,
+/// `ΔL ≈ −β ∂L/∂φ3`; with `β · e_H2` as the variable a slope stands for `−∂L/∂φ3 / e_H2`,
+/// whose size and sign differ ahead of the rotor (the blade-vortex interaction lobe) and
+/// behind it.
+pub fn parts_of(variable: Variable) -> usize {
+    match variable {
+        Variable::SideslipToMicrophone => 2,
+        _ => 1,
+    }
+}
+
+/// The part of the directions ([`parts_of`]) `direction` lies in: 0 ahead (`e_H1 > 0`),
+/// 1 behind, for a variable fitted in two parts; 0 for the others.
+pub fn part_of(variable: Variable, direction: &Directivity) -> usize {
+    if parts_of(variable) == 2 {
+        usize::from(direction.unit_vector_body().x <= 0.0)
+    } else {
+        0
+    }
+}
+
 /// Whether the value of `variable` changes from one emission instant to the next.
 pub fn depends_on_instant(variable: Variable) -> bool {
     matches!(
@@ -149,8 +172,12 @@ pub struct FittedSource {
     pub reference: f64,
     /// Range of the variable over the fitted flyovers `(min, max)`.
     pub range: (f64, f64),
-    /// `a_b`, dB per unit of the variable, one per band; empty before the fit.
+    /// `a_b`, dB per unit of the variable, one per band of each part of the directions
+    /// (`parts` blocks of the bands, ahead first; [`parts_of`]); empty before the fit.
     pub slope_db: Vec<f64>,
+    /// How many parts of the directions `slope_db` holds slopes for (1 for a correction
+    /// stored before corrections were fitted in parts: its slopes serve every part).
+    pub parts: usize,
     /// Flyovers the slopes were fitted on.
     pub flyovers: usize,
 }
@@ -163,6 +190,7 @@ impl FittedSource {
             reference: 0.0,
             range: (0.0, 0.0),
             slope_db: Vec::new(),
+            parts: parts_of(variable),
             flyovers: 0,
         }
     }
@@ -215,19 +243,54 @@ impl FittedSource {
         if reference.len() != 1 || range.len() != 2 {
             return Err(format!("{}: reference and range malformed", info.name));
         }
+        // Absent in a correction stored before the directions were fitted in parts.
+        let parts = match get("parts") {
+            Ok(text) => text
+                .parse::<usize>()
+                .ok()
+                .filter(|&p| p == 1 || p == parts_of(variable))
+                .ok_or_else(|| {
+                    format!(
+                        "{}: parts `{text}`, expected 1 or {}",
+                        info.name,
+                        parts_of(variable)
+                    )
+                })?,
+            Err(_) => 1,
+        };
+        let slope_db = numbers("slope_db_per_unit")?;
+        if slope_db.len() % parts != 0 {
+            return Err(format!(
+                "{}: {} slopes do not divide into {parts} parts",
+                info.name,
+                slope_db.len()
+            ));
+        }
         Ok(FittedSource {
             variable,
             reference: reference[0],
             range: (range[0], range[1]),
-            slope_db: numbers("slope_db_per_unit")?,
+            slope_db,
+            parts,
             flyovers,
         })
     }
 
-    /// `ΔL_b = a_b (v − v_ref)` of band `b` at `value`, dB (0 before the fit).
-    pub fn level_change_db(&self, band: usize, value: f64) -> f64 {
+    /// The bands the slopes are fitted on.
+    pub fn bands(&self) -> usize {
+        self.slope_db.len() / self.parts.max(1)
+    }
+
+    /// `ΔL_b = a_b (v − v_ref)` of band `b` in part `part` of the directions ([`part_of`])
+    /// at `value`, dB (0 before the fit).
+    pub fn level_change_db(&self, part: usize, band: usize, value: f64) -> f64 {
+        let n = self.bands();
+        if band >= n {
+            return 0.0;
+        }
+        let part = part.min(self.parts.max(1) - 1);
         self.slope_db
-            .get(band)
+            .get(part * n + band)
             .map_or(0.0, |a| a * (value - self.reference))
     }
 }
@@ -268,6 +331,7 @@ impl Effect for FittedSource {
                     format!("{:e} {:e}", self.range.0, self.range.1),
                 ),
                 ("flyovers".into(), self.flyovers.to_string()),
+                ("parts".into(), self.parts.to_string()),
                 ("slope_db_per_unit".into(), list(&self.slope_db)),
             ],
         }
@@ -281,12 +345,12 @@ impl Effect for FittedSource {
         if !self.is_fitted() {
             return Ok(None);
         }
-        if self.slope_db.len() != bands.len() {
+        if self.bands() != bands.len() {
             return Err(EffectError::Unsupported {
                 effect: self.name(),
                 reason: format!(
                     "fitted on {} bands, the flight has {}",
-                    self.slope_db.len(),
+                    self.bands(),
                     bands.len()
                 ),
             });
@@ -333,8 +397,9 @@ impl PreparedSource for Prepared {
         else {
             return;
         };
+        let part = part_of(self.fit.variable, d);
         for (b, x) in band_db.iter_mut().enumerate() {
-            *x += self.fit.level_change_db(b, value);
+            *x += self.fit.level_change_db(part, b, value);
         }
     }
 }
@@ -366,6 +431,12 @@ mod tests {
         let s = Variable::SideslipToMicrophone;
         assert!((emission_value(s, None, attitude, &towards(90.0)).unwrap() - 7.0).abs() < 1e-12);
         assert!(side_of(s, &towards(90.0)) && !side_of(s, &towards(-90.0)));
+        assert_eq!((parts_of(s), parts_of(v)), (2, 1));
+        assert_eq!(
+            [part_of(s, &towards(30.0)), part_of(s, &towards(150.0))],
+            [0, 1]
+        );
+        assert_eq!(part_of(v, &towards(150.0)), 0);
     }
 
     #[test]
@@ -375,14 +446,52 @@ mod tests {
             reference: 15.25,
             range: (3.5, 29.0),
             slope_db: vec![0.1, -0.05, 1.0 / 3.0],
+            parts: 1,
             flyovers: 6,
         };
         let back = FittedSource::from_info(&f.info()).unwrap();
         assert_eq!(back, f);
-        assert!((f.level_change_db(0, 25.25) - 1.0).abs() < 1e-12);
+        assert!((f.level_change_db(0, 0, 25.25) - 1.0).abs() < 1e-12);
         assert_eq!(
-            FittedSource::unfitted(Variable::Mass).level_change_db(0, 9.0),
+            FittedSource::unfitted(Variable::Mass).level_change_db(0, 0, 9.0),
             0.0
+        );
+        // The sideslip towards the microphone: slopes ahead, then behind.
+        let s = FittedSource {
+            variable: Variable::SideslipToMicrophone,
+            reference: 0.0,
+            range: (-5.0, 5.0),
+            slope_db: vec![0.2, 0.1, -0.3, -0.4],
+            parts: 2,
+            flyovers: 16,
+        };
+        assert_eq!(FittedSource::from_info(&s.info()).unwrap(), s);
+        assert_eq!(s.bands(), 2);
+        assert!((s.level_change_db(0, 1, 2.0) - 0.2).abs() < 1e-12);
+        assert!((s.level_change_db(1, 1, 2.0) + 0.8).abs() < 1e-12);
+        assert_eq!(s.level_change_db(1, 2, 2.0), 0.0);
+        // Stored before the parts (no `parts` parameter): one set of slopes for both.
+        let mut old = s.info();
+        old.parameters.retain(|(k, _)| k != "parts");
+        old.parameters
+            .iter_mut()
+            .filter(|(k, _)| k == "slope_db_per_unit")
+            .for_each(|(_, v)| *v = "2e-1 1e-1".into());
+        let old = FittedSource::from_info(&old).unwrap();
+        assert_eq!((old.parts, old.bands()), (1, 2));
+        assert_eq!(
+            old.level_change_db(1, 0, 1.0),
+            old.level_change_db(0, 0, 1.0)
+        );
+        let mut bad = s.info();
+        bad.parameters
+            .iter_mut()
+            .filter(|(k, _)| k == "parts")
+            .for_each(|(_, v)| *v = "3".into());
+        assert!(
+            FittedSource::from_info(&bad)
+                .unwrap_err()
+                .contains("parts `3`")
         );
         assert_eq!(variable_of("fit:lapse-rate"), Some(Variable::LapseRate));
         assert_eq!(variable_of("fit:theta3"), None);

@@ -26,7 +26,7 @@ use crate::campaign::Campaign;
 use crate::database::{KeyMetric, ingest::FlightHemispheres};
 use crate::effects::fitted::{
     EmissionAttitude, FittedSource, depends_on_direction, depends_on_instant, emission_value,
-    flight_value, side_of,
+    flight_value, part_of, parts_of, side_of,
 };
 use crate::effects::{EffectList, KeyContext, Variable};
 use crate::footprint::PredictorParts;
@@ -195,8 +195,10 @@ impl EmissionResiduals {
                 .unwrap_or(f64::NAN)
         };
         // Per training flyover and band: the means of x, r, x² and x r over its rows (the
-        // rows of one flyover share its errors: the flyover is the unit of the fit).
-        let mut means: Vec<Vec<[f64; 4]>> = Vec::new();
+        // rows of one flyover share its errors: the flyover is the unit of the fit), with
+        // the part of the directions each unit belongs to (`parts_of`).
+        let parts = parts_of(variable);
+        let mut means: Vec<(usize, Vec<[f64; 4]>)> = Vec::new();
         let (mut lo, mut hi, mut sum, mut count) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0);
         for &f in training {
             let rows = &self.held_out[f as usize].rows;
@@ -222,7 +224,7 @@ impl EmissionResiduals {
             // a direction-dependent variable keeps the two sides of the helicopter where its
             // value has opposite signs apart ([`side_of`]).
             let sides = if depends_on_direction(variable) { 2 } else { 1 };
-            let mut acc = vec![vec![[0.0f64; 5]; self.bands + 1]; sides];
+            let mut acc = vec![vec![[0.0f64; 5]; self.bands + 1]; sides * parts];
             for row in rows {
                 let mean: f64 = row
                     .support
@@ -233,7 +235,8 @@ impl EmissionResiduals {
                 if !x.is_finite() {
                     continue;
                 }
-                let side = usize::from(sides == 2 && side_of(variable, &row.direction));
+                let side = part_of(variable, &row.direction) * sides
+                    + usize::from(sides == 2 && side_of(variable, &row.direction));
                 let all = row
                     .residual_db
                     .iter()
@@ -250,8 +253,9 @@ impl EmissionResiduals {
                     }
                 }
             }
-            for unit in &acc {
-                means.push(
+            for (u, unit) in acc.iter().enumerate() {
+                means.push((
+                    u / sides,
                     unit.iter()
                         .map(|&[n, x, r, xx, xr]| {
                             if n > 0.0 {
@@ -261,7 +265,7 @@ impl EmissionResiduals {
                             }
                         })
                         .collect(),
-                );
+                ));
             }
         }
         // A flight-level variable's offset changes within a flyover only with the support
@@ -270,38 +274,40 @@ impl EmissionResiduals {
         // sideslip, direction) changes with the rows themselves, which then enter one by
         // one ([`slope_of_rows`]).
         let rows_enter = depends_on_instant(variable) || depends_on_direction(variable);
-        let kept = |b: usize| {
+        let kept = |b: usize, part: usize| {
             means
                 .iter()
-                .map(move |m| m[b])
+                .filter(move |(p, _)| *p == part)
+                .map(move |(_, m)| m[b])
                 .filter(|m| m.iter().all(|v| v.is_finite()))
         };
-        // `(â, σ̂_a²)` of band `b` (`self.bands`: the A-weighted residual).
-        let fitted = |b: usize| -> (f64, f64) {
+        // `(â, σ̂_a²)` of band `b` (`self.bands`: the A-weighted residual) in `part`.
+        let fitted = |b: usize, part: usize| -> (f64, f64) {
             if rows_enter {
-                let units: Vec<UnitMoments> = kept(b)
+                let units: Vec<UnitMoments> = kept(b, part)
                     .map(|m| UnitMoments { xx: m[2], xr: m[3] })
                     .collect();
                 slope_of_rows(&units)
             } else {
-                let points: Vec<(f64, f64)> = kept(b).map(|m| (m[0], m[1])).collect();
+                let points: Vec<(f64, f64)> = kept(b, part).map(|m| (m[0], m[1])).collect();
                 slope(&points)
             }
         };
-        // The shape per band, its significance from the A-weighted level (module
-        // documentation): one gate for the whole spectrum, decided where the residual is
-        // least noisy.
-        let gate = gate(fitted(self.bands));
-        let raw: Vec<f64> = (0..self.bands).map(|b| fitted(b).0).collect();
-        let slope_db = smoothed_across_bands(&raw)
-            .into_iter()
-            .map(|a| a * gate)
-            .collect();
+        // Per part of the directions: the shape per band, its significance from the
+        // A-weighted level (module documentation), one gate for the part's whole spectrum,
+        // decided where the residual is least noisy.
+        let mut slope_db = Vec::with_capacity(parts * self.bands);
+        for part in 0..parts {
+            let gate = gate(fitted(self.bands, part));
+            let raw: Vec<f64> = (0..self.bands).map(|b| fitted(b, part).0).collect();
+            slope_db.extend(smoothed_across_bands(&raw).into_iter().map(|a| a * gate));
+        }
         FittedSource {
             variable,
             reference: if count > 0 { sum / count as f64 } else { 0.0 },
             range: if count > 0 { (lo, hi) } else { (0.0, 0.0) },
             slope_db,
+            parts,
             flyovers: count,
         }
     }
@@ -359,8 +365,9 @@ pub fn normalised_parts(
                     };
                     for (f, &flight) in fits.iter().zip(&flight_values) {
                         let v = emission_value(f.variable, flight, attitude, &d).unwrap_or(0.0);
+                        let part = part_of(f.variable, &d);
                         for (b, l) in s.levels_db.iter_mut().enumerate() {
-                            *l -= f.level_change_db(b, v) as f32;
+                            *l -= f.level_change_db(part, b, v) as f32;
                         }
                     }
                 }

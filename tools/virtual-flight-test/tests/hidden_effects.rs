@@ -455,18 +455,48 @@ fn adding_sideslip_halves_the_sel_error() {
 }
 
 /// The fitted correction on the diagnosed variable (`fit:sideslip-to-microphone`, a line per
-/// band in `β · e_H2`, fitted in each fold on the other flyovers only) takes part of the
-/// same error out before any physics is written (measured 2.33 -> 1.44 dB SEL rms, ratio
-/// 0.62; the physical `sideslip` 1.02).
+/// band in `β · e_H2` ahead of the rotor and one behind, fitted in each fold on the other
+/// flyovers only) takes most of the same error out before any physics is written. Against
+/// the same campaign with the nose on the air velocity (the truth's sideslip off, its clean
+/// twin): the part of the SEL error the hidden effect causes, `√(rms² − rms_clean²)`, falls
+/// by at least 60 % (measured with the seed's key metric: 2.31 -> 1.23 dB SEL rms against
+/// 0.99 clean, the part 2.09 -> 0.73 dB, 65 %; the physical `sideslip` 0.97), and the fit
+/// leaves the clean twin within 0.05 dB (0.99 -> 0.99).
 #[test]
-fn fitting_the_sideslip_to_the_microphone_takes_part_of_the_sideslip_error_out() {
+fn fitting_the_sideslip_to_the_microphone_removes_most_of_the_sideslip_error() {
     let (_, o) = case("sideslip");
     let fitted = o.fitted.as_ref().unwrap();
     let (before, after) = (sel_rms(&o.base, &all), sel_rms(fitted, &all));
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/hidden-sideslip.toml");
+    let mut spec = CampaignSpec::read(&path).unwrap();
+    spec.truth.sideslip = false;
+    let clean = campaign_of(&spec);
+    let loo = |list: &str| {
+        let r = run_loo(
+            &clean,
+            &EffectList::parse(list).unwrap(),
+            &PooledCore(ConditionPooling::DEFAULT),
+            &LooOptions::default(),
+        )
+        .unwrap();
+        sel_rms(&r, &all)
+    };
+    let (clean_rms, clean_fitted) = (loo("seed"), loo("seed,fit:sideslip-to-microphone"));
+    let part = |rms: f64| (rms * rms - clean_rms * clean_rms).max(0.0).sqrt();
     eprintln!(
-        "hidden-sideslip: SEL rms {before:.2} -> {after:.2} dB with fit:sideslip-to-microphone"
+        "hidden-sideslip: SEL rms {before:.2} -> {after:.2} dB with fit:sideslip-to-microphone; \
+         clean twin {clean_rms:.2} -> {clean_fitted:.2}; hidden part {:.2} -> {:.2} dB",
+        part(before),
+        part(after)
     );
-    assert!(after <= 0.65 * before, "{before} -> {after}");
+    assert!(
+        part(after) <= 0.4 * part(before),
+        "{before} -> {after}, clean {clean_rms}"
+    );
+    assert!(
+        clean_fitted <= clean_rms + 0.05,
+        "{clean_rms} -> {clean_fitted}"
+    );
 }
 
 // ------------------------------------------------ transient-wake and wind-refraction
