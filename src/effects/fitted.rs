@@ -312,10 +312,15 @@ impl Effect for FittedSource {
             version: 1,
             stages: vec![Stage::SourceCorrection],
             description: format!(
-                "Empirical source correction: a straight line per band in the flight's {}, \
+                "Empirical source correction: a straight line per band in the flight's {}{}, \
                  dL_b = a_b (v - v_ref), fitted on leave-one-flyover-out residuals at the \
                  emission ({} flyovers, v from {:.4} to {:.4}).",
                 self.variable.name(),
+                if self.parts == 2 {
+                    " (one ahead of the rotor, one behind)"
+                } else {
+                    ""
+                },
                 self.flyovers,
                 self.range.0,
                 self.range.1
