@@ -807,6 +807,7 @@ fn validate_flyover(
             .iter()
             .position(|b| b.nominal_hz() == 2000.0),
         flyover: flyover_index as u32,
+        t0_s: recording_origin_s(flight),
         band_samples: !options.without_band_samples,
         frame_columns: [Variable::TimeInRecording, Variable::DirectionOutside]
             .map(|v| standard_columns().iter().position(|c| c.variable == v)),
@@ -887,6 +888,8 @@ struct Comparer<'a> {
     /// The 2 kHz band's index, for [`Variable::HighBandAttenuation`].
     high_band: Option<usize>,
     flyover: u32,
+    /// The origin of the flyover's sample times ([`FlyoverInfo::t0_s`]).
+    t0_s: f64,
     /// Whether band-grain samples are kept ([`LooOptions::without_band_samples`]).
     band_samples: bool,
     /// The columns of the time within the recording and of the direction outside the
@@ -922,7 +925,7 @@ impl Comparer<'_> {
         };
         let span = (t_last - t_first).max(f64::MIN_POSITIVE);
         // Sample times are held after the flyover's origin (`ResidualSample::t_rel_s`).
-        let t0 = recording_origin_s(self.flight);
+        let t0 = self.t0_s;
         let background = self.campaign.background_db;
         let band_column = self.column(Variable::Band);
         let attenuation_column = self.column(Variable::AtmosphericAttenuation);
