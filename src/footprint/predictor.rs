@@ -238,19 +238,35 @@ struct PreparedInstant {
 /// Scratch buffers of one receiver's loop and of the crate-internal
 /// [`Predictor::blend_direction`] ([`Predictor::blend_scratch`]).
 pub(crate) struct Scratch {
-    direction: DirectionWeights,
     hemi_db: Vec<f64>,
-    /// A fill neighbour's own value, and the blend of the fill.
+    /// A fill neighbour's change carried onto the own edge value, and the blend of the fill.
     neighbour_db: Vec<f64>,
-    neighbour_q_db: Vec<f64>,
     fill: LevelBlend<f64>,
-    /// The fill neighbours' located direction weights at p and at q, and fades.
-    neighbours: Vec<DirectionWeights>,
-    neighbours_q: Vec<DirectionWeights>,
+    /// The fill neighbours' fades.
     fades: Vec<f64>,
     within: LevelBlend<f64>,
     across: LevelBlend<f64>,
     blended: Vec<f64>,
+    /// The conditions located at a plane point in this blend, with their own blend there
+    /// ([`Located`]; the first `located_len` are in use, the rest keep their buffers): the
+    /// key's conditions share most of their fill neighbours, so each (condition, point) is
+    /// located and blended once per blend.
+    located: Vec<Located>,
+    located_len: usize,
+    /// Per fill neighbour, its entries in `located` at p and at q.
+    slots: Vec<(usize, usize)>,
+}
+
+/// One condition located at one plane point in a blend ([`Scratch::located`]).
+#[derive(Debug, Clone, Default)]
+struct Located {
+    condition: usize,
+    point: [u64; 2],
+    direction: DirectionWeights,
+    /// The condition's own blend there (valid when `blended`), and `(Σ v ln D_s, Σ v)`.
+    levels_db: Vec<f64>,
+    blended: bool,
+    ln_d: (f64, f64),
 }
 
 impl Predictor {
@@ -397,17 +413,16 @@ impl Predictor {
     pub(crate) fn blend_scratch(&self) -> Scratch {
         let n = self.bands.len();
         Scratch {
-            direction: DirectionWeights::default(),
             hemi_db: vec![0.0; n],
             neighbour_db: vec![0.0; n],
-            neighbour_q_db: vec![0.0; n],
             fill: LevelBlend::new(n),
-            neighbours: vec![DirectionWeights::default(); FILL_NEIGHBOURS],
-            neighbours_q: vec![DirectionWeights::default(); FILL_NEIGHBOURS],
             fades: vec![0.0; FILL_NEIGHBOURS],
             within: LevelBlend::new(n),
             across: LevelBlend::in_domain(n, self.condition_blend()),
             blended: vec![0.0; n],
+            located: Vec::new(),
+            located_len: 0,
+            slots: vec![(0, 0); FILL_NEIGHBOURS],
         }
     }
 
@@ -895,6 +910,7 @@ impl Predictor {
             return doc32_blend(d, key_weights, p, s);
         }
         s.across.clear();
+        s.located_len = 0;
         let mut ln_d_sum = 0.0;
         let mut ln_w = 0.0;
         let mut distance: f64 = 0.0;
@@ -924,25 +940,29 @@ impl Predictor {
     /// that carry `ln D`, remaining extrapolation distance `Σ ω d` in degrees, extrapolated
     /// share `e = Σ ω (1 − b)`).
     fn filled_condition(&self, h: usize, p: [f64; 2], s: &mut Scratch) -> (f64, f64, f64, f64) {
-        self.hemispheres[h].index.locate_into(p, &mut s.direction);
-        let d_h = if s.direction.outside {
-            s.direction.distance_deg
-        } else {
-            0.0
+        let own = self.located(h, p, s);
+        let d_h = {
+            let d = &s.located[own].direction;
+            if d.outside { d.distance_deg } else { 0.0 }
         };
         let e_h = 1.0 - DirectionFill::fade(d_h);
-        let (ln_d_h, w_h) = self.own_condition(h, &s.direction, &mut s.within, &mut s.hemi_db);
+        let (ln_d_h, w_h) = self.located_blend(own, s);
+        s.hemi_db.copy_from_slice(&s.located[own].levels_db);
         if d_h <= 0.0 || self.fill[h].is_empty() {
             return (ln_d_h, w_h, d_h, e_h);
         }
         // The own value there is the projection onto the coverage edge, at q.
         let hemi = &self.hemispheres[h];
-        let q = s.direction.weights.iter().fold([0.0, 0.0], |acc, &(i, w)| {
-            [
-                acc[0] + w * hemi.points[i][0],
-                acc[1] + w * hemi.points[i][1],
-            ]
-        });
+        let q = s.located[own]
+            .direction
+            .weights
+            .iter()
+            .fold([0.0, 0.0], |acc, &(i, w)| {
+                [
+                    acc[0] + w * hemi.points[i][0],
+                    acc[1] + w * hemi.points[i][1],
+                ]
+            });
         // The neighbours' fades at p and at q (b_j the smaller): their coverage
         // C = max b_j, and Σ g_j b_j.
         let fill = &self.fill[h];
@@ -954,55 +974,55 @@ impl Predictor {
                 1.0
             }
         };
-        for (k, &(j, g)) in fill.iter().enumerate() {
-            let neighbour = &self.hemispheres[j as usize];
+        for (k, &(j, _)) in fill.iter().enumerate() {
+            let j = j as usize;
             s.fades[k] = 0.0;
-            neighbour.index.locate_into(p, &mut s.neighbours[k]);
-            let b_p = fade(&s.neighbours[k]);
+            let at_p = self.located(j, p, s);
+            let b_p = fade(&s.located[at_p].direction);
             if b_p <= 0.0 {
                 continue;
             }
-            neighbour.index.locate_into(q, &mut s.neighbours_q[k]);
-            let b = b_p.min(fade(&s.neighbours_q[k]));
+            let at_q = self.located(j, q, s);
+            let b = b_p.min(fade(&s.located[at_q].direction));
+            s.slots[k] = (at_p, at_q);
             s.fades[k] = b;
             coverage = coverage.max(b);
-            g_sum += g * b;
+            g_sum += fill[k].1 * b;
         }
         if coverage <= 0.0 {
             return (ln_d_h, w_h, d_h, e_h);
         }
         let b_h = DirectionFill::fade(d_h);
-        let own = b_h + (1.0 - b_h) * (1.0 - coverage);
+        let own_weight = b_h + (1.0 - b_h) * (1.0 - coverage);
         s.fill.clear();
-        s.fill.add(own, &s.hemi_db);
+        s.fill.add(own_weight, &s.hemi_db);
         let ln_own = if w_h > 0.0 { ln_d_h / w_h } else { 0.0 };
         let (mut ln_sum, mut ln_weight) = (0.0, 0.0);
         if w_h > 0.0 {
-            ln_sum += own * ln_own;
-            ln_weight += own;
+            ln_sum += own_weight * ln_own;
+            ln_weight += own_weight;
         }
-        let mut d_sum = own * d_h;
-        let mut extrapolated = own * (1.0 - b_h);
-        for (k, &(j, g)) in fill.iter().enumerate() {
+        let mut d_sum = own_weight * d_h;
+        let mut extrapolated = own_weight * (1.0 - b_h);
+        for (k, &(_, g)) in fill.iter().enumerate() {
             let b = s.fades[k];
             if b <= 0.0 {
                 continue;
             }
             let w = (1.0 - b_h) * coverage * g * b / g_sum;
-            let j = j as usize;
-            let (ln_p, w_p) =
-                self.own_condition(j, &s.neighbours[k], &mut s.within, &mut s.neighbour_db);
-            let (ln_q, w_q) =
-                self.own_condition(j, &s.neighbours_q[k], &mut s.within, &mut s.neighbour_q_db);
+            let (at_p, at_q) = s.slots[k];
+            let (ln_p, w_p) = self.located_blend(at_p, s);
+            let (ln_q, w_q) = self.located_blend(at_q, s);
             // The neighbour's change from q to p on the own edge value (NaN where a band
             // has no data at either: the term then carries nothing in that band).
-            for ((x, &at_q), &own_q) in s
+            for (((x, &l_p), &l_q), &own_q) in s
                 .neighbour_db
                 .iter_mut()
-                .zip(&s.neighbour_q_db)
+                .zip(&s.located[at_p].levels_db)
+                .zip(&s.located[at_q].levels_db)
                 .zip(&s.hemi_db)
             {
-                *x = own_q + (*x - at_q);
+                *x = own_q + (l_p - l_q);
             }
             s.fill.add(w, &s.neighbour_db);
             if w_h > 0.0 && w_p > 0.0 && w_q > 0.0 {
@@ -1010,11 +1030,46 @@ impl Predictor {
                 ln_weight += w;
             }
             let d_j = |l: &DirectionWeights| if l.outside { l.distance_deg } else { 0.0 };
-            d_sum += w * d_j(&s.neighbours[k]).max(d_j(&s.neighbours_q[k]));
+            d_sum += w * d_j(&s.located[at_p].direction).max(d_j(&s.located[at_q].direction));
             extrapolated += w * (1.0 - b);
         }
         s.fill.finish_into(&mut s.hemi_db);
         (ln_sum, ln_weight, d_sum, extrapolated)
+    }
+
+    /// The entry of `s.located` of condition `c` at plane point `p`, located now if this
+    /// blend has not located it yet.
+    fn located(&self, c: usize, p: [f64; 2], s: &mut Scratch) -> usize {
+        let point = [p[0].to_bits(), p[1].to_bits()];
+        if let Some(i) = s.located[..s.located_len]
+            .iter()
+            .position(|l| l.condition == c && l.point == point)
+        {
+            return i;
+        }
+        if s.located_len == s.located.len() {
+            s.located.push(Located::default());
+        }
+        let i = s.located_len;
+        s.located_len += 1;
+        let l = &mut s.located[i];
+        l.condition = c;
+        l.point = point;
+        l.blended = false;
+        self.hemispheres[c].index.locate_into(p, &mut l.direction);
+        i
+    }
+
+    /// The own blend of entry `i` of `s.located` (computed once), `(Σ v ln D_s, Σ v)`.
+    fn located_blend(&self, i: usize, s: &mut Scratch) -> (f64, f64) {
+        let n = self.bands.len();
+        let l = &mut s.located[i];
+        if !l.blended {
+            l.levels_db.resize(n, 0.0);
+            l.ln_d = self.own_condition(l.condition, &l.direction, &mut s.within, &mut l.levels_db);
+            l.blended = true;
+        }
+        l.ln_d
     }
 
     /// Condition `h`'s own blend over its samples with the located direction weights
