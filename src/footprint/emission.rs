@@ -400,44 +400,75 @@ pub(crate) const FILL_NEIGHBOURS: usize = 8;
 
 /// The fill neighbours of every condition (see [`DirectionFill`]): for condition `c`, up
 /// to [`FILL_NEIGHBOURS`] `(condition, g)` of other flights, nearest first in `normalised`
-/// key distance (ties by index), `g` summing to 1.
-pub(crate) fn fill_neighbours(normalised: &[[f64; 3]], flights: &[u32]) -> Vec<Vec<(u32, f64)>> {
-    use rstar::RTree;
-    use rstar::primitives::GeomWithData;
-    let tree: RTree<GeomWithData<[f64; 3], usize>> = RTree::bulk_load(
-        normalised
-            .iter()
-            .enumerate()
-            .map(|(i, &k)| GeomWithData::new(k, i))
-            .collect(),
-    );
-    normalised
-        .iter()
-        .enumerate()
-        .map(|(c, &key)| {
-            let mut near: Vec<(f64, usize)> = Vec::with_capacity(FILL_NEIGHBOURS + 1);
-            // The tree yields nearest first; read on through the K-th distance so that ties
-            // there are broken by index (the sort), not by the tree's order.
-            for n in tree.nearest_neighbor_iter_with_distance_2(key) {
-                let (j, d2) = (n.0.data, n.1);
-                if near.len() >= FILL_NEIGHBOURS && d2 > near[FILL_NEIGHBOURS - 1].0 {
-                    break;
-                }
-                if flights[j] != flights[c] {
-                    near.push((d2, j));
-                }
-            }
-            near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            near.truncate(FILL_NEIGHBOURS);
-            let w: Vec<f64> = near
+/// key distance (ties by index), `g` summing to 1. Each condition's are found when first
+/// asked for ([`FillNeighbours::of`]): a prediction fills the directions of the few
+/// conditions its keys and directions reach, and a leave-one-out fold or a key-metric
+/// candidate builds a predictor per held-out flyover.
+#[derive(Debug)]
+pub(crate) struct FillNeighbours {
+    tree: rstar::RTree<rstar::primitives::GeomWithData<[f64; 3], usize>>,
+    normalised: Vec<[f64; 3]>,
+    flights: Vec<u32>,
+    found: Vec<std::sync::OnceLock<Vec<(u32, f64)>>>,
+}
+
+impl FillNeighbours {
+    /// The neighbours of the conditions at `normalised` keys, flown in `flights`.
+    pub(crate) fn new(normalised: Vec<[f64; 3]>, flights: Vec<u32>) -> FillNeighbours {
+        use rstar::primitives::GeomWithData;
+        let tree = rstar::RTree::bulk_load(
+            normalised
                 .iter()
-                .map(|&(d2, _)| 1.0 / (d2 + DirectionFill::R0 * DirectionFill::R0))
-                .collect();
-            let total: f64 = w.iter().sum();
-            near.iter()
-                .zip(&w)
-                .map(|(&(_, j), &wj)| (j as u32, wj / total))
-                .collect()
-        })
-        .collect()
+                .enumerate()
+                .map(|(i, &k)| GeomWithData::new(k, i))
+                .collect(),
+        );
+        let found = (0..normalised.len()).map(|_| Default::default()).collect();
+        FillNeighbours {
+            tree,
+            normalised,
+            flights,
+            found,
+        }
+    }
+
+    /// No condition has neighbours (a database of another kind).
+    pub(crate) fn none() -> FillNeighbours {
+        FillNeighbours::new(Vec::new(), Vec::new())
+    }
+
+    /// The fill neighbours `(condition, g)` of condition `c` (empty for an unknown one).
+    pub(crate) fn of(&self, c: usize) -> &[(u32, f64)] {
+        match self.found.get(c) {
+            Some(cell) => cell.get_or_init(|| self.find(c)),
+            None => &[],
+        }
+    }
+
+    fn find(&self, c: usize) -> Vec<(u32, f64)> {
+        let key = self.normalised[c];
+        let mut near: Vec<(f64, usize)> = Vec::with_capacity(FILL_NEIGHBOURS + 1);
+        // The tree yields nearest first; read on through the K-th distance so that ties
+        // there are broken by index (the sort), not by the tree's order.
+        for n in self.tree.nearest_neighbor_iter_with_distance_2(key) {
+            let (j, d2) = (n.0.data, n.1);
+            if near.len() >= FILL_NEIGHBOURS && d2 > near[FILL_NEIGHBOURS - 1].0 {
+                break;
+            }
+            if self.flights[j] != self.flights[c] {
+                near.push((d2, j));
+            }
+        }
+        near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        near.truncate(FILL_NEIGHBOURS);
+        let w: Vec<f64> = near
+            .iter()
+            .map(|&(d2, _)| 1.0 / (d2 + DirectionFill::R0 * DirectionFill::R0))
+            .collect();
+        let total: f64 = w.iter().sum();
+        near.iter()
+            .zip(&w)
+            .map(|(&(_, j), &wj)| (j as u32, wj / total))
+            .collect()
+    }
 }

@@ -57,8 +57,8 @@
 use super::FootprintError;
 pub use super::emission::ConditionPooling;
 use super::emission::{
-    DirectionFill, FILL_NEIGHBOURS, PreparedHemisphere, condition_index, emission_conditions,
-    fill_neighbours, prepare_condition,
+    DirectionFill, FILL_NEIGHBOURS, FillNeighbours, PreparedHemisphere, condition_index,
+    emission_conditions, prepare_condition,
 };
 use super::kernel::{ChosenKernel, PathKernel, PathSample, choose_path_kernel};
 pub use super::parts::PredictorParts;
@@ -192,7 +192,7 @@ pub struct Predictor {
     /// The pooling the conditions were formed with.
     pooling: ConditionPooling,
     /// Each condition's direction-fill neighbours `(condition, g)` ([`DirectionFill`]).
-    fill: Vec<Vec<(u32, f64)>>,
+    fill: FillNeighbours,
     effects: EffectList,
     helicopter: crate::domain::helicopter::Helicopter,
 }
@@ -255,6 +255,13 @@ pub(crate) struct Scratch {
     located_len: usize,
     /// Per fill neighbour, its entries in `located` at p and at q.
     slots: Vec<(usize, usize)>,
+}
+
+impl Scratch {
+    /// Forgets the conditions located so far ([`Predictor::blend_direction_shared`]).
+    pub(crate) fn forget_located(&mut self) {
+        self.located_len = 0;
+    }
 }
 
 /// One condition located at one plane point in a blend ([`Scratch::located`]).
@@ -355,7 +362,7 @@ impl Predictor {
         }
         let effects = resolve_effects(db, effects)?;
         Ok(Predictor {
-            fill: vec![Vec::new(); grids.len()],
+            fill: FillNeighbours::none(),
             a_weighting_db: a_weighting_energy(&db.bands),
             remap_grid: RemapGrid::new(&db.bands),
             bands: db.bands.clone(),
@@ -391,7 +398,7 @@ impl Predictor {
             .map(|&k| key_index.index_point(metric.coordinates(k)))
             .collect();
         let flights: Vec<u32> = hemispheres.iter().map(|h| h.flight).collect();
-        let fill = fill_neighbours(&normalised, &flights);
+        let fill = FillNeighbours::new(normalised, flights);
         Ok(Predictor {
             fill,
             a_weighting_db: a_weighting_energy(&db.bands),
@@ -440,6 +447,31 @@ impl Predictor {
     ) -> (&'s [f64], f64, f64, f64) {
         let (ln_d, extrapolated, distance) = self.blend(key_weights, p, scratch);
         (&scratch.blended, ln_d, extrapolated, distance)
+    }
+
+    /// As [`Predictor::blend_direction`], keeping the conditions `scratch` has located at
+    /// `p` since [`Scratch::forget_located`]: for predictors whose conditions are the same
+    /// (the same members in the same order, each prepared from them alone: the
+    /// predictors of one fold in different key metrics, [`Predictor::same_conditions`]),
+    /// which differ in their key weights and fill neighbours only. Crate-internal, for the
+    /// key metric's cross-validation.
+    pub(crate) fn blend_direction_shared<'s>(
+        &self,
+        key_weights: &[(usize, f64)],
+        p: [f64; 2],
+        scratch: &'s mut Scratch,
+    ) -> (&'s [f64], f64, f64, f64) {
+        let (ln_d, extrapolated, distance) = self.blend_keeping(key_weights, p, scratch);
+        (&scratch.blended, ln_d, extrapolated, distance)
+    }
+
+    /// Whether `other` has the conditions of `self`: the same members in the same order
+    /// (each condition is prepared from its members alone, whatever the key metric).
+    pub(crate) fn same_conditions(&self, other: &Predictor) -> bool {
+        matches!(
+            (&self.space, &other.space),
+            (ConditionSpace::Keys(_), ConditionSpace::Keys(_))
+        ) && self.members == other.members
     }
 
     /// The padded band grid of the Doppler re-mapping (crate-internal).
@@ -906,11 +938,22 @@ impl Predictor {
     /// of a contributing condition, and the largest remaining extrapolation distance
     /// (degrees).
     fn blend(&self, key_weights: &[(usize, f64)], p: [f64; 2], s: &mut Scratch) -> (f64, f64, f64) {
+        s.located_len = 0;
+        self.blend_keeping(key_weights, p, s)
+    }
+
+    /// As [`Predictor::blend`], reusing the conditions `s` located since it last forgot
+    /// them ([`Predictor::blend_direction_shared`]).
+    fn blend_keeping(
+        &self,
+        key_weights: &[(usize, f64)],
+        p: [f64; 2],
+        s: &mut Scratch,
+    ) -> (f64, f64, f64) {
         if let ConditionSpace::Doc32(d) = &self.space {
             return doc32_blend(d, key_weights, p, s);
         }
         s.across.clear();
-        s.located_len = 0;
         let mut ln_d_sum = 0.0;
         let mut ln_w = 0.0;
         let mut distance: f64 = 0.0;
@@ -948,7 +991,7 @@ impl Predictor {
         let e_h = 1.0 - DirectionFill::fade(d_h);
         let (ln_d_h, w_h) = self.located_blend(own, s);
         s.hemi_db.copy_from_slice(&s.located[own].levels_db);
-        if d_h <= 0.0 || self.fill[h].is_empty() {
+        if d_h <= 0.0 || self.fill.of(h).is_empty() {
             return (ln_d_h, w_h, d_h, e_h);
         }
         // The own value there is the projection onto the coverage edge, at q.
@@ -965,7 +1008,7 @@ impl Predictor {
             });
         // The neighbours' fades at p and at q (b_j the smaller): their coverage
         // C = max b_j, and Σ g_j b_j.
-        let fill = &self.fill[h];
+        let fill = self.fill.of(h);
         let (mut coverage, mut g_sum) = (0.0f64, 0.0);
         let fade = |w: &DirectionWeights| {
             if w.outside {

@@ -40,43 +40,166 @@ type PairSums = Vec<[f64; 4]>;
 
 /// Scores `metric` on `parts` (module documentation).
 pub fn key_metric_score(parts: &PredictorParts, metric: &KeyMetric) -> KeyMetricScore {
+    key_metric_scores(parts, std::slice::from_ref(metric))
+        .pop()
+        .unwrap_or(KeyMetricScore {
+            metric: *metric,
+            sel_rms_db: f64::NAN,
+            lamax_rms_db: f64::NAN,
+            pairs: 0,
+        })
+}
+
+/// Scores every one of `metrics` on `parts`, one score each in order: as
+/// [`key_metric_score`] of each, with each held-out flyover's predictors in all of them
+/// built together, so that a condition located at a sample's direction for one metric is
+/// reused by the others (the predictors of one fold hold the same conditions; only the
+/// key weights and the fill neighbours differ between metrics).
+pub fn key_metric_scores(parts: &PredictorParts, metrics: &[KeyMetric]) -> Vec<KeyMetricScore> {
+    scores_with_progress(parts, metrics, &|| {})
+}
+
+/// [`key_metric_scores`], calling `held_out` after each held-out flyover.
+fn scores_with_progress(
+    parts: &PredictorParts,
+    metrics: &[KeyMetric],
+    held_out: &(dyn Fn() + Sync),
+) -> Vec<KeyMetricScore> {
     let db = parts.database();
     let mics = db.microphones.len();
-    let folds: Vec<PairSums> = (0..db.flights.len() as u32)
+    let folds: Vec<Vec<PairSums>> = (0..db.flights.len() as u32)
         .into_par_iter()
-        .map(|f| held_out_sums(parts, metric, f, mics))
+        .map(|f| {
+            let sums = held_out_sums(parts, metrics, f, mics);
+            held_out();
+            sums
+        })
         .collect();
-    let mut sel = Vec::new();
-    let mut lamax = Vec::new();
-    for sums in &folds {
-        for s in sums {
-            if s.iter().all(|&v| v > 0.0 && v.is_finite()) {
-                sel.push(db_from_energy(s[1] / s[0]));
-                lamax.push(db_from_energy(s[3] / s[2]));
+    metrics
+        .iter()
+        .enumerate()
+        .map(|(m, metric)| {
+            let mut sel = Vec::new();
+            let mut lamax = Vec::new();
+            for sums in folds.iter().map(|fold| &fold[m]) {
+                for s in sums {
+                    if s.iter().all(|&v| v > 0.0 && v.is_finite()) {
+                        sel.push(db_from_energy(s[1] / s[0]));
+                        lamax.push(db_from_energy(s[3] / s[2]));
+                    }
+                }
+            }
+            KeyMetricScore {
+                metric: *metric,
+                sel_rms_db: error_statistics(&sel).rms_db,
+                lamax_rms_db: error_statistics(&lamax).rms_db,
+                pairs: sel.len(),
+            }
+        })
+        .collect()
+}
+
+/// The emission sums of held-out flyover `f` at each microphone, per metric (all zero for
+/// a metric whose database without it has no predictor): [`visit_held_out`] in every
+/// metric at once, each sample's direction located once per condition over the metrics
+/// when their predictors hold the same conditions.
+fn held_out_sums(
+    parts: &PredictorParts,
+    metrics: &[KeyMetric],
+    f: u32,
+    mics: usize,
+) -> Vec<PairSums> {
+    let mut sums = vec![vec![[0.0; 4]; mics]; metrics.len()];
+    let predictors: Vec<Option<crate::footprint::Predictor>> = metrics
+        .iter()
+        .map(|m| parts.without_flights_in(&[f], m).ok())
+        .collect();
+    let Some(first) = predictors.iter().flatten().next() else {
+        return sums;
+    };
+    let shared = predictors
+        .iter()
+        .flatten()
+        .all(|p| first.same_conditions(p));
+    let db = parts.database();
+    let a = first.a_weighting_energy();
+    let hemispheres = || db.hemispheres.iter().filter(|h| h.flight == f);
+    let peak = measured_peaks(db, f, a);
+    let mut scratch = first.blend_scratch();
+    for h in hemispheres() {
+        let weights: Vec<Vec<(usize, f64)>> = predictors
+            .iter()
+            .map(|p| p.as_ref().map_or(Vec::new(), |p| p.locate(h.keys).weights))
+            .collect();
+        for s in h.samples.iter() {
+            let Some(&peak) = peak.get(s.mic as usize) else {
+                continue;
+            };
+            if received_energy(s, a, |_| true) < TEN_DB_DOWN * peak {
+                continue;
+            }
+            let p = sample_point(s);
+            scratch.forget_located();
+            for (m, predictor) in predictors.iter().enumerate() {
+                let Some(predictor) = predictor else {
+                    continue;
+                };
+                if !shared {
+                    scratch.forget_located();
+                }
+                let (blended, ..) = predictor.blend_direction_shared(&weights[m], p, &mut scratch);
+                let (measured, interpolated) = compared_energies(s, a, blended);
+                if measured > 0.0
+                    && let Some(pair) = sums[m].get_mut(s.mic as usize)
+                {
+                    pair[0] += measured;
+                    pair[1] += interpolated;
+                    pair[2] = pair[2].max(measured);
+                    pair[3] = pair[3].max(interpolated);
+                }
             }
         }
     }
-    KeyMetricScore {
-        metric: *metric,
-        sel_rms_db: error_statistics(&sel).rms_db,
-        lamax_rms_db: error_statistics(&lamax).rms_db,
-        pairs: sel.len(),
-    }
+    sums
 }
 
-/// The emission sums of held-out flyover `f` at each microphone (all zero when the
-/// database without it has no predictor).
-fn held_out_sums(parts: &PredictorParts, metric: &KeyMetric, f: u32, mics: usize) -> PairSums {
-    let mut sums = vec![[0.0; 4]; mics];
-    for_each_held_out_sample(parts, metric, f, |s, measured, interpolated| {
-        if let Some(pair) = sums.get_mut(s.mic as usize) {
-            pair[0] += measured;
-            pair[1] += interpolated;
-            pair[2] = pair[2].max(measured);
-            pair[3] = pair[3].max(interpolated);
+/// The measured peak A-weighted energy at each microphone over flyover `f`'s samples,
+/// every band with data counted (the samples more than 10 dB below it are not compared).
+fn measured_peaks(db: &crate::database::Database, f: u32, a: &[f64]) -> Vec<f64> {
+    let mut peak = vec![0.0f64; db.microphones.len()];
+    for s in db
+        .hemispheres
+        .iter()
+        .filter(|h| h.flight == f)
+        .flat_map(|h| h.samples.iter())
+    {
+        let e = received_energy(s, a, |_| true);
+        if let Some(p) = peak.get_mut(s.mic as usize) {
+            *p = p.max(e);
         }
-    });
-    sums
+    }
+    peak
+}
+
+/// The directivity-plane point of a sample's direction.
+fn sample_point(s: &DirectivitySample) -> [f64; 2] {
+    Directivity {
+        theta3_deg: s.theta3_deg as f64,
+        phi3_deg: s.phi3_deg as f64,
+    }
+    .plane_point()
+}
+
+/// `(E measured, E interpolated)` of sample `s` against the interpolated band levels
+/// `blended`, A-weighted with spherical spreading over the bands both have.
+fn compared_energies(s: &DirectivitySample, a: &[f64], blended: &[f64]) -> (f64, f64) {
+    let measured = received_energy(s, a, |b| blended[b].is_finite());
+    let interpolated: f64 = (0..a.len())
+        .filter(|&b| (s.levels_db[b] as f64).is_finite() && blended[b].is_finite())
+        .map(|b| energy_from_db(blended[b]) * a[b])
+        .sum::<f64>()
+        / spreading(s);
+    (measured, interpolated)
 }
 
 /// Calls `visit(sample, E measured, E interpolated)` for each directivity sample of
@@ -126,18 +249,9 @@ pub(crate) fn visit_held_out(
         return;
     };
     let a = predictor.a_weighting_energy();
-    let hemispheres = || db.hemispheres.iter().filter(|h| h.flight == f);
-    // The measured peak at each microphone, over every band with data: the samples more
-    // than 10 dB below it are not compared.
-    let mut peak = vec![0.0f64; db.microphones.len()];
-    for s in hemispheres().flat_map(|h| h.samples.iter()) {
-        let e = received_energy(s, a, |_| true);
-        if let Some(p) = peak.get_mut(s.mic as usize) {
-            *p = p.max(e);
-        }
-    }
+    let peak = measured_peaks(db, f, a);
     let mut scratch = predictor.blend_scratch();
-    for h in hemispheres() {
+    for h in db.hemispheres.iter().filter(|h| h.flight == f) {
         let weights = predictor.locate(h.keys).weights;
         for s in h.samples.iter() {
             let Some(&peak) = peak.get(s.mic as usize) else {
@@ -146,18 +260,8 @@ pub(crate) fn visit_held_out(
             if received_energy(s, a, |_| true) < TEN_DB_DOWN * peak {
                 continue;
             }
-            let p = Directivity {
-                theta3_deg: s.theta3_deg as f64,
-                phi3_deg: s.phi3_deg as f64,
-            }
-            .plane_point();
-            let (blended, ..) = predictor.blend_direction(&weights, p, &mut scratch);
-            let measured = received_energy(s, a, |b| blended[b].is_finite());
-            let interpolated: f64 = (0..a.len())
-                .filter(|&b| (s.levels_db[b] as f64).is_finite() && blended[b].is_finite())
-                .map(|b| energy_from_db(blended[b]) * a[b])
-                .sum::<f64>()
-                / spreading(s);
+            let (blended, ..) = predictor.blend_direction(&weights, sample_point(s), &mut scratch);
+            let (measured, interpolated) = compared_energies(s, a, blended);
             if measured > 0.0 {
                 visit(&HeldOutSample {
                     sample: s,
@@ -220,13 +324,14 @@ pub fn choose_key_metric(
     }
     let first = KeyMetric::first_stage();
     let bar = if progress {
-        indicatif::ProgressBar::new((first.len() + 3) as u64)
+        indicatif::ProgressBar::new(2 * flyovers as u64)
     } else {
         indicatif::ProgressBar::hidden()
     };
     bar.set_style(
         indicatif::ProgressStyle::with_template(
-            "key metric [{bar:30}] {pos}/{len} candidates {elapsed} (eta {eta}) {msg}",
+            "key metric [{bar:30}] {pos}/{len} held-out flyovers (two stages of candidates) \
+             {elapsed} (eta {eta}) {msg}",
         )
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
         .progress_chars("=> "),
@@ -234,15 +339,14 @@ pub fn choose_key_metric(
     let mut selection: Vec<KeyMetricScore> = Vec::new();
     let mut best: Option<(f64, KeyMetric)> = None;
     let mut evaluate = |candidates: &[KeyMetric], best: &mut Option<(f64, KeyMetric)>| {
-        for metric in candidates {
-            let score = key_metric_score(parts, metric);
+        for score in scores_with_progress(parts, candidates, &|| bar.inc(1)) {
+            let metric = &score.metric;
             let criterion = 0.5 * (score.sel_rms_db.powi(2) + score.lamax_rms_db.powi(2));
             if criterion.is_finite() && best.is_none_or(|(c, _)| criterion < c) {
                 *best = Some((criterion, *metric));
                 bar.set_message(format!("best {metric}"));
             }
             selection.push(score);
-            bar.inc(1);
         }
     };
     evaluate(&first, &mut best);
