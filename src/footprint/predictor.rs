@@ -445,8 +445,8 @@ impl Predictor {
         p: [f64; 2],
         scratch: &'s mut Scratch,
     ) -> (&'s [f64], f64, f64, f64) {
-        let (ln_d, extrapolated, distance) = self.blend(key_weights, p, scratch);
-        (&scratch.blended, ln_d, extrapolated, distance)
+        scratch.forget_located();
+        self.blend_direction_shared(key_weights, p, scratch)
     }
 
     /// As [`Predictor::blend_direction`], keeping the conditions `scratch` has located at
