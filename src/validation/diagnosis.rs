@@ -17,9 +17,16 @@
 //! - a continuous variable that changes within flyovers: a piecewise-linear smooth term,
 //!   hat functions on [`DiagnosisOptions::knots`] knots at the variable's weighted
 //!   quantiles (a linear B-spline, de Boor, *A Practical Guide to Splines*, 2001, ch. IX);
-//! - a flight-level variable (constant within each flyover, as mass or temperature): hat
-//!   functions on three knots (minimum, median, maximum; two degrees of freedom), since a
-//!   flight-level variable has only as many independent values as flyovers;
+//! - a flight-level variable (constant within each flyover, as mass or temperature): a
+//!   line, hat functions on two knots (its minimum and maximum; one degree of freedom),
+//!   since a flight-level variable has only as many independent values as flyovers, each
+//!   carrying the flyover's support error (1-2 dB of SEL against the 0.5-1 dB effects
+//!   sought): a curve through a median knot as well fitted the chance pattern of a few
+//!   flyovers (subtle-clean: humidity 0.15 dB rms out of fold with the curve, under
+//!   0.05 dB with the line), and the atmospheric effects it stands for (absorption,
+//!   refraction, rotor speed and source scaling with temperature, density or humidity)
+//!   are monotone over a campaign's range. Stated departure: an effect that peaks inside
+//!   a campaign's range of a flight-level variable shows only as its linear part;
 //! - a categorical variable (microphone, ground type, outside-hull flag): one level per
 //!   category;
 //! - every term has one more feature for the samples where the variable is undefined.
@@ -798,8 +805,8 @@ impl<'a> Data<'a> {
 enum Basis {
     /// Hat functions on knots.
     Smooth { knots: Vec<f64> },
-    /// Hat functions on [`FLIGHT_LEVEL_KNOTS`] knots (two degrees of freedom beyond the
-    /// intercept, bounded beyond the end knots).
+    /// Hat functions on [`FLIGHT_LEVEL_KNOTS`] knots (a line: one degree of freedom beyond
+    /// the intercept, bounded beyond the end knots).
     FlightLevel { knots: Vec<f64> },
     /// One level per category.
     Categorical { levels: usize },
@@ -820,8 +827,8 @@ struct Term {
 /// Number of intercepts (one per grain).
 const INTERCEPTS: usize = 3;
 
-/// Knots of a flight-level term: its minimum, median and maximum.
-pub const FLIGHT_LEVEL_KNOTS: usize = 3;
+/// Knots of a flight-level term: its minimum and maximum (module documentation).
+pub const FLIGHT_LEVEL_KNOTS: usize = 2;
 
 /// Features of every sample, as sparse rows.
 struct Design {

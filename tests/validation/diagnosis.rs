@@ -280,16 +280,30 @@ fn support_error_is_support_and_no_physical_variable_is_significant() {
     assert!(d.verdict.contains("No physical variable"), "{}", d.verdict);
 }
 
+/// Pure noise under a per-flyover support error: the family-wise level holds. Any one
+/// campaign of noise has a chance `alpha` = 0.05 of a significant unit; over 16 campaigns a
+/// calibrated test gives three or more in 4.3 % of cases (binomial), an anti-conservative
+/// one (a raw p-value that does not hold its level) more. The first is also diagnosed twice,
+/// bit-identically.
 #[test]
-fn pure_noise_gives_nothing_significant_and_is_deterministic() {
-    let offsets = flyover_offsets(6, 1.5);
-    let t = table(26, |rng, f, _, _| offsets[f] + rng.normal());
-    let d = diagnose(&t, &DiagnosisOptions::default()).unwrap();
-    for u in &d.ranking {
-        assert!(!u.significant, "{} significant: {}", u.name, d.verdict);
+fn pure_noise_holds_the_family_wise_level_and_is_deterministic() {
+    let mut campaigns_with_a_finding = Vec::new();
+    for seed in 26..42u64 {
+        let offsets = flyover_offsets(seed - 20, 1.5);
+        let t = table(seed, |rng, f, _, _| offsets[f] + rng.normal());
+        let d = diagnose(&t, &DiagnosisOptions::default()).unwrap();
+        if let Some(u) = d.ranking.iter().find(|u| u.significant) {
+            campaigns_with_a_finding.push(format!("seed {seed}: {}", u.name));
+        }
+        if seed == 26 {
+            let again = diagnose(&t, &DiagnosisOptions::default()).unwrap();
+            assert_eq!(d, again);
+        }
     }
-    let again = diagnose(&t, &DiagnosisOptions::default()).unwrap();
-    assert_eq!(d, again);
+    assert!(
+        campaigns_with_a_finding.len() <= 2,
+        "{campaigns_with_a_finding:?}"
+    );
 }
 
 #[test]

@@ -824,23 +824,22 @@ fn subtle_mic_calibration_is_found_through_the_microphone_under_support() {
 }
 
 /// The wake's memory of the manoeuvre (up to 5.9 dB on a fast pitch-up): the rate of
-/// alpha_TPP is among the first two, naming `transient-wake`. Since the pitch-ups' other
-/// day's run supports each held-out one through the key index's local rule (THEORY.md
-/// section 6), it is second (0.21 dB rms, raw p 0.07) behind the humidity pattern of the
-/// subtle campaigns' common base (0.23 dB, p 0.09; 0.13 dB on subtle-clean): a miss at
-/// first place, stated in docs/validation.md.
+/// alpha_TPP is first, naming `transient-wake` (0.20 dB rms, raw p 0.09: not significant,
+/// since each held-out pitch-up is supported by its other day's run, which carries the
+/// same memory; docs/validation.md). With a curve per flight-level variable it was second,
+/// behind a chance pattern of the humidity in the subtle campaigns' common base.
 #[test]
 fn subtle_wake_memory_is_found_through_the_rate_of_alpha_tpp() {
     let s = subtle("wake-memory");
-    let unit = s
-        .diagnosis
-        .ranking
-        .iter()
-        .take(2)
-        .find(|u| u.carrier_id == Variable::AlphaTppRate);
-    let unit = unit.unwrap_or_else(|| panic!("{}", s.diagnosis.verdict));
+    let top = &s.diagnosis.ranking[0];
+    assert_eq!(
+        top.carrier_id,
+        Variable::AlphaTppRate,
+        "{}",
+        s.diagnosis.verdict
+    );
     assert!(
-        unit.effects.contains(&"transient-wake".to_string()),
+        top.effects.contains(&"transient-wake".to_string()),
         "{}",
         s.diagnosis.verdict
     );
