@@ -121,6 +121,16 @@ pub struct DirectivitySample {
     pub levels_db: Vec<f32>,
 }
 
+impl DirectivitySample {
+    /// The sample's emission direction `(θ3, φ3)`.
+    pub fn direction(&self) -> crate::geometry::frames::Directivity {
+        crate::geometry::frames::Directivity {
+            theta3_deg: self.theta3_deg as f64,
+            phi3_deg: self.phi3_deg as f64,
+        }
+    }
+}
+
 /// One hemisphere: the emission of one instant of one flyover.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Hemisphere {

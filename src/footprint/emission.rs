@@ -263,13 +263,6 @@ pub(crate) fn prepare_condition(
     present: &(dyn Fn(usize) -> bool + Sync),
 ) -> Result<PreparedHemisphere, FootprintError> {
     let n = db.bands.len();
-    let point = |s: &crate::database::DirectivitySample| {
-        crate::geometry::frames::Directivity {
-            theta3_deg: s.theta3_deg as f64,
-            phi3_deg: s.phi3_deg as f64,
-        }
-        .plane_point()
-    };
     let build = |points: &[[f64; 2]]| {
         DirectivityIndex::build(points).map_err(|source| FootprintError::DirectivityIndex {
             hemisphere: label,
@@ -280,7 +273,10 @@ pub(crate) fn prepare_condition(
         .iter()
         .flat_map(|&h| db.hemispheres[h].samples.iter())
         .collect();
-    let mut points: Vec<[f64; 2]> = samples.iter().map(|s| point(s)).collect();
+    let mut points: Vec<[f64; 2]> = samples
+        .iter()
+        .map(|s| s.direction().plane_point())
+        .collect();
     let mut index = build(&points)?;
     // The directions beyond the members' coverage that the flyover measured at instants
     // within half a cell of the condition's key (a pass whose keys cross a cell boundary
@@ -289,7 +285,7 @@ pub(crate) fn prepare_condition(
     let before = samples.len();
     for h in neighbouring_instants(db, members, pooling, present) {
         for s in db.hemispheres[h].samples.iter() {
-            let p = point(s);
+            let p = s.direction().plane_point();
             index.locate_into(p, &mut located);
             if located.outside && located.distance_deg > 0.0 {
                 samples.push(s);

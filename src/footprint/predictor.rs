@@ -938,7 +938,7 @@ impl Predictor {
     /// of a contributing condition, and the largest remaining extrapolation distance
     /// (degrees).
     fn blend(&self, key_weights: &[(usize, f64)], p: [f64; 2], s: &mut Scratch) -> (f64, f64, f64) {
-        s.located_len = 0;
+        s.forget_located();
         self.blend_keeping(key_weights, p, s)
     }
 
@@ -1017,7 +1017,7 @@ impl Predictor {
                 1.0
             }
         };
-        for (k, &(j, _)) in fill.iter().enumerate() {
+        for (k, &(j, g)) in fill.iter().enumerate() {
             let j = j as usize;
             s.fades[k] = 0.0;
             let at_p = self.located(j, p, s);
@@ -1030,7 +1030,7 @@ impl Predictor {
             s.slots[k] = (at_p, at_q);
             s.fades[k] = b;
             coverage = coverage.max(b);
-            g_sum += fill[k].1 * b;
+            g_sum += g * b;
         }
         if coverage <= 0.0 {
             return (ln_d_h, w_h, d_h, e_h);

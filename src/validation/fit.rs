@@ -111,10 +111,7 @@ impl EmissionResiduals {
                     rows.push(Row {
                         support,
                         attitude: attitude_of(s.hemisphere),
-                        direction: Directivity {
-                            theta3_deg: s.sample.theta3_deg as f64,
-                            phi3_deg: s.sample.phi3_deg as f64,
-                        },
+                        direction: s.sample.direction(),
                         residual_db,
                         a_weighted_db,
                     });
@@ -359,10 +356,7 @@ pub fn normalised_parts(
             for h in p.hemispheres.iter_mut() {
                 let attitude = attitude_of(h);
                 for s in h.samples_mut().iter_mut() {
-                    let d = Directivity {
-                        theta3_deg: s.theta3_deg as f64,
-                        phi3_deg: s.phi3_deg as f64,
-                    };
+                    let d = s.direction();
                     for (f, &flight) in fits.iter().zip(&flight_values) {
                         let v = emission_value(f.variable, flight, attitude, &d).unwrap_or(0.0);
                         let part = part_of(f.variable, &d);

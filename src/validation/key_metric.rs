@@ -31,7 +31,6 @@ use super::residuals::error_statistics;
 use crate::acoustics::levels::{db_from_energy, energy_from_db};
 use crate::database::{DirectivitySample, KeyMetric, KeyMetricRecord, KeyMetricScore};
 use crate::footprint::PredictorParts;
-use crate::geometry::frames::Directivity;
 use rayon::prelude::*;
 
 /// Per microphone of one held-out flyover: `(Σ E measured, Σ E interpolated, max E
@@ -100,9 +99,7 @@ fn scores_with_progress(
 }
 
 /// The emission sums of held-out flyover `f` at each microphone, per metric (all zero for
-/// a metric whose database without it has no predictor): [`visit_held_out`] in every
-/// metric at once, each sample's direction located once per condition over the metrics
-/// when their predictors hold the same conditions.
+/// a metric whose database without it has no predictor).
 fn held_out_sums(
     parts: &PredictorParts,
     metrics: &[KeyMetric],
@@ -110,56 +107,14 @@ fn held_out_sums(
     mics: usize,
 ) -> Vec<PairSums> {
     let mut sums = vec![vec![[0.0; 4]; mics]; metrics.len()];
-    let predictors: Vec<Option<crate::footprint::Predictor>> = metrics
-        .iter()
-        .map(|m| parts.without_flights_in(&[f], m).ok())
-        .collect();
-    let Some(first) = predictors.iter().flatten().next() else {
-        return sums;
-    };
-    let shared = predictors
-        .iter()
-        .flatten()
-        .all(|p| first.same_conditions(p));
-    let db = parts.database();
-    let a = first.a_weighting_energy();
-    let hemispheres = || db.hemispheres.iter().filter(|h| h.flight == f);
-    let peak = measured_peaks(db, f, a);
-    let mut scratch = first.blend_scratch();
-    for h in hemispheres() {
-        let weights: Vec<Vec<(usize, f64)>> = predictors
-            .iter()
-            .map(|p| p.as_ref().map_or(Vec::new(), |p| p.locate(h.keys).weights))
-            .collect();
-        for s in h.samples.iter() {
-            let Some(&peak) = peak.get(s.mic as usize) else {
-                continue;
-            };
-            if received_energy(s, a, |_| true) < TEN_DB_DOWN * peak {
-                continue;
-            }
-            let p = sample_point(s);
-            scratch.forget_located();
-            for (m, predictor) in predictors.iter().enumerate() {
-                let Some(predictor) = predictor else {
-                    continue;
-                };
-                if !shared {
-                    scratch.forget_located();
-                }
-                let (blended, ..) = predictor.blend_direction_shared(&weights[m], p, &mut scratch);
-                let (measured, interpolated) = compared_energies(s, a, blended);
-                if measured > 0.0
-                    && let Some(pair) = sums[m].get_mut(s.mic as usize)
-                {
-                    pair[0] += measured;
-                    pair[1] += interpolated;
-                    pair[2] = pair[2].max(measured);
-                    pair[3] = pair[3].max(interpolated);
-                }
-            }
+    visit_held_out_in(parts, metrics, f, |m, h| {
+        if let Some(pair) = sums[m].get_mut(h.sample.mic as usize) {
+            pair[0] += h.measured;
+            pair[1] += h.interpolated;
+            pair[2] = pair[2].max(h.measured);
+            pair[3] = pair[3].max(h.interpolated);
         }
-    }
+    });
     sums
 }
 
@@ -179,15 +134,6 @@ fn measured_peaks(db: &crate::database::Database, f: u32, a: &[f64]) -> Vec<f64>
         }
     }
     peak
-}
-
-/// The directivity-plane point of a sample's direction.
-fn sample_point(s: &DirectivitySample) -> [f64; 2] {
-    Directivity {
-        theta3_deg: s.theta3_deg as f64,
-        phi3_deg: s.phi3_deg as f64,
-    }
-    .plane_point()
 }
 
 /// `(E measured, E interpolated)` of sample `s` against the interpolated band levels
@@ -244,15 +190,41 @@ pub(crate) fn visit_held_out(
     f: u32,
     mut visit: impl FnMut(&HeldOutSample),
 ) {
+    visit_held_out_in(parts, std::slice::from_ref(metric), f, |_, h| visit(h));
+}
+
+/// [`visit_held_out`] in every one of `metrics` at once: `visit(m, sample)` for metric
+/// `metrics[m]`, each sample in every metric before the next. The fold's predictors in
+/// all the metrics are built together; when they hold the same conditions
+/// ([`crate::footprint::Predictor::same_conditions`]: only the key weights and the fill
+/// neighbours differ between metrics) a condition located at a sample's direction for one
+/// metric is reused by the others.
+fn visit_held_out_in(
+    parts: &PredictorParts,
+    metrics: &[KeyMetric],
+    f: u32,
+    mut visit: impl FnMut(usize, &HeldOutSample),
+) {
     let db = parts.database();
-    let Ok(predictor) = parts.without_flights_in(&[f], metric) else {
+    let predictors: Vec<Option<crate::footprint::Predictor>> = metrics
+        .iter()
+        .map(|m| parts.without_flights_in(&[f], m).ok())
+        .collect();
+    let Some(first) = predictors.iter().flatten().next() else {
         return;
     };
-    let a = predictor.a_weighting_energy();
+    let shared = predictors
+        .iter()
+        .flatten()
+        .all(|p| first.same_conditions(p));
+    let a = first.a_weighting_energy();
     let peak = measured_peaks(db, f, a);
-    let mut scratch = predictor.blend_scratch();
+    let mut scratch = first.blend_scratch();
     for h in db.hemispheres.iter().filter(|h| h.flight == f) {
-        let weights = predictor.locate(h.keys).weights;
+        let weights: Vec<Vec<(usize, f64)>> = predictors
+            .iter()
+            .map(|p| p.as_ref().map_or(Vec::new(), |p| p.locate(h.keys).weights))
+            .collect();
         for s in h.samples.iter() {
             let Some(&peak) = peak.get(s.mic as usize) else {
                 continue;
@@ -260,18 +232,31 @@ pub(crate) fn visit_held_out(
             if received_energy(s, a, |_| true) < TEN_DB_DOWN * peak {
                 continue;
             }
-            let (blended, ..) = predictor.blend_direction(&weights, sample_point(s), &mut scratch);
-            let (measured, interpolated) = compared_energies(s, a, blended);
-            if measured > 0.0 {
-                visit(&HeldOutSample {
-                    sample: s,
-                    hemisphere: h,
-                    measured,
-                    interpolated,
-                    blended,
-                    key_weights: &weights,
-                    predictor: &predictor,
-                });
+            let p = s.direction().plane_point();
+            scratch.forget_located();
+            for (m, predictor) in predictors.iter().enumerate() {
+                let Some(predictor) = predictor else {
+                    continue;
+                };
+                if !shared {
+                    scratch.forget_located();
+                }
+                let (blended, ..) = predictor.blend_direction_shared(&weights[m], p, &mut scratch);
+                let (measured, interpolated) = compared_energies(s, a, blended);
+                if measured > 0.0 {
+                    visit(
+                        m,
+                        &HeldOutSample {
+                            sample: s,
+                            hemisphere: h,
+                            measured,
+                            interpolated,
+                            blended,
+                            key_weights: &weights[m],
+                            predictor,
+                        },
+                    );
+                }
             }
         }
     }
