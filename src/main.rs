@@ -6,7 +6,10 @@
 
 mod cli;
 
-use cli::{doc32 as doc32_cli, ingest as ingest_cli, propagate, validate as validate_cli};
+use cli::{
+    doc32 as doc32_cli, ingest as ingest_cli, inject as inject_cli, propagate,
+    validate as validate_cli,
+};
 
 use clap::{Parser, Subcommand};
 use hemiprint::acoustics::bands::{Band, FIRST_INDEX, LAST_INDEX};
@@ -73,6 +76,11 @@ enum Command {
     /// Print the attribution ranking of a validation: which variables explain the
     /// residuals and which effects of the catalog act through them.
     Diagnose(validate_cli::DiagnoseArgs),
+    /// Copy a campaign with a known level change added to its measured levels (a driver
+    /// such as the temperature or the microphone, a size in dB, a shape), to see what the
+    /// diagnosis finds of an effect of that size and kind on this campaign
+    /// (docs/validation.md).
+    Inject(Box<inject_cli::InjectArgs>),
     /// Optimise a procedure: move the control points its [optimise] table frees, within
     /// their bounds and under flyability, comfort and the table's constraints, to lower its
     /// noise objective; writes optimised.toml, maps and figures before and after, and
@@ -260,6 +268,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
+        Command::Inject(args) => inject_cli::run(&args).map(|()| ExitCode::SUCCESS),
         Command::Propagate(args) => propagate::run(&args).map(|()| ExitCode::SUCCESS),
         Command::Ingest(args) => ingest_cli::run_ingest(&args).map(|()| ExitCode::SUCCESS),
         Command::Inspect(args) => ingest_cli::run_inspect(&args).map(|()| ExitCode::SUCCESS),

@@ -1,10 +1,11 @@
 //! The application layer: the jobs behind the commands (`fly`, `footprint`, `import`,
-//! `export`, `inspect`, `optimise`, `propagate`, `validate`). Each job reads its inputs, calls the physics modules (which
+//! `export`, `inject`, `inspect`, `optimise`, `propagate`, `validate`). Each job reads its inputs, calls the physics modules (which
 //! return numbers), and is the only caller of [`crate::report`] and of the output writers.
 
 mod doc32;
 mod fly;
 mod footprint;
+mod inject;
 mod inspect;
 mod optimise;
 mod propagate;
@@ -18,6 +19,7 @@ pub use footprint::{
     CoverageSummary, DEFAULT_DATABASE, FlyabilityNote, FootprintJobError, FootprintOptions,
     FootprintOutcome, FootprintSummary, default_database, footprint_memory_bytes, run_footprint,
 };
+pub use inject::{InjectJobError, run_inject};
 pub use inspect::{InspectPlotError, write_plots, write_support_plot};
 pub use optimise::{
     AreaAbove, EndStates, FreeSummary, ObjectiveSummary, OptimiseJobError, OptimiseOptions,

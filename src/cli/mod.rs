@@ -2,5 +2,6 @@
 
 pub mod doc32;
 pub mod ingest;
+pub mod inject;
 pub mod propagate;
 pub mod validate;

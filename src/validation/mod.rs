@@ -20,6 +20,8 @@
 //! - `support_map.rs` ([`support_map`]): where a database is thin in key space and in
 //!   direction, and the flights that would fill it (`inspect --support`);
 //! - `compare.rs` ([`compare()`]): `--effects A --versus B`;
+//! - `injection.rs` ([`inject`]): a known level change added to a campaign's measurements,
+//!   to measure what the diagnosis finds on that campaign (`hemiprint inject`);
 //! - `core.rs` ([`FootprintCore`], [`PooledCore`]): the footprint predictor as the runner's
 //!   prediction core;
 //! - the `validate` job (read, validate, write `summary.json` and `report.html`) is `app::validate`.
@@ -39,6 +41,7 @@ pub(crate) mod diagnosis;
 mod doc32;
 pub mod fit;
 mod frames;
+pub mod injection;
 mod key_metric;
 pub(crate) mod loo;
 pub(crate) mod residuals;
@@ -58,6 +61,7 @@ pub use diagnosis::{
     role_of,
 };
 pub use doc32::Doc32Core;
+pub use injection::{Injection, InjectionError, InjectionReport, inject};
 pub use key_metric::{choose_key_metric, key_metric_score};
 pub use loo::{
     FlyoverPredictor, FlyoverRequest, FoldPredictor, Folds, InstantSupport, LooOptions, LooResult,

@@ -7,6 +7,7 @@ mod cli;
 mod diagnosis;
 mod diagnosis_rules;
 mod folds;
+mod injection;
 mod key_metric;
 mod loo;
 mod materiality;
