@@ -222,6 +222,33 @@ pub enum Variable {
     /// another flight path at the same keys has its whole airframe turned with the path,
     /// which changes no direction in H.
     TiltVsSupportForeAft,
+    /// Sagitta of the ray from the hub to the microphone under the flight's linear
+    /// effective sound-speed gradient, relative to the hub's height above the microphone,
+    /// `δ/h = r_h² g / (8 c₀ h)` (dimensionless; [`ray_sag`]): refraction changes a level
+    /// where the sag is comparable to the path's height (grazing paths, long ranges);
+    /// positive for downward refraction (an inversion, downwind).
+    RaySag,
+}
+
+/// Sagitta of a ray relative to the height it descends, `δ/h = r_h² g / (8 c₀ h)`.
+///
+/// In a sound-speed profile linear in height, `c(z) = c₀ + g z`, rays are arcs of circles
+/// of radius `R = c₀ / g` (Pierce, *Acoustics*, 1989, ch. 8, rays in a stratified medium; Salomons,
+/// *Computational Atmospheric Acoustics*, 2001, ch. 3). A chord of length `r_h` departs from
+/// its arc by the sagitta `r_h² / (8 R)` to first order in `r_h / R`; divided by the
+/// height `h` of the path's upper end above its lower one it says whether refraction
+/// matters (`|δ/h| ≪ 1`: straight rays). `g` is the effective gradient along the path:
+/// `g = (c₀ / 2T) dT/dz + d(u·ê_h)/dz`, the first term from `c ∝ √T`, the second the
+/// wind shear along the horizontal direction `ê_h` of propagation.
+///
+/// `horizontal_range_m` `r_h` ≥ 0, `height_m` `h` > 0 (NaN otherwise), `c0_m_s` the
+/// ground sound speed, `gradient_per_s` `g` in s⁻¹.
+pub fn ray_sag(horizontal_range_m: f64, height_m: f64, c0_m_s: f64, gradient_per_s: f64) -> f64 {
+    let valid = height_m > 0.0 && horizontal_range_m >= 0.0 && c0_m_s > 0.0;
+    if !valid {
+        return f64::NAN;
+    }
+    horizontal_range_m * horizontal_range_m * gradient_per_s / (8.0 * c0_m_s * height_m)
 }
 
 impl Variable {
@@ -885,6 +912,33 @@ pub fn effects_acting_through(variable: Variable) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ray_sag_is_the_sagitta_of_the_circular_ray_over_the_height() {
+        // A linear profile's ray is a circle of radius R = c0 / g; the exact sagitta of a
+        // chord r_h is R - sqrt(R^2 - r_h^2 / 4), which the first-order r_h^2 / (8R) meets
+        // to O((r_h / R)^2).
+        let (c0, h) = (340.0, 100.0);
+        for &(g, r_h) in &[(0.02, 500.0), (0.05, 1000.0), (-0.03, 800.0)] {
+            let radius = c0 / f64::abs(g);
+            let exact = radius - (radius * radius - r_h * r_h / 4.0).sqrt();
+            let sag = ray_sag(r_h, h, c0, g);
+            assert!(
+                sag.signum() == g.signum(),
+                "downward refraction is positive"
+            );
+            let rel = (sag.abs() * h - exact) / exact;
+            assert!(
+                rel.abs() < 0.5 * (r_h / radius).powi(2),
+                "g {g}, r {r_h}: {rel}"
+            );
+        }
+        // Straight rays without a gradient; invalid geometry is NaN.
+        assert_eq!(ray_sag(1000.0, h, c0, 0.0), 0.0);
+        assert!(ray_sag(1000.0, 0.0, c0, 0.02).is_nan());
+        assert!(ray_sag(-1.0, h, c0, 0.02).is_nan());
+        assert!(ray_sag(1000.0, h, f64::NAN, 0.02).is_nan());
+    }
 
     #[test]
     fn the_tabulated_kernel_carries_what_each_effect_declares() {

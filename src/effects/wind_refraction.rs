@@ -252,6 +252,7 @@ impl Effect for WindRefraction {
                 Variable::ElevationAngle,
                 Variable::Temperature,
                 Variable::LapseRate,
+                Variable::RaySag,
             ],
             parameters: vec![
                 ("approximation".into(), "effective sound speed".into()),

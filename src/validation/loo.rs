@@ -1163,6 +1163,24 @@ impl Comparer<'_> {
                 }
                 Variable::MissDistance => self.miss_distance[i],
                 Variable::TiltVsSupportForeAft => self.tilt_vs_support[i] * d.unit_vector_body().x,
+                Variable::RaySag => {
+                    let horizontal = Vector3::new(to_mic.x, to_mic.y, 0.0);
+                    let range = horizontal.norm();
+                    let along = if range > 0.0 {
+                        horizontal / range
+                    } else {
+                        Vector3::zeros()
+                    };
+                    // The power law's shear at mid-path, du/dz = p u(z) / z, along the path.
+                    let shear = if mid_z > 0.0 {
+                        wind.shear_exponent * wind_mid.dot(&along) / mid_z
+                    } else {
+                        0.0
+                    };
+                    let thermal = c / (2.0 * atmosphere.temperature_k())
+                        * atmosphere.temperature_lapse_k_per_m;
+                    crate::effects::ray_sag(range, -to_mic.z, c, thermal + shear)
+                }
                 Variable::HighBandAttenuation => match self.high_band {
                     Some(b) => {
                         let (length, z_s, z_r) = self.straight_path(m, i);

@@ -154,6 +154,7 @@ pub fn standard_columns() -> Vec<VariableColumn> {
         c(MissDistance, "R"),
         c(HighBandAttenuation, "dB"),
         c(TiltVsSupportForeAft, "deg"),
+        c(RaySag, "-"),
     ]
 }
 

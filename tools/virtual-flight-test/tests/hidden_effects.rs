@@ -845,15 +845,21 @@ fn subtle_wake_memory_is_found_through_the_rate_of_alpha_tpp() {
     );
 }
 
-/// A path effect through the temperature lapse rate (0.72 dB rms of SEL): the lapse rate is
-/// first.
+/// A path effect through the temperature lapse rate (0.72 dB rms of SEL), on low-elevation
+/// paths only (the lateral attenuation's `Λ(β, ℓ)` times a function of the lapse rate):
+/// first is the ray's sag, the lapse rate on the path's geometry (0.29 dB rms, raw p
+/// 0.005), or the lapse rate itself, naming `wind-refraction`.
 #[test]
 fn subtle_lapse_attenuation_is_found_through_the_lapse_rate() {
     let s = subtle("lapse-attenuation");
     let top = &s.diagnosis.ranking[0];
-    assert_eq!(
-        top.carrier_id,
-        Variable::LapseRate,
+    assert!(
+        [Variable::RaySag, Variable::LapseRate].contains(&top.carrier_id),
+        "{}",
+        s.diagnosis.verdict
+    );
+    assert!(
+        top.effects.contains(&"wind-refraction".to_string()),
         "{}",
         s.diagnosis.verdict
     );
