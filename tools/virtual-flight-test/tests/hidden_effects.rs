@@ -673,13 +673,17 @@ impl SubtleRun {
 
     /// The campaign of `specs/<file>`.
     fn of_spec(file: &str) -> SubtleRun {
-        use hemiprint::database::{IngestOptions, assemble, ingest_flights};
-        use hemiprint::footprint::PredictorParts;
-        use hemiprint::validation::choose_key_metric;
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("specs")
             .join(file);
-        let campaign = campaign_of(&CampaignSpec::read(&path).unwrap());
+        SubtleRun::of_campaign(campaign_of(&CampaignSpec::read(&path).unwrap()))
+    }
+
+    /// A campaign in memory, with the key metric `hemiprint validate` would choose on it.
+    fn of_campaign(campaign: hemiprint::campaign::Campaign) -> SubtleRun {
+        use hemiprint::database::{IngestOptions, assemble, ingest_flights};
+        use hemiprint::footprint::PredictorParts;
+        use hemiprint::validation::choose_key_metric;
         let effects = EffectList::parse("seed").unwrap();
         let ingest = IngestOptions::default();
         let parts = ingest_flights(&campaign, &effects, &ingest).unwrap();
@@ -794,6 +798,30 @@ fn per_flight_atmospheres_point_at_the_temperature_and_ambient_scaling_takes_it_
         level(&with),
         level(&seed)
     );
+}
+
+/// A change the generator does not know, injected into its per-flight-atmospheres campaign
+/// (`hemiprint inject --effect lapse-rate=3@low-elevation`: the flight's standardised
+/// lapse rate times 3 dB on paths below 25 deg of elevation, 0.57 dB rms of SEL): the
+/// ray's sag, the lapse rate on the path's geometry, is first and significant, naming
+/// `wind-refraction` (0.24 dB rms, Holm p 0.005; docs/validation.md, "The ray's sag").
+#[test]
+fn an_injected_lapse_change_on_grazing_paths_is_found_through_the_rays_sag() {
+    use hemiprint::validation::{Injection, inject};
+    let base = SubtleRun::of_spec("per-flight-atmospheres.toml");
+    let injection: Injection = "lapse-rate=3@low-elevation".parse().unwrap();
+    let (campaign, report) = inject(&base.campaign, &injection).unwrap();
+    eprintln!(
+        "injected {}: SEL change rms {:.2} dB",
+        report.injection, report.sel_shift_rms_db
+    );
+    assert!((0.4..1.0).contains(&report.sel_shift_rms_db), "{report:?}");
+    let run = SubtleRun::of_campaign(campaign);
+    let s = run.diagnosed("seed");
+    let top = &s.diagnosis.ranking[0];
+    assert_eq!(top.carrier_id, Variable::RaySag, "{}", s.diagnosis.verdict);
+    assert!(top.significant, "{}", s.diagnosis.verdict);
+    assert!(top.effects.contains(&"wind-refraction".to_string()));
 }
 
 #[test]
