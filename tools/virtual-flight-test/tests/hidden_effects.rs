@@ -567,22 +567,28 @@ fn transient_wake_shifts_the_pulse_frames_as_the_truth_does() {
 /// Two test days with the same strong sheared wind from opposite sides of the track
 /// (12 m/s at 10 m, shear 0.35, from the north on one day and from the south on the other,
 /// across the east-west tracks; each day its own pressure): each microphone is upwind on
-/// half the flyovers and downwind on the others, so its id is no proxy for its refraction,
-/// and the wind along the path ranks first at the LA grain (measured EF 0.436 = 6.27 dB
-/// rms, permutation -0.000; microphone 0.228, theta3 0.157) and at the SEL grain (0.658 =
-/// 7.97 dB), and names wind-refraction (THEORY.md section 12).
+/// half the flyovers and downwind on the others, so its id is no proxy for its refraction.
+/// A refraction variable ranks first at the LA and SEL grains and names wind-refraction:
+/// the ray's sag (the shear along the path on the path's geometry; LA EF 0.650), ahead of
+/// the wind along the path, which was first before the sag was a candidate (LA 0.436 =
+/// 6.27 dB rms, SEL 0.658; THEORY.md section 12).
 #[test]
 fn strong_sheared_wind_ranks_the_wind_along_the_path_first() {
     let (_, o) = case("wind-refraction");
-    assert_top(o, &[Variable::WindAlongPath]);
+    let refraction = [Variable::RaySag, Variable::WindAlongPath];
+    let sel = attribute(&o.base.table, Grain::Sel, &AttributionOptions::default()).unwrap();
+    for (grain, r) in [("la", &o.attribution), ("sel", &sel)] {
+        for v in r.ranking.iter().take(3) {
+            eprintln!("  {grain}: {} EF {:.3}", v.variable, v.explained_fraction);
+        }
+    }
+    assert_top(o, &refraction);
     assert_names(o, "wind-refraction");
     let top = &o.attribution.ranking[0];
     assert!(top.explained_rms_db >= 0.5, "{top:?}");
-    let sel = attribute(&o.base.table, Grain::Sel, &AttributionOptions::default()).unwrap();
     let first = &sel.ranking[0];
-    assert_eq!(
-        first.variable_id,
-        Variable::WindAlongPath,
+    assert!(
+        refraction.contains(&first.variable_id),
         "SEL grain: {first:?}"
     );
     assert!(first.significant, "SEL grain: {first:?}");
