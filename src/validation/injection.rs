@@ -28,20 +28,22 @@
 //! of the hub above the microphone at the emission time: a propagation change that acts on
 //! grazing paths only).
 //!
-//! The geometry of a row is that of its emission time `t_e = t − r / c` (two fixed-point
-//! steps from `t_e = t`, `c` the speed of sound at the ground, straight rays), the hub
-//! position interpolated linearly in the track.
+//! The geometry of a row is that of its emission time, the root of `t = t_e + r(t_e) / c`
+//! (straight rays, `c` the speed of sound at the ground; [`emission_time_s`] on the hub's
+//! track as a cubic Hermite path, the solver ingest uses for the same frames).
 //!
 //! The size in SEL that results is measured, not assumed: [`InjectionReport`] gives the rms
 //! over (flyover, microphone) pairs of the A-weighted SEL change (bands above the
 //! background), the figure to compare with the diagnosis's explained rms.
 
+use super::attribution::SplitMix64;
+use super::frames::{bracket, sel_of_frames_db};
 use crate::acoustics::levels::{db_from_energy, energy_from_db};
 use crate::acoustics::weighting::band_a_weighting_db;
 use crate::campaign::{Campaign, Flight};
 use crate::constants::density_altitude_m;
 use crate::domain::track::TrackSample;
-use nalgebra::Vector3;
+use crate::geometry::{SampledPath, SourcePath, emission_time_s, reception_time_s};
 use serde::Serialize;
 use std::fmt;
 use std::str::FromStr;
@@ -275,10 +277,17 @@ pub fn inject(
     campaign: &Campaign,
     injection: &Injection,
 ) -> Result<(Campaign, InjectionReport), InjectionError> {
+    // Each row's geometry once: the shape and the per-frame drivers both read it.
+    let geometry: Vec<Vec<RowGeometry>> = campaign
+        .flights
+        .iter()
+        .map(|f| flight_geometry(campaign, f))
+        .collect();
     let raw: Vec<Vec<f64>> = campaign
         .flights
         .iter()
-        .map(|f| raw_driver(campaign, f, injection))
+        .zip(&geometry)
+        .map(|(f, g)| raw_driver(campaign, f, g, injection))
         .collect();
     let (mean, sd) = driver_moments(campaign, injection.driver, &raw);
     // A spread at rounding level (a pressure written once for every flyover) is none.
@@ -296,10 +305,9 @@ pub fn inject(
     for (f, flight) in out.flights.iter_mut().enumerate() {
         let before = sel_per_microphone(campaign, &flight.levels, &weights);
         let nb = flight.levels.band_count;
-        for (row, &value) in raw[f].iter().enumerate() {
-            let geometry = row_geometry(campaign, &campaign.flights[f], row);
+        for (row, (&value, g)) in raw[f].iter().zip(&geometry[f]).enumerate() {
             let z = (value - mean) / sd;
-            let delta = injection.size_db * z * injection.shape.weight(geometry.elevation_deg);
+            let delta = injection.size_db * z * injection.shape.weight(g.elevation_deg);
             if !delta.is_finite() || delta == 0.0 {
                 continue;
             }
@@ -366,9 +374,13 @@ fn driver_moments(campaign: &Campaign, driver: Driver, raw: &[Vec<f64>]) -> (f64
     (mean, var.sqrt())
 }
 
-/// The driver's raw value at every row of `flight`'s levels.
-fn raw_driver(campaign: &Campaign, flight: &Flight, injection: &Injection) -> Vec<f64> {
-    let rows = flight.levels.t_s.len();
+/// The driver's raw value at every row of `flight`'s levels (`geometry`: the rows').
+fn raw_driver(
+    campaign: &Campaign,
+    flight: &Flight,
+    geometry: &[RowGeometry],
+    injection: &Injection,
+) -> Vec<f64> {
     match injection.driver {
         Driver::Microphone => {
             let deviates: Vec<f64> = (0..campaign.microphones.len())
@@ -381,21 +393,23 @@ fn raw_driver(campaign: &Campaign, flight: &Flight, injection: &Injection) -> Ve
                 .map(|&m| deviates.get(m as usize).copied().unwrap_or(f64::NAN))
                 .collect()
         }
-        Driver::WindAlongPath => (0..rows)
-            .map(|r| row_geometry(campaign, flight, r).wind_along_path_m_s)
-            .collect(),
+        Driver::WindAlongPath => geometry.iter().map(|g| g.wind_along_path_m_s).collect(),
         Driver::PitchLag => {
+            let times: Vec<f64> = flight.track.iter().map(|s| s.t_s).collect();
+            let pitch: Vec<f64> = flight.track.iter().map(|s| s.pitch_deg).collect();
             let history = pitch_history_deg(&flight.track, PITCH_HISTORY_S);
-            (0..rows)
-                .map(|r| {
-                    let t = row_geometry(campaign, flight, r).emission_s;
-                    let pitch = interpolate(&flight.track, t, |s| s.pitch_deg);
-                    let smooth = interpolate_series(&flight.track, &history, t);
-                    pitch - smooth
+            geometry
+                .iter()
+                .map(|g| match bracket(&times, g.emission_s) {
+                    Some((i, u)) => {
+                        let at = |v: &[f64]| v[i] + u * (v[i + 1] - v[i]);
+                        at(&pitch) - at(&history)
+                    }
+                    None => f64::NAN,
                 })
                 .collect()
         }
-        d => vec![d.flight_value(flight).unwrap_or(f64::NAN); rows],
+        d => vec![d.flight_value(flight).unwrap_or(f64::NAN); flight.levels.t_s.len()],
     }
 }
 
@@ -406,74 +420,65 @@ struct RowGeometry {
     wind_along_path_m_s: f64,
 }
 
-fn row_geometry(campaign: &Campaign, flight: &Flight, row: usize) -> RowGeometry {
-    let t = flight.levels.t_s[row];
-    let Some(microphone) = campaign.microphones.get(flight.levels.mic[row] as usize) else {
-        return RowGeometry {
-            emission_s: t,
-            elevation_deg: f64::NAN,
-            wind_along_path_m_s: f64::NAN,
-        };
+impl RowGeometry {
+    const UNKNOWN: RowGeometry = RowGeometry {
+        emission_s: f64::NAN,
+        elevation_deg: f64::NAN,
+        wind_along_path_m_s: f64::NAN,
     };
-    let mic = microphone.position_m();
+}
+
+/// The geometry of every row of `flight`'s levels: the emission time of the row's
+/// reception time on the hub's track ([`emission_time_s`] on the track as a
+/// [`SampledPath`]; a reception whose emission lies beyond the track, as in a recording
+/// longer than it, takes the track's nearer end), the hub's elevation seen from the
+/// microphone and the wind along the path at mid-path height. Unknown for a track the
+/// path cannot be built from.
+fn flight_geometry(campaign: &Campaign, flight: &Flight) -> Vec<RowGeometry> {
+    let rows = flight.levels.t_s.len();
+    let Ok(path) = SampledPath::new(
+        flight.track.iter().map(|s| s.t_s).collect(),
+        flight.track.iter().map(|s| s.position()).collect(),
+        flight.track.iter().map(|s| s.velocity()).collect(),
+    ) else {
+        return (0..rows).map(|_| RowGeometry::UNKNOWN).collect();
+    };
     let c = flight.atmosphere.speed_of_sound_m_s();
-    let hub = |te: f64| {
-        Vector3::new(
-            interpolate(&flight.track, te, |s| s.position_m[0]),
-            interpolate(&flight.track, te, |s| s.position_m[1]),
-            interpolate(&flight.track, te, |s| s.position_m[2]),
-        )
-    };
-    let mut te = t;
-    for _ in 0..2 {
-        te = t - (hub(te) - mic).norm() / c;
-    }
-    let source = hub(te);
-    let to_mic = mic - source;
-    let r = to_mic.norm();
-    if r.is_nan() || r <= 0.0 {
-        return RowGeometry {
-            emission_s: te,
-            elevation_deg: 90.0,
-            wind_along_path_m_s: f64::NAN,
-        };
-    }
-    // The wind at the path's mid-point, its height above the microphone's ground.
-    let mid_height = 0.5 * (source.z + mic.z) - microphone.ground_z_m;
-    let wind = flight.wind.velocity_at_m_s(mid_height.max(0.0));
-    RowGeometry {
-        emission_s: te,
-        elevation_deg: (-to_mic.z / r).clamp(-1.0, 1.0).asin().to_degrees(),
-        wind_along_path_m_s: wind.dot(&(to_mic / r)),
-    }
-}
-
-/// `value(track sample)` linearly interpolated at `t_s` (held at the ends).
-fn interpolate(track: &[TrackSample], t_s: f64, value: impl Fn(&TrackSample) -> f64) -> f64 {
-    let i = track.partition_point(|s| s.t_s <= t_s);
-    match (i.checked_sub(1).and_then(|j| track.get(j)), track.get(i)) {
-        (Some(a), Some(b)) if b.t_s > a.t_s => {
-            let u = (t_s - a.t_s) / (b.t_s - a.t_s);
-            value(a) + u * (value(b) - value(a))
-        }
-        (Some(a), _) => value(a),
-        (None, Some(b)) => value(b),
-        (None, None) => f64::NAN,
-    }
-}
-
-/// A per-sample series of the track linearly interpolated at `t_s`.
-fn interpolate_series(track: &[TrackSample], series: &[f64], t_s: f64) -> f64 {
-    let i = track.partition_point(|s| s.t_s <= t_s);
-    match (i.checked_sub(1), i < track.len()) {
-        (Some(j), true) if track[i].t_s > track[j].t_s => {
-            let u = (t_s - track[j].t_s) / (track[i].t_s - track[j].t_s);
-            series[j] + u * (series[i] - series[j])
-        }
-        (Some(j), _) => series[j],
-        (None, true) => series[0],
-        (None, false) => f64::NAN,
-    }
+    let (start, end) = path.time_range_s();
+    (0..rows)
+        .map(|row| {
+            let t = flight.levels.t_s[row];
+            let Some(microphone) = campaign.microphones.get(flight.levels.mic[row] as usize) else {
+                return RowGeometry::UNKNOWN;
+            };
+            let mic = microphone.position_m();
+            let te = emission_time_s(&path, t, &mic, c).unwrap_or_else(|_| {
+                if reception_time_s(&path, start, &mic, c) > t {
+                    start
+                } else {
+                    end
+                }
+            });
+            let source = path.position_at(te);
+            let to_mic = mic - source;
+            let r = to_mic.norm();
+            if r.is_nan() || r <= 0.0 {
+                return RowGeometry {
+                    emission_s: te,
+                    elevation_deg: 90.0,
+                    wind_along_path_m_s: f64::NAN,
+                };
+            }
+            // The wind at the path's mid-point, its height above the microphone's ground.
+            let mid_height = 0.5 * (source.z + mic.z) - microphone.ground_z_m;
+            let wind = flight.wind.velocity_at_m_s(mid_height.max(0.0));
+            RowGeometry {
+                emission_s: te,
+                elevation_deg: (-to_mic.z / r).clamp(-1.0, 1.0).asin().to_degrees(),
+                wind_along_path_m_s: wind.dot(&(to_mic / r)),
+            }
+        })
+        .collect()
 }
 
 /// The first-order history `θ̄` of the body pitch along the track, time constant `tau_s`:
@@ -498,45 +503,43 @@ pub fn pitch_history_deg(track: &[TrackSample], tau_s: f64) -> Vec<f64> {
     out
 }
 
-/// A standard normal deviate for `(seed, index)`: Box–Muller on two splitmix64 draws.
+/// A standard normal deviate for `(seed, index)`: the Box–Muller transform
+/// `√(−2 ln u₁) cos(2π u₂)` (Box and Muller, *Ann. Math. Statist.* 29, 1958, 610-611) of
+/// two uniform draws of [`SplitMix64`].
 fn standard_normal(seed: u64, index: u64) -> f64 {
-    let mut state = seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15);
-    let mut next = || {
-        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    };
-    let u1 = ((next() >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
-    let u2 = ((next() >> 11) as f64) / (1u64 << 53) as f64;
+    let mut rng = SplitMix64(seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let u1 = ((rng.next() >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
+    let u2 = ((rng.next() >> 11) as f64) / (1u64 << 53) as f64;
     (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
 }
 
-/// The A-weighted SEL of every microphone from `levels` (bands above the campaign's
-/// background; `NaN` for a microphone without any): `10 lg Σ_rows Σ_b 10^{(L_b + A_b)/10} Δt`.
+/// The A-weighted SEL of every microphone from `levels` ([`sel_of_frames_db`] of its rows'
+/// A-weighted levels over the bands above the campaign's background; `NaN` for a
+/// microphone without any).
 fn sel_per_microphone(
     campaign: &Campaign,
     levels: &crate::campaign::Levels,
     a_weights_db: &[f64],
 ) -> Vec<f64> {
     let nb = levels.band_count;
-    let mut energy = vec![0.0; campaign.microphones.len()];
+    let mut la: Vec<Vec<f64>> = vec![Vec::new(); campaign.microphones.len()];
     for (row, &m) in levels.mic.iter().enumerate() {
-        let Some(e) = energy.get_mut(m as usize) else {
+        let Some(frames) = la.get_mut(m as usize) else {
             continue;
         };
-        for (b, &v) in levels.values[row * nb..(row + 1) * nb].iter().enumerate() {
-            let v = f64::from(v);
-            if v.is_finite() && v > campaign.background_db {
-                *e += energy_from_db(v + a_weights_db.get(b).copied().unwrap_or(0.0))
-                    * campaign.frame_s;
-            }
+        let e: f64 = levels.values[row * nb..(row + 1) * nb]
+            .iter()
+            .zip(a_weights_db)
+            .map(|(&v, a)| (f64::from(v), a))
+            .filter(|(v, _)| v.is_finite() && *v > campaign.background_db)
+            .map(|(v, a)| energy_from_db(v + a))
+            .sum();
+        if e > 0.0 {
+            frames.push(db_from_energy(e));
         }
     }
-    energy
-        .into_iter()
-        .map(|e| if e > 0.0 { db_from_energy(e) } else { f64::NAN })
+    la.iter()
+        .map(|frames| sel_of_frames_db(frames, campaign.frame_s))
         .collect()
 }
 
