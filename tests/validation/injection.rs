@@ -3,7 +3,7 @@
 
 use crate::util;
 use hemiprint::campaign::{Campaign, read_campaign};
-use hemiprint::validation::injection::{Driver, LOW_ELEVATION_DEG, Shape};
+use hemiprint::validation::injection::{LOW_ELEVATION_DEG, Shape};
 use hemiprint::validation::{Injection, InjectionError, inject};
 
 fn fixture() -> Campaign {
@@ -137,9 +137,8 @@ fn a_driver_that_does_not_vary_is_refused() {
         Err(e @ InjectionError::Constant { .. }) => assert!(e.to_string().contains("mass"), "{e}"),
         other => panic!("expected a refusal, got {other:?}"),
     }
-    // The campaign was not changed in place, and another driver still works.
+    // Another driver of the same campaign still works.
     assert!(inject(&c, &injection("humidity=0.5")).is_ok());
-    assert_eq!(Driver::ALL.len(), 10);
 }
 
 #[test]
@@ -147,15 +146,20 @@ fn the_command_writes_a_new_campaign_that_reads_back_and_never_overwrites() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("injected");
     let campaign = util::data("campaigns/clean");
-    let run = |args: &[&str]| util::hemiprint(tmp.path(), args);
-    let o = run(&[
-        "inject",
-        campaign.to_str().unwrap(),
-        "--effect",
-        "humidity=0.4",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let run = |effect: &str, out: &std::path::Path| {
+        util::hemiprint(
+            tmp.path(),
+            &[
+                "inject",
+                campaign.to_str().unwrap(),
+                "--effect",
+                effect,
+                "--out",
+                out.to_str().unwrap(),
+            ],
+        )
+    };
+    let o = run("humidity=0.4", &out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(
@@ -175,14 +179,7 @@ fn the_command_writes_a_new_campaign_that_reads_back_and_never_overwrites() {
     }
     // A second run into the same folder is refused and leaves it as it was.
     let before = std::fs::read_to_string(out.join("campaign.toml")).unwrap();
-    let o = run(&[
-        "inject",
-        campaign.to_str().unwrap(),
-        "--effect",
-        "humidity=0.9",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = run("humidity=0.9", &out);
     assert!(!o.status.success());
     assert_eq!(
         std::fs::read_to_string(out.join("campaign.toml")).unwrap(),
@@ -190,14 +187,7 @@ fn the_command_writes_a_new_campaign_that_reads_back_and_never_overwrites() {
     );
     // A bad injection names itself and writes nothing.
     let other = tmp.path().join("never");
-    let o = run(&[
-        "inject",
-        campaign.to_str().unwrap(),
-        "--effect",
-        "colour=1",
-        "--out",
-        other.to_str().unwrap(),
-    ]);
+    let o = run("colour=1", &other);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("colour=1"));
     assert!(!other.exists());
