@@ -242,13 +242,42 @@ pub enum Variable {
 /// wind shear along the horizontal direction `ê_h` of propagation.
 ///
 /// `horizontal_range_m` `r_h` ≥ 0, `height_m` `h` > 0 (NaN otherwise), `c0_m_s` the
-/// ground sound speed, `gradient_per_s` `g` in s⁻¹.
+/// ground sound speed, `gradient_per_s` `g` in s⁻¹
+/// ([`effective_sound_speed_gradient_per_s`]).
 pub fn ray_sag(horizontal_range_m: f64, height_m: f64, c0_m_s: f64, gradient_per_s: f64) -> f64 {
     let valid = height_m > 0.0 && horizontal_range_m >= 0.0 && c0_m_s > 0.0;
     if !valid {
         return f64::NAN;
     }
     horizontal_range_m * horizontal_range_m * gradient_per_s / (8.0 * c0_m_s * height_m)
+}
+
+/// Gradient `g = dc_eff/dz` of the effective sound speed `c_eff = c + u·ê_h` along the
+/// horizontal direction of propagation `ê_h`, s⁻¹, at height `z_m`:
+/// `g = (c / 2T) dT/dz + p (u·ê_h) / z`.
+///
+/// The first term is `dc/dz` of `c = √(γ R T)` (ISO 2533:1975 Eq. 15,
+/// [`crate::constants::speed_of_sound_m_s`]: `dc/dT = c / 2T`); the second the shear of the power-law wind profile
+/// `u(z) = u_ref (z/z_ref)^p` (FORMAT.md `[wind]`), `du/dz = p u(z) / z`, taken along
+/// `ê_h` (the effective-sound-speed approximation, Salomons, *Computational Atmospheric
+/// Acoustics*, 2001, ch. 3). `sound_speed_m_s` `c` and `temperature_k` `T` at the ground,
+/// `lapse_k_per_m` `dT/dz`, `wind_along_m_s` `u(z)·ê_h`; the shear term is 0 at or below
+/// the ground (`z_m <= 0`).
+pub fn effective_sound_speed_gradient_per_s(
+    sound_speed_m_s: f64,
+    temperature_k: f64,
+    lapse_k_per_m: f64,
+    shear_exponent: f64,
+    wind_along_m_s: f64,
+    z_m: f64,
+) -> f64 {
+    let thermal = sound_speed_m_s / (2.0 * temperature_k) * lapse_k_per_m;
+    let shear = if z_m > 0.0 {
+        shear_exponent * wind_along_m_s / z_m
+    } else {
+        0.0
+    };
+    thermal + shear
 }
 
 impl Variable {
@@ -938,6 +967,27 @@ mod tests {
         assert!(ray_sag(1000.0, 0.0, c0, 0.02).is_nan());
         assert!(ray_sag(-1.0, h, c0, 0.02).is_nan());
         assert!(ray_sag(1000.0, h, f64::NAN, 0.02).is_nan());
+    }
+
+    #[test]
+    fn effective_gradient_is_the_thermal_and_the_power_law_shear_term() {
+        // c = sqrt(gamma R T): dc/dz = c/(2T) dT/dz, checked by a finite difference.
+        let (t0, lapse) = (288.15, 0.01);
+        let c = crate::constants::speed_of_sound_m_s;
+        let dz = 1e-3;
+        let fd = (c(t0 + lapse * dz) - c(t0 - lapse * dz)) / (2.0 * dz);
+        let g = effective_sound_speed_gradient_per_s(c(t0), t0, lapse, 0.0, 0.0, 50.0);
+        assert!((g - fd).abs() < 1e-9, "{g} vs {fd}");
+        // u(z) = u_ref (z / z_ref)^p: du/dz = p u(z) / z, again by a finite difference.
+        let (p, u_ref, z_ref, z) = (0.2, 5.0, 10.0, 60.0);
+        let u = |z: f64| u_ref * (z / z_ref).powf(p);
+        let fd = (u(z + dz) - u(z - dz)) / (2.0 * dz);
+        let g = effective_sound_speed_gradient_per_s(340.0, t0, 0.0, p, u(z), z);
+        assert!((g - fd).abs() < 1e-9, "{g} vs {fd}");
+        assert_eq!(
+            effective_sound_speed_gradient_per_s(340.0, t0, 0.0, p, 5.0, 0.0),
+            0.0
+        );
     }
 
     #[test]

@@ -1171,15 +1171,16 @@ impl Comparer<'_> {
                     } else {
                         Vector3::zeros()
                     };
-                    // The power law's shear at mid-path, du/dz = p u(z) / z, along the path.
-                    let shear = if mid_z > 0.0 {
-                        wind.shear_exponent * wind_mid.dot(&along) / mid_z
-                    } else {
-                        0.0
-                    };
-                    let thermal = c / (2.0 * atmosphere.temperature_k())
-                        * atmosphere.temperature_lapse_k_per_m;
-                    crate::effects::ray_sag(range, -to_mic.z, c, thermal + shear)
+                    // At mid-path, the wind taken along the path.
+                    let g = crate::effects::effective_sound_speed_gradient_per_s(
+                        c,
+                        atmosphere.temperature_k(),
+                        atmosphere.temperature_lapse_k_per_m,
+                        wind.shear_exponent,
+                        wind_mid.dot(&along),
+                        mid_z,
+                    );
+                    crate::effects::ray_sag(range, -to_mic.z, c, g)
                 }
                 Variable::HighBandAttenuation => match self.high_band {
                     Some(b) => {
