@@ -179,6 +179,33 @@ pub fn boundary_loss_factor(w: Complex64) -> Complex64 {
     f
 }
 
+/// The boundary-loss factor and its first four derivatives at `w`,
+/// `[F, F′, F″, F‴, F⁗]`, for a Taylor expansion of `F` about `w`.
+///
+/// With `u = i √π w(w)` (so `F = 1 + w u`) the Faddeeva function's differential equation
+/// `w′(z) = -2 z w(z) + 2i/√π` (A&S 7.1.20) gives `u′ = -2 w u - 2`, and every derivative
+/// has the form `F⁽ⁿ⁾ = A_n(w) u + B_n(w)` with polynomials from `A_0 = w`, `B_0 = 1` and
+/// `A_{n+1} = A_n′ - 2 w A_n`, `B_{n+1} = B_n′ - 2 A_n`:
+/// `F′ = (1 - 2w²) u - 2w`, `F″ = (4w³ - 6w) u + 4w² - 4`,
+/// `F‴ = (-8w⁴ + 24w² - 6) u - 8w³ + 20w`, `F⁗ = (16w⁵ - 80w³ + 60w) u + 16w⁴ - 72w² + 32`.
+/// One Faddeeva evaluation serves all five. For `|w| <= 12` the two parts of each derivative
+/// cancel to about `16 |w|⁴` times the rounding of `u` (below 1e-10 absolute); beyond, use
+/// [`boundary_loss_factor`] directly.
+pub fn boundary_loss_factor_derivatives(w: Complex64) -> [Complex64; 5] {
+    let u = Complex64::new(0.0, SQRT_PI) * faddeeva(w);
+    let w2 = w * w;
+    let w3 = w2 * w;
+    let w4 = w2 * w2;
+    let one = Complex64::new(1.0, 0.0);
+    [
+        one + w * u,
+        (one - 2.0 * w2) * u - 2.0 * w,
+        (4.0 * w3 - 6.0 * w) * u + 4.0 * w2 - 4.0,
+        (-8.0 * w4 + 24.0 * w2 - 6.0) * u - 8.0 * w3 + 20.0 * w,
+        (16.0 * w4 * w - 80.0 * w3 + 60.0 * w) * u + 16.0 * w4 - 72.0 * w2 + 32.0,
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -188,6 +215,36 @@ mod tests {
         // w(0) = 1 exactly; a direct check of the transform and its ordering.
         let w0 = faddeeva_weideman(Complex64::new(0.0, 0.0));
         assert!((w0.re - 1.0).abs() < 1e-13 && w0.im.abs() < 1e-13, "{w0}");
+    }
+
+    #[test]
+    fn derivatives_match_central_differences_of_the_factor() {
+        // Each derivative against a central difference of the one below it (h = 1e-4,
+        // truncation ~h² times the next derivative), inside the rational region, near the
+        // switch radius and in the lower half-plane (the surface-wave side).
+        let h = 1e-4;
+        for z in [
+            Complex64::new(0.3, 0.2),
+            Complex64::new(2.0, 1.5),
+            Complex64::new(6.0, 4.0),
+            Complex64::new(8.0, -1.0),
+            Complex64::new(1.0, -0.7),
+        ] {
+            let d = boundary_loss_factor_derivatives(z);
+            let up = boundary_loss_factor_derivatives(z + h);
+            let down = boundary_loss_factor_derivatives(z - h);
+            assert!((d[0] - boundary_loss_factor(z)).norm() < 1e-14 * (1.0 + d[0].norm()));
+            for n in 0..4 {
+                let fd = (up[n] - down[n]) / (2.0 * h);
+                let scale = 1.0 + d[n + 1].norm() + d[n].norm();
+                assert!(
+                    (fd - d[n + 1]).norm() < 1e-6 * scale,
+                    "{z} order {}: {fd} vs {}",
+                    n + 1,
+                    d[n + 1]
+                );
+            }
+        }
     }
 
     #[test]

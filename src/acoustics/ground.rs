@@ -39,7 +39,7 @@
 //!   chapter.
 
 use super::bands::Band;
-use super::faddeeva::boundary_loss_factor;
+use super::faddeeva::{ASYMPTOTIC_RADIUS, boundary_loss_factor, boundary_loss_factor_derivatives};
 use num_complex::Complex64;
 use std::f64::consts::PI;
 
@@ -252,22 +252,48 @@ fn valid_sigma(sigma: f64) -> bool {
 /// sub-bands (second order); 4 is used.
 pub const SUB_BANDS: usize = 4;
 
-/// One sub-frequency of a band, with what does not depend on the geometry precomputed.
+/// Order of the Taylor expansion of the boundary-loss factor `F(w)` about the band centre's
+/// numerical distance that gives the sub-bands' `F` where `|w| <= 12` (see
+/// [`GroundBandModel`]).
+pub const TAYLOR_ORDER: usize = 4;
+
+/// One band's sub-frequencies, with what does not depend on the geometry precomputed.
 #[derive(Debug, Clone, Copy)]
-struct SubBand {
-    /// Wavenumber at the sub-band centre, m⁻¹.
-    k: f64,
-    /// `π Δf / c`, s m⁻¹ · Hz: the `sinc` argument per metre of path difference.
+struct BandTerms {
+    /// Wavenumber at the first sub-band's centre, m⁻¹.
+    k0: f64,
+    /// Wavenumber step between sub-band centres, m⁻¹.
+    dk: f64,
+    /// `π Δf / c` of the (equal) sub-bands, s m⁻¹ · Hz: the `sinc` argument per metre of
+    /// path difference.
     sinc_per_m: f64,
-    /// Ground admittance at the sub-band centre.
-    beta: Complex64,
+    /// `½ (1 + i) √k` at each sub-band centre: the numerical distance over
+    /// `√R2 (cos θ + β)`.
+    half_root_k: [Complex64; SUB_BANDS],
+    /// Ground admittance at each sub-band centre.
+    beta: [Complex64; SUB_BANDS],
+    /// `½ (1 + i) √k` at the band's centre frequency (the arithmetic mean of its edges,
+    /// the sub-bands' mean frequency).
+    half_root_k_centre: Complex64,
+    /// Ground admittance at the band's centre frequency.
+    beta_centre: Complex64,
 }
 
 /// Precomputed band-averaged ground model for one ground (flow resistivity), one speed of
 /// sound and a list of bands: the hot-loop form of [`ground_effect_band_db`].
+///
+/// Per band: the sub-bands' `sinc` is one (equal widths), their phases `e^{i k_j ΔR}` one
+/// complex step apart, and where the band centre's numerical distance `w_c` has
+/// `|w_c| <= 12` the sub-bands' `F(w_j)` come from the Taylor expansion of order
+/// [`TAYLOR_ORDER`] about `w_c` ([`boundary_loss_factor_derivatives`]: one Faddeeva
+/// evaluation per band instead of four); beyond, `F(w_j)` is summed directly by its
+/// asymptotic series. Against `F` at every sub-band (`tests/acoustics/ground.rs`: flow
+/// resistivities 20-20 000 kPa s m⁻², sources 30-600 m, microphones 0.01-10 m, 0-4 km, 24
+/// bands, levels above -20 dB) the band levels differ by less than 0.002 dB, a twentieth
+/// of the sub-band quadrature's own error.
 #[derive(Debug, Clone)]
 pub struct GroundBandModel {
-    sub: Vec<[SubBand; SUB_BANDS]>,
+    bands: Vec<BandTerms>,
     rigid: bool,
 }
 
@@ -283,44 +309,54 @@ impl GroundBandModel {
                 value: flow_resistivity_kpa_s_m2,
             });
         }
-        let sub = bands
+        let half = Complex64::new(0.5, 0.5);
+        let wavenumber = |f: f64| 2.0 * PI * f / speed_of_sound_m_s;
+        let bands = bands
             .iter()
             .map(|b| {
                 let f1 = b.lower_edge_hz();
                 let width = b.bandwidth_hz() / SUB_BANDS as f64;
-                std::array::from_fn(|j| {
-                    let f = f1 + (j as f64 + 0.5) * width;
-                    SubBand {
-                        k: 2.0 * PI * f / speed_of_sound_m_s,
-                        sinc_per_m: PI * width / speed_of_sound_m_s,
-                        beta: delany_bazley_normalised_admittance(f, flow_resistivity_kpa_s_m2),
-                    }
-                })
+                let centre = |j: usize| f1 + (j as f64 + 0.5) * width;
+                let f_c = f1 + 0.5 * b.bandwidth_hz();
+                BandTerms {
+                    k0: wavenumber(centre(0)),
+                    dk: wavenumber(width),
+                    sinc_per_m: PI * width / speed_of_sound_m_s,
+                    half_root_k: std::array::from_fn(|j| half * wavenumber(centre(j)).sqrt()),
+                    beta: std::array::from_fn(|j| {
+                        delany_bazley_normalised_admittance(centre(j), flow_resistivity_kpa_s_m2)
+                    }),
+                    half_root_k_centre: half * wavenumber(f_c).sqrt(),
+                    beta_centre: delany_bazley_normalised_admittance(
+                        f_c,
+                        flow_resistivity_kpa_s_m2,
+                    ),
+                }
             })
             .collect();
         Ok(GroundBandModel {
-            sub,
+            bands,
             rigid: flow_resistivity_kpa_s_m2 == f64::INFINITY,
         })
     }
 
     /// Number of bands.
     pub fn len(&self) -> usize {
-        self.sub.len()
+        self.bands.len()
     }
 
     /// True when built for no bands.
     pub fn is_empty(&self) -> bool {
-        self.sub.is_empty()
+        self.bands.is_empty()
     }
 
     /// Band-averaged ground effect in dB of band number `band` (position in the list given
     /// to [`GroundBandModel::new`]); NaN for an invalid geometry or a position out of range.
     pub fn band_db(&self, band: usize, geometry: &GroundGeometry) -> f64 {
-        match (self.sub.get(band), geometry.validate()) {
-            (Some(sub), Ok(())) => {
+        match (self.bands.get(band), geometry.validate()) {
+            (Some(terms), Ok(())) => {
                 let g = PathTerms::new(geometry);
-                10.0 * self.band_energy_ratio(sub, &g).log10()
+                10.0 * self.band_energy_ratio(terms, &g).log10()
             }
             _ => f64::NAN,
         }
@@ -335,26 +371,57 @@ impl GroundBandModel {
             return;
         }
         let g = PathTerms::new(geometry);
-        for (o, sub) in out.iter_mut().zip(&self.sub) {
-            *o = 10.0 * self.band_energy_ratio(sub, &g).log10();
+        for (o, terms) in out.iter_mut().zip(&self.bands) {
+            *o = 10.0 * self.band_energy_ratio(terms, &g).log10();
         }
+    }
+
+    /// The sub-bands' reflection coefficients `Q_j = R_p + (1 - R_p) F(w_j)`.
+    fn sub_band_q(terms: &BandTerms, g: &PathTerms) -> [Complex64; SUB_BANDS] {
+        let w_of = |half_root_k: Complex64, beta: Complex64| {
+            half_root_k * g.root_r2 * (g.cos_theta + beta)
+        };
+        let w_c = w_of(terms.half_root_k_centre, terms.beta_centre);
+        let taylor = (w_c.norm_sqr() <= ASYMPTOTIC_RADIUS * ASYMPTOTIC_RADIUS)
+            .then(|| boundary_loss_factor_derivatives(w_c));
+        std::array::from_fn(|j| {
+            let beta = terms.beta[j];
+            let w = w_of(terms.half_root_k[j], beta);
+            let f = match &taylor {
+                // Horner in the offset: Σ F⁽ⁿ⁾(w_c) δⁿ / n!.
+                Some(d) => {
+                    let delta = w - w_c;
+                    (0..=TAYLOR_ORDER)
+                        .rev()
+                        .fold(Complex64::new(0.0, 0.0), |acc, n| {
+                            acc * delta / (n + 1) as f64 + d[n]
+                        })
+                }
+                None => boundary_loss_factor(w),
+            };
+            let rp = plane_wave_reflection_coefficient(g.cos_theta, beta);
+            rp + (1.0 - rp) * f
+        })
     }
 
     /// Band average of `|1 + q e^{iφ}|²` over frequency (uniform in Hz), `q = Q R1/R2`:
     /// per sub-band `1 + |q|² + 2 Re(q e^{iφ_c}) sinc(π Δf (R2-R1)/c)` with `q` at the
     /// sub-band centre.
-    fn band_energy_ratio(&self, sub: &[SubBand; SUB_BANDS], g: &PathTerms) -> f64 {
+    fn band_energy_ratio(&self, terms: &BandTerms, g: &PathTerms) -> f64 {
+        let x = terms.sinc_per_m * g.dr;
+        let sinc = if x.abs() < 1e-8 { 1.0 } else { x.sin() / x };
+        let step = Complex64::from_polar(1.0, terms.dk * g.dr);
+        let mut phase = Complex64::from_polar(1.0, terms.k0 * g.dr);
+        let q = if self.rigid {
+            [Complex64::new(1.0, 0.0); SUB_BANDS]
+        } else {
+            Self::sub_band_q(terms, g)
+        };
         let mut sum = 0.0;
-        for s in sub {
-            let q = if self.rigid {
-                Complex64::new(g.ratio, 0.0)
-            } else {
-                spherical_wave_reflection_coefficient(s.k, g.r2, g.cos_theta, s.beta) * g.ratio
-            };
-            let x = s.sinc_per_m * g.dr;
-            let sinc = if x.abs() < 1e-8 { 1.0 } else { x.sin() / x };
-            let phase = Complex64::from_polar(1.0, s.k * g.dr);
+        for q in q {
+            let q = q * g.ratio;
             sum += 1.0 + q.norm_sqr() + 2.0 * (q * phase).re * sinc;
+            phase *= step;
         }
         sum / SUB_BANDS as f64
     }
@@ -362,7 +429,7 @@ impl GroundBandModel {
 
 /// Geometry terms shared by all bands.
 struct PathTerms {
-    r2: f64,
+    root_r2: f64,
     ratio: f64,
     dr: f64,
     cos_theta: f64,
@@ -373,7 +440,7 @@ impl PathTerms {
         let r1 = g.direct_path_m();
         let r2 = g.reflected_path_m();
         PathTerms {
-            r2,
+            root_r2: r2.sqrt(),
             ratio: r1 / r2,
             dr: g.path_difference_m(),
             cos_theta: g.cos_incidence(),

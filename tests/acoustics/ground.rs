@@ -219,3 +219,63 @@ fn band_average_converges_to_the_brute_force_integral() {
     eprintln!("band average with {SUB_BANDS} sub-bands: worst error {worst:.4} dB");
     assert!(worst < 0.05, "{worst}");
 }
+
+/// The band average as defined, `F(w)` evaluated at every sub-band centre: the mean of
+/// `1 + |q|² + 2 Re(q e^{ik_j ΔR}) sinc(π Δf ΔR / c)` over the [`SUB_BANDS`] sub-bands.
+fn sub_band_definition_db(b: Band, g: &GroundGeometry, sigma: f64) -> f64 {
+    use hemiprint::acoustics::ground::{
+        delany_bazley_normalised_admittance, spherical_wave_reflection_coefficient,
+    };
+    use num_complex::Complex64;
+    use std::f64::consts::PI;
+    let (r1, r2, dr) = (
+        g.direct_path_m(),
+        g.reflected_path_m(),
+        g.path_difference_m(),
+    );
+    let width = b.bandwidth_hz() / SUB_BANDS as f64;
+    let x = PI * width / C * dr;
+    let sinc = if x.abs() < 1e-8 { 1.0 } else { x.sin() / x };
+    let mean = (0..SUB_BANDS)
+        .map(|j| {
+            let f = b.lower_edge_hz() + (j as f64 + 0.5) * width;
+            let k = 2.0 * PI * f / C;
+            let beta = delany_bazley_normalised_admittance(f, sigma);
+            let q =
+                spherical_wave_reflection_coefficient(k, r2, g.cos_incidence(), beta) * (r1 / r2);
+            1.0 + q.norm_sqr() + 2.0 * (q * Complex64::from_polar(1.0, k * dr)).re * sinc
+        })
+        .sum::<f64>()
+        / SUB_BANDS as f64;
+    10.0 * mean.log10()
+}
+
+#[test]
+fn taylor_expanded_boundary_loss_matches_the_sub_band_definition() {
+    // The model takes the sub-bands' F(w) from a Taylor expansion about the band centre
+    // where |w| <= 12 (module docs of GroundBandModel). Against F at every sub-band, over
+    // soft to hard grounds, sources 30-600 m, microphones from ground boards to 10 m, and
+    // overhead to 4 km grazing: stated < 0.002 dB wherever the band is above -20 dB.
+    let grid = BandGrid::standard_50_to_10k();
+    let mut worst: f64 = 0.0;
+    for sigma in [20.0, 80.0, 200.0, 500.0, 2000.0, 20_000.0] {
+        let model = GroundBandModel::new(grid.bands(), sigma, C).unwrap();
+        let mut out = vec![0.0; grid.len()];
+        for hs in [30.0, 70.0, 150.0, 300.0, 600.0] {
+            for hr in [0.01, 1.2, 4.0, 10.0] {
+                for d in [0.0, 50.0, 200.0, 500.0, 1500.0, 4000.0] {
+                    let g = geom(hs, hr, d);
+                    model.spectrum_db(&g, &mut out);
+                    for (b, l) in grid.bands().iter().zip(&out) {
+                        let want = sub_band_definition_db(*b, &g, sigma);
+                        if want > -20.0 {
+                            worst = worst.max((l - want).abs());
+                        }
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("Taylor-expanded F against F per sub-band: worst {worst:.5} dB");
+    assert!(worst < 0.002, "{worst}");
+}
