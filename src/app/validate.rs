@@ -14,7 +14,7 @@ use crate::validation::core::PooledCore;
 use crate::validation::diagnosis::DiagnosisOptions;
 use crate::validation::loo::{
     FlyoverPredictor, LooOptions, LooResult, SkippedFlyover, check_options, run_loo,
-    run_loo_on_parts,
+    run_loo_and_in_sample_on_parts, run_loo_on_parts,
 };
 use crate::validation::residuals::Grain;
 use crate::validation::summary::{Summary, summarise};
@@ -206,18 +206,16 @@ fn validate_in(
         loo: loo_options,
         ..options.clone()
     };
-    let a = run_loo_on_parts(campaign, &a_list, predictor, &options.loo, &parts)?;
-    let in_sample = if options.in_sample {
-        let loo = LooOptions {
-            in_sample: true,
-            without_band_samples: true,
-            ..options.loo.clone()
-        };
-        Some(run_loo_on_parts(
-            campaign, &a_list, predictor, &loo, &parts,
-        )?)
+    // Leave-one-out and, in the same pass (each flyover's paths once), the in-sample run.
+    let (a, in_sample) = if options.in_sample {
+        let (a, in_sample) =
+            run_loo_and_in_sample_on_parts(campaign, &a_list, predictor, &options.loo, &parts)?;
+        (a, Some(in_sample))
     } else {
-        None
+        (
+            run_loo_on_parts(campaign, &a_list, predictor, &options.loo, &parts)?,
+            None,
+        )
     };
     let pooled = PooledCore(options.pooling);
     let b: Option<LooResult> = match (options.versus_method, &b_list) {

@@ -265,3 +265,37 @@ fn table_range(positions_m: &[Vector3<f64>], receivers: &[Receiver]) -> ((f64, f
         (h0, h1),
     )
 }
+
+/// The path terms of one flyover at a list of receivers, computed by the first prediction
+/// that needs a receiver's and reused by every later prediction of the same flyover (same
+/// emission instants, atmosphere, wind, receivers and effect list) from another database:
+/// the path terms do not depend on the hemispheres, so the leave-one-out and in-sample
+/// predictions of a flyover share them. Safe to share between threads (each receiver's
+/// entry is filled once).
+#[derive(Debug, Default)]
+pub struct PathMemo {
+    receivers: Vec<std::sync::OnceLock<ReceiverPaths>>,
+}
+
+/// One receiver's path terms at every emission instant.
+#[derive(Debug)]
+pub(crate) struct ReceiverPaths {
+    /// Per instant.
+    pub samples: Vec<PathSample>,
+    /// Per instant, the level terms of every band (instant-major).
+    pub level_db: Vec<f64>,
+}
+
+impl PathMemo {
+    /// An empty memo for `receivers` receivers.
+    pub fn new(receivers: usize) -> PathMemo {
+        PathMemo {
+            receivers: (0..receivers).map(|_| std::sync::OnceLock::new()).collect(),
+        }
+    }
+
+    /// Receiver `i`'s entry (`None` beyond the receivers the memo was made for).
+    pub(crate) fn receiver(&self, i: usize) -> Option<&std::sync::OnceLock<ReceiverPaths>> {
+        self.receivers.get(i)
+    }
+}

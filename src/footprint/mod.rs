@@ -52,6 +52,7 @@ pub use carpet::{
     CarpetOptions, CarpetPoint, CarpetPrediction, DEFAULT_GRID_STEP_DEG, Kernel, predict_carpet,
 };
 pub use doc32::{EXPORT_HEIGHT_M, ExportedHemisphere, doc32_hemispheres};
+pub use kernel::PathMemo;
 pub use metrics::{ReceiverMetrics, receiver_metrics, sel_weights_s};
 pub use outputs::{GridGeometry, esri_ascii_grid, geojson_contours};
 pub use predictor::{

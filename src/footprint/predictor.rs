@@ -60,7 +60,9 @@ use super::emission::{
     DirectionFill, FILL_NEIGHBOURS, FillNeighbours, PreparedHemisphere, condition_index,
     emission_conditions, prepare_condition,
 };
-use super::kernel::{ChosenKernel, PathKernel, PathSample, choose_path_kernel};
+use super::kernel::{
+    ChosenKernel, PathKernel, PathMemo, PathSample, ReceiverPaths, choose_path_kernel,
+};
 pub use super::parts::PredictorParts;
 use crate::acoustics::bands::BandGrid;
 use crate::acoustics::doppler::{RemapGrid, RemapScratch, remap_energies_into};
@@ -725,8 +727,26 @@ impl Predictor {
         receivers: &[Receiver],
         options: &PredictOptions,
     ) -> Result<Prediction, FootprintError> {
+        self.predict_keyed_sharing(keyed, mass_kg, atmosphere, wind, receivers, options, None)
+    }
+
+    /// As [`Predictor::predict_keyed`], taking the path terms from `paths` where an earlier
+    /// prediction of the same flyover at the same receivers (with the same effect list, from
+    /// any database) left them, and leaving there those it computes ([`PathMemo`]). The
+    /// results are those of `predict_keyed`, bit for bit.
+    #[allow(clippy::too_many_arguments)]
+    pub fn predict_keyed_sharing(
+        &self,
+        keyed: &[KeyedInstant],
+        mass_kg: f64,
+        atmosphere: &Atmosphere,
+        wind: &Wind,
+        receivers: &[Receiver],
+        options: &PredictOptions,
+        paths: Option<&PathMemo>,
+    ) -> Result<Prediction, FootprintError> {
         let mut instants = Vec::new();
-        let receivers = self.predict_map_keyed(
+        let receivers = self.predict_map_keyed_sharing(
             keyed,
             mass_kg,
             atmosphere,
@@ -734,6 +754,7 @@ impl Predictor {
             receivers,
             options,
             &mut instants,
+            paths,
             |_, r| r,
         )?;
         Ok(Prediction {
@@ -756,6 +777,30 @@ impl Predictor {
         receivers: &[Receiver],
         options: &PredictOptions,
         instants: &mut Vec<InstantKey>,
+        reduce: F,
+    ) -> Result<Vec<T>, FootprintError>
+    where
+        T: Send,
+        F: Fn(usize, ReceiverPrediction) -> T + Sync + Send,
+    {
+        self.predict_map_keyed_sharing(
+            keyed, mass_kg, atmosphere, wind, receivers, options, instants, None, reduce,
+        )
+    }
+
+    /// [`Predictor::predict_map_keyed`] with the path terms shared through `paths`
+    /// ([`Predictor::predict_keyed_sharing`]).
+    #[allow(clippy::too_many_arguments)]
+    fn predict_map_keyed_sharing<T, F>(
+        &self,
+        keyed: &[KeyedInstant],
+        mass_kg: f64,
+        atmosphere: &Atmosphere,
+        wind: &Wind,
+        receivers: &[Receiver],
+        options: &PredictOptions,
+        instants: &mut Vec<InstantKey>,
+        paths: Option<&PathMemo>,
         reduce: F,
     ) -> Result<Vec<T>, FootprintError>
     where
@@ -789,12 +834,12 @@ impl Predictor {
             options.tabulated_ground,
         )?;
         let out = match &kernel {
-            ChosenKernel::Exact(paths) => {
-                self.predict_receivers(&prepared, paths, &source, receivers, options, &reduce)
-            }
-            ChosenKernel::Tabulated(paths) => {
-                self.predict_receivers(&prepared, paths, &source, receivers, options, &reduce)
-            }
+            ChosenKernel::Exact(kernel) => self.predict_receivers(
+                &prepared, kernel, &source, receivers, options, paths, &reduce,
+            ),
+            ChosenKernel::Tabulated(kernel) => self.predict_receivers(
+                &prepared, kernel, &source, receivers, options, paths, &reduce,
+            ),
         };
         *instants = keys;
         Ok(out)
@@ -802,6 +847,7 @@ impl Predictor {
 
     /// Every receiver's histories through `reduce`, in receiver order (a rayon
     /// `par_iter().map().collect()`: bit-identical for any thread count).
+    #[allow(clippy::too_many_arguments)]
     fn predict_receivers<K: PathKernel, T, F>(
         &self,
         instants: &[PreparedInstant],
@@ -809,6 +855,7 @@ impl Predictor {
         source: &SourceCorrection,
         receivers: &[Receiver],
         options: &PredictOptions,
+        memo: Option<&PathMemo>,
         reduce: &F,
     ) -> Vec<T>
     where
@@ -819,9 +866,10 @@ impl Predictor {
             .par_iter()
             .enumerate()
             .map(|(i, r)| {
+                let shared = memo.and_then(|m| m.receiver(i));
                 reduce(
                     i,
-                    self.predict_receiver(instants, paths, source, r, options),
+                    self.predict_receiver(instants, paths, source, r, options, shared),
                 )
             })
             .collect()
@@ -835,6 +883,7 @@ impl Predictor {
         source: &SourceCorrection,
         receiver: &Receiver,
         options: &PredictOptions,
+        shared: Option<&std::sync::OnceLock<ReceiverPaths>>,
     ) -> ReceiverPrediction {
         let n = self.bands.len();
         let m = instants.len();
@@ -853,19 +902,43 @@ impl Predictor {
         let mut remap = RemapScratch::default();
         let mut source_db = Vec::new();
         let class = paths.receiver_class(receiver);
-        for (k, inst) in instants.iter().enumerate() {
-            let PathSample {
-                travel_time_s,
-                launch,
-                doppler_factor,
-            } = paths.path(
+        let path_of = |k: usize, inst: &PreparedInstant, level_db: &mut [f64]| {
+            paths.path(
                 k,
                 &inst.instant.state.position_m,
                 &inst.instant.state.velocity_m_s,
                 receiver,
                 class,
-                &mut level_db,
-            );
+                level_db,
+            )
+        };
+        // Every instant's path terms, once per flyover and receiver when they are shared.
+        let memo = shared.map(|cell| {
+            cell.get_or_init(|| {
+                let mut level = vec![0.0; n];
+                let mut all = ReceiverPaths {
+                    samples: Vec::with_capacity(m),
+                    level_db: Vec::with_capacity(m * n),
+                };
+                for (k, inst) in instants.iter().enumerate() {
+                    all.samples.push(path_of(k, inst, &mut level));
+                    all.level_db.extend_from_slice(&level);
+                }
+                all
+            })
+        });
+        for (k, inst) in instants.iter().enumerate() {
+            let PathSample {
+                travel_time_s,
+                launch,
+                doppler_factor,
+            } = match memo {
+                Some(all) if all.samples.len() == m && all.level_db.len() == m * n => {
+                    level_db.copy_from_slice(&all.level_db[k * n..(k + 1) * n]);
+                    all.samples[k]
+                }
+                _ => path_of(k, inst, &mut level_db),
+            };
             let d = directivity_of_body_vector(&(inst.ground_to_body * launch));
             // The hemispheres hold the emission in the emission frame.
             let stored = d.with_azimuth_offset(inst.frame_offset_deg);

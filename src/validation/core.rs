@@ -268,13 +268,14 @@ pub(crate) fn predict_with(
         tabulated_ground: false,
     };
     let p = predictor
-        .predict_keyed(
+        .predict_keyed_sharing(
             request.instants,
             request.flight.mass_kg,
             &request.flight.atmosphere,
             &request.flight.wind,
             &receivers,
             &options,
+            request.paths,
         )
         .map_err(|e| e.to_string())?;
     Ok(PredictedFlyover {

@@ -23,6 +23,10 @@
 //! 4. compares on the measured frames (below) and writes residual samples with their
 //!    candidate variables ([`super::residuals`]).
 //!
+//! [`run_loo_and_in_sample_on_parts`] runs leave-one-out and the in-sample run in one pass:
+//! steps 2 and the path terms of step 3 (which do not depend on the database) are done
+//! once per flyover for both ([`PathMemo`]); the results are those of two separate runs.
+//!
 //! **Comparison rule.** A measured frame at reception time `t` (frame centre) of
 //! microphone `m` is compared when the predicted reception times of `m` bracket `t`; the
 //! predicted band levels at `t` are interpolated in energy between the two bracketing
@@ -73,7 +77,9 @@ use crate::effects::{EffectList, KeyContext, KeyedInstant, Variable};
 use crate::flight::state::FlightState;
 use crate::flight::trajectory::EmissionRefinement;
 use crate::flight::trajectory::Trajectory;
+use crate::footprint::PathMemo;
 use crate::geometry::frames::directivity_of_ground_vector;
+use crate::interpolation::KeyNormalisation;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -96,6 +102,10 @@ pub struct FlyoverRequest<'a> {
     /// The effect list the database was built with (it may hold effects written outside
     /// the crate, which the database's stored names alone cannot rebuild).
     pub effects: &'a EffectList,
+    /// Where the flyover's path terms at the campaign's microphones are shared between
+    /// the runs that predict it (leave-one-out and in-sample; `None`: not shared). A core
+    /// that computes paths its own way may ignore it.
+    pub paths: Option<&'a PathMemo>,
 }
 
 /// The prediction core's support of one emission instant.
@@ -473,29 +483,96 @@ pub fn run_loo_on_parts(
     if !effects.unfitted().is_empty() {
         return run_fitted_loo(campaign, effects, predictor, options, parts);
     }
+    let mut results = run_pass(
+        campaign,
+        effects,
+        predictor,
+        std::slice::from_ref(options),
+        parts,
+    )?;
+    results.pop().ok_or_else(|| {
+        ValidationError::Nothing("the pass returned no run (an internal error)".into())
+    })
+}
+
+/// Leave-one-out (`options`) and the in-sample run of the same flyovers (`options` with
+/// [`LooOptions::in_sample`] and [`LooOptions::without_band_samples`]) in one pass: each
+/// flyover's trajectory, keys and path terms at the microphones are computed once and
+/// serve both predictions ([`PathMemo`]). The two results are those of two
+/// [`run_loo_on_parts`] calls, bit for bit. With `fit:` effects the two runs fit
+/// differently and are run one after the other.
+pub fn run_loo_and_in_sample_on_parts(
+    campaign: &Campaign,
+    effects: &EffectList,
+    predictor: &dyn FlyoverPredictor,
+    options: &LooOptions,
+    parts: &[FlightHemispheres],
+) -> Result<(LooResult, LooResult), ValidationError> {
+    let in_sample = LooOptions {
+        in_sample: true,
+        without_band_samples: true,
+        ..options.clone()
+    };
+    if !effects.unfitted().is_empty() {
+        return Ok((
+            run_fitted_loo(campaign, effects, predictor, options, parts)?,
+            run_fitted_loo(campaign, effects, predictor, &in_sample, parts)?,
+        ));
+    }
+    let mut results = run_pass(
+        campaign,
+        effects,
+        predictor,
+        &[options.clone(), in_sample],
+        parts,
+    )?;
+    match (results.pop(), results.pop()) {
+        (Some(in_sample), Some(loo)) => Ok((loo, in_sample)),
+        _ => Err(ValidationError::Nothing(
+            "the pass returned fewer than two runs (an internal error)".into(),
+        )),
+    }
+}
+
+/// One run of a pass: its options, its fold predictor and what it gathers.
+struct Run<'a> {
+    options: &'a LooOptions,
+    predictor: Box<dyn FoldPredictor + 'a>,
+    table: ResidualTable,
+    skipped: Vec<SkippedFlyover>,
+}
+
+/// Runs every run of `runs` (the same flyovers, ingest and refinement; each its own
+/// `in_sample` and `without_band_samples`) over the chosen flyovers in one loop, sharing
+/// each flyover's trajectory, keys and, between two or more runs, its path terms.
+fn run_pass(
+    campaign: &Campaign,
+    effects: &EffectList,
+    predictor: &dyn FlyoverPredictor,
+    runs: &[LooOptions],
+    parts: &[FlightHemispheres],
+) -> Result<Vec<LooResult>, ValidationError> {
+    let Some(first) = runs.first() else {
+        return Ok(Vec::new());
+    };
     let chosen: Vec<(usize, &Flight)> = campaign
         .flights
         .iter()
         .enumerate()
-        .filter(|(_, f)| options.flights.is_empty() || options.flights.contains(&f.id))
+        .filter(|(_, f)| first.flights.is_empty() || first.flights.contains(&f.id))
         .collect();
     let bar = flyover_bar(
-        options.progress,
+        first.progress,
         chosen.len(),
         "validate [{bar:30}] {pos}/{len} flyovers {elapsed} (eta {eta})",
     );
     let folds = Folds {
         campaign,
         effects,
-        options: &options.ingest,
+        options: &first.ingest,
         parts,
     };
-    let fold_predictor = if options.in_sample {
-        predictor.prepare_in_sample(folds)
-    } else {
-        predictor.prepare(folds)
-    };
-    let mut table = ResidualTable {
+    let empty_table = ResidualTable {
         flyovers: chosen
             .iter()
             .map(|(_, f)| FlyoverInfo {
@@ -525,66 +602,100 @@ pub fn run_loo_on_parts(
         samples: Vec::new(),
         effects: effects.infos(),
     };
-    // The table is reserved once at an upper bound of its samples (every measured row of
-    // every chosen flyover with each of its bands, and two per microphone): pages that are
-    // never written are never resident. The flyovers are validated in parallel a chunk at a
-    // time and appended in order, so that only one chunk's own tables are held beside it
-    // (10^7 samples on the default campaign: joining all flyovers' tables at the end held
-    // the whole of it twice).
-    table.samples.reserve_exact(
-        chosen
-            .iter()
-            .map(|(_, f)| sample_bound(campaign, f, options))
-            .sum(),
-    );
-    let mut skipped = Vec::new();
+    let mut runs: Vec<Run> = runs
+        .iter()
+        .map(|options| {
+            let mut table = empty_table.clone();
+            // The table is reserved once at an upper bound of its samples (every measured
+            // row of every chosen flyover with each of its bands, and two per microphone):
+            // pages that are never written are never resident. The flyovers are validated
+            // in parallel a chunk at a time and appended in order, so that only one chunk's
+            // own tables are held beside it (10^7 samples on the default campaign: joining
+            // all flyovers' tables at the end held the whole of it twice).
+            table.samples.reserve_exact(
+                chosen
+                    .iter()
+                    .map(|(_, f)| sample_bound(campaign, f, options))
+                    .sum(),
+            );
+            Run {
+                options,
+                predictor: if options.in_sample {
+                    predictor.prepare_in_sample(folds)
+                } else {
+                    predictor.prepare(folds)
+                },
+                table,
+                skipped: Vec::new(),
+            }
+        })
+        .collect();
+    drop(empty_table);
+    let shared_paths = runs.len() > 1;
     let chunk = 4 * rayon::current_num_threads().max(1);
     for (c, flights) in chosen.chunks(chunk).enumerate() {
-        let results: Vec<Result<Vec<ResidualSample>, String>> = flights
+        let results: Vec<Vec<Result<Vec<ResidualSample>, String>>> = flights
             .par_iter()
             .enumerate()
             .map(|(k, (_, flight))| {
-                let r = validate_flyover(
-                    campaign,
-                    effects,
-                    &*fold_predictor,
-                    options,
-                    parts,
-                    flight,
-                    c * chunk + k,
-                );
+                let index = c * chunk + k;
+                let instants = FlyoverInstants::of(campaign, effects, first, flight);
+                let memo = shared_paths.then(|| PathMemo::new(campaign.microphones.len()));
+                let r = runs
+                    .iter()
+                    .map(|run| {
+                        validate_flyover(
+                            campaign,
+                            effects,
+                            &*run.predictor,
+                            run.options,
+                            parts,
+                            flight,
+                            index,
+                            &instants,
+                            memo.as_ref(),
+                        )
+                    })
+                    .collect();
                 bar.inc(1);
                 r
             })
             .collect();
-        for ((_, flight), r) in flights.iter().zip(results) {
-            match r {
-                Ok(samples) if !samples.is_empty() => table.samples.extend(samples),
-                Ok(_) => skipped.push(SkippedFlyover {
-                    id: flight.id.clone(),
-                    reason: "no measured frame could be compared".into(),
-                }),
-                Err(reason) => skipped.push(SkippedFlyover {
-                    id: flight.id.clone(),
-                    reason,
-                }),
+        for ((_, flight), per_run) in flights.iter().zip(results) {
+            for (run, r) in runs.iter_mut().zip(per_run) {
+                match r {
+                    Ok(samples) if !samples.is_empty() => run.table.samples.extend(samples),
+                    Ok(_) => run.skipped.push(SkippedFlyover {
+                        id: flight.id.clone(),
+                        reason: "no measured frame could be compared".into(),
+                    }),
+                    Err(reason) => run.skipped.push(SkippedFlyover {
+                        id: flight.id.clone(),
+                        reason,
+                    }),
+                }
             }
         }
     }
     bar.finish_and_clear();
-    table.samples.shrink_to_fit();
-    if table.samples.is_empty() {
-        let reasons: Vec<String> = skipped
-            .iter()
-            .map(|s| format!("{}: {}", s.id, s.reason))
-            .collect();
-        return Err(ValidationError::Nothing(reasons.join("; ")));
-    }
-    Ok(LooResult {
-        effects: effects.names(),
-        table,
-        skipped,
-    })
+    runs.into_iter()
+        .map(|mut run| {
+            run.table.samples.shrink_to_fit();
+            if run.table.samples.is_empty() {
+                let reasons: Vec<String> = run
+                    .skipped
+                    .iter()
+                    .map(|s| format!("{}: {}", s.id, s.reason))
+                    .collect();
+                return Err(ValidationError::Nothing(reasons.join("; ")));
+            }
+            Ok(LooResult {
+                effects: effects.names(),
+                table: run.table,
+                skipped: run.skipped,
+            })
+        })
+        .collect()
 }
 
 /// The table's columns with the campaign's categories.
@@ -624,7 +735,53 @@ fn ground_labels(campaign: &Campaign) -> Vec<String> {
     out
 }
 
-/// One flyover: assemble, predict, compare. Errors are the reason it is skipped.
+/// A flyover's emission instants: its trajectory from the measured track
+/// ([`Trajectory::from_track`]), the instants every `emission_step_s` cut finer where the
+/// state changes fast, their keys by the effect list. The same for every run of a pass.
+struct FlyoverInstants {
+    instants: Vec<KeyedInstant>,
+    states: Vec<FlightState>,
+}
+
+impl FlyoverInstants {
+    fn of(
+        campaign: &Campaign,
+        effects: &EffectList,
+        options: &LooOptions,
+        flight: &Flight,
+    ) -> Result<FlyoverInstants, String> {
+        let trajectory =
+            Trajectory::from_track(&flight.track).map_err(|e| format!("track: {e}"))?;
+        let times =
+            trajectory.emission_times_refined(options.ingest.emission_step_s, &options.refinement);
+        if times.len() < 2 {
+            return Err("track shorter than two emission steps".into());
+        }
+        let context = KeyContext::of_flight(campaign, flight);
+        let instants = effects.derive_keys(&context, &trajectory, &times);
+        let states = instants.iter().map(|i| i.state).collect();
+        Ok(FlyoverInstants { instants, states })
+    }
+}
+
+/// The keys of the database a run predicts `flight` from, and their normalisation.
+fn fold_keys_of(
+    options: &LooOptions,
+    parts: &[FlightHemispheres],
+    flight: &Flight,
+) -> Result<(Vec<[f64; 3]>, KeyNormalisation), String> {
+    let held_out: &[String] = if options.in_sample {
+        &[]
+    } else {
+        std::slice::from_ref(&flight.id)
+    };
+    assembled_keys(&options.ingest, parts, held_out)
+        .map_err(|e| format!("database without it: {e}"))
+}
+
+/// One flyover of one run: predict from the run's database, compare. Errors are the
+/// reason it is skipped (the run's database first, then the flyover's instants).
+#[allow(clippy::too_many_arguments)]
 fn validate_flyover(
     campaign: &Campaign,
     effects: &EffectList,
@@ -633,29 +790,19 @@ fn validate_flyover(
     parts: &[FlightHemispheres],
     flight: &Flight,
     flyover_index: usize,
+    flyover: &Result<FlyoverInstants, String>,
+    paths: Option<&PathMemo>,
 ) -> Result<Vec<ResidualSample>, String> {
-    let held_out: &[String] = if options.in_sample {
-        &[]
-    } else {
-        std::slice::from_ref(&flight.id)
-    };
-    let (fold_keys, normalisation) = assembled_keys(&options.ingest, parts, held_out)
-        .map_err(|e| format!("database without it: {e}"))?;
-    let trajectory = Trajectory::from_track(&flight.track).map_err(|e| format!("track: {e}"))?;
-    let times =
-        trajectory.emission_times_refined(options.ingest.emission_step_s, &options.refinement);
-    if times.len() < 2 {
-        return Err("track shorter than two emission steps".into());
-    }
-    let context = KeyContext::of_flight(campaign, flight);
-    let instants = effects.derive_keys(&context, &trajectory, &times);
-    let states: Vec<FlightState> = instants.iter().map(|i| i.state).collect();
+    let (fold_keys, normalisation) = fold_keys_of(options, parts, flight)?;
+    let FlyoverInstants { instants, states } = flyover.as_ref().map_err(Clone::clone)?;
+    let instants = instants.as_slice();
     let request = FlyoverRequest {
         campaign,
         flight,
-        instants: &instants,
-        states: &states,
+        instants,
+        states,
         effects,
+        paths,
     };
     let predicted = predictor.predict_held_out(&request)?;
     if predicted.microphones.len() != campaign.microphones.len() {
@@ -784,11 +931,11 @@ fn validate_flyover(
             None => f64::NAN,
         })
         .collect();
-    let alpha_rate = alpha_rates(&instants);
+    let alpha_rate = alpha_rates(instants);
     let compare = Comparer {
         campaign,
         flight,
-        instants: &instants,
+        instants,
         key_distance: &key_distance,
         key_density: &key_density,
         key_offset: &key_offset,
@@ -931,6 +1078,13 @@ impl Comparer<'_> {
         let attenuation_column = self.column(Variable::AtmosphericAttenuation);
         let frame_s = self.campaign.frame_s;
         let mut la_frames: Vec<LaFrame> = Vec::new();
+        // The predicted band energies, once per reception instant (each frame's Leq reads
+        // those of two to four instants around it, and neighbouring frames share them).
+        let predicted_energy: Vec<f64> = history
+            .levels_db
+            .iter()
+            .map(|&l| energy_from_db(l))
+            .collect();
         for &(t, row) in &frames {
             let Some((i, fraction)) = bracket(&history.reception_s, t) else {
                 continue;
@@ -950,7 +1104,7 @@ impl Comparer<'_> {
                 }
                 let Some(e) = frame_leq_energy(
                     &history.reception_s,
-                    &|k| energy_from_db(history.levels_db[k * nb + b]),
+                    &|k| predicted_energy[k * nb + b],
                     t - 0.5 * frame_s,
                     t + 0.5 * frame_s,
                 ) else {

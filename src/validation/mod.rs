@@ -65,7 +65,8 @@ pub use injection::{Injection, InjectionError, InjectionReport, inject};
 pub use key_metric::{choose_key_metric, key_metric_score};
 pub use loo::{
     FlyoverPredictor, FlyoverRequest, FoldPredictor, Folds, InstantSupport, LooOptions, LooResult,
-    PredictedFlyover, ReceivedHistory, SkippedFlyover, SupportState, run_loo, run_loo_on_parts,
+    PredictedFlyover, ReceivedHistory, SkippedFlyover, SupportState, run_loo,
+    run_loo_and_in_sample_on_parts, run_loo_on_parts,
 };
 pub use residuals::{
     ErrorStatistics, FlyoverInfo, Grain, MicrophoneInfo, ResidualSample, ResidualTable,
