@@ -272,7 +272,10 @@ impl PlanarIndex {
                 };
                 let point = Point2::new(p[0], p[1]);
                 let position = match location {
-                    Location::Exact => tri.locate_with_hint(point, *hint),
+                    Location::Exact => grid
+                        .candidates(p)
+                        .and_then(|cands| exact_among_candidates(tri, grid, cands, p))
+                        .unwrap_or_else(|| tri.locate_with_hint(point, *hint)),
                     Location::Outside => PositionInTriangulation::NoTriangulation,
                 };
                 match position {
@@ -386,10 +389,59 @@ impl FastTriangle {
     }
 }
 
+/// Where `p` lies among `cands`, the triangles of its grid cell, decided with exact
+/// orientations (Shewchuk's `orient2d`, the predicate of spade's own walk): on a vertex, on
+/// an edge, or outside the triangulation. The cell lists every triangle whose bounding box
+/// overlaps it (the cell index is monotone in the coordinate), so a point in none of the
+/// closed candidates is outside the hull. `None` when `p` is strictly inside a candidate
+/// (within the fast test's margin of an edge), or an edge is not found: spade decides.
+fn exact_among_candidates(
+    tri: &Tri,
+    grid: &TriangleGrid,
+    cands: &[u32],
+    p: [f64; 2],
+) -> Option<PositionInTriangulation> {
+    let q = c2(p);
+    for &t in cands {
+        let v = grid.triangles[t as usize]
+            .vertices
+            .map(|i| FixedVertexHandle::from_index(i as usize));
+        let at = v.map(|h| {
+            let x = tri.vertex(h).position();
+            Coord { x: x.x, y: x.y }
+        });
+        // Side of the edge opposite each vertex (positive inside: spade's faces run
+        // counterclockwise).
+        let side = [
+            orient2d(at[1], at[2], q),
+            orient2d(at[2], at[0], q),
+            orient2d(at[0], at[1], q),
+        ];
+        if side.iter().any(|&s| s < 0.0) {
+            continue;
+        }
+        let edge = |a: usize, b: usize| {
+            tri.get_edge_from_neighbors(v[a], v[b])
+                .map(|e| PositionInTriangulation::OnEdge(e.fix()))
+        };
+        return match side.map(|s| s == 0.0) {
+            [false, false, false] => None,
+            [true, false, false] => edge(1, 2),
+            [false, true, false] => edge(2, 0),
+            [false, false, true] => edge(0, 1),
+            [true, true, _] => Some(PositionInTriangulation::OnVertex(v[2])),
+            [true, _, true] => Some(PositionInTriangulation::OnVertex(v[1])),
+            [_, true, true] => Some(PositionInTriangulation::OnVertex(v[0])),
+        };
+    }
+    Some(PositionInTriangulation::NoTriangulation)
+}
+
 /// A uniform grid over the triangulation's bounding box listing, per cell, the triangles whose
 /// bounding boxes overlap it: the hot-path point location (a few triangle tests) for the
-/// millions of direction look-ups of a footprint. It only accelerates; every decision near an
-/// edge is left to spade's exact predicates.
+/// millions of direction look-ups of a footprint. It only accelerates: a point within the
+/// fast test's margin of an edge, or in no candidate, is decided with exact predicates
+/// ([`exact_among_candidates`], then spade).
 #[derive(Debug, Clone)]
 struct TriangleGrid {
     triangles: Vec<FastTriangle>,
@@ -491,6 +543,82 @@ impl TriangleGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Vertices, edge points and points outside the hull but inside the grid's box are
+    /// classified as spade's exact walk classifies them.
+    #[test]
+    fn exact_candidate_decisions_agree_with_spade() {
+        // A lattice (exact midpoints) with a corner cut off, so that some grid cells hold
+        // both triangles and points outside the hull.
+        let mut pts = Vec::new();
+        for i in 0..6 {
+            for j in 0..6 {
+                if i + j <= 8 {
+                    pts.push([4.0 * i as f64, 4.0 * j as f64 + 0.5 * (i % 2) as f64]);
+                }
+            }
+        }
+        let index = PlanarIndex::new(&pts);
+        let Kind::Triangulated { tri, grid, .. } = &index.kind else {
+            panic!("not triangulated")
+        };
+        let kind = |p: &PositionInTriangulation| -> (u8, Vec<usize>) {
+            match p {
+                PositionInTriangulation::OnVertex(v) => (0, vec![v.index()]),
+                PositionInTriangulation::OnEdge(e) => {
+                    let mut v: Vec<usize> = tri
+                        .directed_edge(*e)
+                        .vertices()
+                        .iter()
+                        .map(|x| x.fix().index())
+                        .collect();
+                    v.sort_unstable();
+                    (1, v)
+                }
+                PositionInTriangulation::OnFace(f) => {
+                    let mut v: Vec<usize> = tri
+                        .face(*f)
+                        .vertices()
+                        .iter()
+                        .map(|x| x.fix().index())
+                        .collect();
+                    v.sort_unstable();
+                    (2, v)
+                }
+                _ => (3, Vec::new()),
+            }
+        };
+        let mut queries: Vec<[f64; 2]> = pts.clone();
+        for e in tri.undirected_edges() {
+            let [a, b] = e.positions();
+            queries.push([0.5 * (a.x + b.x), 0.5 * (a.y + b.y)]);
+        }
+        for i in 0..=40 {
+            for j in 0..=40 {
+                queries.push([0.5 * i as f64, 0.5 * j as f64]);
+            }
+        }
+        let (mut decided, mut outside, mut on) = (0, 0, 0);
+        for p in queries {
+            let Some(cands) = grid.candidates(p) else {
+                continue;
+            };
+            if let Some(got) = exact_among_candidates(tri, grid, cands, p) {
+                let want = tri.locate(Point2::new(p[0], p[1]));
+                assert_eq!(kind(&got), kind(&want), "at {p:?}");
+                decided += 1;
+                match kind(&got).0 {
+                    3 => outside += 1,
+                    0 | 1 => on += 1,
+                    _ => {}
+                }
+            }
+        }
+        assert!(
+            decided > 100 && outside > 10 && on > 50,
+            "{decided} {outside} {on}"
+        );
+    }
 
     /// The grid settles interior queries itself and agrees with spade's exact location.
     #[test]

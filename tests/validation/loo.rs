@@ -230,3 +230,33 @@ fn an_unknown_flight_is_refused() {
     );
     assert!(matches!(r, Err(ValidationError::UnknownFlight(id)) if id == "NOPE"));
 }
+
+/// Leave-one-out and the in-sample run in one pass (each flyover's trajectory, keys and
+/// path terms shared) give the two separate runs' residual tables exactly.
+#[test]
+fn the_paired_pass_equals_two_separate_runs() {
+    use hemiprint::database::ingest_flights;
+    use hemiprint::validation::{FootprintCore, run_loo_and_in_sample_on_parts, run_loo_on_parts};
+    let campaign = read_campaign(&util::data("foreign-campaign"))
+        .unwrap()
+        .campaign;
+    let effects = EffectList::seed();
+    let options = LooOptions::default();
+    let parts = ingest_flights(&campaign, &effects, &options.ingest).unwrap();
+    let in_sample = LooOptions {
+        in_sample: true,
+        without_band_samples: true,
+        ..options.clone()
+    };
+    let loo = run_loo_on_parts(&campaign, &effects, &FootprintCore, &options, &parts).unwrap();
+    let own = run_loo_on_parts(&campaign, &effects, &FootprintCore, &in_sample, &parts).unwrap();
+    let (loo2, own2) =
+        run_loo_and_in_sample_on_parts(&campaign, &effects, &FootprintCore, &options, &parts)
+            .unwrap();
+    assert!(!loo.table.samples.is_empty() && !own.table.samples.is_empty());
+    // The in-sample run has its own errors (its own hemispheres are in its database).
+    let key = |r: &hemiprint::validation::LooResult| serde_json::to_string(r).unwrap();
+    assert_ne!(key(&loo), key(&own));
+    assert_eq!(key(&loo), key(&loo2));
+    assert_eq!(key(&own), key(&own2));
+}
