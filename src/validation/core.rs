@@ -41,6 +41,13 @@ impl FlyoverPredictor for FootprintCore {
     fn prepare_in_sample<'a>(&'a self, folds: Folds<'a>) -> Box<dyn FoldPredictor + 'a> {
         in_sample_pooled(ConditionPooling::default(), folds)
     }
+
+    fn prepare_with_in_sample<'a>(
+        &'a self,
+        folds: Folds<'a>,
+    ) -> (Box<dyn FoldPredictor + 'a>, Box<dyn FoldPredictor + 'a>) {
+        prepare_pooled_with_in_sample(ConditionPooling::default(), folds)
+    }
 }
 
 /// The footprint predictor with an explicit pooling of the database's hemispheres into
@@ -66,6 +73,13 @@ impl FlyoverPredictor for PooledCore {
 
     fn prepare_in_sample<'a>(&'a self, folds: Folds<'a>) -> Box<dyn FoldPredictor + 'a> {
         in_sample_pooled(self.0, folds)
+    }
+
+    fn prepare_with_in_sample<'a>(
+        &'a self,
+        folds: Folds<'a>,
+    ) -> (Box<dyn FoldPredictor + 'a>, Box<dyn FoldPredictor + 'a>) {
+        prepare_pooled_with_in_sample(self.0, folds)
     }
 }
 
@@ -97,7 +111,38 @@ impl FoldPredictor for InSample {
 
 /// The shared parts of one run: the whole campaign's conditions under `pooling`.
 fn prepare_pooled<'a>(pooling: ConditionPooling, folds: Folds<'a>) -> Box<dyn FoldPredictor + 'a> {
-    let whole = assemble(
+    Box::new(SharedParts {
+        whole: pooled_parts(pooling, folds),
+    })
+}
+
+/// Leave-one-out and in-sample from one set of parts: the in-sample predictor is the
+/// parts' predictor without any flyover, sharing every prepared condition with the folds
+/// (a rebuild's result, bit for bit; [`PredictorParts::without_flights`]).
+fn prepare_pooled_with_in_sample<'a>(
+    pooling: ConditionPooling,
+    folds: Folds<'a>,
+) -> (Box<dyn FoldPredictor + 'a>, Box<dyn FoldPredictor + 'a>) {
+    let whole = pooled_parts(pooling, folds);
+    let in_sample: Box<dyn FoldPredictor + 'a> = match &whole {
+        Ok((parts, origin)) => Box::new(InSample {
+            whole: parts
+                .without_flights(&[])
+                .map(|p| (p, origin.clone()))
+                .map_err(|e| format!("database of the whole campaign: {e}")),
+        }),
+        // The in-sample run's own message for a campaign that assembles into nothing.
+        Err(_) => in_sample_pooled(pooling, folds),
+    };
+    (Box::new(SharedParts { whole }), in_sample)
+}
+
+/// The whole campaign's conditions under `pooling`, with the origin of each hemisphere.
+fn pooled_parts(
+    pooling: ConditionPooling,
+    folds: Folds<'_>,
+) -> Result<(PredictorParts, Vec<HemisphereOrigin>), String> {
+    assemble(
         folds.campaign,
         folds.effects,
         folds.options,
@@ -111,8 +156,7 @@ fn prepare_pooled<'a>(pooling: ConditionPooling, folds: Folds<'a>) -> Box<dyn Fo
             origin,
         )
     })
-    .map_err(|e| format!("database without it: {e}"));
-    Box::new(SharedParts { whole })
+    .map_err(|e| format!("database without it: {e}"))
 }
 
 /// The emission conditions of the whole campaign, shared by every fold, with the origin of

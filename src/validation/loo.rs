@@ -216,6 +216,17 @@ pub trait FlyoverPredictor: Sync {
         let whole = folds.database_without_none();
         Box::new(WholeDatabase { core: self, whole })
     }
+
+    /// Prepares a leave-one-out run and the in-sample run of one pass
+    /// ([`run_loo_and_in_sample_on_parts`]), in that order. The default prepares each by
+    /// itself; a core that builds its fold predictors from shared parts builds them once
+    /// for both. The results must be those of the two separate preparations.
+    fn prepare_with_in_sample<'a>(
+        &'a self,
+        folds: Folds<'a>,
+    ) -> (Box<dyn FoldPredictor + 'a>, Box<dyn FoldPredictor + 'a>) {
+        (self.prepare(folds), self.prepare_in_sample(folds))
+    }
 }
 
 /// The in-sample fold predictor: the whole campaign's database for every flyover.
@@ -534,6 +545,15 @@ pub fn run_loo_and_in_sample_on_parts(
     }
 }
 
+/// The place of a run's fold predictor until the pass prepares it.
+struct Unprepared;
+
+impl FoldPredictor for Unprepared {
+    fn predict_held_out(&self, _: &FlyoverRequest) -> Result<PredictedFlyover, String> {
+        Err("the run's predictor was not prepared (an internal error)".into())
+    }
+}
+
 /// One run of a pass: its options, its fold predictor and what it gathers.
 struct Run<'a> {
     options: &'a LooOptions,
@@ -602,6 +622,7 @@ fn run_pass(
         samples: Vec::new(),
         effects: effects.infos(),
     };
+    let paired = matches!(runs, [a, b] if !a.in_sample && b.in_sample);
     let mut runs: Vec<Run> = runs
         .iter()
         .map(|options| {
@@ -620,7 +641,9 @@ fn run_pass(
             );
             Run {
                 options,
-                predictor: if options.in_sample {
+                predictor: if paired {
+                    Box::new(Unprepared)
+                } else if options.in_sample {
                     predictor.prepare_in_sample(folds)
                 } else {
                     predictor.prepare(folds)
@@ -631,6 +654,11 @@ fn run_pass(
         })
         .collect();
     drop(empty_table);
+    // A leave-one-out run and its in-sample run share their prepared parts.
+    if paired && let [loo, own] = runs.as_mut_slice() {
+        let (a, b) = predictor.prepare_with_in_sample(folds);
+        (loo.predictor, own.predictor) = (a, b);
+    }
     let shared_paths = runs.len() > 1;
     let chunk = 4 * rayon::current_num_threads().max(1);
     for (c, flights) in chosen.chunks(chunk).enumerate() {
