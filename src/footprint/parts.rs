@@ -55,6 +55,17 @@ struct PartCondition {
     prepared: Option<Arc<PreparedHemisphere>>,
 }
 
+/// The conditions a fold keeps ([`PredictorParts::without_flights_in_each`]).
+struct ConditionsLeft {
+    /// Members of each condition, as whole-database hemisphere indices.
+    present: Vec<Vec<usize>>,
+    /// Each condition's prepared directivity (`Err`: one could not be prepared; every
+    /// metric's predictor then reports it, after its key index).
+    hemispheres: Result<Vec<Arc<PreparedHemisphere>>, FootprintError>,
+    /// Members of each condition, as indices into the reduced database.
+    members: Vec<Vec<usize>>,
+}
+
 impl PredictorParts {
     /// Prepares every emission condition of `database` (directivity indices, levels;
     /// parallel over conditions, deterministic). Never fails: a condition that cannot be
@@ -125,6 +136,52 @@ impl PredictorParts {
         flights: &[u32],
         metric: &KeyMetric,
     ) -> Result<Predictor, FootprintError> {
+        self.without_flights_in_each(flights, std::slice::from_ref(metric))
+            .pop()
+            .unwrap_or(Err(FootprintError::EmptyDatabase))
+    }
+
+    /// [`PredictorParts::without_flights_in`] for each of `metrics` (one result each, in
+    /// order): the conditions left, their prepared directivities and members are found once
+    /// and only the key index is built per metric.
+    pub fn without_flights_in_each(
+        &self,
+        flights: &[u32],
+        metrics: &[KeyMetric],
+    ) -> Vec<Result<Predictor, FootprintError>> {
+        let shared = self.conditions_without(flights);
+        // The error of a failed step, found again for each metric (rare; the errors do not
+        // clone).
+        let again = || match self.conditions_without(flights) {
+            Err(e)
+            | Ok(ConditionsLeft {
+                hemispheres: Err(e),
+                ..
+            }) => e,
+            Ok(_) => FootprintError::EmptyDatabase,
+        };
+        let db = &self.database;
+        metrics
+            .iter()
+            .map(|metric| {
+                let left = shared.as_ref().map_err(|_| again())?;
+                let (key_index, keys) = condition_index(db, &left.present, metric)?;
+                let hemispheres = left.hemispheres.as_ref().map_err(|_| again())?;
+                Predictor::assemble(
+                    db,
+                    (key_index, keys, *metric),
+                    hemispheres.clone(),
+                    left.members.clone(),
+                    self.pooling,
+                    self.effects.as_ref(),
+                )
+            })
+            .collect()
+    }
+
+    /// The emission conditions of the database without `flights`: their members (whole
+    /// database indices and reduced ones) and prepared directivities.
+    fn conditions_without(&self, flights: &[u32]) -> Result<ConditionsLeft, FootprintError> {
         let db = &self.database;
         let conditions = self
             .conditions
@@ -165,7 +222,6 @@ impl PredictorParts {
             .enumerate()
             .map(|(c, cond)| (cond.members[0], c))
             .collect();
-        let (key_index, keys) = condition_index(db, &present, metric)?;
         let hemispheres = present
             .iter()
             .map(|members| {
@@ -185,18 +241,15 @@ impl PredictorParts {
                     .map(Arc::new),
                 }
             })
-            .collect::<Result<Vec<_>, FootprintError>>()?;
+            .collect::<Result<Vec<_>, FootprintError>>();
         let members = present
-            .into_iter()
-            .map(|m| m.into_iter().filter_map(|h| reduced[h]).collect())
+            .iter()
+            .map(|m| m.iter().filter_map(|&h| reduced[h]).collect())
             .collect();
-        Predictor::assemble(
-            db,
-            (key_index, keys, *metric),
+        Ok(ConditionsLeft {
+            present,
             hemispheres,
             members,
-            self.pooling,
-            self.effects.as_ref(),
-        )
+        })
     }
 }

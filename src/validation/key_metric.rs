@@ -206,9 +206,10 @@ fn visit_held_out_in(
     mut visit: impl FnMut(usize, &HeldOutSample),
 ) {
     let db = parts.database();
-    let predictors: Vec<Option<crate::footprint::Predictor>> = metrics
-        .iter()
-        .map(|m| parts.without_flights_in(&[f], m).ok())
+    let predictors: Vec<Option<crate::footprint::Predictor>> = parts
+        .without_flights_in_each(&[f], metrics)
+        .into_iter()
+        .map(Result::ok)
         .collect();
     let Some(first) = predictors.iter().flatten().next() else {
         return;

@@ -452,3 +452,35 @@ fn conditions_are_the_occupied_cells_of_the_pooling_grid_keyed_by_their_mean() {
         );
     }
 }
+
+/// The predictors of one fold in several key metrics at once are those built one metric
+/// at a time, prediction for prediction.
+#[test]
+fn one_fold_in_several_metrics_equals_each_metric_alone() {
+    use hemiprint::database::KeyMetric;
+    let c = campaign_with_a_repeat();
+    let effects = EffectList::seed();
+    let options = IngestOptions::default();
+    let parts = ingest_flights(c, &effects, &options).unwrap();
+    let whole = assemble(c, &effects, &options, &parts, &[]).unwrap();
+    let shared = PredictorParts::new(whole);
+    let metrics: Vec<KeyMetric> = ["seed", "alpha-tpp:4,0.5,1", "wake-angle:8,1,1"]
+        .iter()
+        .map(|m| m.parse().unwrap())
+        .collect();
+    let together = shared.without_flights_in_each(&[0], &metrics);
+    assert_eq!(together.len(), metrics.len());
+    let mut distinct = Vec::new();
+    for (metric, p) in metrics.iter().zip(&together) {
+        let alone = shared.without_flights_in(&[0], metric).unwrap();
+        let p = p.as_ref().unwrap();
+        let a = bits(&predict_held_out(c, &effects, &alone, "S001"));
+        assert!(
+            a == bits(&predict_held_out(c, &effects, p, "S001")),
+            "{metric:?}"
+        );
+        distinct.push(a);
+    }
+    // The metrics do change the prediction (the test compares different predictors).
+    assert!(distinct[0] != distinct[1] || distinct[0] != distinct[2]);
+}
