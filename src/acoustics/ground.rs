@@ -286,11 +286,12 @@ struct BandTerms {
 /// complex step apart, and where the band centre's numerical distance `w_c` has
 /// `|w_c| <= 12` the sub-bands' `F(w_j)` come from the Taylor expansion of order
 /// [`TAYLOR_ORDER`] about `w_c` ([`boundary_loss_factor_derivatives`]: one Faddeeva
-/// evaluation per band instead of four); beyond, `F(w_j)` is summed directly by its
-/// asymptotic series. Against `F` at every sub-band (`tests/acoustics/ground.rs`: flow
-/// resistivities 20-20 000 kPa s m⁻², sources 30-600 m, microphones 0.01-10 m, 0-4 km, 24
-/// bands, levels above -20 dB) the band levels differ by less than 0.002 dB, a twentieth
-/// of the sub-band quadrature's own error.
+/// evaluation per band instead of four); beyond, each `F(w_j)` is
+/// [`boundary_loss_factor`] itself (its asymptotic series where `|w_j| > 12`). Against `F`
+/// at every sub-band (`tests/acoustics/ground.rs`: flow resistivities 20-20 000 kPa s m⁻²,
+/// sources 30-600 m, microphones 0.01-10 m, 0-4 km, 24 bands, levels above -20 dB) the
+/// band levels differ by less than 0.002 dB (measured 0.0004 dB), a twentieth of the
+/// sub-band quadrature's own error.
 #[derive(Debug, Clone)]
 pub struct GroundBandModel {
     bands: Vec<BandTerms>,

@@ -249,34 +249,28 @@ impl PlanarIndex {
                 hint,
                 grid,
             } => {
-                let location = match grid.candidates(p) {
-                    None => Location::Outside,
+                let point = Point2::new(p[0], p[1]);
+                let position = match grid.candidates(p) {
+                    // Outside the grid's box: outside the hull.
+                    None => PositionInTriangulation::NoTriangulation,
                     Some(cands) => {
-                        match cands
+                        if let Some((v, l)) = cands
                             .iter()
                             .find_map(|&t| grid.triangles[t as usize].interior(p))
                         {
-                            Some((v, l)) => {
-                                for (vi, li) in v.into_iter().zip(l) {
-                                    groups.push_split(vi, li, out);
-                                }
-                                return PlanarHit {
-                                    inside: true,
-                                    distance: 0.0,
-                                };
+                            for (vi, li) in v.into_iter().zip(l) {
+                                groups.push_split(vi, li, out);
                             }
-                            None if cands.is_empty() => Location::Outside,
-                            None => Location::Exact,
+                            return PlanarHit {
+                                inside: true,
+                                distance: 0.0,
+                            };
                         }
+                        // Near an edge or vertex, or in a cell the hull covers only in part
+                        // (an empty cell: outside).
+                        exact_among_candidates(tri, grid, cands, p)
+                            .unwrap_or_else(|| tri.locate_with_hint(point, *hint))
                     }
-                };
-                let point = Point2::new(p[0], p[1]);
-                let position = match location {
-                    Location::Exact => grid
-                        .candidates(p)
-                        .and_then(|cands| exact_among_candidates(tri, grid, cands, p))
-                        .unwrap_or_else(|| tri.locate_with_hint(point, *hint)),
-                    Location::Outside => PositionInTriangulation::NoTriangulation,
                 };
                 match position {
                     PositionInTriangulation::OnVertex(v) => {
@@ -350,14 +344,6 @@ fn edge_weight(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
         return 0.0;
     }
     (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2).clamp(0.0, 1.0)
-}
-
-/// How a query not settled by the grid's fast test is resolved.
-enum Location {
-    /// In a cell no triangle overlaps, or outside the grid: outside the hull.
-    Outside,
-    /// Near an edge or vertex, or in a cell that the hull only partly covers: exact location.
-    Exact,
 }
 
 /// A triangle with its barycentric map precomputed (spade's `barycentric_interpolation`

@@ -545,15 +545,6 @@ pub fn run_loo_and_in_sample_on_parts(
     }
 }
 
-/// The place of a run's fold predictor until the pass prepares it.
-struct Unprepared;
-
-impl FoldPredictor for Unprepared {
-    fn predict_held_out(&self, _: &FlyoverRequest) -> Result<PredictedFlyover, String> {
-        Err("the run's predictor was not prepared (an internal error)".into())
-    }
-}
-
 /// One run of a pass: its options, its fold predictor and what it gathers.
 struct Run<'a> {
     options: &'a LooOptions,
@@ -622,10 +613,27 @@ fn run_pass(
         samples: Vec::new(),
         effects: effects.infos(),
     };
-    let paired = matches!(runs, [a, b] if !a.in_sample && b.in_sample);
+    // A leave-one-out run and its in-sample run share their prepared parts.
+    let predictors: Vec<Box<dyn FoldPredictor + '_>> = match runs {
+        [a, b] if !a.in_sample && b.in_sample => {
+            let (loo, own) = predictor.prepare_with_in_sample(folds);
+            vec![loo, own]
+        }
+        _ => runs
+            .iter()
+            .map(|options| {
+                if options.in_sample {
+                    predictor.prepare_in_sample(folds)
+                } else {
+                    predictor.prepare(folds)
+                }
+            })
+            .collect(),
+    };
     let mut runs: Vec<Run> = runs
         .iter()
-        .map(|options| {
+        .zip(predictors)
+        .map(|(options, predictor)| {
             let mut table = empty_table.clone();
             // The table is reserved once at an upper bound of its samples (every measured
             // row of every chosen flyover with each of its bands, and two per microphone):
@@ -641,24 +649,13 @@ fn run_pass(
             );
             Run {
                 options,
-                predictor: if paired {
-                    Box::new(Unprepared)
-                } else if options.in_sample {
-                    predictor.prepare_in_sample(folds)
-                } else {
-                    predictor.prepare(folds)
-                },
+                predictor,
                 table,
                 skipped: Vec::new(),
             }
         })
         .collect();
     drop(empty_table);
-    // A leave-one-out run and its in-sample run share their prepared parts.
-    if paired && let [loo, own] = runs.as_mut_slice() {
-        let (a, b) = predictor.prepare_with_in_sample(folds);
-        (loo.predictor, own.predictor) = (a, b);
-    }
     let shared_paths = runs.len() > 1;
     let chunk = 4 * rayon::current_num_threads().max(1);
     for (c, flights) in chosen.chunks(chunk).enumerate() {
