@@ -2,8 +2,8 @@
 //! second with `--versus`), write `summary.json` and `report.html` with its figures.
 
 use crate::campaign::Campaign;
-use crate::database::KeyMetricRecord;
 use crate::database::ingest::{assemble, ingest_flights};
+use crate::database::{ConditionBlendRecord, KeyMetricRecord};
 use crate::effects::EffectList;
 use crate::footprint::PredictorParts;
 use crate::footprint::predictor::ConditionPooling;
@@ -18,7 +18,9 @@ use crate::validation::loo::{
 };
 use crate::validation::residuals::Grain;
 use crate::validation::summary::{Summary, summarise};
-use crate::validation::{Doc32Core, choose_key_metric, support_map};
+use crate::validation::{
+    Doc32Core, InterpolationChoice, choose_condition_blend, choose_key_metric, support_map,
+};
 use std::path::{Path, PathBuf};
 
 /// Options of a validation job.
@@ -51,6 +53,10 @@ pub struct ValidateOptions {
     /// Choose the key metric by cross-validation ([`choose_key_metric`]) before
     /// leave-one-out (default); `false` keeps `loo.ingest.key_metric`.
     pub choose_key_metric: bool,
+    /// Choose the blend across conditions by cross-validation with the key metric (or, the
+    /// metric given, [`choose_condition_blend`]) (default); `false` keeps
+    /// `loo.ingest.condition_blend`.
+    pub choose_condition_blend: bool,
     /// Flyovers left out before validation (the campaign reader's track checks), as
     /// (id, reason): listed among the summary's skipped flyovers.
     pub excluded: Vec<(String, String)>,
@@ -71,6 +77,7 @@ impl Default for ValidateOptions {
             diagnosis: DiagnosisOptions::default(),
             in_sample: true,
             choose_key_metric: true,
+            choose_condition_blend: true,
             excluded: Vec::new(),
         }
     }
@@ -165,6 +172,36 @@ pub fn validate_with(
     result
 }
 
+/// The key metric and the blend across conditions of the run: chosen by cross-validation
+/// on the whole campaign's database `whole`, or as `options` give them.
+fn interpolation_choice(
+    whole: &PredictorParts,
+    options: &ValidateOptions,
+) -> Result<InterpolationChoice, ValidationError> {
+    let progress = options.loo.progress;
+    let given_blend = || ConditionBlendRecord {
+        domain: options.loo.ingest.condition_blend,
+        selection: Vec::new(),
+    };
+    if options.choose_key_metric {
+        let domain =
+            (!options.choose_condition_blend).then_some(options.loo.ingest.condition_blend);
+        return choose_key_metric(whole, domain, progress);
+    }
+    let metric = options.loo.ingest.key_metric;
+    Ok(InterpolationChoice {
+        key_metric: KeyMetricRecord {
+            metric,
+            selection: Vec::new(),
+        },
+        condition_blend: if options.choose_condition_blend {
+            choose_condition_blend(whole, metric, progress)?
+        } else {
+            given_blend()
+        },
+    })
+}
+
 /// The body of [`validate_with`], `out` existing.
 fn validate_in(
     campaign: &Campaign,
@@ -184,21 +221,19 @@ fn validate_in(
     let mut loo_options = options.loo.clone();
     // The whole campaign's conditions, prepared once for the metric's choice and the
     // support map.
-    let whole = PredictorParts::with_effects(
+    let mut whole = PredictorParts::with_effects(
         assemble(campaign, &a_list, &options.loo.ingest, &parts, &[])?,
         options.pooling,
         Some(a_list.clone()),
     );
-    let key_metric = if options.choose_key_metric {
-        let record = choose_key_metric(&whole, options.loo.progress)?;
-        loo_options.ingest.key_metric = record.metric;
-        record
-    } else {
-        KeyMetricRecord {
-            metric: options.loo.ingest.key_metric,
-            selection: Vec::new(),
-        }
-    };
+    let choice = interpolation_choice(&whole, options)?;
+    loo_options.ingest.key_metric = choice.key_metric.metric;
+    loo_options.ingest.condition_blend = choice.condition_blend.domain;
+    whole.set_condition_blend(choice.condition_blend.clone());
+    let InterpolationChoice {
+        key_metric,
+        condition_blend,
+    } = choice;
     // Where the whole campaign's database is thin (none with fewer than two flyovers).
     let support = support_map(&whole, &key_metric.metric).ok();
     drop(whole);
@@ -274,6 +309,7 @@ fn validate_in(
     summary.method = options.method.name().into();
     summary.condition_pooling = Some(options.pooling);
     summary.key_metric = Some(key_metric);
+    summary.condition_blend = Some(condition_blend);
     summary.support_map = support;
     summary
         .skipped

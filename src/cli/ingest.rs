@@ -8,11 +8,13 @@ use hemiprint::campaign::sanity::{
 };
 use hemiprint::campaign::{CampaignRead, TrackLimits, read_campaign_with};
 use hemiprint::database::{
-    Database, IngestOptions, KeyMetric, ingest, read_database, summarise, write_database,
+    ConditionBlendRecord, Database, IngestOptions, KeyMetric, ingest, read_database, summarise,
+    write_database,
 };
 use hemiprint::effects::EffectList;
 use hemiprint::footprint::PredictorParts;
-use hemiprint::validation::choose_key_metric;
+use hemiprint::interpolation::BlendDomain;
+use hemiprint::validation::{choose_condition_blend, choose_key_metric};
 use std::path::PathBuf;
 
 /// Arguments of `hemiprint ingest`.
@@ -49,6 +51,11 @@ pub struct IngestArgs {
     /// `wake-angle:S1,S2,S3` (first coordinate, factors on the normalised coordinates).
     #[arg(long, default_value = "auto")]
     pub key_metric: KeyMetricChoice,
+    /// How predictions blend the emissions of an instant's conditions across key space:
+    /// `auto` (chosen with the key metric by the same cross-validation, THEORY.md section 6),
+    /// `db` (the seed's), `amplitude` or `energy`.
+    #[arg(long, default_value = "auto")]
+    pub condition_blend: ConditionBlendChoice,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -77,6 +84,37 @@ impl std::str::FromStr for KeyMetricChoice {
     }
 }
 
+/// The `--condition-blend` of `ingest` and `validate`: chosen by cross-validation, or
+/// given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ConditionBlendChoice {
+    /// Chosen by cross-validation with the key metric.
+    Auto,
+    /// Given on the command line.
+    Given(BlendDomain),
+}
+
+impl std::str::FromStr for ConditionBlendChoice {
+    type Err = hemiprint::interpolation::BlendDomainParseError;
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        if text.trim() == "auto" {
+            Ok(ConditionBlendChoice::Auto)
+        } else {
+            text.parse().map(ConditionBlendChoice::Given)
+        }
+    }
+}
+
+impl ConditionBlendChoice {
+    /// The domain to ingest with (dB until `auto` has chosen).
+    pub fn ingest_domain(self) -> BlendDomain {
+        match self {
+            ConditionBlendChoice::Auto => BlendDomain::Decibel,
+            ConditionBlendChoice::Given(d) => d,
+        }
+    }
+}
+
 impl KeyMetricChoice {
     /// The metric to ingest with (the seed's until `auto` has chosen).
     pub fn ingest_metric(self) -> KeyMetric {
@@ -85,15 +123,30 @@ impl KeyMetricChoice {
             KeyMetricChoice::Given(m) => m,
         }
     }
+}
 
-    /// With `auto`, chooses the metric of `db` and prints the choice.
-    pub fn settle(self, db: Database, progress: bool) -> anyhow::Result<Database> {
-        if self != KeyMetricChoice::Auto {
-            return Ok(db);
-        }
-        let parts = PredictorParts::new(db);
-        let record = choose_key_metric(&parts, progress).context("choosing the key metric")?;
+/// Chooses what `auto` leaves open of `db`'s key metric and blend across conditions (the
+/// database holds the given ones) and prints the choice.
+pub fn settle_interpolation(
+    db: Database,
+    metric: KeyMetricChoice,
+    blend: ConditionBlendChoice,
+    progress: bool,
+) -> anyhow::Result<Database> {
+    if metric != KeyMetricChoice::Auto && blend != ConditionBlendChoice::Auto {
+        return Ok(db);
+    }
+    let mut parts = PredictorParts::new(db);
+    let given_blend = match blend {
+        ConditionBlendChoice::Auto => None,
+        ConditionBlendChoice::Given(d) => Some(d),
+    };
+    if metric == KeyMetricChoice::Auto {
+        let choice =
+            choose_key_metric(&parts, given_blend, progress).context("choosing the key metric")?;
+        parts.set_condition_blend(choice.condition_blend.clone());
         let mut db = parts.into_database();
+        let record = &choice.key_metric;
         let score = |m: &KeyMetric| record.selection.iter().find(|s| s.metric == *m);
         if let (Some(chosen), Some(seed)) = (score(&record.metric), score(&KeyMetric::SEED)) {
             eprintln!(
@@ -105,9 +158,39 @@ impl KeyMetricChoice {
                 seed.lamax_rms_db
             );
         }
-        db.key_metric = record;
-        Ok(db)
+        print_blend_choice(&choice.condition_blend, &choice.key_metric.metric);
+        db.key_metric = choice.key_metric;
+        return Ok(db);
     }
+    let metric = parts.database().key_metric.metric;
+    let record = choose_condition_blend(&parts, metric, progress)
+        .context("choosing the blend across conditions")?;
+    print_blend_choice(&record, &metric);
+    parts.set_condition_blend(record);
+    Ok(parts.into_database())
+}
+
+/// The chosen blend domain and the scores of the other domains in the chosen metric.
+fn print_blend_choice(record: &ConditionBlendRecord, metric: &KeyMetric) {
+    let scores: Vec<String> = record
+        .selection
+        .iter()
+        .filter(|s| s.metric == *metric)
+        .map(|s| {
+            format!(
+                "{} {:.2} / {:.2} dB",
+                s.domain, s.sel_rms_db, s.lamax_rms_db
+            )
+        })
+        .collect();
+    if scores.is_empty() {
+        return;
+    }
+    eprintln!(
+        "blend across conditions: {} (leave-one-flyover-out at the emission in {metric}, SEL / LAmax rms: {})",
+        record.domain,
+        scores.join("; ")
+    );
 }
 
 /// The track plausibility limits of `ingest` and `validate` (docs/ingest.md): a flyover
@@ -178,6 +261,7 @@ pub fn run_ingest(args: &IngestArgs) -> anyhow::Result<()> {
         min_elevation_deg: args.min_elevation,
         exclude,
         key_metric: args.key_metric.ingest_metric(),
+        condition_blend: args.condition_blend.ingest_domain(),
     };
     // `fit:` effects are fitted on every flyover first; the database stores their slopes.
     let effects = hemiprint::validation::fit::fit_for_database(&read.campaign, &effects, &options)?;
@@ -202,7 +286,7 @@ pub fn run_ingest(args: &IngestArgs) -> anyhow::Result<()> {
     if !uncovered.is_empty() {
         eprintln!("warning: {} level rows skipped in all", uncovered.len());
     }
-    let db = args.key_metric.settle(db, !args.quiet)?;
+    let db = settle_interpolation(db, args.key_metric, args.condition_blend, !args.quiet)?;
     write_database(&db, &args.out).with_context(|| format!("writing {}", args.out.display()))?;
     let samples: usize = db.hemispheres.iter().map(|h| h.samples.len()).sum();
     let left_out = if db.meta.excluded_flights.is_empty() {

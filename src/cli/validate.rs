@@ -1,7 +1,7 @@
 //! `hemiprint validate` and `hemiprint diagnose`: argument parsing and printing around
 //! [`hemiprint::validation`].
 
-use crate::cli::ingest::KeyMetricChoice;
+use crate::cli::ingest::{ConditionBlendChoice, KeyMetricChoice};
 use anyhow::Context;
 use clap::Args;
 use hemiprint::app::{ValidateOptions, validate};
@@ -62,6 +62,11 @@ pub struct ValidateArgs {
     /// the leave-one-out run.
     #[arg(long, default_value = "auto")]
     pub key_metric: KeyMetricChoice,
+    /// How predictions blend an instant's conditions across key space (as `ingest
+    /// --condition-blend`): `auto` chooses it with the key metric (or, the metric given, at
+    /// it) by the same cross-validation.
+    #[arg(long, default_value = "auto")]
+    pub condition_blend: ConditionBlendChoice,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -140,6 +145,7 @@ pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
             ingest: IngestOptions {
                 emission_step_s: args.emission_step,
                 key_metric: args.key_metric.ingest_metric(),
+                condition_blend: args.condition_blend.ingest_domain(),
                 ..IngestOptions::default()
             },
             flights,
@@ -157,6 +163,7 @@ pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
         },
         in_sample: !args.no_in_sample,
         choose_key_metric: args.key_metric == KeyMetricChoice::Auto,
+        choose_condition_blend: args.condition_blend == ConditionBlendChoice::Auto,
         excluded: read
             .excluded
             .iter()
@@ -213,6 +220,9 @@ pub fn run_validate(args: &ValidateArgs) -> anyhow::Result<()> {
     print_ranking(s.attribution_grain.name(), &entries, 5);
     if let Some(k) = &s.key_metric {
         println!("key metric: {}", k.metric);
+    }
+    if let Some(b) = &s.condition_blend {
+        println!("blend across conditions: {}", b.domain);
     }
     if let Some(map) = &s.support_map {
         println!(

@@ -204,6 +204,10 @@ impl super::Database {
             flights: Vec::new(),
             hemispheres: Vec::new(),
             kind: DatabaseKind::Doc32(set),
+            condition_blend: super::ConditionBlendRecord {
+                domain: crate::interpolation::BlendDomain::Energy,
+                selection: Vec::new(),
+            },
         };
         db.check()?;
         Ok(db)

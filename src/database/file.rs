@@ -12,10 +12,12 @@ use std::path::{Path, PathBuf};
 /// File magic.
 pub const MAGIC: &[u8; 8] = b"HEMIPRNT";
 /// Current format version.
-pub const FORMAT_VERSION: u32 = 3;
-/// The previous format version, still read: version 3 appended [`super::DatabaseKind`] to
-/// the database, so a version-2 payload is a version-3 payload of the seed kind without
-/// that last field.
+pub const FORMAT_VERSION: u32 = 4;
+/// The oldest format version still read. Each version since appended one field to the
+/// database: version 3 [`super::DatabaseKind`], version 4 the
+/// [`super::ConditionBlendRecord`]. So a version-3 payload is a version-4 payload blending
+/// in dB without that last field, and a version-2 payload one of the seed kind without
+/// the last two; both are read as such.
 pub const LEGACY_FORMAT_VERSION: u32 = 2;
 const HEADER_LEN: usize = 8 + 4 + 8 + 4;
 
@@ -131,7 +133,7 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<Database, DatabaseFileError> 
         });
     }
     let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-    if version != FORMAT_VERSION && version != LEGACY_FORMAT_VERSION {
+    if !(LEGACY_FORMAT_VERSION..=FORMAT_VERSION).contains(&version) {
         return Err(DatabaseFileError::WrongVersion {
             path: path_buf,
             found: version,
@@ -161,13 +163,20 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<Database, DatabaseFileError> 
             what: "checksum mismatch".into(),
         });
     }
-    // A version-2 payload with the seed kind's variant index (varint 0) appended.
+    // An older payload with the fields appended since (the module constants): the seed
+    // kind's variant index (varint 0) for version 2, then for versions 2 and 3 the dB
+    // blend's variant index and an empty candidate table (varints 0, 0).
+    let appended: &[u8] = match version {
+        2 => &[0, 0, 0],
+        3 => &[0, 0],
+        _ => &[],
+    };
     let legacy: Vec<u8>;
-    let payload = if version == LEGACY_FORMAT_VERSION {
-        legacy = payload.iter().copied().chain([0u8]).collect();
-        &legacy[..]
-    } else {
+    let payload = if appended.is_empty() {
         payload
+    } else {
+        legacy = payload.iter().chain(appended).copied().collect();
+        &legacy[..]
     };
     let (db, used) = decode_payload(payload).map_err(|e| DatabaseFileError::Corrupted {
         path: path_buf.clone(),

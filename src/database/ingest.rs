@@ -47,6 +47,7 @@ use crate::effects::{EffectError, EffectList, KeyContext, PropagationSetup};
 use crate::flight::trajectory::{Trajectory, TrajectoryError};
 use crate::geometry::frames::directivity_of_ground_vector;
 use crate::geometry::retarded::{RetardedTimeError, SampledPath, emission_time_s};
+use crate::interpolation::BlendDomain;
 use crate::interpolation::key_index::KeyNormalisation;
 use crate::propagation::PathGeometry;
 use nalgebra::Vector3;
@@ -73,6 +74,10 @@ pub struct IngestOptions {
     /// The key metric stored in the database (default the seed's; `hemiprint ingest`
     /// replaces it by the one its cross-validation chooses unless `--key-metric` is given).
     pub key_metric: KeyMetric,
+    /// The blend across conditions stored in the database (default dB, the seed's;
+    /// `hemiprint ingest` chooses it with the key metric unless `--condition-blend` is
+    /// given).
+    pub condition_blend: BlendDomain,
 }
 
 impl Default for IngestOptions {
@@ -84,6 +89,7 @@ impl Default for IngestOptions {
             min_elevation_deg: 15.0,
             exclude: Vec::new(),
             key_metric: KeyMetric::SEED,
+            condition_blend: BlendDomain::Decibel,
         }
     }
 }
@@ -568,6 +574,10 @@ pub fn assemble(
         flights,
         hemispheres,
         kind: super::DatabaseKind::Seed,
+        condition_blend: super::ConditionBlendRecord {
+            domain: options.condition_blend,
+            selection: Vec::new(),
+        },
     })
 }
 

@@ -83,6 +83,9 @@ pub struct DatabaseSummary {
     /// The key index's metric and the cross-validation table it was chosen from.
     #[serde(default)]
     pub key_metric: KeyMetricRecord,
+    /// The blend across conditions and the candidates scored in the other domains.
+    #[serde(default)]
+    pub condition_blend: super::ConditionBlendRecord,
     /// `seed` (measured hemispheres keyed by α_TPP, C_T, μ) or `doc32`.
     #[serde(default)]
     pub kind: String,
@@ -193,6 +196,7 @@ pub fn summarise(db: &Database) -> DatabaseSummary {
         flights,
         excluded: db.meta.excluded_flights.clone(),
         key_metric: db.key_metric.clone(),
+        condition_blend: db.condition_blend.clone(),
         kind: match &db.kind {
             super::DatabaseKind::Seed => "seed".into(),
             super::DatabaseKind::Doc32(_) => "doc32".into(),
@@ -220,6 +224,11 @@ impl DatabaseSummary {
     /// errors at the emission.
     fn key_metric_text(&self) -> String {
         let record = &self.key_metric;
+        let blend = &self.condition_blend;
+        let chosen_among_blends = blend
+            .selection
+            .iter()
+            .any(|c| c.metric == record.metric && c.domain == blend.domain);
         let mut s = format!(
             "key metric: {} ({})\n",
             record.metric,
@@ -236,7 +245,30 @@ impl DatabaseSummary {
                 c.sel_rms_db,
                 c.lamax_rms_db,
                 c.pairs,
-                if c.metric == record.metric {
+                if c.metric == record.metric && !chosen_among_blends {
+                    "  <- chosen"
+                } else {
+                    ""
+                }
+            ));
+        }
+        s.push_str(&format!(
+            "blend across conditions: {} ({})\n",
+            blend.domain,
+            if blend.selection.is_empty() {
+                "given at ingest"
+            } else {
+                "chosen by the same cross-validation; the candidates in the other domains"
+            }
+        ));
+        for c in &blend.selection {
+            s.push_str(&format!(
+                "  {:<26} SEL {:>5.2} dB  LAmax {:>5.2} dB  ({} pairs){}\n",
+                format!("{} in {}", c.metric, c.domain),
+                c.sel_rms_db,
+                c.lamax_rms_db,
+                c.pairs,
+                if c.metric == record.metric && c.domain == blend.domain {
                     "  <- chosen"
                 } else {
                     ""

@@ -20,6 +20,7 @@
 //! table of candidates with it; `--key-metric` overrides it. THEORY.md section 8 §1
 //! ("The key metric") states the rule and its measured effect.
 
+use crate::interpolation::BlendDomain;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -181,6 +182,36 @@ pub struct KeyMetricScore {
     /// SEL proxy, dB.
     pub sel_rms_db: f64,
     /// RMS of the same of the LAmax proxy, dB.
+    pub lamax_rms_db: f64,
+    /// Number of (flyover, microphone) pairs compared.
+    pub pairs: usize,
+}
+
+/// How a database's predictions blend the emissions of an instant's conditions across
+/// key space (the barycentric weights' average: in dB, in pressure amplitude or in
+/// energy, [`BlendDomain`]) and how it was chosen: by the same leave-one-flyover-out at
+/// the emission as the key metric (`hemiprint::validation::choose_key_metric`), or given.
+/// A Doc 32 database blends in energy whatever this says (its guidance, Eq. 8).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct ConditionBlendRecord {
+    /// The domain of the blend across conditions.
+    pub domain: BlendDomain,
+    /// The candidates scored in a domain other than the key-metric table's (empty when
+    /// the domain was given, not chosen).
+    pub selection: Vec<ConditionBlendScore>,
+}
+
+/// One (metric, blend domain) candidate of the cross-validation; the scores as
+/// [`KeyMetricScore`]'s.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ConditionBlendScore {
+    /// The key metric.
+    pub metric: KeyMetric,
+    /// The blend domain across conditions.
+    pub domain: BlendDomain,
+    /// RMS of the emission SEL proxy's leave-one-flyover-out error, dB.
+    pub sel_rms_db: f64,
+    /// RMS of the LAmax proxy's, dB.
     pub lamax_rms_db: f64,
     /// Number of (flyover, microphone) pairs compared.
     pub pairs: usize,

@@ -31,7 +31,8 @@ pub use ingest::{
 };
 pub use inspect::{DatabaseSummary, Doc32Condition, FlightCount, KeyRange, summarise};
 pub use key_metric::{
-    KeyCoordinate, KeyMetric, KeyMetricParseError, KeyMetricRecord, KeyMetricScore,
+    ConditionBlendRecord, ConditionBlendScore, KeyCoordinate, KeyMetric, KeyMetricParseError,
+    KeyMetricRecord, KeyMetricScore,
 };
 
 use crate::acoustics::bands::BandGrid;
@@ -173,6 +174,9 @@ pub struct Database {
     /// set of ECAC Doc 32 hemispheres keyed by `(V, γ)` (stored last: a version-2 file is
     /// one of the seed kind).
     pub kind: DatabaseKind,
+    /// How predictions blend an instant's conditions across key space, and how it was
+    /// chosen (stored after `kind`: a version-3 file blends in dB).
+    pub condition_blend: ConditionBlendRecord,
 }
 
 /// A violated database invariant.

@@ -99,6 +99,7 @@ fn database(hemispheres: Vec<Hemisphere>) -> Database {
             .collect(),
         hemispheres,
         kind: Default::default(),
+        condition_blend: Default::default(),
     }
 }
 

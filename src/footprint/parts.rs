@@ -117,6 +117,13 @@ impl PredictorParts {
         &self.database
     }
 
+    /// Sets the blend across conditions of the database and of every predictor built from
+    /// now on (the prepared conditions do not depend on it: each is its own members' blend
+    /// over directions).
+    pub fn set_condition_blend(&mut self, record: crate::database::ConditionBlendRecord) {
+        self.database.condition_blend = record;
+    }
+
     /// The whole database, given back.
     pub fn into_database(self) -> Database {
         self.database

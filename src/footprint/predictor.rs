@@ -185,6 +185,9 @@ pub struct Predictor {
     space: ConditionSpace,
     /// The space of the key index (the database's [`KeyMetric`]).
     metric: KeyMetric,
+    /// The blend across an instant's conditions (the database's
+    /// [`crate::database::ConditionBlendRecord`]; energy for a Doc 32 database).
+    blend: BlendDomain,
     /// One per emission condition; shared with the [`PredictorParts`] it was built from.
     hemispheres: Vec<Arc<PreparedHemisphere>>,
     /// The database hemispheres merged into each condition (one pooling cell).
@@ -249,6 +252,12 @@ pub(crate) struct Scratch {
     within: LevelBlend<f64>,
     across: LevelBlend<f64>,
     blended: Vec<f64>,
+    /// More blends across conditions, each in its own domain, beside `across` (the key
+    /// metric's cross-validation scores several domains from one pass), and their results.
+    also: Vec<LevelBlend<f64>>,
+    also_blended: Vec<Vec<f64>>,
+    /// Band energies of the term being added ([`LevelBlend::add_with`]).
+    energies: Vec<f64>,
     /// The conditions located at a plane point in this blend, with their own blend there
     /// ([`Located`]; the first `located_len` are in use, the rest keep their buffers): the
     /// key's conditions share most of their fill neighbours, so each (condition, point) is
@@ -260,6 +269,38 @@ pub(crate) struct Scratch {
 }
 
 impl Scratch {
+    /// Blends across conditions in each of `domains` from now on (at least one), the
+    /// first into the blend's result, the others into [`Scratch::also_blended`] (the
+    /// conditions located so far stay valid: each condition's own levels do not depend on
+    /// the domain).
+    pub(crate) fn set_condition_blends(&mut self, domains: &[BlendDomain]) {
+        let n = self.blended.len();
+        let (first, more) = domains
+            .split_first()
+            .unwrap_or((&BlendDomain::Decibel, &[]));
+        self.across.set_domain(*first);
+        self.also.truncate(more.len());
+        self.also_blended.resize(more.len(), vec![0.0; n]);
+        for (i, &d) in more.iter().enumerate() {
+            match self.also.get_mut(i) {
+                Some(b) => b.set_domain(d),
+                None => self.also.push(LevelBlend::in_domain(n, d)),
+            }
+        }
+    }
+
+    /// The result of the last blend (in the first domain of
+    /// [`Scratch::set_condition_blends`]).
+    pub(crate) fn blended(&self) -> &[f64] {
+        &self.blended
+    }
+
+    /// The results of the blends in the second and later domains of
+    /// [`Scratch::set_condition_blends`], in order.
+    pub(crate) fn also_blended(&self) -> &[Vec<f64>] {
+        &self.also_blended
+    }
+
     /// Forgets the conditions located so far ([`Predictor::blend_direction_shared`]).
     pub(crate) fn forget_located(&mut self) {
         self.located_len = 0;
@@ -374,6 +415,7 @@ impl Predictor {
                 to_one_metre_energy,
             })),
             metric: db.key_metric.metric,
+            blend: BlendDomain::Energy,
             hemispheres: Vec::new(),
             members: Vec::new(),
             keys: Vec::new(),
@@ -408,6 +450,7 @@ impl Predictor {
             bands: db.bands.clone(),
             space: ConditionSpace::Keys(Box::new(key_index)),
             metric,
+            blend: db.condition_blend.domain,
             hemispheres,
             members,
             keys,
@@ -429,6 +472,9 @@ impl Predictor {
             within: LevelBlend::new(n),
             across: LevelBlend::in_domain(n, self.condition_blend()),
             blended: vec![0.0; n],
+            also: Vec::new(),
+            also_blended: Vec::new(),
+            energies: Vec::with_capacity(n),
             located: Vec::new(),
             located_len: 0,
             slots: vec![(0, 0); FILL_NEIGHBOURS],
@@ -494,13 +540,11 @@ impl Predictor {
         }
     }
 
-    /// How the emissions of an instant's conditions are blended: in dB (the seed method),
-    /// or in energy (a Doc 32 database, guidance Eq. 8).
+    /// How the emissions of an instant's conditions are blended: as the database states
+    /// (in dB, the seed method's rule, unless its cross-validation chose the amplitude or
+    /// energy domain), in energy for a Doc 32 database (guidance Eq. 8).
     pub fn condition_blend(&self) -> BlendDomain {
-        match &self.space {
-            ConditionSpace::Keys(_) => BlendDomain::Decibel,
-            ConditionSpace::Doc32(_) => BlendDomain::Energy,
-        }
+        self.blend
     }
 
     /// Whether the database is of the Doc 32 kind (conditions keyed by `(V, γ)`).
@@ -1027,6 +1071,7 @@ impl Predictor {
             return doc32_blend(d, key_weights, p, s);
         }
         s.across.clear();
+        s.also.iter_mut().for_each(LevelBlend::clear);
         let mut ln_d_sum = 0.0;
         let mut ln_w = 0.0;
         let mut distance: f64 = 0.0;
@@ -1044,9 +1089,13 @@ impl Predictor {
             }
             // Across hemispheres: the one blend rule (interpolation::blend), each band's
             // weights renormalised over data.
-            s.across.add(wk, &s.hemi_db);
+            s.across
+                .add_with(&mut s.also, wk, &s.hemi_db, &mut s.energies);
         }
         s.across.finish_into(&mut s.blended);
+        for (b, out) in s.also.iter().zip(s.also_blended.iter_mut()) {
+            b.finish_into(out);
+        }
         let ln_d = if ln_w > 0.0 { ln_d_sum / ln_w } else { 0.0 };
         (ln_d, extrapolated, distance)
     }

@@ -27,6 +27,7 @@
 //! assert_eq!(l, vec![65.0, 50.0]); // the second band only has b's data
 //! ```
 
+use serde::{Deserialize, Serialize};
 use std::ops::{Add, AddAssign, Div, Mul};
 use thiserror::Error;
 
@@ -107,6 +108,8 @@ pub trait BlendFloat:
     fn energy_of_db(self) -> Self;
     /// `10 lg x`.
     fn db_of_energy(self) -> Self;
+    /// `√x`.
+    fn sqrt(self) -> Self;
 }
 
 impl BlendFloat for f64 {
@@ -120,6 +123,9 @@ impl BlendFloat for f64 {
     }
     fn db_of_energy(self) -> f64 {
         10.0 * self.log10()
+    }
+    fn sqrt(self) -> f64 {
+        f64::sqrt(self)
     }
 }
 
@@ -135,18 +141,70 @@ impl BlendFloat for f32 {
     fn db_of_energy(self) -> f32 {
         10.0 * self.log10()
     }
+    fn sqrt(self) -> f32 {
+        f32::sqrt(self)
+    }
 }
 
-/// What a blend averages: the levels in dB (the seed method's rule), or the energies
-/// `10^{L/10}` (the ECAC Doc 32 / NORAH2 blend of hemispheres across flight conditions,
-/// guidance Eq. 8), with the same missing-data rule.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// What a blend averages: the levels in dB (the seed method's rule), the pressure
+/// amplitudes `10^{L/20}` (between the two: the power mean of the energies with exponent
+/// 1/2), or the energies `10^{L/10}` (the ECAC Doc 32 / NORAH2 blend of hemispheres across
+/// flight conditions, guidance Eq. 8), with the same missing-data rule. The three are the
+/// power means `M_p = (Σ w E_i^p / Σ w)^{1/p}` of the band energies for `p → 0` (the
+/// geometric mean), `p = 1/2` and `p = 1`; `M_p` rises with `p` (the power-mean inequality,
+/// Hardy, Littlewood & Pólya, *Inequalities*, 1934, theorem 16), so of neighbours that
+/// differ a dB blend is the lowest and an energy blend the highest.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum BlendDomain {
     /// `L = Σ w L_i / Σ w`.
     #[default]
+    #[serde(rename = "db")]
     Decibel,
+    /// `L = 20 lg (Σ w 10^{L_i/20} / Σ w)`.
+    Amplitude,
     /// `L = 10 lg (Σ w 10^{L_i/10} / Σ w)`.
     Energy,
+}
+
+impl BlendDomain {
+    /// The three domains, dB first.
+    pub const ALL: [BlendDomain; 3] = [
+        BlendDomain::Decibel,
+        BlendDomain::Amplitude,
+        BlendDomain::Energy,
+    ];
+
+    /// The domain's name as the command line and the reports state it (`db`,
+    /// `amplitude`, `energy`).
+    pub fn name(self) -> &'static str {
+        match self {
+            BlendDomain::Decibel => "db",
+            BlendDomain::Amplitude => "amplitude",
+            BlendDomain::Energy => "energy",
+        }
+    }
+}
+
+impl std::fmt::Display for BlendDomain {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A blend domain's name that is none of `db`, `amplitude`, `energy`.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("blend domain `{0}`: write `db`, `amplitude` or `energy`")]
+pub struct BlendDomainParseError(pub String);
+
+impl std::str::FromStr for BlendDomain {
+    type Err = BlendDomainParseError;
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        BlendDomain::ALL
+            .into_iter()
+            .find(|d| d.name() == text.trim())
+            .ok_or_else(|| BlendDomainParseError(text.to_string()))
+    }
 }
 
 /// The blend rule of this module as running sums: per band `Σ w_i` and `Σ w_i L_{i,b}`
@@ -176,6 +234,12 @@ impl<T: BlendFloat> LevelBlend<T> {
         }
     }
 
+    /// Empty sums in `domain` (the band count kept).
+    pub fn set_domain(&mut self, domain: BlendDomain) {
+        self.clear();
+        self.domain = domain;
+    }
+
     /// Back to empty sums (the band count kept).
     pub fn clear(&mut self) {
         self.sum_w.iter_mut().for_each(|x| *x = T::ZERO);
@@ -188,7 +252,8 @@ impl<T: BlendFloat> LevelBlend<T> {
     #[inline]
     pub fn add<L: Copy + Into<T>>(&mut self, weight: T, levels: &[L]) {
         let positive = weight > T::ZERO;
-        if self.domain == BlendDomain::Energy {
+        if self.domain != BlendDomain::Decibel {
+            let amplitude = self.domain == BlendDomain::Amplitude;
             for ((sw, swl), &l) in self
                 .sum_w
                 .iter_mut()
@@ -197,7 +262,8 @@ impl<T: BlendFloat> LevelBlend<T> {
             {
                 let l: T = l.into();
                 if positive && l.is_finite() {
-                    *swl += weight * l.energy_of_db();
+                    let e = l.energy_of_db();
+                    *swl += weight * if amplitude { e.sqrt() } else { e };
                     *sw += weight;
                 }
             }
@@ -216,6 +282,52 @@ impl<T: BlendFloat> LevelBlend<T> {
         }
     }
 
+    /// Adds the term `(weight, levels)` to `self` and to each of `more` as
+    /// [`LevelBlend::add`] does to each alone (bit-identical), the band energies computed
+    /// once for all the blends outside the dB domain (`energies`: a buffer, resized).
+    pub fn add_with<L: Copy + Into<T>>(
+        &mut self,
+        more: &mut [LevelBlend<T>],
+        weight: T,
+        levels: &[L],
+        energies: &mut Vec<T>,
+    ) {
+        if more.is_empty() {
+            return self.add(weight, levels);
+        }
+        let positive = weight > T::ZERO;
+        energies.clear();
+        energies.extend(levels.iter().map(|&l| {
+            let l: T = l.into();
+            if positive && l.is_finite() {
+                l.energy_of_db()
+            } else {
+                T::NAN
+            }
+        }));
+        for blend in std::iter::once(&mut *self).chain(more.iter_mut()) {
+            let domain = blend.domain;
+            for (((sw, swl), &l), &e) in blend
+                .sum_w
+                .iter_mut()
+                .zip(blend.sum_wl.iter_mut())
+                .zip(levels)
+                .zip(energies.iter())
+            {
+                let l: T = l.into();
+                if positive && l.is_finite() {
+                    *swl += weight
+                        * match domain {
+                            BlendDomain::Decibel => l,
+                            BlendDomain::Amplitude => e.sqrt(),
+                            BlendDomain::Energy => e,
+                        };
+                    *sw += weight;
+                }
+            }
+        }
+    }
+
     /// Adds the term `(weight, energies)` given as band energies `E = 10^{L/10}` instead of
     /// levels (NaN: no data in the band), under the rule of [`LevelBlend::add`]: a band
     /// enters where its level `10 lg E` is finite; in the energy domain as `E`, in the dB
@@ -223,7 +335,7 @@ impl<T: BlendFloat> LevelBlend<T> {
     #[inline]
     pub fn add_energies(&mut self, weight: T, energies: &[T]) {
         let positive = weight > T::ZERO;
-        let energy = self.domain == BlendDomain::Energy;
+        let domain = self.domain;
         for ((sw, swl), &e) in self
             .sum_w
             .iter_mut()
@@ -232,23 +344,32 @@ impl<T: BlendFloat> LevelBlend<T> {
         {
             let l = e.db_of_energy();
             if positive && l.is_finite() {
-                *swl += weight * if energy { e } else { l };
+                *swl += weight
+                    * match domain {
+                        BlendDomain::Energy => e,
+                        BlendDomain::Amplitude => e.sqrt(),
+                        BlendDomain::Decibel => l,
+                    };
                 *sw += weight;
             }
         }
     }
 
     /// The blended levels `Σ w L / Σ w` per band into `out` (NaN where no term had data;
-    /// in the energy domain `10 lg (Σ w E / Σ w)`).
+    /// in the energy domain `10 lg (Σ w E / Σ w)`, in the amplitude domain
+    /// `20 lg (Σ w A / Σ w)`).
     #[inline]
     pub fn finish_into(&self, out: &mut [T]) {
-        let energy = self.domain == BlendDomain::Energy;
+        let domain = self.domain;
         for ((o, &sw), &swl) in out.iter_mut().zip(&self.sum_w).zip(&self.sum_wl) {
             *o = if sw > T::ZERO {
-                if energy {
-                    (swl / sw).db_of_energy()
-                } else {
-                    swl / sw
+                match domain {
+                    BlendDomain::Energy => (swl / sw).db_of_energy(),
+                    BlendDomain::Amplitude => {
+                        let l = (swl / sw).db_of_energy();
+                        l + l
+                    }
+                    BlendDomain::Decibel => swl / sw,
                 }
             } else {
                 T::NAN
@@ -267,7 +388,11 @@ mod tests {
         // a band missing in one term takes the other's level alone.
         let a = [60.0, f64::NAN];
         let b = [70.0, 50.0];
-        for domain in [BlendDomain::Energy, BlendDomain::Decibel] {
+        for domain in [
+            BlendDomain::Energy,
+            BlendDomain::Amplitude,
+            BlendDomain::Decibel,
+        ] {
             let mut by_level = LevelBlend::<f64>::in_domain(2, domain);
             let mut by_energy = LevelBlend::<f64>::in_domain(2, domain);
             for (w, l) in [(1.0, &a), (3.0, &b)] {
@@ -280,11 +405,91 @@ mod tests {
             by_energy.finish_into(&mut y);
             let expected = match domain {
                 BlendDomain::Energy => 10.0 * ((1e6 + 3e7) / 4.0f64).log10(),
+                BlendDomain::Amplitude => 20.0 * ((1e3 + 3.0 * 10f64.powf(3.5)) / 4.0).log10(),
                 BlendDomain::Decibel => 67.5,
             };
             assert!((x[0] - expected).abs() < 1e-12 && (y[0] - expected).abs() < 1e-12);
             assert!((x[1] - 50.0).abs() < 1e-12 && (y[1] - 50.0).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn the_domains_are_ordered_power_means_and_agree_on_equal_levels() {
+        // Hardy, Littlewood & Pólya theorem 16: M_0 <= M_1/2 <= M_1, equal only when the
+        // terms are. Levels 50-90 dB with weights 0.1-0.4; then three equal levels.
+        let terms = [
+            (0.1, [50.0, 62.0]),
+            (0.4, [70.0, 62.0]),
+            (0.2, [90.0, 62.0]),
+            (0.3, [64.0, 62.0]),
+        ];
+        let mut out = Vec::new();
+        for domain in BlendDomain::ALL {
+            let mut b = LevelBlend::<f64>::in_domain(2, domain);
+            for (w, l) in &terms {
+                b.add(*w, l);
+            }
+            let mut o = [0.0; 2];
+            b.finish_into(&mut o);
+            out.push(o);
+        }
+        let db = (0.1 * 50.0 + 0.4 * 70.0 + 0.2 * 90.0 + 0.3 * 64.0) / 1.0f64;
+        assert!((out[0][0] - db).abs() < 1e-12);
+        assert!(out[0][0] < out[1][0] && out[1][0] < out[2][0], "{out:?}");
+        // The energy blend is within 10 lg(1/0.2) of the loudest term, above its own share.
+        assert!(out[2][0] > 90.0 + 10.0 * 0.2f64.log10() && out[2][0] < 90.0);
+        for o in &out {
+            assert!((o[1] - 62.0).abs() < 1e-12, "{out:?}");
+        }
+    }
+
+    #[test]
+    fn one_pass_in_several_domains_equals_each_alone() {
+        let levels = [
+            [61.5, f64::NAN, 40.0],
+            [70.25, 55.0, f64::NAN],
+            [58.0, 57.5, 41.0],
+        ];
+        let weights = [0.5, 0.0, 0.25];
+        let mut first = LevelBlend::<f64>::in_domain(3, BlendDomain::Decibel);
+        let mut more = vec![
+            LevelBlend::<f64>::in_domain(3, BlendDomain::Energy),
+            LevelBlend::<f64>::in_domain(3, BlendDomain::Amplitude),
+        ];
+        let mut energies = Vec::new();
+        for (w, l) in weights.iter().zip(&levels) {
+            first.add_with(&mut more, *w, l, &mut energies);
+        }
+        for (i, b) in std::iter::once(&first).chain(&more).enumerate() {
+            let mut alone = LevelBlend::<f64>::in_domain(
+                3,
+                [
+                    BlendDomain::Decibel,
+                    BlendDomain::Energy,
+                    BlendDomain::Amplitude,
+                ][i],
+            );
+            for (w, l) in weights.iter().zip(&levels) {
+                alone.add(*w, l);
+            }
+            let (mut x, mut y) = ([0.0; 3], [0.0; 3]);
+            b.finish_into(&mut x);
+            alone.finish_into(&mut y);
+            assert_eq!(x.map(f64::to_bits), y.map(f64::to_bits), "{i}");
+        }
+    }
+
+    #[test]
+    fn domain_names_round_trip_and_a_bad_one_names_the_choices() {
+        for d in BlendDomain::ALL {
+            assert_eq!(d.name().parse::<BlendDomain>().unwrap(), d);
+            assert_eq!(
+                serde_json::to_string(&d).unwrap(),
+                format!("\"{}\"", d.name())
+            );
+        }
+        let e = "decibel".parse::<BlendDomain>().unwrap_err().to_string();
+        assert!(e.contains("decibel") && e.contains("amplitude"), "{e}");
     }
 
     #[test]

@@ -40,7 +40,10 @@ mod line;
 mod planar;
 mod projection;
 
-pub use blend::{BlendDomain, BlendError, interpolate_levels_db, interpolate_levels_db_into};
+pub use blend::{
+    BlendDomain, BlendDomainParseError, BlendError, interpolate_levels_db,
+    interpolate_levels_db_into,
+};
 pub use delaunay3::{Delaunay3Error, MAX_COORDINATE, PointLocation, Tetrahedralization};
 pub use directivity_index::{DirectionWeights, DirectivityIndex, DirectivityIndexError};
 pub use flight_conditions::{

@@ -1185,6 +1185,39 @@ pub fn write_validation_report(
                 .collect(),
         ));
     }
+    if let Some(record) = &summary.condition_blend {
+        tables.push(HtmlTable::new(
+            format!(
+                "Blend across conditions: {} ({})",
+                record.domain,
+                if record.selection.is_empty() {
+                    "given"
+                } else {
+                    "chosen by the same cross-validation; the candidates in the other domains"
+                }
+            ),
+            &[
+                "candidate",
+                "domain",
+                "SEL proxy rms dB",
+                "LAmax proxy rms dB",
+                "pairs",
+            ],
+            record
+                .selection
+                .iter()
+                .map(|c| {
+                    vec![
+                        c.metric.to_string(),
+                        c.domain.to_string(),
+                        format!("{:.2}", c.sel_rms_db),
+                        format!("{:.2}", c.lamax_rms_db),
+                        c.pairs.to_string(),
+                    ]
+                })
+                .collect(),
+        ));
+    }
     if let Some(map) = &summary.support_map {
         tables.push(HtmlTable::new(
             format!(

@@ -16,7 +16,14 @@
 //! scores the rms over pairs, and the candidate with the smallest mean of the SEL and
 //! LAmax mean squares is chosen (ties: the earlier candidate, the seed first), in two
 //! stages: the first coordinate and its factor (`α_TPP` or `ε_w`, × 1, 2, 4, 8), then the
-//! factor on C_T around the best (× 0.25, 0.5, 2): 11 candidates.
+//! factor on C_T around the best (× 0.25, 0.5, 2): 11 candidates, blended across
+//! conditions in dB. The second stage also chooses the blend's domain
+//! ([`crate::interpolation::BlendDomain`]: dB, pressure amplitude, energy): the first
+//! stage's best and the second stage's three candidates are scored in the amplitude and
+//! energy domains too (8 more candidates, at the cost of one more key index per flyover;
+//! the blends of one sample share the conditions located for it). `--condition-blend`
+//! fixes the domain (every candidate in it); with the metric given, the domain alone is
+//! chosen among the three ([`choose_condition_blend`]).
 //!
 //! This is leave-one-out itself without the propagation, which every candidate shares:
 //! it ranks the candidates by the database-support error that leave-one-out measures, at
@@ -29,55 +36,115 @@
 use super::ValidationError;
 use super::residuals::error_statistics;
 use crate::acoustics::levels::{db_from_energy, energy_from_db};
-use crate::database::{DirectivitySample, KeyMetric, KeyMetricRecord, KeyMetricScore};
+use crate::database::{
+    ConditionBlendRecord, ConditionBlendScore, DirectivitySample, KeyMetric, KeyMetricRecord,
+    KeyMetricScore,
+};
 use crate::footprint::PredictorParts;
+use crate::interpolation::BlendDomain;
 use rayon::prelude::*;
+
+/// One candidate of the choice: a key metric, and the domain of the blend across
+/// conditions (`None`: the predictor's own, as its database states).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Candidate {
+    metric: KeyMetric,
+    domain: Option<BlendDomain>,
+}
+
+impl Candidate {
+    fn in_domain(metric: KeyMetric, domain: BlendDomain) -> Candidate {
+        Candidate {
+            metric,
+            domain: Some(domain),
+        }
+    }
+}
+
+/// A candidate's scores.
+#[derive(Debug, Clone, Copy)]
+struct Score {
+    candidate: Candidate,
+    sel_rms_db: f64,
+    lamax_rms_db: f64,
+    pairs: usize,
+}
+
+impl Score {
+    /// The choice's criterion: the mean of the SEL and LAmax mean squares, dB².
+    fn criterion(&self) -> f64 {
+        0.5 * (self.sel_rms_db.powi(2) + self.lamax_rms_db.powi(2))
+    }
+
+    fn key_metric_score(&self) -> KeyMetricScore {
+        KeyMetricScore {
+            metric: self.candidate.metric,
+            sel_rms_db: self.sel_rms_db,
+            lamax_rms_db: self.lamax_rms_db,
+            pairs: self.pairs,
+        }
+    }
+
+    fn condition_blend_score(&self, domain: BlendDomain) -> ConditionBlendScore {
+        ConditionBlendScore {
+            metric: self.candidate.metric,
+            domain,
+            sel_rms_db: self.sel_rms_db,
+            lamax_rms_db: self.lamax_rms_db,
+            pairs: self.pairs,
+        }
+    }
+}
 
 /// Per microphone of one held-out flyover: `(Σ E measured, Σ E interpolated, max E
 /// measured, max E interpolated)`.
 type PairSums = Vec<[f64; 4]>;
 
 /// Scores `metric` on `parts` (module documentation).
+/// Blended across conditions as the database of `parts` states.
 pub fn key_metric_score(parts: &PredictorParts, metric: &KeyMetric) -> KeyMetricScore {
-    key_metric_scores(parts, std::slice::from_ref(metric))
+    let candidate = Candidate {
+        metric: *metric,
+        domain: None,
+    };
+    scores_with_progress(parts, &[candidate], &|| {})
         .pop()
-        .unwrap_or(KeyMetricScore {
-            metric: *metric,
-            sel_rms_db: f64::NAN,
-            lamax_rms_db: f64::NAN,
-            pairs: 0,
-        })
+        .map_or(
+            KeyMetricScore {
+                metric: *metric,
+                sel_rms_db: f64::NAN,
+                lamax_rms_db: f64::NAN,
+                pairs: 0,
+            },
+            |s| s.key_metric_score(),
+        )
 }
 
-/// Scores every one of `metrics` on `parts`, one score each in order: as
-/// [`key_metric_score`] of each, with each held-out flyover's predictors in all of them
-/// built together, so that a condition located at a sample's direction for one metric is
-/// reused by the others (the predictors of one fold hold the same conditions; only the
-/// key weights and the fill neighbours differ between metrics).
-pub fn key_metric_scores(parts: &PredictorParts, metrics: &[KeyMetric]) -> Vec<KeyMetricScore> {
-    scores_with_progress(parts, metrics, &|| {})
-}
-
-/// [`key_metric_scores`], calling `held_out` after each held-out flyover.
+/// Scores every one of `candidates` on `parts`, one score each in order, each held-out
+/// flyover's predictors in all their metrics built together, so that a condition located
+/// at a sample's direction for one candidate is reused by the others (the predictors of
+/// one fold hold the same conditions; only the key weights and the fill neighbours differ
+/// between metrics, and only the last sum between blend domains); `held_out` is called
+/// after each held-out flyover.
 fn scores_with_progress(
     parts: &PredictorParts,
-    metrics: &[KeyMetric],
+    candidates: &[Candidate],
     held_out: &(dyn Fn() + Sync),
-) -> Vec<KeyMetricScore> {
+) -> Vec<Score> {
     let db = parts.database();
     let mics = db.microphones.len();
     let folds: Vec<Vec<PairSums>> = (0..db.flights.len() as u32)
         .into_par_iter()
         .map(|f| {
-            let sums = held_out_sums(parts, metrics, f, mics);
+            let sums = held_out_sums(parts, candidates, f, mics);
             held_out();
             sums
         })
         .collect();
-    metrics
+    candidates
         .iter()
         .enumerate()
-        .map(|(m, metric)| {
+        .map(|(m, candidate)| {
             let mut sel = Vec::new();
             let mut lamax = Vec::new();
             for sums in folds.iter().map(|fold| &fold[m]) {
@@ -88,8 +155,8 @@ fn scores_with_progress(
                     }
                 }
             }
-            KeyMetricScore {
-                metric: *metric,
+            Score {
+                candidate: *candidate,
                 sel_rms_db: error_statistics(&sel).rms_db,
                 lamax_rms_db: error_statistics(&lamax).rms_db,
                 pairs: sel.len(),
@@ -98,16 +165,16 @@ fn scores_with_progress(
         .collect()
 }
 
-/// The emission sums of held-out flyover `f` at each microphone, per metric (all zero for
-/// a metric whose database without it has no predictor).
+/// The emission sums of held-out flyover `f` at each microphone, per candidate (all zero
+/// for a candidate whose database without it has no predictor).
 fn held_out_sums(
     parts: &PredictorParts,
-    metrics: &[KeyMetric],
+    candidates: &[Candidate],
     f: u32,
     mics: usize,
 ) -> Vec<PairSums> {
-    let mut sums = vec![vec![[0.0; 4]; mics]; metrics.len()];
-    visit_held_out_in(parts, metrics, f, |m, h| {
+    let mut sums = vec![vec![[0.0; 4]; mics]; candidates.len()];
+    visit_held_out_in(parts, candidates, f, |m, h| {
         if let Some(pair) = sums[m].get_mut(h.sample.mic as usize) {
             pair[0] += h.measured;
             pair[1] += h.interpolated;
@@ -137,9 +204,15 @@ fn measured_peaks(db: &crate::database::Database, f: u32, a: &[f64]) -> Vec<f64>
 }
 
 /// `(E measured, E interpolated)` of sample `s` against the interpolated band levels
-/// `blended`, A-weighted with spherical spreading over the bands both have.
-fn compared_energies(s: &DirectivitySample, a: &[f64], blended: &[f64]) -> (f64, f64) {
-    let measured = received_energy(s, a, |b| blended[b].is_finite());
+/// `blended`, A-weighted with spherical spreading over the bands both have; `band_energy`
+/// the sample's A-weighted band energies ([`a_weighted_band_energies`]).
+fn compared_energies(
+    s: &DirectivitySample,
+    band_energy: &[f64],
+    a: &[f64],
+    blended: &[f64],
+) -> (f64, f64) {
+    let measured = received_energy_of(s, band_energy, |b| blended[b].is_finite());
     let interpolated: f64 = (0..a.len())
         .filter(|&b| (s.levels_db[b] as f64).is_finite() && blended[b].is_finite())
         .map(|b| energy_from_db(blended[b]) * a[b])
@@ -190,24 +263,41 @@ pub(crate) fn visit_held_out(
     f: u32,
     mut visit: impl FnMut(&HeldOutSample),
 ) {
-    visit_held_out_in(parts, std::slice::from_ref(metric), f, |_, h| visit(h));
+    let candidate = Candidate {
+        metric: *metric,
+        domain: None,
+    };
+    visit_held_out_in(parts, &[candidate], f, |_, h| visit(h));
 }
 
-/// [`visit_held_out`] in every one of `metrics` at once: `visit(m, sample)` for metric
-/// `metrics[m]`, each sample in every metric before the next. The fold's predictors in
-/// all the metrics are built together; when they hold the same conditions
-/// ([`crate::footprint::Predictor::same_conditions`]: only the key weights and the fill
-/// neighbours differ between metrics) a condition located at a sample's direction for one
-/// metric is reused by the others.
+/// [`visit_held_out`] for every one of `candidates` at once: `visit(m, sample)` for
+/// candidate `candidates[m]`, each sample in every candidate before the next. The fold's
+/// predictors in all the candidates' metrics are built together (one per distinct metric);
+/// when they hold the same conditions ([`crate::footprint::Predictor::same_conditions`]:
+/// only the key weights and the fill neighbours differ between metrics) a condition
+/// located at a sample's direction for one candidate is reused by the others, and always
+/// between candidates of one metric (they differ in the blend domain only).
 fn visit_held_out_in(
     parts: &PredictorParts,
-    metrics: &[KeyMetric],
+    candidates: &[Candidate],
     f: u32,
     mut visit: impl FnMut(usize, &HeldOutSample),
 ) {
     let db = parts.database();
+    // The distinct metrics, and the candidates of each.
+    let mut metrics: Vec<KeyMetric> = Vec::new();
+    let mut by_metric: Vec<Vec<usize>> = Vec::new();
+    for (m, c) in candidates.iter().enumerate() {
+        match metrics.iter().position(|x| *x == c.metric) {
+            Some(k) => by_metric[k].push(m),
+            None => {
+                metrics.push(c.metric);
+                by_metric.push(vec![m]);
+            }
+        }
+    }
     let predictors: Vec<Option<crate::footprint::Predictor>> = parts
-        .without_flights_in_each(&[f], metrics)
+        .without_flights_in_each(&[f], &metrics)
         .into_iter()
         .map(Result::ok)
         .collect();
@@ -221,6 +311,7 @@ fn visit_held_out_in(
     let a = first.a_weighting_energy();
     let peak = measured_peaks(db, f, a);
     let mut scratch = first.blend_scratch();
+    let mut band_energy = Vec::new();
     for h in db.hemispheres.iter().filter(|h| h.flight == f) {
         let weights: Vec<Vec<(usize, f64)>> = predictors
             .iter()
@@ -230,33 +321,53 @@ fn visit_held_out_in(
             let Some(&peak) = peak.get(s.mic as usize) else {
                 continue;
             };
-            if received_energy(s, a, |_| true) < TEN_DB_DOWN * peak {
+            a_weighted_band_energies(s, a, &mut band_energy);
+            if received_energy_of(s, &band_energy, |_| true) < TEN_DB_DOWN * peak {
                 continue;
             }
             let p = s.direction().plane_point();
             scratch.forget_located();
-            for (m, predictor) in predictors.iter().enumerate() {
+            for (k, predictor) in predictors.iter().enumerate() {
                 let Some(predictor) = predictor else {
                     continue;
                 };
-                if !shared {
+                if !shared && k > 0 {
                     scratch.forget_located();
                 }
-                let (blended, ..) = predictor.blend_direction_shared(&weights[m], p, &mut scratch);
-                let (measured, interpolated) = compared_energies(s, a, blended);
-                if measured > 0.0 {
-                    visit(
-                        m,
-                        &HeldOutSample {
-                            sample: s,
-                            hemisphere: h,
-                            measured,
-                            interpolated,
-                            blended,
-                            key_weights: &weights[m],
-                            predictor,
-                        },
-                    );
+                // The candidates of this metric, one blend per domain from one pass over
+                // the key's conditions.
+                let of_k = &by_metric[k];
+                let domains: Vec<BlendDomain> = of_k
+                    .iter()
+                    .map(|&m| {
+                        candidates[m]
+                            .domain
+                            .unwrap_or_else(|| predictor.condition_blend())
+                    })
+                    .collect();
+                scratch.set_condition_blends(&domains);
+                predictor.blend_direction_shared(&weights[k], p, &mut scratch);
+                for (j, &m) in of_k.iter().enumerate() {
+                    let blended = if j == 0 {
+                        scratch.blended()
+                    } else {
+                        &scratch.also_blended()[j - 1][..]
+                    };
+                    let (measured, interpolated) = compared_energies(s, &band_energy, a, blended);
+                    if measured > 0.0 {
+                        visit(
+                            m,
+                            &HeldOutSample {
+                                sample: s,
+                                hemisphere: h,
+                                measured,
+                                interpolated,
+                                blended,
+                                key_weights: &weights[k],
+                                predictor,
+                            },
+                        );
+                    }
                 }
             }
         }
@@ -280,27 +391,163 @@ fn spreading(s: &DirectivitySample) -> f64 {
 /// `Σ_b 10^{(L_b + A_b)/10} / d²` over the bands with data that `keep` accepts (`a`: the
 /// A-weighting energy factors); 0 without any.
 fn received_energy(s: &DirectivitySample, a: &[f64], keep: impl Fn(usize) -> bool) -> f64 {
-    let e: f64 = s
-        .levels_db
+    let mut band_energy = Vec::new();
+    a_weighted_band_energies(s, a, &mut band_energy);
+    received_energy_of(s, &band_energy, keep)
+}
+
+/// The A-weighted band energies `10^{(L_b + A_b)/10}` of sample `s` into `out` (NaN where
+/// the band has no data).
+fn a_weighted_band_energies(s: &DirectivitySample, a: &[f64], out: &mut Vec<f64>) {
+    out.clear();
+    out.extend(s.levels_db.iter().zip(a).map(|(&l, &ab)| {
+        if l.is_finite() {
+            energy_from_db(l as f64) * ab
+        } else {
+            f64::NAN
+        }
+    }));
+}
+
+/// [`received_energy`] from the sample's A-weighted band energies.
+fn received_energy_of(
+    s: &DirectivitySample,
+    band_energy: &[f64],
+    keep: impl Fn(usize) -> bool,
+) -> f64 {
+    let e: f64 = band_energy
         .iter()
-        .zip(a)
         .enumerate()
-        .filter(|&(b, (l, _))| l.is_finite() && keep(b))
-        .map(|(_, (&l, &ab))| energy_from_db(l as f64) * ab)
+        .filter(|&(b, e)| !e.is_nan() && keep(b))
+        .map(|(_, &e)| e)
         .sum();
     let e = e / spreading(s);
     if e.is_finite() { e } else { 0.0 }
 }
 
-/// Chooses the metric of the database of `parts` (module documentation; its conditions
-/// pooled as the predictions will pool them): the first stage's candidates
-/// ([`KeyMetric::first_stage`]), then the second stage around the best of them
-/// ([`KeyMetric::second_stage`]), with a progress bar on stderr when `progress`. Errors
-/// when fewer than two flyovers can be held out.
+/// The key metric and the blend across conditions a cross-validation chose (or that
+/// were given), each with its table of candidates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InterpolationChoice {
+    /// The key metric and the candidates scored in the key-metric table's domain.
+    pub key_metric: KeyMetricRecord,
+    /// The blend domain and the candidates scored in the other domains.
+    pub condition_blend: ConditionBlendRecord,
+}
+
+/// The amplitude and energy domains, in which the second stage also scores its candidates.
+const OTHER_DOMAINS: [BlendDomain; 2] = [BlendDomain::Amplitude, BlendDomain::Energy];
+
+/// Chooses the metric of the database of `parts` and, unless `domain` fixes it, the blend
+/// across conditions (module documentation; its conditions pooled as the predictions will
+/// pool them): the first stage's candidates ([`KeyMetric::first_stage`]) in dB (or in
+/// `domain`), then the second stage around the best of them
+/// ([`KeyMetric::second_stage`]), with the first stage's best, in the three domains (or in
+/// `domain`), with a progress bar on stderr when `progress`. Errors when fewer than two
+/// flyovers can be held out.
 pub fn choose_key_metric(
     parts: &PredictorParts,
+    domain: Option<BlendDomain>,
     progress: bool,
-) -> Result<KeyMetricRecord, ValidationError> {
+) -> Result<InterpolationChoice, ValidationError> {
+    let bar = choice_bar(parts, 2, "two stages of candidates", progress)?;
+    let base = domain.unwrap_or(BlendDomain::Decibel);
+    let first: Vec<Candidate> = KeyMetric::first_stage()
+        .into_iter()
+        .map(|m| Candidate::in_domain(m, base))
+        .collect();
+    let mut scores = scores_with_progress(parts, &first, &|| bar.inc(1));
+    if let Some(best) = best_of(&scores) {
+        let best = best.candidate.metric;
+        bar.set_message(format!("best {best}"));
+        let mut second: Vec<Candidate> = best
+            .second_stage()
+            .into_iter()
+            .map(|m| Candidate::in_domain(m, base))
+            .collect();
+        if domain.is_none() {
+            for d in OTHER_DOMAINS {
+                second.extend(
+                    std::iter::once(best)
+                        .chain(best.second_stage())
+                        .map(|m| Candidate::in_domain(m, d)),
+                );
+            }
+        }
+        scores.extend(scores_with_progress(parts, &second, &|| bar.inc(1)));
+    }
+    bar.finish_and_clear();
+    let best = best_of(&scores).ok_or_else(nothing_interpolated)?;
+    let in_base = |s: &&Score| s.candidate.domain == Some(base);
+    Ok(InterpolationChoice {
+        key_metric: KeyMetricRecord {
+            metric: best.candidate.metric,
+            selection: scores
+                .iter()
+                .filter(in_base)
+                .map(Score::key_metric_score)
+                .collect(),
+        },
+        condition_blend: ConditionBlendRecord {
+            domain: best.candidate.domain.unwrap_or(base),
+            selection: scores
+                .iter()
+                .filter(|s| !in_base(s))
+                .filter_map(|s| s.candidate.domain.map(|d| s.condition_blend_score(d)))
+                .collect(),
+        },
+    })
+}
+
+/// Chooses the blend across conditions of the database of `parts` in the given `metric`:
+/// the three domains scored as the key metric's candidates are (module documentation),
+/// the smallest criterion chosen (ties: dB, then amplitude). Errors as
+/// [`choose_key_metric`].
+pub fn choose_condition_blend(
+    parts: &PredictorParts,
+    metric: KeyMetric,
+    progress: bool,
+) -> Result<ConditionBlendRecord, ValidationError> {
+    let bar = choice_bar(parts, 1, "three blend domains", progress)?;
+    let candidates: Vec<Candidate> = BlendDomain::ALL
+        .into_iter()
+        .map(|d| Candidate::in_domain(metric, d))
+        .collect();
+    let scores = scores_with_progress(parts, &candidates, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let best = best_of(&scores).ok_or_else(nothing_interpolated)?;
+    Ok(ConditionBlendRecord {
+        domain: best.candidate.domain.unwrap_or_default(),
+        selection: scores
+            .iter()
+            .filter_map(|s| s.candidate.domain.map(|d| s.condition_blend_score(d)))
+            .collect(),
+    })
+}
+
+/// The candidate of the smallest finite criterion, the earlier of equal ones.
+fn best_of(scores: &[Score]) -> Option<&Score> {
+    scores
+        .iter()
+        .filter(|s| s.criterion().is_finite())
+        .fold(None, |best: Option<&Score>, s| match best {
+            Some(b) if b.criterion() <= s.criterion() => Some(b),
+            _ => Some(s),
+        })
+}
+
+fn nothing_interpolated() -> ValidationError {
+    ValidationError::Nothing("no held-out flyover had a sample the others could interpolate".into())
+}
+
+/// The choice's progress bar over `passes` passes of the held-out flyovers (hidden unless
+/// `progress`); errors when fewer than two flyovers can be held out.
+fn choice_bar(
+    parts: &PredictorParts,
+    passes: u64,
+    what: &str,
+    progress: bool,
+) -> Result<indicatif::ProgressBar, ValidationError> {
     let flyovers = parts.database().flights.len();
     if flyovers < 2 {
         return Err(ValidationError::TooFewFlyovers {
@@ -308,42 +555,18 @@ pub fn choose_key_metric(
             flyovers,
         });
     }
-    let first = KeyMetric::first_stage();
     let bar = if progress {
-        indicatif::ProgressBar::new(2 * flyovers as u64)
+        indicatif::ProgressBar::new(passes * flyovers as u64)
     } else {
         indicatif::ProgressBar::hidden()
     };
     bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "key metric [{bar:30}] {pos}/{len} held-out flyovers (two stages of candidates) \
-             {elapsed} (eta {eta}) {msg}",
-        )
+        indicatif::ProgressStyle::with_template(&format!(
+            "key metric [{{bar:30}}] {{pos}}/{{len}} held-out flyovers ({what}) \
+             {{elapsed}} (eta {{eta}}) {{msg}}"
+        ))
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
         .progress_chars("=> "),
     );
-    let mut selection: Vec<KeyMetricScore> = Vec::new();
-    let mut best: Option<(f64, KeyMetric)> = None;
-    let mut evaluate = |candidates: &[KeyMetric], best: &mut Option<(f64, KeyMetric)>| {
-        for score in scores_with_progress(parts, candidates, &|| bar.inc(1)) {
-            let metric = &score.metric;
-            let criterion = 0.5 * (score.sel_rms_db.powi(2) + score.lamax_rms_db.powi(2));
-            if criterion.is_finite() && best.is_none_or(|(c, _)| criterion < c) {
-                *best = Some((criterion, *metric));
-                bar.set_message(format!("best {metric}"));
-            }
-            selection.push(score);
-        }
-    };
-    evaluate(&first, &mut best);
-    if let Some((_, stage_best)) = best {
-        evaluate(&stage_best.second_stage(), &mut best);
-    }
-    bar.finish_and_clear();
-    let (_, metric) = best.ok_or_else(|| {
-        ValidationError::Nothing(
-            "no held-out flyover had a sample the others could interpolate".into(),
-        )
-    })?;
-    Ok(KeyMetricRecord { metric, selection })
+    Ok(bar)
 }

@@ -204,6 +204,11 @@ pub struct Summary {
     /// was recorded.
     #[serde(default)]
     pub key_metric: Option<crate::database::KeyMetricRecord>,
+    /// The blend across conditions of the run's databases and, when chosen by
+    /// cross-validation, its candidates in the other domains (`validate --condition-blend`);
+    /// absent in summaries written before it was recorded.
+    #[serde(default)]
+    pub condition_blend: Option<crate::database::ConditionBlendRecord>,
     /// Where the campaign's database is thin and the flights that would fill it
     /// ([`crate::validation::support_map`], the database of every flyover in the run's
     /// key metric); absent in summaries written before it existed.
@@ -500,6 +505,7 @@ pub fn summarise(
         diagnosis,
         in_sample: in_sample.map(|i| in_sample_comparison(result, i)),
         key_metric: None,
+        condition_blend: None,
         support_map: None,
     })
 }

@@ -256,6 +256,47 @@ fn file_round_trips_and_refuses_bad_files() {
     assert!(e.contains("x.hemi"), "{e}");
 }
 
+/// `bytes` (a current file) rewritten as format `version` with its last `drop` payload
+/// bytes removed, which must be `dropped`.
+fn older_file(bytes: &[u8], version: u32, dropped: &[u8]) -> Vec<u8> {
+    let payload = &bytes[24..];
+    let (kept, tail) = payload.split_at(payload.len() - dropped.len());
+    assert_eq!(tail, dropped, "the appended fields' encoding");
+    let mut out = MAGIC.to_vec();
+    out.extend_from_slice(&version.to_le_bytes());
+    out.extend_from_slice(&(kept.len() as u64).to_le_bytes());
+    out.extend_from_slice(&crc32fast::hash(kept).to_le_bytes());
+    out.extend_from_slice(kept);
+    out
+}
+
+#[test]
+fn files_of_formats_2_and_3_are_read_as_blending_in_db() {
+    // Version 3 lacked the blend record (a dB blend, no candidates), version 2 also the
+    // database kind (the seed's): the current encoding of such a database ends with their
+    // variant indices and the empty table's length, each the varint 0.
+    let db = tiny_db();
+    assert_eq!(db.condition_blend, Default::default());
+    let bytes = encode(&db).unwrap();
+    let p = std::path::Path::new("old.hemi");
+    for (version, dropped) in [(3u32, &[0u8, 0][..]), (2, &[0, 0, 0][..])] {
+        let back = decode(&older_file(&bytes, version, dropped), p).unwrap();
+        // NaN (no data) is not equal to itself: compare the printed forms.
+        assert!(
+            format!("{back:?}") == format!("{db:?}"),
+            "version {version}"
+        );
+    }
+    // A newer blend record is not mistaken for an old file's absence of one.
+    let mut energy = db.clone();
+    energy.condition_blend.domain = hemiprint::interpolation::BlendDomain::Energy;
+    let back = decode(&encode(&energy).unwrap(), p).unwrap();
+    assert_eq!(
+        back.condition_blend.domain,
+        hemiprint::interpolation::BlendDomain::Energy
+    );
+}
+
 #[test]
 fn check_finds_broken_invariants() {
     let mut db = tiny_db();

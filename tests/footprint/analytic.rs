@@ -130,6 +130,7 @@ pub fn synthetic_database(effects: &str) -> Database {
         }],
         hemispheres,
         kind: Default::default(),
+        condition_blend: Default::default(),
     }
 }
 

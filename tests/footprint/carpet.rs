@@ -2,11 +2,12 @@
 //! on the shipped default database, against a closed-form free field, and across thread
 //! counts.
 
-use super::carpet_compare::{compare, compare_epnl};
+use super::carpet_compare::{compare, compare_epnl, compare_in};
 use hemiprint::effects::KeyedInstant;
 use hemiprint::footprint::{
     CarpetOptions, CarpetPrediction, Kernel, PredictOptions, Predictor, Receiver, predict_carpet,
 };
+use hemiprint::interpolation::BlendDomain;
 
 /// `count` instants of the analytic level flight every `step_s`, with their times.
 fn timed_states(count: usize, step_s: f64) -> Vec<hemiprint::flight::FlightState> {
@@ -85,6 +86,47 @@ fn tabulated_carpet_matches_the_exact_predictor_on_the_default_database() {
         "outside-direction fraction {}",
         c.worst_outside_fraction
     );
+}
+
+#[test]
+fn tabulated_carpet_follows_the_amplitude_and_energy_blends() {
+    // The carpet's per-instant emission grid blends the instant's conditions in the
+    // database's domain, as the exact predictor does: the same bounds as in dB.
+    for domain in [BlendDomain::Amplitude, BlendDomain::Energy] {
+        let c = compare_in(
+            2.0,
+            9,
+            5,
+            hemiprint::footprint::DEFAULT_GRID_STEP_DEG,
+            Some(domain),
+        );
+        assert!(c.all_paths > 3000, "{domain}");
+        assert!(
+            c.worst_sel_db <= 0.2,
+            "{domain}: SEL worst {}",
+            c.worst_sel_db
+        );
+        assert!(
+            c.mean_sel_db <= 0.02,
+            "{domain}: SEL mean {}",
+            c.mean_sel_db
+        );
+        assert!(
+            c.worst_lamax_covered_db <= 0.2,
+            "{domain}: LAmax worst (covered) {}",
+            c.worst_lamax_covered_db
+        );
+        assert!(
+            c.worst_lamax_db <= 0.3,
+            "{domain}: LAmax worst {}",
+            c.worst_lamax_db
+        );
+        assert!(
+            c.all_rms_la_db <= 0.1,
+            "{domain}: LA rms {}",
+            c.all_rms_la_db
+        );
+    }
 }
 
 /// A database whose emission is the same in every direction and at every key, propagated

@@ -10,6 +10,7 @@ use hemiprint::flight::Procedure;
 use hemiprint::footprint::{
     CarpetOptions, CarpetPrediction, Kernel, PredictOptions, Predictor, Receiver, predict_carpet,
 };
+use hemiprint::interpolation::BlendDomain;
 
 /// The example approach on the default database, every `step_s` seconds, onto an
 /// `nx` x `ny` carpet over the example's own carpet extent.
@@ -17,9 +18,13 @@ fn approach(
     step_s: f64,
     nx: usize,
     ny: usize,
+    domain: Option<BlendDomain>,
 ) -> (Predictor, Vec<KeyedInstant>, Procedure, Vec<Receiver>) {
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let db = read_database(&root.join("database/default.hemi")).unwrap();
+    let mut db = read_database(&root.join("database/default.hemi")).unwrap();
+    if let Some(domain) = domain {
+        db.condition_blend.domain = domain;
+    }
     let procedure = Procedure::from_file(&root.join("examples/approach_6deg_decel.toml")).unwrap();
     let trajectory = procedure.trajectory().unwrap();
     let predictor = Predictor::new(&db).unwrap();
@@ -89,7 +94,20 @@ pub struct Comparison {
 }
 
 pub fn compare(step_s: f64, nx: usize, ny: usize, grid_step_deg: f64) -> Comparison {
-    let (predictor, keyed, p, receivers) = approach(step_s, nx, ny);
+    compare_in(step_s, nx, ny, grid_step_deg, None)
+}
+
+/// [`compare`] with the database's blend across conditions set to `domain` (`None`: as
+/// it is stored).
+pub fn compare_in(
+    step_s: f64,
+    nx: usize,
+    ny: usize,
+    grid_step_deg: f64,
+    domain: Option<BlendDomain>,
+) -> Comparison {
+    let (predictor, keyed, p, receivers) = approach(step_s, nx, ny, domain);
+    assert_eq!(predictor.condition_blend(), domain.unwrap_or_default());
     let fast = carpet(
         &predictor,
         &keyed,
@@ -196,7 +214,7 @@ pub fn compare(step_s: f64, nx: usize, ny: usize, grid_step_deg: f64) -> Compari
 /// an `nx` x `ny` carpet: the |differences| sorted, dB, and the mean difference dB, over
 /// the points with an EPNL in both.
 pub fn compare_epnl(step_s: f64, nx: usize, ny: usize) -> (Vec<f64>, f64) {
-    let (predictor, keyed, p, receivers) = approach(step_s, nx, ny);
+    let (predictor, keyed, p, receivers) = approach(step_s, nx, ny, None);
     let positions = hemiprint::footprint::epnl::epnl_band_positions(predictor.bands());
     assert!(positions.is_some(), "the default grid holds the EPNL bands");
     let options = CarpetOptions {

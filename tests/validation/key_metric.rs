@@ -3,9 +3,17 @@
 //! chosen, the seed first), and the metric stored with the database, read back and used.
 
 use crate::util;
-use hemiprint::database::{KeyCoordinate, KeyMetric, decode, encode};
+use hemiprint::database::{ConditionBlendRecord, KeyCoordinate, KeyMetric, decode, encode};
 use hemiprint::footprint::{ConditionPooling, Predictor, PredictorParts};
-use hemiprint::validation::{choose_key_metric, key_metric_score};
+use hemiprint::interpolation::BlendDomain;
+use hemiprint::validation::{choose_condition_blend, choose_key_metric, key_metric_score};
+
+fn in_domain(domain: BlendDomain) -> ConditionBlendRecord {
+    ConditionBlendRecord {
+        domain,
+        selection: Vec::new(),
+    }
+}
 
 #[test]
 fn a_twin_in_the_database_is_interpolated_exactly_in_any_metric() {
@@ -13,25 +21,31 @@ fn a_twin_in_the_database_is_interpolated_exactly_in_any_metric() {
     // pooling of nearby instants, the fold's condition at that key is the twin's
     // hemisphere, each sample direction is a vertex of its directivity triangulation, so
     // the interpolated proxies equal the measured ones.
-    let parts = PredictorParts::with_pooling(util::foreign_database(true), ConditionPooling::NONE);
-    for metric in [
-        KeyMetric::SEED,
-        KeyMetric {
-            coordinate: KeyCoordinate::WakeAngle,
-            scale: [8.0, 0.25, 1.0],
-        },
-    ] {
-        let score = key_metric_score(&parts, &metric);
-        assert!(score.pairs > 50, "{score:?}");
-        assert!(score.sel_rms_db < 1e-6, "{metric}: {score:?}");
-        assert!(score.lamax_rms_db < 1e-6, "{metric}: {score:?}");
+    // So in every blend domain: a blend of equal levels is that level.
+    let mut parts =
+        PredictorParts::with_pooling(util::foreign_database(true), ConditionPooling::NONE);
+    for domain in BlendDomain::ALL {
+        parts.set_condition_blend(in_domain(domain));
+        for metric in [
+            KeyMetric::SEED,
+            KeyMetric {
+                coordinate: KeyCoordinate::WakeAngle,
+                scale: [8.0, 0.25, 1.0],
+            },
+        ] {
+            let score = key_metric_score(&parts, &metric);
+            assert!(score.pairs > 50, "{score:?}");
+            assert!(score.sel_rms_db < 1e-6, "{metric} {domain}: {score:?}");
+            assert!(score.lamax_rms_db < 1e-6, "{metric} {domain}: {score:?}");
+        }
     }
 }
 
 #[test]
 fn the_choice_scores_every_candidate_and_keeps_the_smallest_criterion() {
     let db = util::foreign_database(false);
-    let record = choose_key_metric(&PredictorParts::new(db), false).unwrap();
+    let choice = choose_key_metric(&PredictorParts::new(db), None, false).unwrap();
+    let record = &choice.key_metric;
     let first = KeyMetric::first_stage();
     assert_eq!(record.selection.len(), first.len() + 3);
     assert_eq!(record.selection[0].metric, KeyMetric::SEED);
@@ -40,9 +54,28 @@ fn the_choice_scores_every_candidate_and_keeps_the_smallest_criterion() {
         assert!(s.sel_rms_db > 0.0 && s.sel_rms_db.is_finite(), "{s:?}");
         0.5 * (s.sel_rms_db.powi(2) + s.lamax_rms_db.powi(2))
     };
-    let chosen = criterion(&record.metric);
+    // The blend table: the first stage's best and the second stage, in amplitude and in
+    // energy; the chosen (metric, domain) has the smallest criterion of all 19.
+    let blends = &choice.condition_blend;
+    assert_eq!(blends.selection.len(), 8);
+    let blend_criterion = |m: &KeyMetric, d: BlendDomain| {
+        if d == BlendDomain::Decibel {
+            return criterion(m);
+        }
+        let s = blends
+            .selection
+            .iter()
+            .find(|s| s.metric == *m && s.domain == d)
+            .unwrap();
+        assert!(s.sel_rms_db > 0.0 && s.sel_rms_db.is_finite(), "{s:?}");
+        0.5 * (s.sel_rms_db.powi(2) + s.lamax_rms_db.powi(2))
+    };
+    let chosen = blend_criterion(&record.metric, blends.domain);
     for s in &record.selection {
         assert!(chosen <= criterion(&s.metric));
+    }
+    for s in &blends.selection {
+        assert!(chosen <= blend_criterion(&s.metric, s.domain));
     }
     // The second stage is around the first stage's best.
     let stage_best = first
@@ -56,6 +89,51 @@ fn the_choice_scores_every_candidate_and_keeps_the_smallest_criterion() {
             .collect::<Vec<_>>(),
         stage_best.second_stage()
     );
+    for domain in [BlendDomain::Amplitude, BlendDomain::Energy] {
+        let metrics: Vec<KeyMetric> = blends
+            .selection
+            .iter()
+            .filter(|s| s.domain == domain)
+            .map(|s| s.metric)
+            .collect();
+        let mut expected = vec![*stage_best];
+        expected.extend(stage_best.second_stage());
+        assert_eq!(metrics, expected, "{domain}");
+    }
+}
+
+#[test]
+fn a_domain_scored_in_the_shared_pass_is_the_predictors_own_blend() {
+    // The choice scores every domain from one pass over each sample's conditions; each
+    // score is the one of a database that states that domain, bit for bit.
+    let metric: KeyMetric = "wake-angle:8,1,1".parse().unwrap();
+    let mut parts = PredictorParts::new(util::foreign_database(false));
+    let record = choose_condition_blend(&parts, metric, false).unwrap();
+    assert_eq!(
+        record
+            .selection
+            .iter()
+            .map(|s| s.domain)
+            .collect::<Vec<_>>(),
+        BlendDomain::ALL
+    );
+    for s in &record.selection {
+        parts.set_condition_blend(in_domain(s.domain));
+        let own = key_metric_score(&parts, &metric);
+        assert_eq!(own.sel_rms_db, s.sel_rms_db, "{}", s.domain);
+        assert_eq!(own.lamax_rms_db, s.lamax_rms_db, "{}", s.domain);
+        assert_eq!(own.pairs, s.pairs);
+    }
+}
+
+#[test]
+fn a_given_domain_is_kept_by_the_metric_choice() {
+    let db = util::foreign_database(false);
+    let choice =
+        choose_key_metric(&PredictorParts::new(db), Some(BlendDomain::Energy), false).unwrap();
+    assert_eq!(choice.condition_blend.domain, BlendDomain::Energy);
+    assert!(choice.condition_blend.selection.is_empty());
+    assert_eq!(choice.key_metric.selection.len(), 11);
 }
 
 #[test]
@@ -63,7 +141,7 @@ fn a_single_flyover_cannot_choose() {
     let mut db = util::foreign_database(false);
     db.hemispheres.retain(|h| h.flight == 0);
     db.flights.truncate(1);
-    assert!(choose_key_metric(&PredictorParts::new(db), false).is_err());
+    assert!(choose_key_metric(&PredictorParts::new(db), None, false).is_err());
 }
 
 #[test]

@@ -670,6 +670,7 @@ fn subtle(name: &str) -> Subtle {
 struct SubtleRun {
     campaign: hemiprint::campaign::Campaign,
     metric: hemiprint::database::KeyMetric,
+    blend: hemiprint::interpolation::BlendDomain,
 }
 
 impl SubtleRun {
@@ -685,7 +686,8 @@ impl SubtleRun {
         SubtleRun::of_campaign(campaign_of(&CampaignSpec::read(&path).unwrap()))
     }
 
-    /// A campaign in memory, with the key metric `hemiprint validate` would choose on it.
+    /// A campaign in memory, with the key metric and the blend across conditions
+    /// `hemiprint validate` would choose on it.
     fn of_campaign(campaign: hemiprint::campaign::Campaign) -> SubtleRun {
         use hemiprint::database::{IngestOptions, assemble, ingest_flights};
         use hemiprint::footprint::PredictorParts;
@@ -698,8 +700,12 @@ impl SubtleRun {
             ConditionPooling::DEFAULT,
             Some(effects.clone()),
         );
-        let metric = choose_key_metric(&whole, false).unwrap().metric;
-        SubtleRun { campaign, metric }
+        let choice = choose_key_metric(&whole, None, false).unwrap();
+        SubtleRun {
+            campaign,
+            metric: choice.key_metric.metric,
+            blend: choice.condition_blend.domain,
+        }
     }
 
     /// Leave-one-out with `effects` and its diagnosis with the in-sample run, as
@@ -714,8 +720,9 @@ impl SubtleRun {
         )
         .unwrap();
         eprintln!(
-            "{effects} ({}): SEL rms {:.2} dB",
+            "{effects} ({}, {}): SEL rms {:.2} dB",
             self.metric,
+            self.blend,
             loo.rms_db(Grain::Sel, &all)
         );
         for u in diagnosis.ranking.iter().take(3) {
@@ -734,6 +741,7 @@ impl SubtleRun {
         let effects = EffectList::parse(effects).unwrap();
         let ingest = IngestOptions {
             key_metric: self.metric,
+            condition_blend: self.blend,
             ..IngestOptions::default()
         };
         let parts = ingest_flights(&self.campaign, &effects, &ingest).unwrap();
