@@ -279,8 +279,10 @@ fn versus_puts_the_before_after_of_both_lists_in_the_summary() {
         effects: "seed,-ground-reflection".into(),
         versus: Some("seed".into()),
         loo: loo.clone(),
-        // The runs below hold the seed's key metric (the one `loo` ingests with).
+        // The runs below hold the seed's key metric and the dB blend (the ones `loo`
+        // ingests with).
         choose_key_metric: false,
+        choose_condition_blend: false,
         ..ValidateOptions::default()
     };
     let dir = tempfile::tempdir().unwrap();
