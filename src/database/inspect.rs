@@ -229,13 +229,22 @@ impl DatabaseSummary {
             .selection
             .iter()
             .any(|c| c.metric == record.metric && c.domain == blend.domain);
+        // The key-metric table is in dB when the domain was chosen too, else in the given
+        // domain.
+        let table_domain = if blend.selection.is_empty() {
+            blend.domain
+        } else {
+            crate::interpolation::BlendDomain::Decibel
+        };
         let mut s = format!(
             "key metric: {} ({})\n",
             record.metric,
             if record.selection.is_empty() {
-                "given at ingest"
+                "given at ingest".to_string()
             } else {
-                "chosen by leave-one-flyover-out at the emission; SEL and LAmax proxy rms"
+                format!(
+                    "chosen by leave-one-flyover-out at the emission; SEL and LAmax proxy rms, blended in {table_domain}"
+                )
             }
         );
         for c in &record.selection {
