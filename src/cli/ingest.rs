@@ -53,7 +53,8 @@ pub struct IngestArgs {
     pub key_metric: KeyMetricChoice,
     /// How predictions blend the emissions of an instant's conditions across key space:
     /// `auto` (chosen with the key metric by the same cross-validation, THEORY.md section 6),
-    /// `db` (the seed's), `amplitude` or `energy`.
+    /// `db` (the seed's), `amplitude`, `energy`, or `ridge:W` (energy on the BVI ridge of
+    /// key space, dB `W` degrees of wake angle away from it).
     #[arg(long, default_value = "auto")]
     pub condition_blend: ConditionBlendChoice,
     /// No progress bar.

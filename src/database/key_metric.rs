@@ -188,8 +188,8 @@ pub struct KeyMetricScore {
 }
 
 /// How a database's predictions blend the emissions of an instant's conditions across
-/// key space (the barycentric weights' average: in dB, in pressure amplitude or in
-/// energy, [`BlendDomain`]) and how it was chosen: by the same leave-one-flyover-out at
+/// key space (the barycentric weights' average: in dB, in pressure amplitude, in energy,
+/// or with an exponent that follows the BVI ridge, [`BlendDomain`]) and how it was chosen: by the same leave-one-flyover-out at
 /// the emission as the key metric (`hemiprint::validation::choose_key_metric`), or given.
 /// A Doc 32 database blends in energy whatever this says (its guidance, Eq. 8).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]

@@ -540,6 +540,22 @@ impl Predictor {
         }
     }
 
+    /// The mean wake angle below the tip-path plane of a query with the key weights
+    /// `key_weights`, degrees: `Σ w_k ε_w(k) / Σ w_k` over its conditions
+    /// ([`crate::source::tpp_wake_angle_rad`] of each condition's key; 90, hover's, with no
+    /// positive weight). The exponent of a [`BlendDomain::Ridge`] blend follows it.
+    pub(crate) fn query_wake_angle_deg(&self, key_weights: &[(usize, f64)]) -> f64 {
+        let (mut sum, mut weight) = (0.0, 0.0);
+        for &(h, w) in key_weights {
+            if let (true, Some(k)) = (w > 0.0, self.keys.get(h)) {
+                sum += w * crate::source::tpp_wake_angle_rad(k[1], k[2], k[0].to_radians())
+                    .to_degrees();
+                weight += w;
+            }
+        }
+        if weight > 0.0 { sum / weight } else { 90.0 }
+    }
+
     /// How the emissions of an instant's conditions are blended: as the database states
     /// (in dB, the seed method's rule, unless its cross-validation chose the amplitude or
     /// energy domain), in energy for a Doc 32 database (guidance Eq. 8).
@@ -1070,8 +1086,18 @@ impl Predictor {
         if let ConditionSpace::Doc32(d) = &self.space {
             return doc32_blend(d, key_weights, p, s);
         }
-        s.across.clear();
-        s.also.iter_mut().for_each(LevelBlend::clear);
+        // A blend whose exponent follows the query's place in key space (the ridge rule)
+        // takes it from the key weights; the others only clear.
+        if s.across.domain().depends_on_query()
+            || s.also.iter().any(|b| b.domain().depends_on_query())
+        {
+            let eps = self.query_wake_angle_deg(key_weights);
+            s.across.set_wake_angle(eps);
+            s.also.iter_mut().for_each(|b| b.set_wake_angle(eps));
+        } else {
+            s.across.clear();
+            s.also.iter_mut().for_each(LevelBlend::clear);
+        }
         let mut ln_d_sum = 0.0;
         let mut ln_w = 0.0;
         let mut distance: f64 = 0.0;

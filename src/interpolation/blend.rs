@@ -110,6 +110,8 @@ pub trait BlendFloat:
     fn db_of_energy(self) -> Self;
     /// `√x`.
     fn sqrt(self) -> Self;
+    /// `x` in this type.
+    fn from_f64(x: f64) -> Self;
 }
 
 impl BlendFloat for f64 {
@@ -126,6 +128,9 @@ impl BlendFloat for f64 {
     }
     fn sqrt(self) -> f64 {
         f64::sqrt(self)
+    }
+    fn from_f64(x: f64) -> f64 {
+        x
     }
 }
 
@@ -144,6 +149,9 @@ impl BlendFloat for f32 {
     fn sqrt(self) -> f32 {
         f32::sqrt(self)
     }
+    fn from_f64(x: f64) -> f32 {
+        x as f32
+    }
 }
 
 /// What a blend averages: the levels in dB (the seed method's rule), the pressure
@@ -153,8 +161,9 @@ impl BlendFloat for f32 {
 /// power means `M_p = (Σ w E_i^p / Σ w)^{1/p}` of the band energies for `p → 0` (the
 /// geometric mean), `p = 1/2` and `p = 1`; `M_p` rises with `p` (the power-mean inequality,
 /// Hardy, Littlewood & Pólya, *Inequalities*, 1934, theorem 16), so of neighbours that
-/// differ a dB blend is the lowest and an energy blend the highest.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+/// differ a dB blend is the lowest and an energy blend the highest. `Ridge` varies the
+/// exponent with the blade-vortex interaction ridge of key space (THEORY.md section 6).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum BlendDomain {
     /// `L = Σ w L_i / Σ w`.
@@ -165,45 +174,152 @@ pub enum BlendDomain {
     Amplitude,
     /// `L = 10 lg (Σ w 10^{L_i/10} / Σ w)`.
     Energy,
+    /// The power mean with the exponent `p = exp(−(ε_w / w)²)` of the query's mean wake
+    /// angle below the tip-path plane `ε_w` (degrees; the key weights' mean of the
+    /// conditions' `ε_w`, [`crate::source::tpp_wake_angle_rad`]): energy on the BVI ridge
+    /// `ε_w = 0`, where the emission peaks in key space, and dB away from it (below
+    /// [`MIN_POWER`] the exponent is taken as 0).
+    Ridge {
+        /// The width `w` of the ridge, degrees of wake angle (finite, positive).
+        width_deg: f64,
+    },
 }
 
+/// Smallest power-mean exponent summed as such; below it the blend is in dB (the power
+/// mean differs from the dB mean by about `p σ² ln10 / 20` dB for a scatter `σ`: under
+/// 0.002 dB for `σ` = 6 dB).
+pub const MIN_POWER: f64 = 1e-3;
+
 impl BlendDomain {
-    /// The three domains, dB first.
-    pub const ALL: [BlendDomain; 3] = [
+    /// The candidates of the cross-validation that chooses a database's domain, dB first:
+    /// dB, amplitude, energy, and the ridge rule of widths 4 and 8 degrees of wake angle
+    /// (the spacing of the wake angle between a level flight's keys, 2-4 degrees, and a
+    /// climb's).
+    pub const CANDIDATES: [BlendDomain; 5] = [
         BlendDomain::Decibel,
         BlendDomain::Amplitude,
         BlendDomain::Energy,
+        BlendDomain::Ridge { width_deg: 4.0 },
+        BlendDomain::Ridge { width_deg: 8.0 },
     ];
 
-    /// The domain's name as the command line and the reports state it (`db`,
-    /// `amplitude`, `energy`).
-    pub fn name(self) -> &'static str {
+    /// The power-mean exponent `p` of the domain at a query of mean wake angle
+    /// `wake_angle_deg` (only `Ridge` depends on it): 0 (dB), 1/2, 1, or
+    /// `exp(−(ε_w / w)²)`, 0 below [`MIN_POWER`].
+    pub fn power(self, wake_angle_deg: f64) -> f64 {
         match self {
-            BlendDomain::Decibel => "db",
-            BlendDomain::Amplitude => "amplitude",
-            BlendDomain::Energy => "energy",
+            BlendDomain::Decibel => 0.0,
+            BlendDomain::Amplitude => 0.5,
+            BlendDomain::Energy => 1.0,
+            BlendDomain::Ridge { width_deg } => {
+                let p = (-(wake_angle_deg / width_deg).powi(2)).exp();
+                if p >= MIN_POWER { p } else { 0.0 }
+            }
         }
+    }
+
+    /// Whether the exponent depends on the query ([`BlendDomain::Ridge`]).
+    pub fn depends_on_query(self) -> bool {
+        matches!(self, BlendDomain::Ridge { .. })
     }
 }
 
 impl std::fmt::Display for BlendDomain {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
+        match self {
+            BlendDomain::Decibel => f.write_str("db"),
+            BlendDomain::Amplitude => f.write_str("amplitude"),
+            BlendDomain::Energy => f.write_str("energy"),
+            BlendDomain::Ridge { width_deg } => write!(f, "ridge:{width_deg}"),
+        }
     }
 }
 
-/// A blend domain's name that is none of `db`, `amplitude`, `energy`.
+/// A blend domain's name that is none of `db`, `amplitude`, `energy`, `ridge:W`.
 #[derive(Debug, Clone, PartialEq, Error)]
-#[error("blend domain `{0}`: write `db`, `amplitude` or `energy`")]
+#[error(
+    "blend domain `{0}`: write `db`, `amplitude`, `energy` or `ridge:W` (W the ridge's width, degrees of wake angle, e.g. `ridge:4`)"
+)]
 pub struct BlendDomainParseError(pub String);
 
 impl std::str::FromStr for BlendDomain {
     type Err = BlendDomainParseError;
     fn from_str(text: &str) -> Result<Self, Self::Err> {
-        BlendDomain::ALL
-            .into_iter()
-            .find(|d| d.name() == text.trim())
-            .ok_or_else(|| BlendDomainParseError(text.to_string()))
+        let t = text.trim();
+        let fail = || BlendDomainParseError(text.to_string());
+        match t {
+            "db" => Ok(BlendDomain::Decibel),
+            "amplitude" => Ok(BlendDomain::Amplitude),
+            "energy" => Ok(BlendDomain::Energy),
+            _ => {
+                let w = t.strip_prefix("ridge:").ok_or_else(fail)?;
+                let width_deg: f64 = w.trim().parse().map_err(|_| fail())?;
+                if width_deg.is_finite() && width_deg > 0.0 {
+                    Ok(BlendDomain::Ridge { width_deg })
+                } else {
+                    Err(fail())
+                }
+            }
+        }
+    }
+}
+
+/// The exponent a [`LevelBlend`] sums in: the three fixed domains each by its own
+/// arithmetic (bit-identical whatever else is blended), any other `p` as `E^p`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Exponent<T> {
+    Zero,
+    Half,
+    One,
+    Other(T),
+}
+
+impl<T: BlendFloat> Exponent<T> {
+    fn of(p: f64) -> Exponent<T> {
+        if p < MIN_POWER {
+            Exponent::Zero
+        } else if p == 0.5 {
+            Exponent::Half
+        } else if p >= 1.0 {
+            Exponent::One
+        } else {
+            Exponent::Other(T::from_f64(p))
+        }
+    }
+
+    /// The term of level `l` alone.
+    #[inline]
+    fn term_of_level(self, l: T) -> T {
+        match self {
+            Exponent::Zero => l,
+            Exponent::Other(p) => (p * l).energy_of_db(),
+            _ => self.term(l, l.energy_of_db()),
+        }
+    }
+
+    /// The term of level `l` and band energy `e = 10^{l/10}` (unused for `Zero`).
+    #[inline]
+    fn term(self, l: T, e: T) -> T {
+        match self {
+            Exponent::Zero => l,
+            Exponent::Half => e.sqrt(),
+            Exponent::One => e,
+            Exponent::Other(p) => (p * l).energy_of_db(),
+        }
+    }
+
+    /// The level of the mean term `x`.
+    #[inline]
+    fn level(self, x: T) -> T {
+        match self {
+            Exponent::Zero => x,
+            Exponent::Half => {
+                let l = x.db_of_energy();
+                l + l
+            }
+            Exponent::One => x.db_of_energy(),
+            Exponent::Other(p) => x.db_of_energy() / p,
+        }
     }
 }
 
@@ -212,11 +328,12 @@ impl std::str::FromStr for BlendDomain {
 /// where no term had data). Every dB blend of the prediction — within a hemisphere over
 /// directions, across hemispheres or conditions with the key weights, in `f64` or `f32` —
 /// is this one. Terms may be added in any number; the sums are in the order they come.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct LevelBlend<T> {
     sum_w: Vec<T>,
     sum_wl: Vec<T>,
     domain: BlendDomain,
+    exponent: Exponent<T>,
 }
 
 impl<T: BlendFloat> LevelBlend<T> {
@@ -225,12 +342,14 @@ impl<T: BlendFloat> LevelBlend<T> {
         LevelBlend::in_domain(bands, BlendDomain::Decibel)
     }
 
-    /// Empty sums over `bands` bands, blending in `domain`.
+    /// Empty sums over `bands` bands, blending in `domain` (a [`BlendDomain::Ridge`] at
+    /// the ridge, `p` = 1, until [`LevelBlend::set_wake_angle`]).
     pub fn in_domain(bands: usize, domain: BlendDomain) -> LevelBlend<T> {
         LevelBlend {
             sum_w: vec![T::ZERO; bands],
             sum_wl: vec![T::ZERO; bands],
             domain,
+            exponent: Exponent::of(domain.power(0.0)),
         }
     }
 
@@ -238,6 +357,19 @@ impl<T: BlendFloat> LevelBlend<T> {
     pub fn set_domain(&mut self, domain: BlendDomain) {
         self.clear();
         self.domain = domain;
+        self.exponent = Exponent::of(domain.power(0.0));
+    }
+
+    /// The domain.
+    pub fn domain(&self) -> BlendDomain {
+        self.domain
+    }
+
+    /// Empty sums with the exponent of the domain at a query of mean wake angle
+    /// `wake_angle_deg` (degrees; only a [`BlendDomain::Ridge`] changes).
+    pub fn set_wake_angle(&mut self, wake_angle_deg: f64) {
+        self.clear();
+        self.exponent = Exponent::of(self.domain.power(wake_angle_deg));
     }
 
     /// Back to empty sums (the band count kept).
@@ -247,13 +379,13 @@ impl<T: BlendFloat> LevelBlend<T> {
     }
 
     /// Adds the term `(weight, levels)`: each band whose level is finite, when `weight`
-    /// is positive (no branch per band, so that the loop vectorises; adding 0 leaves a
-    /// sum as it was).
+    /// is positive (no branch per band in dB, so that the loop vectorises; adding 0 leaves
+    /// a sum as it was).
     #[inline]
     pub fn add<L: Copy + Into<T>>(&mut self, weight: T, levels: &[L]) {
         let positive = weight > T::ZERO;
-        if self.domain != BlendDomain::Decibel {
-            let amplitude = self.domain == BlendDomain::Amplitude;
+        let exponent = self.exponent;
+        if exponent != Exponent::Zero {
             for ((sw, swl), &l) in self
                 .sum_w
                 .iter_mut()
@@ -262,8 +394,7 @@ impl<T: BlendFloat> LevelBlend<T> {
             {
                 let l: T = l.into();
                 if positive && l.is_finite() {
-                    let e = l.energy_of_db();
-                    *swl += weight * if amplitude { e.sqrt() } else { e };
+                    *swl += weight * exponent.term_of_level(l);
                     *sw += weight;
                 }
             }
@@ -306,7 +437,7 @@ impl<T: BlendFloat> LevelBlend<T> {
             }
         }));
         for blend in std::iter::once(&mut *self).chain(more.iter_mut()) {
-            let domain = blend.domain;
+            let exponent = blend.exponent;
             for (((sw, swl), &l), &e) in blend
                 .sum_w
                 .iter_mut()
@@ -316,12 +447,7 @@ impl<T: BlendFloat> LevelBlend<T> {
             {
                 let l: T = l.into();
                 if positive && l.is_finite() {
-                    *swl += weight
-                        * match domain {
-                            BlendDomain::Decibel => l,
-                            BlendDomain::Amplitude => e.sqrt(),
-                            BlendDomain::Energy => e,
-                        };
+                    *swl += weight * exponent.term(l, e);
                     *sw += weight;
                 }
             }
@@ -335,7 +461,7 @@ impl<T: BlendFloat> LevelBlend<T> {
     #[inline]
     pub fn add_energies(&mut self, weight: T, energies: &[T]) {
         let positive = weight > T::ZERO;
-        let domain = self.domain;
+        let exponent = self.exponent;
         for ((sw, swl), &e) in self
             .sum_w
             .iter_mut()
@@ -344,33 +470,21 @@ impl<T: BlendFloat> LevelBlend<T> {
         {
             let l = e.db_of_energy();
             if positive && l.is_finite() {
-                *swl += weight
-                    * match domain {
-                        BlendDomain::Energy => e,
-                        BlendDomain::Amplitude => e.sqrt(),
-                        BlendDomain::Decibel => l,
-                    };
+                *swl += weight * exponent.term(l, e);
                 *sw += weight;
             }
         }
     }
 
-    /// The blended levels `Σ w L / Σ w` per band into `out` (NaN where no term had data;
-    /// in the energy domain `10 lg (Σ w E / Σ w)`, in the amplitude domain
-    /// `20 lg (Σ w A / Σ w)`).
+    /// The blended levels per band into `out` (NaN where no term had data): `Σ w L / Σ w`
+    /// in dB, `10 lg (Σ w E / Σ w)` in energy, `20 lg (Σ w A / Σ w)` in amplitude,
+    /// `(10 / p) lg (Σ w E^p / Σ w)` for another exponent.
     #[inline]
     pub fn finish_into(&self, out: &mut [T]) {
-        let domain = self.domain;
+        let exponent = self.exponent;
         for ((o, &sw), &swl) in out.iter_mut().zip(&self.sum_w).zip(&self.sum_wl) {
             *o = if sw > T::ZERO {
-                match domain {
-                    BlendDomain::Energy => (swl / sw).db_of_energy(),
-                    BlendDomain::Amplitude => {
-                        let l = (swl / sw).db_of_energy();
-                        l + l
-                    }
-                    BlendDomain::Decibel => swl / sw,
-                }
+                exponent.level(swl / sw)
             } else {
                 T::NAN
             };
@@ -406,7 +520,7 @@ mod tests {
             let expected = match domain {
                 BlendDomain::Energy => 10.0 * ((1e6 + 3e7) / 4.0f64).log10(),
                 BlendDomain::Amplitude => 20.0 * ((1e3 + 3.0 * 10f64.powf(3.5)) / 4.0).log10(),
-                BlendDomain::Decibel => 67.5,
+                BlendDomain::Decibel | BlendDomain::Ridge { .. } => 67.5,
             };
             assert!((x[0] - expected).abs() < 1e-12 && (y[0] - expected).abs() < 1e-12);
             assert!((x[1] - 50.0).abs() < 1e-12 && (y[1] - 50.0).abs() < 1e-12);
@@ -424,7 +538,11 @@ mod tests {
             (0.3, [64.0, 62.0]),
         ];
         let mut out = Vec::new();
-        for domain in BlendDomain::ALL {
+        for domain in [
+            BlendDomain::Decibel,
+            BlendDomain::Amplitude,
+            BlendDomain::Energy,
+        ] {
             let mut b = LevelBlend::<f64>::in_domain(2, domain);
             for (w, l) in &terms {
                 b.add(*w, l);
@@ -481,15 +599,57 @@ mod tests {
 
     #[test]
     fn domain_names_round_trip_and_a_bad_one_names_the_choices() {
-        for d in BlendDomain::ALL {
-            assert_eq!(d.name().parse::<BlendDomain>().unwrap(), d);
-            assert_eq!(
-                serde_json::to_string(&d).unwrap(),
-                format!("\"{}\"", d.name())
+        for d in BlendDomain::CANDIDATES {
+            assert_eq!(d.to_string().parse::<BlendDomain>().unwrap(), d);
+            let json = serde_json::to_string(&d).unwrap();
+            assert_eq!(serde_json::from_str::<BlendDomain>(&json).unwrap(), d);
+        }
+        assert_eq!(
+            serde_json::to_string(&BlendDomain::Decibel).unwrap(),
+            "\"db\""
+        );
+        for bad in ["decibel", "ridge:0", "ridge:-2", "ridge:x", "ridge:inf"] {
+            let e = bad.parse::<BlendDomain>().unwrap_err().to_string();
+            assert!(
+                e.contains(bad) && e.contains("amplitude") && e.contains("ridge:W"),
+                "{e}"
             );
         }
-        let e = "decibel".parse::<BlendDomain>().unwrap_err().to_string();
-        assert!(e.contains("decibel") && e.contains("amplitude"), "{e}");
+    }
+
+    #[test]
+    fn a_general_exponent_is_the_power_mean_and_the_ridge_goes_from_energy_to_db() {
+        // M_p of 60 and 70 dB with weights 1 and 3, p = 0.3.
+        let p: f64 = 0.3;
+        let want = 10.0 / p * ((10f64.powf(p * 6.0) + 3.0 * 10f64.powf(p * 7.0)) / 4.0).log10();
+        let mut b = LevelBlend::<f64>::in_domain(1, BlendDomain::Ridge { width_deg: 4.0 });
+        // exp(-(x/4)^2) = 0.3 at x = 4 sqrt(ln(1/0.3)).
+        b.set_wake_angle(4.0 * (1.0 / p).ln().sqrt());
+        b.add(1.0, &[60.0]);
+        b.add(3.0, &[70.0]);
+        let mut o = [0.0];
+        b.finish_into(&mut o);
+        assert!((o[0] - want).abs() < 1e-9, "{} {}", o[0], want);
+        // On the ridge, energy bit for bit; far from it, dB bit for bit.
+        let levels = [[61.5, 40.0], [70.25, 55.0]];
+        for (angle, fixed) in [(0.0, BlendDomain::Energy), (30.0, BlendDomain::Decibel)] {
+            let mut ridge = LevelBlend::<f64>::in_domain(2, BlendDomain::Ridge { width_deg: 4.0 });
+            ridge.set_wake_angle(angle);
+            let mut other = LevelBlend::<f64>::in_domain(2, fixed);
+            for (w, l) in [0.25, 0.75].iter().zip(&levels) {
+                ridge.add(*w, l);
+                other.add(*w, l);
+            }
+            let (mut x, mut y) = ([0.0; 2], [0.0; 2]);
+            ridge.finish_into(&mut x);
+            other.finish_into(&mut y);
+            assert_eq!(x.map(f64::to_bits), y.map(f64::to_bits), "{angle}");
+        }
+        // The exponent falls continuously from 1 to the cut-off.
+        let d = BlendDomain::Ridge { width_deg: 8.0 };
+        assert_eq!(d.power(0.0), 1.0);
+        assert!((d.power(8.0) - (-1.0f64).exp()).abs() < 1e-15);
+        assert!(d.power(21.0) >= MIN_POWER && d.power(21.1) == 0.0);
     }
 
     #[test]

@@ -18,10 +18,11 @@
 //! stages: the first coordinate and its factor (`α_TPP` or `ε_w`, × 1, 2, 4, 8), then the
 //! factor on C_T around the best (× 0.25, 0.5, 2): 11 candidates, blended across
 //! conditions in dB. The second stage also chooses the blend's domain
-//! ([`crate::interpolation::BlendDomain`]: dB, pressure amplitude, energy): the first
-//! stage's best and the second stage's three candidates are scored in the amplitude and
-//! energy domains too (8 more candidates, at the cost of one more key index per flyover;
-//! the blends of one sample share the conditions located for it). `--condition-blend`
+//! ([`crate::interpolation::BlendDomain::CANDIDATES`]: dB, pressure amplitude, energy, and
+//! the ridge rule of widths 4 and 8 degrees of wake angle): the first stage's best and the
+//! second stage's three candidates are scored in the four domains other than dB too (16
+//! more candidates, at the cost of one more key index per flyover; the blends of one sample
+//! share the conditions located for it). `--condition-blend`
 //! fixes the domain (every candidate in it); with the metric given, the domain alone is
 //! chosen among the three ([`choose_condition_blend`]).
 //!
@@ -435,8 +436,14 @@ pub struct InterpolationChoice {
     pub condition_blend: ConditionBlendRecord,
 }
 
-/// The amplitude and energy domains, in which the second stage also scores its candidates.
-const OTHER_DOMAINS: [BlendDomain; 2] = [BlendDomain::Amplitude, BlendDomain::Energy];
+/// The domains other than dB in which the second stage also scores its candidates: the
+/// amplitude, the energy and the two ridge rules ([`BlendDomain::CANDIDATES`]).
+const OTHER_DOMAINS: [BlendDomain; 4] = [
+    BlendDomain::CANDIDATES[1],
+    BlendDomain::CANDIDATES[2],
+    BlendDomain::CANDIDATES[3],
+    BlendDomain::CANDIDATES[4],
+];
 
 /// Chooses the metric of the database of `parts` and, unless `domain` fixes it, the blend
 /// across conditions (module documentation; its conditions pooled as the predictions will
@@ -509,7 +516,7 @@ pub fn choose_condition_blend(
     progress: bool,
 ) -> Result<ConditionBlendRecord, ValidationError> {
     let bar = choice_bar(parts, 1, "three blend domains", progress)?;
-    let candidates: Vec<Candidate> = BlendDomain::ALL
+    let candidates: Vec<Candidate> = BlendDomain::CANDIDATES
         .into_iter()
         .map(|d| Candidate::in_domain(metric, d))
         .collect();

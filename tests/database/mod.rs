@@ -415,9 +415,9 @@ fn ingest_chooses_or_keeps_the_key_metric_and_inspect_shows_it() {
     assert!(String::from_utf8_lossy(&run.stderr).contains("key metric "));
     let text = inspect();
     assert!(text.contains("chosen by leave-one-flyover-out"), "{text}");
-    // 11 candidates of the key metric in dB, 8 in the amplitude and energy domains (the
-    // first stage's best and the second stage); one (metric, domain) chosen.
-    assert_eq!(text.matches(" pairs)").count(), 19, "{text}");
+    // 11 candidates of the key metric in dB, 16 in the four other domains (the first
+    // stage's best and the second stage); one (metric, domain) chosen.
+    assert_eq!(text.matches(" pairs)").count(), 27, "{text}");
     assert_eq!(text.matches("<- chosen").count(), 1, "{text}");
     assert!(text.contains("blend across conditions: "), "{text}");
     let run = ingest("wake-angle:2,0.5,1");

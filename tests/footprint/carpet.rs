@@ -89,10 +89,15 @@ fn tabulated_carpet_matches_the_exact_predictor_on_the_default_database() {
 }
 
 #[test]
-fn tabulated_carpet_follows_the_amplitude_and_energy_blends() {
+fn tabulated_carpet_follows_the_amplitude_energy_and_ridge_blends() {
     // The carpet's per-instant emission grid blends the instant's conditions in the
-    // database's domain, as the exact predictor does: the same bounds as in dB.
-    for domain in [BlendDomain::Amplitude, BlendDomain::Energy] {
+    // database's domain, as the exact predictor does (the ridge rule's exponent from the
+    // same key weights): the same bounds as in dB.
+    for domain in [
+        BlendDomain::Amplitude,
+        BlendDomain::Energy,
+        BlendDomain::Ridge { width_deg: 4.0 },
+    ] {
         let c = compare_in(
             2.0,
             9,

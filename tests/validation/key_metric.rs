@@ -24,7 +24,7 @@ fn a_twin_in_the_database_is_interpolated_exactly_in_any_metric() {
     // So in every blend domain: a blend of equal levels is that level.
     let mut parts =
         PredictorParts::with_pooling(util::foreign_database(true), ConditionPooling::NONE);
-    for domain in BlendDomain::ALL {
+    for domain in BlendDomain::CANDIDATES {
         parts.set_condition_blend(in_domain(domain));
         for metric in [
             KeyMetric::SEED,
@@ -54,10 +54,10 @@ fn the_choice_scores_every_candidate_and_keeps_the_smallest_criterion() {
         assert!(s.sel_rms_db > 0.0 && s.sel_rms_db.is_finite(), "{s:?}");
         0.5 * (s.sel_rms_db.powi(2) + s.lamax_rms_db.powi(2))
     };
-    // The blend table: the first stage's best and the second stage, in amplitude and in
-    // energy; the chosen (metric, domain) has the smallest criterion of all 19.
+    // The blend table: the first stage's best and the second stage, in each domain other
+    // than dB; the chosen (metric, domain) has the smallest criterion of all 27.
     let blends = &choice.condition_blend;
-    assert_eq!(blends.selection.len(), 8);
+    assert_eq!(blends.selection.len(), 16);
     let blend_criterion = |m: &KeyMetric, d: BlendDomain| {
         if d == BlendDomain::Decibel {
             return criterion(m);
@@ -89,7 +89,8 @@ fn the_choice_scores_every_candidate_and_keeps_the_smallest_criterion() {
             .collect::<Vec<_>>(),
         stage_best.second_stage()
     );
-    for domain in [BlendDomain::Amplitude, BlendDomain::Energy] {
+    for domain in &BlendDomain::CANDIDATES[1..] {
+        let domain = *domain;
         let metrics: Vec<KeyMetric> = blends
             .selection
             .iter()
@@ -115,7 +116,7 @@ fn a_domain_scored_in_the_shared_pass_is_the_predictors_own_blend() {
             .iter()
             .map(|s| s.domain)
             .collect::<Vec<_>>(),
-        BlendDomain::ALL
+        BlendDomain::CANDIDATES
     );
     for s in &record.selection {
         parts.set_condition_blend(in_domain(s.domain));

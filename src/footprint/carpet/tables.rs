@@ -671,6 +671,12 @@ pub(super) fn instant_tables(
     };
     let mut across = LevelBlend::<f64>::in_domain(n, domain);
     let mut node_fast = FastNode::new(predictor.remap_grid(), n, domain);
+    if domain.depends_on_query() {
+        // The exponent of the instant's key (the exact predictor's, from the same weights).
+        let eps = predictor.query_wake_angle_deg(&key.weights);
+        across.set_wake_angle(eps);
+        node_fast.blend.set_wake_angle(eps);
+    }
     for jj in 0..nv {
         for ii in 0..nu {
             let node = jj * nu + ii;
