@@ -176,9 +176,9 @@ pub enum BlendDomain {
     Energy,
     /// The power mean with the exponent `p = exp(−(ε_w / w)²)` of the query's mean wake
     /// angle below the tip-path plane `ε_w` (degrees; the key weights' mean of the
-    /// conditions' `ε_w`, [`crate::source::tpp_wake_angle_rad`]): energy on the BVI ridge
-    /// `ε_w = 0`, where the emission peaks in key space, and dB away from it (below
-    /// [`MIN_POWER`] the exponent is taken as 0).
+    /// conditions' `ε_w`, which the predictor computes with `source::tpp_wake_angle_rad`):
+    /// energy on the BVI ridge `ε_w = 0`, where the emission peaks in key space, and dB away
+    /// from it (below [`MIN_POWER`] the exponent is taken as 0).
     Ridge {
         /// The width `w` of the ridge, degrees of wake angle (finite, positive).
         width_deg: f64,

@@ -68,22 +68,40 @@ fn tabulated_carpet_matches_the_exact_predictor_on_the_default_database() {
         c.worst_lamax_db,
         c.mean_lamax_db
     );
-    assert!(c.all_paths > 3000);
-    assert!(c.worst_sel_db <= 0.2, "SEL worst {}", c.worst_sel_db);
-    assert!(c.mean_sel_db <= 0.02, "SEL mean {}", c.mean_sel_db);
+    assert_within_the_kernel_bounds(&c, "db");
+}
+
+/// The bounds of the tabulated kernel against the exact predictor (the test above),
+/// `label` naming the run in a failure.
+fn assert_within_the_kernel_bounds(c: &super::carpet_compare::Comparison, label: &str) {
+    assert!(c.all_paths > 3000, "{label}");
+    assert!(
+        c.worst_sel_db <= 0.2,
+        "{label}: SEL worst {}",
+        c.worst_sel_db
+    );
+    assert!(c.mean_sel_db <= 0.02, "{label}: SEL mean {}", c.mean_sel_db);
     // LAmax within 0.2 dB where the exposure is mostly from measured directions; at the
     // far points, whose every direction is extrapolated (LAmax 30-45 dB below the peak),
     // the grid's bilinear form of the directivity taken across conditions: 0.3 dB.
     assert!(
         c.worst_lamax_covered_db <= 0.2,
-        "LAmax worst (covered) {}",
+        "{label}: LAmax worst (covered) {}",
         c.worst_lamax_covered_db
     );
-    assert!(c.worst_lamax_db <= 0.3, "LAmax worst {}", c.worst_lamax_db);
-    assert!(c.all_rms_la_db <= 0.1, "LA rms {}", c.all_rms_la_db);
+    assert!(
+        c.worst_lamax_db <= 0.3,
+        "{label}: LAmax worst {}",
+        c.worst_lamax_db
+    );
+    assert!(
+        c.all_rms_la_db <= 0.1,
+        "{label}: LA rms {}",
+        c.all_rms_la_db
+    );
     assert!(
         c.worst_outside_fraction < 0.05,
-        "outside-direction fraction {}",
+        "{label}: outside-direction fraction {}",
         c.worst_outside_fraction
     );
 }
@@ -105,32 +123,7 @@ fn tabulated_carpet_follows_the_amplitude_energy_and_ridge_blends() {
             hemiprint::footprint::DEFAULT_GRID_STEP_DEG,
             Some(domain),
         );
-        assert!(c.all_paths > 3000, "{domain}");
-        assert!(
-            c.worst_sel_db <= 0.2,
-            "{domain}: SEL worst {}",
-            c.worst_sel_db
-        );
-        assert!(
-            c.mean_sel_db <= 0.02,
-            "{domain}: SEL mean {}",
-            c.mean_sel_db
-        );
-        assert!(
-            c.worst_lamax_covered_db <= 0.2,
-            "{domain}: LAmax worst (covered) {}",
-            c.worst_lamax_covered_db
-        );
-        assert!(
-            c.worst_lamax_db <= 0.3,
-            "{domain}: LAmax worst {}",
-            c.worst_lamax_db
-        );
-        assert!(
-            c.all_rms_la_db <= 0.1,
-            "{domain}: LA rms {}",
-            c.all_rms_la_db
-        );
+        assert_within_the_kernel_bounds(&c, &domain.to_string());
     }
 }
 
