@@ -3,7 +3,6 @@
 
 use crate::campaign::Campaign;
 use crate::database::ingest::{assemble, ingest_flights};
-use crate::database::{ConditionBlendRecord, KeyMetricRecord};
 use crate::effects::EffectList;
 use crate::footprint::PredictorParts;
 use crate::footprint::predictor::ConditionPooling;
@@ -18,9 +17,7 @@ use crate::validation::loo::{
 };
 use crate::validation::residuals::Grain;
 use crate::validation::summary::{Summary, summarise};
-use crate::validation::{
-    Doc32Core, InterpolationChoice, choose_condition_blend, choose_key_metric, support_map,
-};
+use crate::validation::{Doc32Core, InterpolationChoice, choose_interpolation, support_map};
 use std::path::{Path, PathBuf};
 
 /// Options of a validation job.
@@ -50,11 +47,11 @@ pub struct ValidateOptions {
     /// Also predict every flyover in-sample and report it beside leave-one-out (default;
     /// `--no-in-sample` skips it).
     pub in_sample: bool,
-    /// Choose the key metric by cross-validation ([`choose_key_metric`]) before
+    /// Choose the key metric by cross-validation ([`crate::validation::choose_key_metric`]) before
     /// leave-one-out (default); `false` keeps `loo.ingest.key_metric`.
     pub choose_key_metric: bool,
     /// Choose the blend across conditions by cross-validation with the key metric (or, the
-    /// metric given, [`choose_condition_blend`]) (default); `false` keeps
+    /// metric given, [`crate::validation::choose_condition_blend`]) (default); `false` keeps
     /// `loo.ingest.condition_blend`.
     pub choose_condition_blend: bool,
     /// Flyovers left out before validation (the campaign reader's track checks), as
@@ -172,36 +169,6 @@ pub fn validate_with(
     result
 }
 
-/// The key metric and the blend across conditions of the run: chosen by cross-validation
-/// on the whole campaign's database `whole`, or as `options` give them.
-fn interpolation_choice(
-    whole: &PredictorParts,
-    options: &ValidateOptions,
-) -> Result<InterpolationChoice, ValidationError> {
-    let progress = options.loo.progress;
-    let given_blend = || ConditionBlendRecord {
-        domain: options.loo.ingest.condition_blend,
-        selection: Vec::new(),
-    };
-    if options.choose_key_metric {
-        let domain =
-            (!options.choose_condition_blend).then_some(options.loo.ingest.condition_blend);
-        return choose_key_metric(whole, domain, progress);
-    }
-    let metric = options.loo.ingest.key_metric;
-    Ok(InterpolationChoice {
-        key_metric: KeyMetricRecord {
-            metric,
-            selection: Vec::new(),
-        },
-        condition_blend: if options.choose_condition_blend {
-            choose_condition_blend(whole, metric, progress)?
-        } else {
-            given_blend()
-        },
-    })
-}
-
 /// The body of [`validate_with`], `out` existing.
 fn validate_in(
     campaign: &Campaign,
@@ -226,7 +193,12 @@ fn validate_in(
         options.pooling,
         Some(a_list.clone()),
     );
-    let choice = interpolation_choice(&whole, options)?;
+    let choice = choose_interpolation(
+        &whole,
+        (!options.choose_key_metric).then_some(options.loo.ingest.key_metric),
+        (!options.choose_condition_blend).then_some(options.loo.ingest.condition_blend),
+        options.loo.progress,
+    )?;
     loo_options.ingest.key_metric = choice.key_metric.metric;
     loo_options.ingest.condition_blend = choice.condition_blend.domain;
     whole.set_condition_blend(choice.condition_blend.clone());

@@ -14,7 +14,7 @@ use hemiprint::database::{
 use hemiprint::effects::EffectList;
 use hemiprint::footprint::PredictorParts;
 use hemiprint::interpolation::BlendDomain;
-use hemiprint::validation::{choose_condition_blend, choose_key_metric};
+use hemiprint::validation::choose_interpolation;
 use std::path::PathBuf;
 
 /// Arguments of `hemiprint ingest`.
@@ -138,37 +138,38 @@ pub fn settle_interpolation(
         return Ok(db);
     }
     let mut parts = PredictorParts::new(db);
+    let given_metric = match metric {
+        KeyMetricChoice::Auto => None,
+        KeyMetricChoice::Given(_) => Some(parts.database().key_metric.metric),
+    };
     let given_blend = match blend {
         ConditionBlendChoice::Auto => None,
         ConditionBlendChoice::Given(d) => Some(d),
     };
-    if metric == KeyMetricChoice::Auto {
-        let choice =
-            choose_key_metric(&parts, given_blend, progress).context("choosing the key metric")?;
-        parts.set_condition_blend(choice.condition_blend.clone());
-        let mut db = parts.into_database();
-        let record = &choice.key_metric;
-        let score = |m: &KeyMetric| record.selection.iter().find(|s| s.metric == *m);
-        if let (Some(chosen), Some(seed)) = (score(&record.metric), score(&KeyMetric::SEED)) {
-            eprintln!(
-                "key metric {} (leave-one-flyover-out at the emission: SEL {:.2} dB, LAmax {:.2} dB rms; seed {:.2} / {:.2} dB)",
-                record.metric,
-                chosen.sel_rms_db,
-                chosen.lamax_rms_db,
-                seed.sel_rms_db,
-                seed.lamax_rms_db
-            );
-        }
-        print_blend_choice(&choice.condition_blend, &choice.key_metric.metric);
-        db.key_metric = choice.key_metric;
-        return Ok(db);
+    let choice = choose_interpolation(&parts, given_metric, given_blend, progress).context(
+        if given_metric.is_none() {
+            "choosing the key metric"
+        } else {
+            "choosing the blend across conditions"
+        },
+    )?;
+    let record = &choice.key_metric;
+    let score = |m: &KeyMetric| record.selection.iter().find(|s| s.metric == *m);
+    if let (Some(chosen), Some(seed)) = (score(&record.metric), score(&KeyMetric::SEED)) {
+        eprintln!(
+            "key metric {} (leave-one-flyover-out at the emission: SEL {:.2} dB, LAmax {:.2} dB rms; seed {:.2} / {:.2} dB)",
+            record.metric,
+            chosen.sel_rms_db,
+            chosen.lamax_rms_db,
+            seed.sel_rms_db,
+            seed.lamax_rms_db
+        );
     }
-    let metric = parts.database().key_metric.metric;
-    let record = choose_condition_blend(&parts, metric, progress)
-        .context("choosing the blend across conditions")?;
-    print_blend_choice(&record, &metric);
-    parts.set_condition_blend(record);
-    Ok(parts.into_database())
+    print_blend_choice(&choice.condition_blend, &record.metric);
+    parts.set_condition_blend(choice.condition_blend);
+    let mut db = parts.into_database();
+    db.key_metric = choice.key_metric;
+    Ok(db)
 }
 
 /// The chosen blend domain and the scores of the other domains in the chosen metric.

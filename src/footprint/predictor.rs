@@ -194,6 +194,10 @@ pub struct Predictor {
     members: Vec<Vec<usize>>,
     /// The key of each condition (mean of its members' keys).
     keys: Vec<[f64; 3]>,
+    /// The mean wake angle below the tip-path plane of each condition's key, degrees,
+    /// computed on the first blend that needs it ([`Predictor::query_wake_angle_deg`]:
+    /// a Glauert inflow iteration per condition, once per predictor rather than per path).
+    wake_angles_deg: std::sync::OnceLock<Vec<f64>>,
     /// The pooling the conditions were formed with.
     pooling: ConditionPooling,
     /// Each condition's direction-fill neighbours `(condition, g)` ([`DirectionFill`]).
@@ -419,6 +423,7 @@ impl Predictor {
             hemispheres: Vec::new(),
             members: Vec::new(),
             keys: Vec::new(),
+            wake_angles_deg: std::sync::OnceLock::new(),
             pooling,
             effects,
             helicopter: db.helicopter.clone(),
@@ -454,6 +459,7 @@ impl Predictor {
             hemispheres,
             members,
             keys,
+            wake_angles_deg: std::sync::OnceLock::new(),
             pooling,
             effects,
             helicopter: db.helicopter.clone(),
@@ -545,11 +551,18 @@ impl Predictor {
     /// ([`crate::source::tpp_wake_angle_rad`] of each condition's key; 90, hover's, with no
     /// positive weight). The exponent of a [`BlendDomain::Ridge`] blend follows it.
     pub(crate) fn query_wake_angle_deg(&self, key_weights: &[(usize, f64)]) -> f64 {
+        let angles = self.wake_angles_deg.get_or_init(|| {
+            self.keys
+                .iter()
+                .map(|k| {
+                    crate::source::tpp_wake_angle_rad(k[1], k[2], k[0].to_radians()).to_degrees()
+                })
+                .collect()
+        });
         let (mut sum, mut weight) = (0.0, 0.0);
         for &(h, w) in key_weights {
-            if let (true, Some(k)) = (w > 0.0, self.keys.get(h)) {
-                sum += w * crate::source::tpp_wake_angle_rad(k[1], k[2], k[0].to_radians())
-                    .to_degrees();
+            if let (true, Some(&eps)) = (w > 0.0, angles.get(h)) {
+                sum += w * eps;
                 weight += w;
             }
         }

@@ -185,9 +185,11 @@ pub enum BlendDomain {
     },
 }
 
-/// Smallest power-mean exponent summed as such; below it the blend is in dB (the power
-/// mean differs from the dB mean by about `p σ² ln10 / 20` dB for a scatter `σ`: under
-/// 0.002 dB for `σ` = 6 dB).
+/// Smallest power-mean exponent summed as such; below it the blend is in dB. For levels
+/// normally distributed with standard deviation `σ` dB, `10 lg M_p` exceeds the dB mean by
+/// exactly `p σ² ln10 / 20` dB (the lognormal's moments: `E[E^p] = exp(p m + p² s²/2)` with
+/// `m, s` the mean and deviation of `ln E`, e.g. Aitchison & Brown, *The Lognormal
+/// Distribution*, 1957, Eq. 2.7): at `p = 10⁻³`, under 0.002 dB for `σ` = 6 dB.
 pub const MIN_POWER: f64 = 1e-3;
 
 impl BlendDomain {
@@ -323,9 +325,10 @@ impl<T: BlendFloat> Exponent<T> {
     }
 }
 
-/// The blend rule of this module as running sums: per band `Σ w_i` and `Σ w_i L_{i,b}`
-/// over the terms with a positive weight and data in the band, then their quotient (NaN
-/// where no term had data). Every dB blend of the prediction — within a hemisphere over
+/// The blend rule of this module as running sums: per band `Σ w_i` and `Σ w_i t_{i,b}`
+/// over the terms with a positive weight and data in the band, then the level of their
+/// quotient (NaN where no term had data), with `t = L` in dB and `t = E^p` for a power
+/// mean ([`BlendDomain`]). Every blend of the prediction — within a hemisphere over
 /// directions, across hemispheres or conditions with the key weights, in `f64` or `f32` —
 /// is this one. Terms may be added in any number; the sums are in the order they come.
 #[derive(Debug, Clone)]

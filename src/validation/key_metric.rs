@@ -190,13 +190,15 @@ fn held_out_sums(
 /// every band with data counted (the samples more than 10 dB below it are not compared).
 fn measured_peaks(db: &crate::database::Database, f: u32, a: &[f64]) -> Vec<f64> {
     let mut peak = vec![0.0f64; db.microphones.len()];
+    let mut band_energy = Vec::new();
     for s in db
         .hemispheres
         .iter()
         .filter(|h| h.flight == f)
         .flat_map(|h| h.samples.iter())
     {
-        let e = received_energy(s, a, |_| true);
+        a_weighted_band_energies(s, a, &mut band_energy);
+        let e = received_energy_of(s, &band_energy, |_| true);
         if let Some(p) = peak.get_mut(s.mic as usize) {
             *p = p.max(e);
         }
@@ -388,17 +390,8 @@ fn spreading(s: &DirectivitySample) -> f64 {
     if d > 0.0 { d * d } else { f64::NAN }
 }
 
-/// A-weighted energy received from sample `s` with spherical spreading,
-/// `Σ_b 10^{(L_b + A_b)/10} / d²` over the bands with data that `keep` accepts (`a`: the
-/// A-weighting energy factors); 0 without any.
-fn received_energy(s: &DirectivitySample, a: &[f64], keep: impl Fn(usize) -> bool) -> f64 {
-    let mut band_energy = Vec::new();
-    a_weighted_band_energies(s, a, &mut band_energy);
-    received_energy_of(s, &band_energy, keep)
-}
-
 /// The A-weighted band energies `10^{(L_b + A_b)/10}` of sample `s` into `out` (NaN where
-/// the band has no data).
+/// the band has no data; `a`: the A-weighting energy factors).
 fn a_weighted_band_energies(s: &DirectivitySample, a: &[f64], out: &mut Vec<f64>) {
     out.clear();
     out.extend(s.levels_db.iter().zip(a).map(|(&l, &ab)| {
@@ -410,7 +403,9 @@ fn a_weighted_band_energies(s: &DirectivitySample, a: &[f64], out: &mut Vec<f64>
     }));
 }
 
-/// [`received_energy`] from the sample's A-weighted band energies.
+/// A-weighted energy received from sample `s` with spherical spreading,
+/// `Σ_b 10^{(L_b + A_b)/10} / d²` over the bands with data that `keep` accepts, from the
+/// sample's A-weighted band energies ([`a_weighted_band_energies`]); 0 without any.
 fn received_energy_of(
     s: &DirectivitySample,
     band_energy: &[f64],
@@ -434,6 +429,35 @@ pub struct InterpolationChoice {
     pub key_metric: KeyMetricRecord,
     /// The blend domain and the candidates scored in the other domains.
     pub condition_blend: ConditionBlendRecord,
+}
+
+/// The key metric and the blend across conditions of the database of `parts`: each the
+/// one given (`Some`), or chosen by cross-validation where `None` ([`choose_key_metric`],
+/// with the domain given or not; [`choose_condition_blend`] at a given metric). Errors as
+/// those.
+pub fn choose_interpolation(
+    parts: &PredictorParts,
+    metric: Option<KeyMetric>,
+    domain: Option<BlendDomain>,
+    progress: bool,
+) -> Result<InterpolationChoice, ValidationError> {
+    let Some(metric) = metric else {
+        return choose_key_metric(parts, domain, progress);
+    };
+    let condition_blend = match domain {
+        None => choose_condition_blend(parts, metric, progress)?,
+        Some(domain) => ConditionBlendRecord {
+            domain,
+            selection: Vec::new(),
+        },
+    };
+    Ok(InterpolationChoice {
+        key_metric: KeyMetricRecord {
+            metric,
+            selection: Vec::new(),
+        },
+        condition_blend,
+    })
 }
 
 /// The domains other than dB in which the second stage also scores its candidates: the

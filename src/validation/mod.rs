@@ -63,7 +63,8 @@ pub use diagnosis::{
 pub use doc32::Doc32Core;
 pub use injection::{Injection, InjectionError, InjectionReport, inject};
 pub use key_metric::{
-    InterpolationChoice, choose_condition_blend, choose_key_metric, key_metric_score,
+    InterpolationChoice, choose_condition_blend, choose_interpolation, choose_key_metric,
+    key_metric_score,
 };
 pub use loo::{
     FlyoverPredictor, FlyoverRequest, FoldPredictor, Folds, InstantSupport, LooOptions, LooResult,
