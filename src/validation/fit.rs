@@ -295,7 +295,7 @@ impl EmissionResiduals {
         // decided where the residual is least noisy.
         let mut slope_db = Vec::with_capacity(parts * self.bands);
         for part in 0..parts {
-            let gate = gate(fitted(self.bands, part));
+            let gate = gate(fitted(self.bands, part), kept(self.bands, part).count());
             let raw: Vec<f64> = (0..self.bands).map(|b| fitted(b, part).0).collect();
             slope_db.extend(smoothed_across_bands(&raw).into_iter().map(|a| a * gate));
         }
@@ -393,21 +393,46 @@ pub fn slope(points: &[(f64, f64)]) -> (f64, f64) {
     (a, ss / ((n - 1) as f64 * sxx))
 }
 
-/// The factor a slope fitted on `points` is shrunk by, `(1 − t₀² σ̂_a² / â²)₊` with
-/// `t₀ = 2` ([`slope`]): positive-part James-Stein shrinkage of one coefficient (Efron &
-/// Morris, J. Am. Stat. Assoc. 70, 1975), zero below a t-statistic of 2. A slope the
-/// flyovers do not determine (few flyovers, a support error that happens to correlate with
-/// the variable) is dropped instead of extrapolated.
+/// The factor a slope fitted on `points` is shrunk by, `(1 − c_ν σ̂_a² / â²)₊` ([`slope`];
+/// `c_ν` of [`variance_upper_factor`], `ν = n − 1` for `n` points): the parametric
+/// empirical-Bayes posterior mean of one coefficient (Morris, J. Am. Stat. Assoc. 78, 1983;
+/// the positive-part James-Stein form of Efron & Morris, J. Am. Stat. Assoc. 70, 1975),
+/// with the slope's variance at its upper one-standard-error confidence limit. With
+/// `â ~ N(a, σ²)` and a normal prior `a ~ N(0, τ²)` the posterior mean is
+/// `τ²/(τ² + σ²) â`; `E â² = τ² + σ²` gives `τ̂² = (â² − σ²)₊` and the factor
+/// `(1 − σ²/â²)₊`. `σ²` is estimated on `ν` degrees of freedom, `ν σ̂²/σ² ~ χ²_ν`; taking
+/// `σ² = c_ν σ̂²` at the χ² distribution's `Φ(−1)` = 15.9 % point keeps a slope that
+/// few flyovers leave uncertain from being extrapolated (`c_ν` = 5.8 on three flyovers,
+/// 1.6 on fifteen, 1.3 on forty, 1 in the limit): a slope the flyovers do not determine
+/// (few flyovers, a support error that happens to correlate with the variable) is
+/// dropped, a clear one kept nearly whole.
 pub fn shrinkage_factor(points: &[(f64, f64)]) -> f64 {
-    gate(slope(points))
+    gate(slope(points), points.len())
 }
 
-/// `(1 − t₀² σ̂_a² / â²)₊` of a slope and its variance ([`shrinkage_factor`]).
-fn gate((a, var): (f64, f64)) -> f64 {
-    if a == 0.0 || !var.is_finite() {
+/// `(1 − c_ν σ̂_a² / â²)₊` of a slope and its variance fitted on `units` units
+/// ([`shrinkage_factor`]).
+fn gate((a, var): (f64, f64), units: usize) -> f64 {
+    if a == 0.0 || !var.is_finite() || units < 2 {
         return 0.0;
     }
-    (1.0 - SHRINKAGE_T2 * var / (a * a)).max(0.0)
+    let c = variance_upper_factor((units - 1) as f64);
+    (1.0 - c * var / (a * a)).max(0.0)
+}
+
+/// `c_ν = ν / χ²_ν(Φ(−1))`: the factor from a variance estimated on `ν` degrees of freedom
+/// to its upper one-standard-error confidence limit, with the χ² quantile of Wilson &
+/// Hilferty (Proc. Natl. Acad. Sci. 17, 1931; Abramowitz & Stegun 26.4.17),
+/// `χ²_ν(p) ≈ ν (1 − 2/(9ν) + z_p √(2/(9ν)))³`, `z_p = −1` (5.83 at `ν = 2` against the
+/// exact 5.79, 34.8 at `ν = 1` against 25.1; `∞` where the cube is not positive, `ν < 0.59`).
+pub fn variance_upper_factor(dof: f64) -> f64 {
+    let k = 2.0 / (9.0 * dof);
+    let root = 1.0 - k - k.sqrt();
+    if dof > 0.0 && root > 0.0 {
+        1.0 / root.powi(3)
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// One unit of a fit row by row (a flyover, or one side of it): the means over its rows
@@ -451,9 +476,6 @@ pub fn slope_of_rows(units: &[UnitMoments]) -> (f64, f64) {
     let nf = n as f64;
     (a, nf / (nf - 1.0) * ss / (sxx * sxx))
 }
-
-/// `t₀²` of [`shrinkage_factor`].
-pub const SHRINKAGE_T2: f64 = 4.0;
 
 /// Slopes smoothed across neighbouring bands with the weights (1, 2, 1) / 4 (the end bands
 /// with (2, 1) / 3): one-third-octave bands are narrower than the spectral features a
@@ -514,7 +536,7 @@ mod tests {
         let noise = [(-1.0, 0.5), (0.0, -0.7), (1.0, 0.3), (2.0, -0.4)];
         assert_eq!(shrinkage_factor(&noise), 0.0);
         // A clear slope with some noise is shrunk, not dropped: Σxr = 0.98, Σx² = 10,
-        // â = 0.098, Σ(r − âx)² = 1.6e-4, σ̂_a² = 1.6e-4 / 30, factor 1 − 4 σ̂_a² / â².
+        // â = 0.098, Σ(r − âx)² = 1.6e-4, σ̂_a² = 1.6e-4 / 30, factor 1 − c₃ σ̂_a² / â².
         let clear = [(-2.0, -0.2), (-1.0, -0.09), (1.0, 0.09), (2.0, 0.2)];
         let (a, var) = slope(&clear);
         assert!(
@@ -523,7 +545,7 @@ mod tests {
         );
         let k = shrinkage_factor(&clear);
         assert!(
-            (k - (1.0 - 4.0 * var / (a * a))).abs() < 1e-12 && k < 1.0,
+            (k - (1.0 - variance_upper_factor(3.0) * var / (a * a))).abs() < 1e-12 && k < 1.0,
             "{k}"
         );
     }
@@ -537,16 +559,16 @@ mod tests {
         };
         let exact = units(&[(-1.0, -0.15), (0.5, 0.075), (2.0, 0.3)]);
         assert!((slope_of_rows(&exact).0 - 0.15).abs() < 1e-12);
-        assert_eq!(gate(slope_of_rows(&exact)), 1.0);
+        assert_eq!(gate(slope_of_rows(&exact), 3), 1.0);
         // Residuals that do not follow x: Σxx = 6, Σxr = −1, â = −1/6, scores
         // x (r − â x) = −1/3, 0, 7/15, −2/15, σ̂_a² = 4/3 · Σ score² / 36:
-        // t² = â² / σ̂_a² = 2.16 < 4, the slope is dropped.
+        // t² = â² / σ̂_a² = 2.16 < c₃ = 3.2, the slope is dropped.
         let noise = units(&[(-1.0, 0.5), (0.0, -0.7), (1.0, 0.3), (2.0, -0.4)]);
         let (a, var) = slope_of_rows(&noise);
         assert!((a + 1.0 / 6.0).abs() < 1e-12, "{a}");
         let scores = 1.0 / 9.0 + (7.0f64 / 15.0).powi(2) + (2.0f64 / 15.0).powi(2);
         assert!((var - 4.0 / 3.0 * scores / 36.0).abs() < 1e-12, "{var}");
-        assert_eq!(gate(slope_of_rows(&noise)), 0.0);
+        assert_eq!(gate(slope_of_rows(&noise), 4), 0.0);
         // A clear slope: Σxr = 0.98, Σxx = 10, â = 0.098, scores ±0.008,
         // σ̂_a² = 4/3 · 2.56e-4 / 100.
         let clear = units(&[(-2.0, -0.2), (-1.0, -0.09), (1.0, 0.09), (2.0, 0.2)]);
@@ -566,6 +588,22 @@ mod tests {
         ];
         assert!((slope_of_rows(&spread).0 - 0.32 / 1.02).abs() < 1e-12);
         assert_eq!(slope_of_rows(&exact[..2]), (0.0, f64::INFINITY));
+    }
+
+    #[test]
+    fn the_variance_factor_is_that_of_the_chi_square_quantiles() {
+        // χ²_ν at Φ(−1) = 0.158655: at ν = 2 the exponential law, −2 ln(1 − p) = 0.345;
+        // the Wilson-Hilferty cube within 1 % there and exact in the limit.
+        let p = 0.158_655_253_931_457_f64;
+        let exact_two = 2.0 / (-2.0 * (1.0 - p).ln());
+        assert!((exact_two - 5.79).abs() < 0.01, "{exact_two}");
+        assert!((variance_upper_factor(2.0) - exact_two).abs() < 0.01 * exact_two);
+        assert!((variance_upper_factor(1e8) - 1.0).abs() < 1e-3);
+        // At ν = 1: χ²₁ at p is the square of the normal quantile at (1 + p)/2 = 0.5793,
+        // 0.1996² = 0.0398, a factor of 25.1; the cube overstates it (34.8), in caution.
+        assert!((25.0..40.0).contains(&variance_upper_factor(1.0)));
+        assert!(variance_upper_factor(0.5).is_infinite());
+        assert!(variance_upper_factor(14.0) < variance_upper_factor(5.0));
     }
 
     #[test]

@@ -499,6 +499,58 @@ fn fitting_the_sideslip_to_the_microphone_removes_most_of_the_sideslip_error() {
     );
 }
 
+/// The rotor-speed schedule hidden (`specs/hidden-rotor-speed.toml`: `Ω` +6 % per km of
+/// density altitude, each flight in its own atmosphere; the helicopter file states the
+/// schedule) against its clean twin (the same spec with `rotor-speed-per-km = 0`), both in
+/// the key metric and blend `hemiprint validate` chooses on the hidden campaign: adding
+/// `rotor-speed` halves the part of the SEL error the schedule causes,
+/// `√(rms² − rms_clean²)`, and the fitted correction in the flight's density altitude takes
+/// at least 60 % of it, before any physics is written; neither worsens the clean twin by
+/// more than 0.05 dB. Measured (alpha-tpp:8,0.25,1, ridge:8): SEL rms 0.776 dB against
+/// 0.720 clean (the part 0.29 dB); `rotor-speed` 0.612 and `fit:density-altitude` 0.678,
+/// both below the clean twin (none of the part left); the clean twin 0.720 with either.
+#[test]
+fn the_rotor_speed_schedule_falls_with_its_effect_and_with_a_fit_in_density_altitude() {
+    let hidden = SubtleRun::of_spec("hidden-rotor-speed.toml");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/hidden-rotor-speed.toml");
+    let mut spec = CampaignSpec::read(&path).unwrap();
+    spec.truth.rotor_speed_per_km = 0.0;
+    let clean = SubtleRun {
+        campaign: campaign_of(&spec),
+        metric: hidden.metric,
+        blend: hidden.blend,
+    };
+    let sel = |run: &SubtleRun, list: &str| run.loo(list, false).rms_db(Grain::Sel, &all);
+    let clean_rms = sel(&clean, "seed");
+    let part = |rms: f64| (rms * rms - clean_rms * clean_rms).max(0.0).sqrt();
+    let before = sel(&hidden, "seed");
+    let added = sel(&hidden, "seed,rotor-speed");
+    let fitted = sel(&hidden, "seed,fit:density-altitude");
+    let clean_added = sel(&clean, "seed,rotor-speed");
+    let clean_fitted = sel(&clean, "seed,fit:density-altitude");
+    eprintln!(
+        "hidden-rotor-speed ({}, {}): SEL rms {before:.3} dB (part {:.3}), rotor-speed \
+         {added:.3} ({:.3}), fit:density-altitude {fitted:.3} ({:.3}); clean twin \
+         {clean_rms:.3} -> {clean_added:.3} / {clean_fitted:.3}",
+        hidden.metric,
+        hidden.blend,
+        part(before),
+        part(added),
+        part(fitted)
+    );
+    assert!(part(before) > 0.2, "{before} against {clean_rms}");
+    assert!(part(added) <= 0.5 * part(before), "{added} vs {before}");
+    assert!(part(fitted) <= 0.4 * part(before), "{fitted} vs {before}");
+    assert!(
+        clean_added <= clean_rms + 0.05,
+        "{clean_rms} -> {clean_added}"
+    );
+    assert!(
+        clean_fitted <= clean_rms + 0.05,
+        "{clean_rms} -> {clean_fitted}"
+    );
+}
+
 // ------------------------------------------------ transient-wake and wind-refraction
 
 /// Flyovers of the manoeuvre families (`pitch-up`, `roll`).
@@ -951,7 +1003,7 @@ fn subtle_attitude_is_found_through_the_tilt_difference_fore_and_aft() {
 /// The fitted correction the attitude case's verdict suggests, `fit:tilt-fore-aft` (a line
 /// per band in `τ · e_H1`, fitted in each fold on the other flyovers), removes at least 40 %
 /// of the SEL error the hidden CG offset adds in quadrature, `sqrt(rms² − rms_clean²)`
-/// (measured 1.01 → 0.56 dB, 45 %), and does not worsen the clean campaign by more than
+/// (measured 1.01 → 0.60 dB, 40 %), and does not worsen the clean campaign by more than
 /// 0.05 dB.
 #[test]
 fn subtle_attitude_falls_with_the_fitted_tilt_correction() {
