@@ -1719,6 +1719,16 @@ fn support_sentence(d: &Diagnosis) -> String {
         ),
         None => "no in-sample run (hemiprint validate makes one unless --no-in-sample)".into(),
     };
+    if s.in_sample.as_ref().is_some_and(|i| i.share >= 0.5) {
+        // What the in-sample run cannot tell from support: a change at the source that
+        // differs between flyovers is carried by each flyover's own hemispheres.
+        out.push_str(
+            " (this part also holds any emission change that differs between flyovers, which \
+             each flyover's own hemispheres carry in-sample: the one-variable view's \
+             flight-level variables and a fitted correction, `--versus ...,fit:VARIABLE`, \
+             test one)",
+        );
+    }
     out.push_str(&format!(
         "; the support variables predict {:.2} dB rms of it out of fold (p = {:.3})",
         s.explained_rms_db, s.p_value
