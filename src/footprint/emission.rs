@@ -10,11 +10,14 @@ use crate::database::{Database, KeyMetric};
 use crate::interpolation::directivity_index::DirectivityIndex;
 use crate::interpolation::key_index::KeyIndex;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// A hemisphere ready for the hot loop.
 #[derive(Debug, Clone)]
 pub(crate) struct PreparedHemisphere {
-    pub(crate) index: DirectivityIndex,
+    /// Shared by the conditions of databases that differ in their levels only
+    /// (`PredictorParts::with_flight_offsets`).
+    pub(crate) index: Arc<DirectivityIndex>,
     /// Sample-major levels, NaN = no data: the database's `f32` levels as they are (every
     /// use widens them to `f64`, exactly), half the memory of a widened copy.
     pub(crate) levels_db: Vec<f32>,
@@ -322,7 +325,7 @@ pub(crate) fn prepare_condition(
         })
         .collect();
     Ok(PreparedHemisphere {
-        index,
+        index: Arc::new(index),
         levels_db,
         ln_doppler,
         points,

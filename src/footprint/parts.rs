@@ -112,6 +112,79 @@ impl PredictorParts {
         }
     }
 
+    /// The parts of `database`, whose hemispheres are those of `self`'s database with every
+    /// level of database flight `f` lowered by each of `offsets[f]` in turn (per band, in
+    /// `f32`, as a flight-level source correction normalises them), with `effects`: what
+    /// [`PredictorParts::with_effects`] prepares from `database`, bit for bit, without
+    /// triangulating any direction again (the conditions, their directions and Doppler
+    /// factors are `self`'s; only the levels move). `None` when a prepared condition holds
+    /// hemispheres of more than one flight, or when `database` does not have `self`'s
+    /// hemisphere count: prepare it anew then.
+    pub(crate) fn with_flight_offsets(
+        &self,
+        database: Database,
+        effects: EffectList,
+        offsets: &[Vec<Vec<f32>>],
+    ) -> Option<PredictorParts> {
+        if database.hemispheres.len() != self.database.hemispheres.len() {
+            return None;
+        }
+        let n = self.database.bands.len();
+        let conditions = match &self.conditions {
+            Err(e) => Err(e.clone()),
+            Ok(conditions) => {
+                let mut out = Vec::with_capacity(conditions.len());
+                for c in conditions {
+                    let prepared = match &c.prepared {
+                        None => None,
+                        Some(p) => {
+                            let single = c
+                                .members
+                                .iter()
+                                .all(|&m| self.database.hemispheres[m].flight == p.flight);
+                            if !single || n == 0 {
+                                return None;
+                            }
+                            let shifts = offsets.get(p.flight as usize)?;
+                            let mut levels_db = p.levels_db.clone();
+                            for shift in shifts {
+                                for sample in levels_db.chunks_exact_mut(n) {
+                                    for (l, &o) in sample.iter_mut().zip(shift) {
+                                        let x = *l - o;
+                                        *l = if x.is_finite() { x } else { f32::NAN };
+                                    }
+                                }
+                            }
+                            Some(Arc::new(PreparedHemisphere {
+                                index: Arc::clone(&p.index),
+                                levels_db,
+                                ln_doppler: p.ln_doppler.clone(),
+                                points: p.points.clone(),
+                                flight: p.flight,
+                            }))
+                        }
+                    };
+                    out.push(PartCondition {
+                        members: c.members.clone(),
+                        prepared,
+                    });
+                }
+                Ok(out)
+            }
+        };
+        Some(PredictorParts {
+            database,
+            pooling: self.pooling,
+            conditions,
+            effects: Some(effects),
+        })
+    }
+
+    /// The pooling of the conditions.
+    pub(crate) fn pooling(&self) -> ConditionPooling {
+        self.pooling
+    }
+
     /// The whole database.
     pub fn database(&self) -> &Database {
         &self.database

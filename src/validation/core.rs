@@ -34,6 +34,10 @@ impl FlyoverPredictor for FootprintCore {
         PooledCore::default().predict_flyover(database, request)
     }
 
+    fn shared_parts_pooling(&self) -> Option<ConditionPooling> {
+        Some(ConditionPooling::default())
+    }
+
     fn prepare<'a>(&'a self, folds: Folds<'a>) -> Box<dyn FoldPredictor + 'a> {
         prepare_pooled(ConditionPooling::default(), folds)
     }
@@ -65,6 +69,10 @@ impl FlyoverPredictor for PooledCore {
         let predictor = Predictor::with_effects(database, self.0, Some(request.effects))
             .map_err(|e| e.to_string())?;
         predict_with(&predictor, &origins(database, |_| true), request)
+    }
+
+    fn shared_parts_pooling(&self) -> Option<ConditionPooling> {
+        Some(self.0)
     }
 
     fn prepare<'a>(&'a self, folds: Folds<'a>) -> Box<dyn FoldPredictor + 'a> {
@@ -135,6 +143,62 @@ fn prepare_pooled_with_in_sample<'a>(
         Err(_) => in_sample_pooled(pooling, folds),
     };
     (Box::new(SharedParts { whole }), in_sample)
+}
+
+/// A pooled core whose first leave-one-out preparation takes parts already built (a
+/// fitted fold's, `PredictorParts::with_flight_offsets`) instead of assembling and preparing
+/// them; every other call is [`PooledCore`]'s. The parts must be those [`PooledCore`] would
+/// prepare from the run's [`Folds`].
+pub(crate) struct GivenParts {
+    pooling: ConditionPooling,
+    parts: std::sync::Mutex<Option<PredictorParts>>,
+}
+
+impl GivenParts {
+    pub(crate) fn new(parts: PredictorParts) -> GivenParts {
+        GivenParts {
+            pooling: parts.pooling(),
+            parts: std::sync::Mutex::new(Some(parts)),
+        }
+    }
+}
+
+impl FlyoverPredictor for GivenParts {
+    fn predict_flyover(
+        &self,
+        database: &Database,
+        request: &FlyoverRequest,
+    ) -> Result<PredictedFlyover, String> {
+        PooledCore(self.pooling).predict_flyover(database, request)
+    }
+
+    fn prepare<'a>(&'a self, folds: Folds<'a>) -> Box<dyn FoldPredictor + 'a> {
+        let given = self.parts.lock().ok().and_then(|mut p| p.take());
+        match given {
+            Some(parts) => {
+                let origin = origins(parts.database(), |_| true);
+                Box::new(SharedParts {
+                    whole: Ok((parts, origin)),
+                })
+            }
+            None => prepare_pooled(self.pooling, folds),
+        }
+    }
+
+    fn prepare_in_sample<'a>(&'a self, folds: Folds<'a>) -> Box<dyn FoldPredictor + 'a> {
+        in_sample_pooled(self.pooling, folds)
+    }
+
+    fn prepare_with_in_sample<'a>(
+        &'a self,
+        folds: Folds<'a>,
+    ) -> (Box<dyn FoldPredictor + 'a>, Box<dyn FoldPredictor + 'a>) {
+        prepare_pooled_with_in_sample(self.pooling, folds)
+    }
+
+    fn shared_parts_pooling(&self) -> Option<ConditionPooling> {
+        Some(self.pooling)
+    }
 }
 
 /// The whole campaign's conditions under `pooling`, with the origin of each hemisphere.

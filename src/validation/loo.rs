@@ -208,6 +208,14 @@ pub trait FlyoverPredictor: Sync {
         Box::new(AssembledFolds { core: self, folds })
     }
 
+    /// The pooling of the conditions when this core's folds are those of
+    /// [`crate::footprint::PredictorParts`] of the assembled database (the footprint
+    /// cores), so that leave-one-out with fitted corrections may hand it parts whose levels
+    /// alone differ (`core::GivenParts`); `None` otherwise.
+    fn shared_parts_pooling(&self) -> Option<crate::footprint::ConditionPooling> {
+        None
+    }
+
     /// Prepares the in-sample run: every flyover predicted from the database of the whole
     /// campaign, its own hemispheres included ([`LooOptions::in_sample`]). The default
     /// assembles that database once and hands it to
@@ -403,7 +411,19 @@ fn run_fitted_loo(
         Some(effects.clone()),
     );
     let residuals = EmissionResiduals::of(&whole, &metric, campaign);
-    drop(whole);
+    // A footprint core's folds start from the whole campaign's prepared conditions; a fold
+    // whose corrections are lines in flight-level variables only moves every level of a
+    // flight by one spectrum, so its parts are these with the levels offset
+    // (`PredictorParts::with_flight_offsets`), not prepared again.
+    let template = match predictor.shared_parts_pooling() {
+        Some(p) if p == whole.pooling() => Some(whole),
+        Some(p) => Some(crate::footprint::PredictorParts::with_effects(
+            whole.database().clone(),
+            p,
+            Some(effects.clone()),
+        )),
+        None => None,
+    };
     let names = effects.infos();
     if options.in_sample {
         let fitted = residuals.fitted_list(campaign, effects, None);
@@ -432,13 +452,28 @@ fn run_fitted_loo(
             progress: false,
             ..options.clone()
         };
-        results.push(run_loo_on_parts(
-            campaign,
-            &fitted,
-            predictor,
-            &fold,
-            &normalised,
-        )?);
+        let given = template.as_ref().and_then(|t| {
+            let db = crate::database::ingest::assemble(
+                campaign,
+                &fitted,
+                &options.ingest,
+                &normalised,
+                &[],
+            )
+            .ok()?;
+            let offsets = super::fit::flight_level_offsets(campaign, &fitted, &db)?;
+            t.with_flight_offsets(db, fitted.clone(), &offsets)
+        });
+        results.push(match given {
+            Some(p) => run_loo_on_parts(
+                campaign,
+                &fitted,
+                &super::core::GivenParts::new(p),
+                &fold,
+                &normalised,
+            )?,
+            None => run_loo_on_parts(campaign, &fitted, predictor, &fold, &normalised)?,
+        });
         bar.inc(1);
     }
     bar.finish_and_clear();

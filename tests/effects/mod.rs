@@ -727,6 +727,49 @@ fn a_fitted_correction_follows_a_hidden_source_change_and_never_sees_its_flyover
     );
 }
 
+/// A footprint core that shares nothing between folds: each fold's database is assembled
+/// and prepared by itself (the trait's default), the reference for the shared parts.
+struct AssembledEachFold;
+
+impl hemiprint::validation::FlyoverPredictor for AssembledEachFold {
+    fn predict_flyover(
+        &self,
+        database: &hemiprint::database::Database,
+        request: &hemiprint::validation::FlyoverRequest,
+    ) -> Result<hemiprint::validation::PredictedFlyover, String> {
+        hemiprint::validation::FootprintCore.predict_flyover(database, request)
+    }
+}
+
+/// A fold of leave-one-out with a fitted correction in a flight-level variable starts from
+/// the whole campaign's prepared conditions with each flight's levels offset, instead of
+/// preparing its normalised database again: every prediction is the one of the fold's own
+/// database, bit for bit.
+#[test]
+fn a_fitted_fold_from_offset_conditions_predicts_as_its_own_database() {
+    let hidden = with_hidden_temperature_change(&foreign_campaign(), 0.15);
+    let fit = EffectList::parse("seed,fit:temperature").unwrap();
+    let run = |core: &dyn hemiprint::validation::FlyoverPredictor| {
+        hemiprint::validation::run_loo(
+            &hidden,
+            &fit,
+            core,
+            &hemiprint::validation::LooOptions::default(),
+        )
+        .unwrap()
+    };
+    let (shared, own) = (
+        run(&hemiprint::validation::FootprintCore),
+        run(&AssembledEachFold),
+    );
+    assert_eq!(shared.table.samples.len(), own.table.samples.len());
+    assert!(shared.table.samples.len() > 1000);
+    for (a, b) in shared.table.samples.iter().zip(&own.table.samples) {
+        assert_eq!(a.predicted_db.to_bits(), b.predicted_db.to_bits());
+        assert_eq!(a.measured_db.to_bits(), b.measured_db.to_bits());
+    }
+}
+
 // ---------------------------------------------------------------------------- sideslip
 
 /// With `sideslip` the hemispheres are stored in the frame of the air-relative velocity:
