@@ -16,8 +16,10 @@ use std::sync::Arc;
 #[derive(Debug, Clone)]
 pub(crate) struct PreparedHemisphere {
     /// Shared by the conditions of databases that differ in their levels only
-    /// (`PredictorParts::with_flight_offsets`).
+    /// (`PredictorParts::with_levels_of`).
     pub(crate) index: Arc<DirectivityIndex>,
+    /// Each sample's `(hemisphere, sample)` in the database it was prepared from.
+    pub(crate) origin: Vec<(u32, u32)>,
     /// Sample-major levels, NaN = no data: the database's `f32` levels as they are (every
     /// use widens them to `f64`, exactly), half the memory of a widened copy.
     pub(crate) levels_db: Vec<f32>,
@@ -276,6 +278,10 @@ pub(crate) fn prepare_condition(
         .iter()
         .flat_map(|&h| db.hemispheres[h].samples.iter())
         .collect();
+    let mut origin: Vec<(u32, u32)> = members
+        .iter()
+        .flat_map(|&h| (0..db.hemispheres[h].samples.len()).map(move |k| (h as u32, k as u32)))
+        .collect();
     let mut points: Vec<[f64; 2]> = samples
         .iter()
         .map(|s| s.direction().plane_point())
@@ -287,12 +293,13 @@ pub(crate) fn prepare_condition(
     let mut located = crate::interpolation::directivity_index::DirectionWeights::default();
     let before = samples.len();
     for h in neighbouring_instants(db, members, pooling, present) {
-        for s in db.hemispheres[h].samples.iter() {
+        for (k, s) in db.hemispheres[h].samples.iter().enumerate() {
             let p = s.direction().plane_point();
             index.locate_into(p, &mut located);
             if located.outside && located.distance_deg > 0.0 {
                 samples.push(s);
                 points.push(p);
+                origin.push((h as u32, k as u32));
             }
         }
     }
@@ -326,6 +333,7 @@ pub(crate) fn prepare_condition(
         .collect();
     Ok(PreparedHemisphere {
         index: Arc::new(index),
+        origin,
         levels_db,
         ln_doppler,
         points,

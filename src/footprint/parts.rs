@@ -112,24 +112,37 @@ impl PredictorParts {
         }
     }
 
-    /// The parts of `database`, whose hemispheres are those of `self`'s database with every
-    /// level of database flight `f` lowered by each of `offsets[f]` in turn (per band, in
-    /// `f32`, as a flight-level source correction normalises them), with `effects`: what
+    /// The parts of `database`, whose hemispheres are those of `self`'s database with other
+    /// levels (the same hemispheres, keys, flights and sample directions in the same order:
+    /// a campaign normalised by source corrections), with `effects`: what
     /// [`PredictorParts::with_effects`] prepares from `database`, bit for bit, without
     /// triangulating any direction again (the conditions, their directions and Doppler
-    /// factors are `self`'s; only the levels move). `None` when a prepared condition holds
-    /// hemispheres of more than one flight, or when `database` does not have `self`'s
-    /// hemisphere count: prepare it anew then.
-    pub(crate) fn with_flight_offsets(
+    /// factors are `self`'s; each sample's levels are read from `database`). `None` when
+    /// `database` does not have `self`'s hemispheres and samples: prepare it anew then.
+    pub(crate) fn with_levels_of(
         &self,
         database: Database,
         effects: EffectList,
-        offsets: &[Vec<Vec<f32>>],
     ) -> Option<PredictorParts> {
-        if database.hemispheres.len() != self.database.hemispheres.len() {
+        let same = database.hemispheres.len() == self.database.hemispheres.len()
+            && database.bands.len() == self.database.bands.len()
+            && database
+                .hemispheres
+                .iter()
+                .zip(&self.database.hemispheres)
+                .all(|(a, b)| {
+                    a.flight == b.flight
+                        && a.keys == b.keys
+                        && a.samples.len() == b.samples.len()
+                        && a.samples
+                            .iter()
+                            .zip(b.samples.iter())
+                            .all(|(x, y)| x.direction() == y.direction())
+                });
+        if !same {
             return None;
         }
-        let n = self.database.bands.len();
+        let n = database.bands.len();
         let conditions = match &self.conditions {
             Err(e) => Err(e.clone()),
             Ok(conditions) => {
@@ -138,25 +151,25 @@ impl PredictorParts {
                     let prepared = match &c.prepared {
                         None => None,
                         Some(p) => {
-                            let single = c
-                                .members
-                                .iter()
-                                .all(|&m| self.database.hemispheres[m].flight == p.flight);
-                            if !single || n == 0 {
-                                return None;
-                            }
-                            let shifts = offsets.get(p.flight as usize)?;
-                            let mut levels_db = p.levels_db.clone();
-                            for shift in shifts {
-                                for sample in levels_db.chunks_exact_mut(n) {
-                                    for (l, &o) in sample.iter_mut().zip(shift) {
-                                        let x = *l - o;
-                                        *l = if x.is_finite() { x } else { f32::NAN };
-                                    }
+                            let mut levels_db = Vec::with_capacity(p.levels_db.len());
+                            for &(h, k) in &p.origin {
+                                let s = database
+                                    .hemispheres
+                                    .get(h as usize)?
+                                    .samples
+                                    .get(k as usize)?;
+                                if s.levels_db.len() != n {
+                                    return None;
                                 }
+                                levels_db.extend(
+                                    s.levels_db
+                                        .iter()
+                                        .map(|&l| if l.is_finite() { l } else { f32::NAN }),
+                                );
                             }
                             Some(Arc::new(PreparedHemisphere {
                                 index: Arc::clone(&p.index),
+                                origin: p.origin.clone(),
                                 levels_db,
                                 ln_doppler: p.ln_doppler.clone(),
                                 points: p.points.clone(),

@@ -146,7 +146,7 @@ fn prepare_pooled_with_in_sample<'a>(
 }
 
 /// A pooled core whose first leave-one-out preparation takes parts already built (a
-/// fitted fold's, `PredictorParts::with_flight_offsets`) instead of assembling and preparing
+/// fitted fold's, `PredictorParts::with_levels_of`) instead of assembling and preparing
 /// them; every other call is [`PooledCore`]'s. The parts must be those [`PooledCore`] would
 /// prepare from the run's [`Folds`].
 pub(crate) struct GivenParts {

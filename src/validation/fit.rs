@@ -337,46 +337,6 @@ fn fitted_sources(fitted: &EffectList) -> Vec<FittedSource> {
         .collect()
 }
 
-/// What [`normalised_parts`] subtracts from every level of each flight of `database`
-/// (`[flight][correction][band]`, dB, in `f32`, the corrections in turn), when every
-/// fitted correction of `fitted` is one line in a flight-level variable (the same for
-/// every sample of a flight); `None` otherwise.
-pub(crate) fn flight_level_offsets(
-    campaign: &Campaign,
-    fitted: &EffectList,
-    database: &crate::database::Database,
-) -> Option<Vec<Vec<Vec<f32>>>> {
-    let fits = fitted_sources(fitted);
-    if fits.iter().any(|f| {
-        depends_on_instant(f.variable)
-            || depends_on_direction(f.variable)
-            || parts_of(f.variable) != 1
-    }) {
-        return None;
-    }
-    let bands = database.bands.len();
-    Some(
-        database
-            .flights
-            .iter()
-            .map(|record| {
-                let Some(flight) = campaign.flights.iter().find(|f| f.id == record.id) else {
-                    return Vec::new();
-                };
-                let context = KeyContext::of_flight(campaign, flight);
-                fits.iter()
-                    .map(|f| {
-                        let v = flight_value(f.variable, &context).unwrap_or(0.0);
-                        (0..bands)
-                            .map(|b| f.level_change_db(0, b, v) as f32)
-                            .collect()
-                    })
-                    .collect()
-            })
-            .collect(),
-    )
-}
-
 /// `parts` (ingested without the `fit:` corrections) normalised by the `fit:` effects of
 /// `fitted`: every hemisphere sample of flyover `f` gets `−ΔL_b(v_f)`, as ingest with that
 /// list would have stored it.

@@ -411,10 +411,10 @@ fn run_fitted_loo(
         Some(effects.clone()),
     );
     let residuals = EmissionResiduals::of(&whole, &metric, campaign);
-    // A footprint core's folds start from the whole campaign's prepared conditions; a fold
-    // whose corrections are lines in flight-level variables only moves every level of a
-    // flight by one spectrum, so its parts are these with the levels offset
-    // (`PredictorParts::with_flight_offsets`), not prepared again.
+    // A footprint core's folds start from the whole campaign's prepared conditions: a
+    // fold's normalisation changes levels only, so its parts are these with each sample's
+    // levels read from the fold's database (`PredictorParts::with_levels_of`), not
+    // prepared again.
     let template = match predictor.shared_parts_pooling() {
         Some(p) if p == whole.pooling() => Some(whole),
         Some(p) => Some(crate::footprint::PredictorParts::with_effects(
@@ -461,8 +461,7 @@ fn run_fitted_loo(
                 &[],
             )
             .ok()?;
-            let offsets = super::fit::flight_level_offsets(campaign, &fitted, &db)?;
-            t.with_flight_offsets(db, fitted.clone(), &offsets)
+            t.with_levels_of(db, fitted.clone())
         });
         results.push(match given {
             Some(p) => run_loo_on_parts(

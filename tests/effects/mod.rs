@@ -741,32 +741,35 @@ impl hemiprint::validation::FlyoverPredictor for AssembledEachFold {
     }
 }
 
-/// A fold of leave-one-out with a fitted correction in a flight-level variable starts from
-/// the whole campaign's prepared conditions with each flight's levels offset, instead of
-/// preparing its normalised database again: every prediction is the one of the fold's own
-/// database, bit for bit.
+/// A fold of leave-one-out with a fitted correction starts from the whole campaign's
+/// prepared conditions with each sample's levels read from the fold's normalised database,
+/// instead of preparing that database again: every prediction is the one of the fold's own
+/// database, bit for bit, for a correction in a flight-level variable and for one in an
+/// emission variable (different in every sample).
 #[test]
-fn a_fitted_fold_from_offset_conditions_predicts_as_its_own_database() {
+fn a_fitted_fold_from_shared_conditions_predicts_as_its_own_database() {
     let hidden = with_hidden_temperature_change(&foreign_campaign(), 0.15);
-    let fit = EffectList::parse("seed,fit:temperature").unwrap();
-    let run = |core: &dyn hemiprint::validation::FlyoverPredictor| {
-        hemiprint::validation::run_loo(
-            &hidden,
-            &fit,
-            core,
-            &hemiprint::validation::LooOptions::default(),
-        )
-        .unwrap()
-    };
-    let (shared, own) = (
-        run(&hemiprint::validation::FootprintCore),
-        run(&AssembledEachFold),
-    );
-    assert_eq!(shared.table.samples.len(), own.table.samples.len());
-    assert!(shared.table.samples.len() > 1000);
-    for (a, b) in shared.table.samples.iter().zip(&own.table.samples) {
-        assert_eq!(a.predicted_db.to_bits(), b.predicted_db.to_bits());
-        assert_eq!(a.measured_db.to_bits(), b.measured_db.to_bits());
+    for list in ["seed,fit:temperature", "seed,fit:tilt-fore-aft"] {
+        let fit = EffectList::parse(list).unwrap();
+        let run = |core: &dyn hemiprint::validation::FlyoverPredictor| {
+            hemiprint::validation::run_loo(
+                &hidden,
+                &fit,
+                core,
+                &hemiprint::validation::LooOptions::default(),
+            )
+            .unwrap()
+        };
+        let (shared, own) = (
+            run(&hemiprint::validation::FootprintCore),
+            run(&AssembledEachFold),
+        );
+        assert_eq!(shared.table.samples.len(), own.table.samples.len());
+        assert!(shared.table.samples.len() > 1000, "{list}");
+        for (a, b) in shared.table.samples.iter().zip(&own.table.samples) {
+            assert_eq!(a.predicted_db.to_bits(), b.predicted_db.to_bits(), "{list}");
+            assert_eq!(a.measured_db.to_bits(), b.measured_db.to_bits(), "{list}");
+        }
     }
 }
 
