@@ -327,16 +327,6 @@ impl EmissionResiduals {
     }
 }
 
-/// The fitted `fit:` corrections of `fitted`, in its order.
-fn fitted_sources(fitted: &EffectList) -> Vec<FittedSource> {
-    fitted
-        .infos()
-        .iter()
-        .filter_map(|i| FittedSource::from_info(i).ok())
-        .filter(FittedSource::is_fitted)
-        .collect()
-}
-
 /// `parts` (ingested without the `fit:` corrections) normalised by the `fit:` effects of
 /// `fitted`: every hemisphere sample of flyover `f` gets `−ΔL_b(v_f)`, as ingest with that
 /// list would have stored it.
@@ -345,7 +335,12 @@ pub fn normalised_parts(
     fitted: &EffectList,
     parts: &[FlightHemispheres],
 ) -> Vec<FlightHemispheres> {
-    let fits = fitted_sources(fitted);
+    let fits: Vec<FittedSource> = fitted
+        .infos()
+        .iter()
+        .filter_map(|i| FittedSource::from_info(i).ok())
+        .filter(FittedSource::is_fitted)
+        .collect();
     parts
         .iter()
         .map(|p| {

@@ -24,7 +24,7 @@
 //! more candidates, at the cost of one more key index per flyover; the blends of one sample
 //! share the conditions located for it). `--condition-blend`
 //! fixes the domain (every candidate in it); with the metric given, the domain alone is
-//! chosen among the three ([`choose_condition_blend`]).
+//! chosen among the five ([`choose_condition_blend`]).
 //!
 //! This is leave-one-out itself without the propagation, which every candidate shares:
 //! it ranks the candidates by the database-support error that leave-one-out measures, at
@@ -473,7 +473,7 @@ const OTHER_DOMAINS: [BlendDomain; 4] = [
 /// across conditions (module documentation; its conditions pooled as the predictions will
 /// pool them): the first stage's candidates ([`KeyMetric::first_stage`]) in dB (or in
 /// `domain`), then the second stage around the best of them
-/// ([`KeyMetric::second_stage`]), with the first stage's best, in the three domains (or in
+/// ([`KeyMetric::second_stage`]), with the first stage's best, in the five domains (or in
 /// `domain`), with a progress bar on stderr when `progress`. Errors when fewer than two
 /// flyovers can be held out.
 pub fn choose_key_metric(
@@ -531,15 +531,16 @@ pub fn choose_key_metric(
 }
 
 /// Chooses the blend across conditions of the database of `parts` in the given `metric`:
-/// the three domains scored as the key metric's candidates are (module documentation),
-/// the smallest criterion chosen (ties: dB, then amplitude). Errors as
+/// the five domains ([`BlendDomain::CANDIDATES`]) scored as the key metric's candidates
+/// are (module documentation), the smallest criterion chosen (ties: the earlier in
+/// [`BlendDomain::CANDIDATES`]). Errors as
 /// [`choose_key_metric`].
 pub fn choose_condition_blend(
     parts: &PredictorParts,
     metric: KeyMetric,
     progress: bool,
 ) -> Result<ConditionBlendRecord, ValidationError> {
-    let bar = choice_bar(parts, 1, "three blend domains", progress)?;
+    let bar = choice_bar(parts, 1, "five blend domains", progress)?;
     let candidates: Vec<Candidate> = BlendDomain::CANDIDATES
         .into_iter()
         .map(|d| Candidate::in_domain(metric, d))

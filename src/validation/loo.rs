@@ -411,6 +411,15 @@ fn run_fitted_loo(
         Some(effects.clone()),
     );
     let residuals = EmissionResiduals::of(&whole, &metric, campaign);
+    let names = effects.infos();
+    if options.in_sample {
+        drop(whole);
+        let fitted = residuals.fitted_list(campaign, effects, None);
+        let normalised = normalised_parts(campaign, &fitted, parts);
+        let mut r = run_loo_on_parts(campaign, &fitted, predictor, options, &normalised)?;
+        r.table.effects = names;
+        return Ok(r);
+    }
     // A footprint core's folds start from the whole campaign's prepared conditions: a
     // fold's normalisation changes levels only, so its parts are these with each sample's
     // levels read from the fold's database (`PredictorParts::with_levels_of`), not
@@ -424,14 +433,6 @@ fn run_fitted_loo(
         )),
         None => None,
     };
-    let names = effects.infos();
-    if options.in_sample {
-        let fitted = residuals.fitted_list(campaign, effects, None);
-        let normalised = normalised_parts(campaign, &fitted, parts);
-        let mut r = run_loo_on_parts(campaign, &fitted, predictor, options, &normalised)?;
-        r.table.effects = names;
-        return Ok(r);
-    }
     let chosen: Vec<&Flight> = campaign
         .flights
         .iter()
