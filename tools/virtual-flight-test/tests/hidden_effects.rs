@@ -959,6 +959,24 @@ fn subtle_lapse_attenuation_is_found_through_the_lapse_rate() {
     );
 }
 
+/// The real humidity of each flight differs from the written one by a normal deviate of 45
+/// percentage points (0.82 dB rms of SEL, through ISO 9613-1 absorption on the longer
+/// paths; no file states it): the written humidity is first, since what the drift does to
+/// the absorption depends on the written value (the drift is clamped to 5-100 %, which
+/// pulls the true humidity towards the middle, and the absorption rises steeply at low
+/// humidity). 0.23 dB rms, not significant (raw p 0.27): each flyover's drift is its own;
+/// the atmospheric absorption that acts through humidity is in the validated model already.
+#[test]
+fn subtle_humidity_drift_is_found_through_the_humidity() {
+    let s = subtle("humidity-drift");
+    let top = &s.diagnosis.ranking[0];
+    assert!(
+        top.carrier_id == Variable::Humidity || top.members.iter().any(|m| m == "humidity"),
+        "{}",
+        s.diagnosis.verdict
+    );
+}
+
 /// The pilot's sideslip scatter (20 deg; the tail rotor's and fuselage's directivity turn
 /// with it): the sideslip towards the microphone is first and significant, and the catalog
 /// names `sideslip` for it (which takes the SEL rms from 2.53 to 1.64 dB against the clean
