@@ -363,8 +363,29 @@ pub fn lapse_excess_attenuation_db(
     if scale == 0.0 {
         return 0.0;
     }
-    let weather = ((STANDARD_LAPSE_K_PER_M - lapse_k_per_m) / 0.01).clamp(-1.0, 1.0);
-    scale * weather * air5662_lateral_attenuation_db(elevation_deg, lateral_m)
+    scale
+        * convective_weather_index(lapse_k_per_m)
+        * air5662_lateral_attenuation_db(elevation_deg, lateral_m)
+}
+
+/// The convective weather index of a flight's lapse rate `L`, K/m:
+/// `w = clamp((L_std − L)/0.01 K/m, −1, 1)`, `L_std` = −0.0065 K/m: +1 for a sunny
+/// afternoon's superadiabatic surface layer (strong convective turbulence), −1 for a calm
+/// morning's inversion (turbulence suppressed), 0 for the standard atmosphere.
+pub fn convective_weather_index(lapse_k_per_m: f64) -> f64 {
+    ((STANDARD_LAPSE_K_PER_M - lapse_k_per_m) / 0.01).clamp(-1.0, 1.0)
+}
+
+/// Factor on the main rotor's tip-vortex core growth `C_v` (Beddoes Eq. 14, the
+/// `turbulent-core-growth` truth): `exp(s w)`, `w` [`convective_weather_index`] of the
+/// flight's lapse rate, `s` the truth's scale. The core of a tip vortex grows by an eddy
+/// viscosity `δ ν` (Squire 1965; Bhagwat & Leishman, J. AHS 46(2), 2001, fit `δ` to
+/// measured cores); ambient turbulence adds to it, so a turbulent day's vortices are
+/// fatter where they meet the following blades and their BVI weaker, a calm morning's
+/// thinner and their BVI sharper. The files state the lapse rate, not the turbulence.
+/// A simple documented model, not a fit; 1 when `s` = 0.
+pub fn turbulent_core_growth_factor(scale: f64, lapse_k_per_m: f64) -> f64 {
+    (scale * convective_weather_index(lapse_k_per_m)).exp()
 }
 
 /// The standard lapse rate (ISO 2533), K/m, where [`lapse_excess_attenuation_db`] is zero.
@@ -564,6 +585,10 @@ pub fn simulate_flyover(
     };
     let mut options = ctx.source_options.clone();
     options.dynamic_wake = truth.transient_wake;
+    options.wake.core_growth *= turbulent_core_growth_factor(
+        truth.turbulent_core_growth,
+        cond.truth.temperature_lapse_k_per_m,
+    );
 
     // Propagation geometry per microphone and instant.
     let medium = Medium {

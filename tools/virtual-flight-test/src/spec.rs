@@ -204,6 +204,11 @@ pub struct Truth {
     /// attenuation, `L` the flight's (written) lapse rate, K/m, `s` this value (0 = off;
     /// [`crate::simulate::lapse_excess_attenuation_db`]).
     pub lapse_lateral_attenuation: f64,
+    /// Ambient turbulence diffuses the tip vortices: the main rotor's core growth `C_v`
+    /// (Beddoes Eq. 14) is multiplied by `exp(s w)`, `w` the flight's convective weather
+    /// index `clamp((−0.0065 − L)/0.01, −1, 1)` of its (written) lapse rate `L`, K/m, `s`
+    /// this value (0 = off; [`crate::simulate::turbulent_core_growth_factor`]).
+    pub turbulent_core_growth: f64,
 }
 
 impl Default for Truth {
@@ -223,6 +228,7 @@ impl Default for Truth {
             grass_resistivity_scatter: 0.0,
             cg_pitch_scatter_deg: 0.0,
             lapse_lateral_attenuation: 0.0,
+            turbulent_core_growth: 0.0,
         }
     }
 }
@@ -469,6 +475,9 @@ impl CampaignSpec {
         }
         if !(0.0..=2.0).contains(&t.lapse_lateral_attenuation) {
             return Err("truth.lapse-lateral-attenuation must be in [0, 2]".into());
+        }
+        if !(0.0..=3.0).contains(&t.turbulent_core_growth) {
+            return Err("truth.turbulent-core-growth must be in [0, 3]".into());
         }
         let pressure_ok = |p: Option<[f64; 2]>| {
             p.is_none_or(|[lo, hi]| (50.0..=110.0).contains(&lo) && (lo..=110.0).contains(&hi))

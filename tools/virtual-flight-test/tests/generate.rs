@@ -746,3 +746,45 @@ fn lapse_lateral_attenuation_grows_at_low_elevation_with_the_lapse() {
     assert!(side < -3.0, "{side}");
     assert!(under > -1.0 && under < 0.0, "{under}");
 }
+
+/// Turbulence's tip-vortex core growth: the factor on `C_v` is 1 in the standard
+/// atmosphere and `e^{±s}` at the ends of the convective index; with it on, a descent's
+/// forward-down BVI is quieter on a superadiabatic day and louder in an inversion than the
+/// same flight's without it, and a level flight (weaker BVI) changes less.
+#[test]
+fn turbulent_core_growth_weakens_bvi_on_a_convective_day_and_sharpens_it_in_an_inversion() {
+    use virtual_flight_test::simulate::turbulent_core_growth_factor;
+    assert!((turbulent_core_growth_factor(2.0, -0.0065) - 1.0).abs() < 1e-12);
+    assert!((turbulent_core_growth_factor(2.0, -0.0165) - 2f64.exp()).abs() < 1e-12);
+    assert!((turbulent_core_growth_factor(2.0, 0.0035) - (-2f64).exp()).abs() < 1e-12);
+    assert!((turbulent_core_growth_factor(2.0, -0.04) - 2f64.exp()).abs() < 1e-12);
+    assert_eq!(turbulent_core_growth_factor(0.0, -0.0165), 1.0);
+    // SEL at the port microphone (the advancing side of the eastbound rotor, where BVI
+    // radiates forward-down), truth on minus off, at lapse rate `lapse`.
+    let change = |gamma_deg: f64, lapse: f64| {
+        let mut spec = quiet(
+            vec![mic("PORT", 0.0, 150.0, 1.2, "grass")],
+            vec![family("f", 55.0, gamma_deg, 90.0, 800.0)],
+        );
+        spec.conditions.lapse_k_per_m = [lapse, lapse];
+        let (off, on) = two_runs(spec, |s| s.truth.turbulent_core_growth = 2.0);
+        let sel = |c: &Campaign| {
+            let (_, la) = la_history(c, &c.flights[0], 0);
+            hemiprint::acoustics::levels::energy_sum_db(&la)
+        };
+        sel(&on) - sel(&off)
+    };
+    let (convective, inversion) = (change(-6.0, -0.0165), change(-6.0, 0.0035));
+    let (level_convective, level_inversion) = (change(0.0, -0.0165), change(0.0, 0.0035));
+    eprintln!(
+        "turbulent core growth, SEL change: 6 deg descent {convective:+.2} dB convective, \
+         {inversion:+.2} dB inversion; level flight {level_convective:+.2} / \
+         {level_inversion:+.2} dB"
+    );
+    assert!(convective < -0.5, "{convective}");
+    assert!(inversion > 0.3, "{inversion}");
+    assert!(
+        level_convective.abs() < 0.5 * convective.abs(),
+        "{level_convective}"
+    );
+}
