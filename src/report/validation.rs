@@ -608,7 +608,7 @@ fn worst_flyovers(result: &LooResult, n: usize) -> Vec<(usize, f64)> {
 /// LA(t) of flyover `best` at its four loudest microphones.
 fn la_series_of(result: &LooResult, best: usize) -> Option<(String, Vec<LaSeries>)> {
     let t = &result.table;
-    let mut peaks: Vec<(u32, f64)> = t
+    let mut peaks: Vec<(u16, f64)> = t
         .grain(Grain::Lamax)
         .filter(|s| s.flyover as usize == best)
         .map(|s| (s.mic, s.measured()))

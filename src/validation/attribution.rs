@@ -43,7 +43,7 @@
 //! let mut t = ResidualTable::default();
 //! t.variables = vec![VariableColumn::continuous(Variable::PitchRate, "deg/s"),
 //!                    VariableColumn::continuous(Variable::Mass, "kg")];
-//! for f in 0..20u32 {
+//! for f in 0..20u16 {
 //!     t.flyovers.push(FlyoverInfo { id: format!("F{f}"), description: "level".into(),
 //!                                   flight_type: "level".into(), t0_s: 0.0 });
 //!     for i in 0..50 {
@@ -299,7 +299,7 @@ pub fn attribute(
     // The validated model's effects: the notes offer only what it lacks.
     let model: Vec<String> = table.effects.iter().map(|e| e.name.clone()).collect();
     // Folds: flyovers present, in flyover order, round robin.
-    let mut present: Vec<u32> = used.iter().map(|&i| table.samples[i].flyover).collect();
+    let mut present: Vec<u16> = used.iter().map(|&i| table.samples[i].flyover).collect();
     present.sort_unstable();
     present.dedup();
     if present.len() < 2 {

@@ -96,7 +96,7 @@ fn restricted(table: &ResidualTable, keep: &[String]) -> ResidualTable {
 }
 
 fn validated_ids(table: &ResidualTable) -> Vec<String> {
-    let mut f: Vec<u32> = table.samples.iter().map(|s| s.flyover).collect();
+    let mut f: Vec<u16> = table.samples.iter().map(|s| s.flyover).collect();
     f.sort_unstable();
     f.dedup();
     f.into_iter()

@@ -775,7 +775,7 @@ impl<'a> Data<'a> {
                 grain.push(g);
             }
         }
-        let mut present: Vec<u32> = samples.iter().map(|s| s.flyover).collect();
+        let mut present: Vec<u16> = samples.iter().map(|s| s.flyover).collect();
         present.sort_unstable();
         present.dedup();
         if present.len() < 3 {

@@ -58,8 +58,8 @@ use super::ValidationError;
 pub use super::frames::sel_of_frames_db;
 use super::frames::{bracket, frame_leq_energy};
 use super::residuals::{
-    FlyoverInfo, Grain, MicrophoneInfo, ResidualSample, ResidualTable, error_statistics,
-    flight_type_of, share_values, standard_columns,
+    FlyoverInfo, Grain, MAX_TABLE_INDEX, MicrophoneInfo, NO_BAND, ResidualSample, ResidualTable,
+    error_statistics, flight_type_of, share_values, standard_columns,
 };
 use super::support::KeySupport;
 pub use super::support::{KEY_DENSITY_RADIUS, MISS_DISTANCE_CELL};
@@ -490,7 +490,7 @@ fn run_fitted_loo(
                 ..r.table.clone()
             };
         }
-        let offset = out.table.flyovers.len() as u32;
+        let offset = out.table.flyovers.len() as u16;
         out.table.flyovers.extend(r.table.flyovers);
         out.table
             .samples
@@ -505,8 +505,9 @@ fn run_fitted_loo(
 }
 
 /// The checks of [`run_loo`]: `ingest.exclude` empty, every flyover of `flights` in the
-/// campaign.
+/// campaign, the campaign within a residual table's indices.
 pub fn check_options(campaign: &Campaign, options: &LooOptions) -> Result<(), ValidationError> {
+    check_table_limits(campaign)?;
     if !options.ingest.exclude.is_empty() {
         return Err(ValidationError::Option(
             "leave-one-out builds its own exclusions; ingest.exclude must be empty".into(),
@@ -588,6 +589,20 @@ struct Run<'a> {
     skipped: Vec<SkippedFlyover>,
 }
 
+/// Whether the campaign's flyovers, microphones and bands fit a residual table's indices.
+fn check_table_limits(campaign: &Campaign) -> Result<(), ValidationError> {
+    for (what, count, max) in [
+        ("flyovers", campaign.flights.len(), MAX_TABLE_INDEX),
+        ("microphones", campaign.microphones.len(), MAX_TABLE_INDEX),
+        ("bands", campaign.bands.len(), NO_BAND as usize - 1),
+    ] {
+        if count > max {
+            return Err(ValidationError::TooLarge { what, count, max });
+        }
+    }
+    Ok(())
+}
+
 /// Runs every run of `runs` (the same flyovers, ingest and refinement; each its own
 /// `in_sample` and `without_band_samples`) over the chosen flyovers in one loop, sharing
 /// each flyover's trajectory, keys and, between two or more runs, its path terms.
@@ -601,6 +616,7 @@ fn run_pass(
     let Some(first) = runs.first() else {
         return Ok(Vec::new());
     };
+    check_table_limits(campaign)?;
     let chosen: Vec<(usize, &Flight)> = campaign
         .flights
         .iter()
@@ -1013,7 +1029,7 @@ fn validate_flyover(
             .bands()
             .iter()
             .position(|b| b.nominal_hz() == 2000.0),
-        flyover: flyover_index as u32,
+        flyover: flyover_index as u16,
         t0_s: recording_origin_s(flight),
         band_samples: !options.without_band_samples,
         frame_columns: [Variable::TimeInRecording, Variable::DirectionOutside]
@@ -1094,7 +1110,7 @@ struct Comparer<'a> {
     absorption: AbsorptionTable,
     /// The 2 kHz band's index, for [`Variable::HighBandAttenuation`].
     high_band: Option<usize>,
-    flyover: u32,
+    flyover: u16,
     /// The origin of the flyover's sample times ([`FlyoverInfo::t0_s`]).
     t0_s: f64,
     /// Whether band-grain samples are kept ([`LooOptions::without_band_samples`]).
@@ -1182,14 +1198,14 @@ impl Comparer<'_> {
                     ResidualSample::new(
                         Grain::Band,
                         self.flyover,
-                        m as u32,
+                        m as u16,
                         t - t0,
                         lm,
                         lp,
                         Arc::clone(&values),
                     )
                     .with_band(
-                        b as u16,
+                        b as u8,
                         band_column,
                         (
                             attenuation_column,
@@ -1204,7 +1220,7 @@ impl Comparer<'_> {
                 out.push(ResidualSample::new(
                     Grain::La,
                     self.flyover,
-                    m as u32,
+                    m as u16,
                     t - t0,
                     la_m,
                     la_p,
@@ -1237,7 +1253,7 @@ impl Comparer<'_> {
             out.push(ResidualSample::new(
                 grain,
                 self.flyover,
-                m as u32,
+                m as u16,
                 peak.0 - t0,
                 measured,
                 predicted,

@@ -72,9 +72,9 @@ pub use loo::{
     run_loo_and_in_sample_on_parts, run_loo_on_parts,
 };
 pub use residuals::{
-    ErrorStatistics, FlyoverInfo, Grain, MicrophoneInfo, ResidualSample, ResidualTable,
-    SharedValues, VariableColumn, VariableKind, error_statistics, flight_type_of, share_values,
-    standard_columns,
+    ErrorStatistics, FlyoverInfo, Grain, MAX_TABLE_INDEX, MicrophoneInfo, NO_BAND, ResidualSample,
+    ResidualTable, SharedValues, VariableColumn, VariableKind, error_statistics, flight_type_of,
+    share_values, standard_columns,
 };
 pub use summary::{
     AttributionEntry, Cell, CellMap, GrainAttribution, GrainStatistics, GroupStatistics, InSample,
@@ -107,6 +107,17 @@ pub enum ValidationError {
         grain: String,
         /// Flyovers with residuals.
         flyovers: usize,
+    },
+    /// The campaign has more flyovers, microphones or bands than a residual table indexes
+    /// ([`MAX_TABLE_INDEX`]; bands: the 34 nominal one-third-octave bands).
+    #[error("validation indexes at most {max} {what}; the campaign has {count}")]
+    TooLarge {
+        /// What is counted (flyovers, microphones, bands).
+        what: &'static str,
+        /// How many the campaign has.
+        count: usize,
+        /// The most a residual table indexes.
+        max: usize,
     },
     /// No flyover could be compared (every one was skipped; the reasons are listed).
     #[error("no flyover could be validated: {0}")]

@@ -213,27 +213,29 @@ pub fn share_values(values: &[f64]) -> SharedValues {
 
 /// One residual sample.
 ///
-/// Held compactly (40 bytes; the default campaign's leave-one-out holds 9·10⁶ of them):
+/// Held compactly (32 bytes; the default campaign's leave-one-out holds 9·10⁶ of them):
 /// levels, the reception time and the band sample's own value in `f32` (the campaign's
 /// levels are `f32`, a level's rounding is below 1e-5 dB; the time is counted from its
 /// flyover's [`FlyoverInfo::t0_s`], so that `f32` resolves 0.1 ms over a recording of
-/// 10 minutes on any clock), the band as `u16` with [`NO_BAND`], the frame's values behind
-/// one thin shared pointer; the position within the recording is the
+/// 10 minutes on any clock), the band as `u8` with [`NO_BAND`], the flyover and the
+/// microphone as `u16` ([`MAX_TABLE_INDEX`]), the frame's values behind one thin shared
+/// pointer; the position within the recording is the
 /// [`Variable::TimeInRecording`] column of `values`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ResidualSample {
     /// Its grain.
     pub grain: Grain,
-    /// Band index into the campaign's band grid (band grain only; [`NO_BAND`] otherwise).
-    pub band: u16,
+    /// Band index into the campaign's band grid (band grain only; [`NO_BAND`] otherwise;
+    /// a grid holds at most the 34 nominal one-third-octave bands of IEC 61260-1).
+    pub band: u8,
     /// The columns a band sample holds itself instead of reading `values`: `[0]` reads the
     /// band index, `[1]` reads `own_value` (the band's atmospheric attenuation);
     /// [`NO_COLUMN`] replaces nothing.
     pub own_columns: [u8; 2],
-    /// Index into [`ResidualTable::flyovers`].
-    pub flyover: u32,
-    /// Index into [`ResidualTable::microphones`].
-    pub mic: u32,
+    /// Index into [`ResidualTable::flyovers`] (at most [`MAX_TABLE_INDEX`]).
+    pub flyover: u16,
+    /// Index into [`ResidualTable::microphones`] (at most [`MAX_TABLE_INDEX`]).
+    pub mic: u16,
     /// Reception time (frame centre; for SEL and LAmax the time of the measured LAmax), s,
     /// after the flyover's [`FlyoverInfo::t0_s`] ([`ResidualTable::reception_s`]).
     pub t_rel_s: f32,
@@ -251,7 +253,10 @@ pub struct ResidualSample {
 }
 
 /// [`ResidualSample::band`] of a sample that is not of the band grain.
-pub const NO_BAND: u16 = u16::MAX;
+pub const NO_BAND: u8 = u8::MAX;
+/// The most flyovers, and the most microphones, a residual table indexes (the samples hold
+/// 16-bit indices: 32 bytes a sample, 10^7 samples for 200 flyovers of 40 microphones).
+pub const MAX_TABLE_INDEX: usize = u16::MAX as usize;
 /// An unused entry of [`ResidualSample::own_columns`].
 pub const NO_COLUMN: u8 = u8::MAX;
 
@@ -261,8 +266,8 @@ impl ResidualSample {
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         grain: Grain,
-        flyover: u32,
-        mic: u32,
+        flyover: u16,
+        mic: u16,
         t_rel_s: f64,
         measured_db: f64,
         predicted_db: f64,
@@ -287,7 +292,7 @@ impl ResidualSample {
     /// nothing; a column beyond `u8` range is written into a copy of the values instead).
     pub fn with_band(
         mut self,
-        band: u16,
+        band: u8,
         band_column: Option<usize>,
         own: (Option<usize>, f64),
     ) -> ResidualSample {
@@ -371,8 +376,8 @@ mod sample_tests {
     use super::*;
 
     #[test]
-    fn a_sample_is_40_bytes_and_its_own_columns_override_the_shared_ones() {
-        assert_eq!(std::mem::size_of::<ResidualSample>(), 40);
+    fn a_sample_is_32_bytes_and_its_own_columns_override_the_shared_ones() {
+        assert_eq!(std::mem::size_of::<ResidualSample>(), 32);
         let shared = share_values(&[1.0, 2.0, 3.0]);
         let la = ResidualSample::new(Grain::La, 0, 0, 1.5, 70.0, 71.0, shared.clone());
         let mut band = la.clone().with_band(4, Some(0), (Some(1), 4.0));

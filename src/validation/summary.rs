@@ -477,7 +477,7 @@ pub fn summarise(
         })
         .collect();
     let validated = {
-        let mut f: Vec<u32> = table.samples.iter().map(|s| s.flyover).collect();
+        let mut f: Vec<u16> = table.samples.iter().map(|s| s.flyover).collect();
         f.sort_unstable();
         f.dedup();
         f.len()

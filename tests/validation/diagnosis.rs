@@ -92,8 +92,8 @@ fn table(
                 let sample = |grain, measured: f64, e: f64| {
                     ResidualSample::new(
                         grain,
-                        f as u32,
-                        m as u32,
+                        f as u16,
+                        m as u16,
                         i as f64 * 0.5,
                         measured,
                         measured + e,

@@ -231,6 +231,25 @@ fn an_unknown_flight_is_refused() {
     assert!(matches!(r, Err(ValidationError::UnknownFlight(id)) if id == "NOPE"));
 }
 
+#[test]
+fn a_campaign_beyond_the_residual_tables_indices_is_refused_before_any_work() {
+    use hemiprint::validation::MAX_TABLE_INDEX;
+    let mut c = constant_campaign().clone();
+    let first = c.microphones[0].clone();
+    c.microphones.resize(MAX_TABLE_INDEX + 1, first);
+    let r = run_loo(
+        &c,
+        &EffectList::seed(),
+        &OffsetPredictor,
+        &LooOptions::default(),
+    );
+    assert!(matches!(
+        r,
+        Err(ValidationError::TooLarge { what: "microphones", count, max })
+            if count == MAX_TABLE_INDEX + 1 && max == MAX_TABLE_INDEX
+    ));
+}
+
 /// Leave-one-out and the in-sample run in one pass (each flyover's trajectory, keys and
 /// path terms shared) give the two separate runs' residual tables exactly.
 #[test]

@@ -104,8 +104,8 @@ pub fn table(
                 let e = residual(&mut rng, f, m, &values, &t);
                 t.samples.push(ResidualSample::new(
                     grain,
-                    f as u32,
-                    m as u32,
+                    f as u16,
+                    m as u16,
                     i as f64 * 0.5,
                     70.0,
                     70.0 + e,

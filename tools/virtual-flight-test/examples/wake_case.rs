@@ -29,7 +29,7 @@ fn sel_rms(r: &LooResult, keep: &dyn Fn(&str) -> bool) -> f64 {
 }
 
 /// Measured SEL per (flyover id, microphone index) of a result.
-fn measured_sel(r: &LooResult) -> HashMap<(String, u32), f64> {
+fn measured_sel(r: &LooResult) -> HashMap<(String, u16), f64> {
     r.table
         .grain(Grain::Sel)
         .map(|s| {

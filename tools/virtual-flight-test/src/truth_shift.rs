@@ -25,7 +25,7 @@ pub fn in_pulse(r: &LooResult, s: &ResidualSample, rate_deg_s: f64) -> bool {
 fn key(r: &LooResult, s: &ResidualSample) -> FrameKey {
     (
         r.table.flyovers[s.flyover as usize].id.clone(),
-        s.mic,
+        s.mic.into(),
         (r.table.reception_s(s) * 1000.0).round() as i64,
     )
 }
