@@ -27,6 +27,18 @@
 //!   refraction, rotor speed and source scaling with temperature, density or humidity)
 //!   are monotone over a campaign's range. Stated departure: an effect that peaks inside
 //!   a campaign's range of a flight-level variable shows only as its linear part;
+//! - a flight-level quantity of the atmospheric state ([`slope_varies_with_rotor_state`]:
+//!   temperature, humidity, pressure, lapse rate, density altitude): that line with a slope
+//!   that varies linearly with the rotor state, the tensor product of its two hat
+//!   functions with two in `α_TPP` (knots at the weighted 10th and 90th percentiles),
+//!   `f(x, α) = Σ_{j,k} β_{jk} h_j(x) g_k(α)`. An emission change driven by the weather
+//!   that no file states (the tip vortices' core growth with turbulence, a rotor-speed
+//!   schedule) acts through the blade-vortex interaction, which the descents radiate and
+//!   the climbs do not, so its slope differs between them; averaged into one line it is
+//!   diluted by the flight types it spares. The mass and the wind keep a single line:
+//!   their dependence on the rotor state is in the keys (`C_T`, and `μ`, `α_TPP` with the
+//!   wind in the trim), so a slope varying with the state would fit the key interpolation's
+//!   error, support;
 //! - a categorical variable (microphone, ground type, outside-hull flag): one level per
 //!   category;
 //! - every term has one more feature for the samples where the variable is undefined.
@@ -808,6 +820,14 @@ enum Basis {
     /// Hat functions on [`FLIGHT_LEVEL_KNOTS`] knots (a line: one degree of freedom beyond
     /// the intercept, bounded beyond the end knots).
     FlightLevel { knots: Vec<f64> },
+    /// The flight-level line of an atmospheric quantity with a slope that varies with the
+    /// rotor state (module documentation): the tensor product of [`FLIGHT_LEVEL_KNOTS`]
+    /// hat functions in the value and two in `α_TPP` (column `by`, knots `by_knots`).
+    FlightLevelByRotorState {
+        knots: Vec<f64>,
+        by: usize,
+        by_knots: [f64; 2],
+    },
     /// One level per category.
     Categorical { levels: usize },
 }
@@ -856,6 +876,7 @@ struct FoldStats {
 impl Design {
     fn new(table: &ResidualTable, data: &Data, o: &DiagnosisOptions) -> Design {
         let mut terms = Vec::new();
+        let rotor_state = rotor_state_knots(table, data);
         let mut offset = INTERCEPTS;
         for (c, column) in table.variables.iter().enumerate() {
             let values: Vec<f64> = data.samples.iter().map(|s| s.value(c)).collect();
@@ -880,9 +901,19 @@ impl Design {
                 VariableKind::Categorical => Basis::Categorical {
                     levels: column.labels.len().max(hi as usize + 1),
                 },
-                VariableKind::Continuous if flight_level(&values, data) => Basis::FlightLevel {
-                    knots: weighted_quantile_knots(finite, FLIGHT_LEVEL_KNOTS),
-                },
+                VariableKind::Continuous if flight_level(&values, data) => {
+                    let knots = weighted_quantile_knots(finite, FLIGHT_LEVEL_KNOTS);
+                    match rotor_state {
+                        Some((by, by_knots)) if slope_varies_with_rotor_state(column.variable) => {
+                            Basis::FlightLevelByRotorState {
+                                knots,
+                                by,
+                                by_knots,
+                            }
+                        }
+                        _ => Basis::FlightLevel { knots },
+                    }
+                }
                 VariableKind::Continuous => Basis::Smooth {
                     knots: weighted_quantile_knots(finite, o.knots),
                 },
@@ -890,6 +921,7 @@ impl Design {
             let width = match &basis {
                 Basis::Smooth { knots } => knots.len(),
                 Basis::FlightLevel { knots } => knots.len(),
+                Basis::FlightLevelByRotorState { knots, .. } => 2 * knots.len(),
                 Basis::Categorical { levels } => *levels,
             } + 1;
             terms.push(Term {
@@ -919,6 +951,26 @@ impl Design {
                             for (j, h) in hat_weights(knots, v) {
                                 if h != 0.0 {
                                     row.push(((t.offset + j) as u32, h));
+                                }
+                            }
+                        }
+                        Basis::FlightLevelByRotorState {
+                            knots,
+                            by,
+                            by_knots,
+                        } => {
+                            let alpha = s.value(*by);
+                            // Without α_TPP the mean of the two slopes.
+                            let g = if alpha.is_finite() {
+                                hat_weights(by_knots, alpha)
+                            } else {
+                                [(0, 0.5), (1, 0.5)]
+                            };
+                            for (j, h) in hat_weights(knots, v) {
+                                for &(k, gk) in &g {
+                                    if h * gk != 0.0 {
+                                        row.push(((t.offset + 2 * j + k) as u32, h * gk));
+                                    }
                                 }
                             }
                         }
@@ -1163,6 +1215,39 @@ fn flight_level(values: &[f64], data: &Data) -> bool {
         .map(|f| s2[f] - s[f] * s[f] / c[f])
         .sum();
     total > 0.0 && within <= 0.01 * total
+}
+
+/// Whether the flight-level term of `variable` has a slope that varies with the rotor state
+/// (module documentation): the quantities of the atmospheric state.
+pub fn slope_varies_with_rotor_state(variable: Variable) -> bool {
+    matches!(
+        variable,
+        Variable::Temperature
+            | Variable::Humidity
+            | Variable::Pressure
+            | Variable::LapseRate
+            | Variable::DensityAltitude
+    )
+}
+
+/// The `α_TPP` column and its two knots for [`Basis::FlightLevelByRotorState`]: its
+/// weighted 10th and 90th percentiles over the samples (`None` without the column or when
+/// they coincide).
+fn rotor_state_knots(table: &ResidualTable, data: &Data) -> Option<(usize, [f64; 2])> {
+    let c = table.column(Variable::AlphaTpp)?;
+    let finite: Vec<(f64, f64)> = data
+        .samples
+        .iter()
+        .zip(&data.weight)
+        .map(|(s, &w)| (s.value(c), w))
+        .filter(|(v, _)| v.is_finite())
+        .collect();
+    if finite.is_empty() {
+        return None;
+    }
+    // Knots at 0, 0.1, ..., 1: the second and the tenth are the 10th and 90th percentiles.
+    let k = weighted_quantile_knots(finite, 11);
+    (k.len() == 11 && k[9] > k[1]).then_some((c, [k[1], k[9]]))
 }
 
 /// Knots at the weighted quantiles `0, 1/(K−1), ..., 1` of `values` (deduplicated).

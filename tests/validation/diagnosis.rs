@@ -223,6 +223,28 @@ fn a_flight_level_effect_is_found_among_per_flyover_errors() {
 }
 
 #[test]
+fn an_atmospheric_effect_that_acts_at_one_end_of_the_rotor_state_is_found() {
+    // A change with the temperature only where alpha_TPP is high (BVI): 1.2 dB per sd of
+    // the temperature times max(alpha, 0) / 10, about 0.5 dB rms, under a 0.8 dB
+    // per-flyover error. Its line through every sample is a quarter of its slope there;
+    // the slope that varies with alpha_TPP carries it (with one line for the temperature it
+    // is first as well, 0.42 dB, but Holm's p is 0.92).
+    let offsets = flyover_offsets(9, 0.8);
+    let t = table(31, |rng, f, _, v| {
+        let bvi = v(Variable::AlphaTpp).max(0.0) / 10.0;
+        offsets[f] + 1.2 / 5.77 * v(Variable::Temperature) * bvi + 0.7 * rng.normal()
+    });
+    let d = diagnose(&t, &DiagnosisOptions::default()).unwrap();
+    let top = &d.ranking[0];
+    assert_eq!(top.carrier_id, Variable::Temperature, "{}", d.verdict);
+    assert!(
+        top.significant && top.explained_rms_db >= 0.3,
+        "{}",
+        d.verdict
+    );
+}
+
+#[test]
 fn microphone_offsets_rank_the_microphone_group_first() {
     let mut rng = Rng(9);
     let mic: Vec<f64> = (0..MICS).map(|_| 0.7 * rng.normal()).collect();

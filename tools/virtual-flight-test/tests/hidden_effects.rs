@@ -941,8 +941,8 @@ fn subtle_wake_memory_is_found_through_the_rate_of_alpha_tpp() {
 
 /// A path effect through the temperature lapse rate (0.72 dB rms of SEL), on low-elevation
 /// paths only (the lateral attenuation's `Λ(β, ℓ)` times a function of the lapse rate):
-/// first is the ray's sag, the lapse rate on the path's geometry (0.29 dB rms, raw p
-/// 0.005), or the lapse rate itself, naming `wind-refraction`.
+/// first is the ray's sag, the lapse rate on the path's geometry (0.33 dB rms, Holm p
+/// 0.045), or the lapse rate itself, naming `wind-refraction`.
 #[test]
 fn subtle_lapse_attenuation_is_found_through_the_lapse_rate() {
     let s = subtle("lapse-attenuation");
@@ -964,7 +964,7 @@ fn subtle_lapse_attenuation_is_found_through_the_lapse_rate() {
 /// paths; no file states it): the written humidity is first, since what the drift does to
 /// the absorption depends on the written value (the drift is clamped to 5-100 %, which
 /// pulls the true humidity towards the middle, and the absorption rises steeply at low
-/// humidity). 0.23 dB rms, not significant (raw p 0.27): each flyover's drift is its own;
+/// humidity). 0.37 dB rms, not significant (raw p 0.018): each flyover's drift is its own;
 /// the atmospheric absorption that acts through humidity is in the validated model already.
 #[test]
 fn subtle_humidity_drift_is_found_through_the_humidity() {
@@ -972,6 +972,25 @@ fn subtle_humidity_drift_is_found_through_the_humidity() {
     let top = &s.diagnosis.ranking[0];
     assert!(
         top.carrier_id == Variable::Humidity || top.members.iter().any(|m| m == "humidity"),
+        "{}",
+        s.diagnosis.verdict
+    );
+}
+
+/// Ambient turbulence, which no file states, fattens the tip vortices' cores on convective
+/// days and thins them in inversions (`turbulent-core-growth = 2`, driven by the written
+/// lapse rate; 0.75 dB rms of SEL, mostly the descents' blade-vortex interaction, 2.8 dB on
+/// the worst descent): the written lapse rate is first (0.43 dB rms, raw p 0.03, not
+/// significant) through its flight-level slope that varies with alpha_TPP; with one line
+/// per flight-level variable it was second (0.29 dB, tied with `wind-along-path`), since the
+/// level flights' near-zero slope diluted the descents' one. No catalog effect models a
+/// source change with turbulence.
+#[test]
+fn subtle_turbulent_wake_is_found_through_the_lapse_rate() {
+    let s = subtle("turbulent-wake");
+    let top = &s.diagnosis.ranking[0];
+    assert!(
+        top.carrier_id == Variable::LapseRate || top.members.iter().any(|m| m == "lapse-rate"),
         "{}",
         s.diagnosis.verdict
     );
