@@ -968,10 +968,14 @@ fn subtle_lapse_attenuation_is_found_through_the_lapse_rate() {
 /// the atmospheric absorption that acts through humidity is in the validated model already.
 #[test]
 fn subtle_humidity_drift_is_found_through_the_humidity() {
-    let s = subtle("humidity-drift");
+    assert_first_unit_holds(&subtle("humidity-drift"), Variable::Humidity, "humidity");
+}
+
+/// The first unit of `s`'s verdict is `variable` (named `name`) or a group holding it.
+fn assert_first_unit_holds(s: &Subtle, variable: Variable, name: &str) {
     let top = &s.diagnosis.ranking[0];
     assert!(
-        top.carrier_id == Variable::Humidity || top.members.iter().any(|m| m == "humidity"),
+        top.carrier_id == variable || top.members.iter().any(|m| m == name),
         "{}",
         s.diagnosis.verdict
     );
@@ -987,13 +991,7 @@ fn subtle_humidity_drift_is_found_through_the_humidity() {
 /// source change with turbulence.
 #[test]
 fn subtle_turbulent_wake_is_found_through_the_lapse_rate() {
-    let s = subtle("turbulent-wake");
-    let top = &s.diagnosis.ranking[0];
-    assert!(
-        top.carrier_id == Variable::LapseRate || top.members.iter().any(|m| m == "lapse-rate"),
-        "{}",
-        s.diagnosis.verdict
-    );
+    assert_first_unit_holds(&subtle("turbulent-wake"), Variable::LapseRate, "lapse-rate");
 }
 
 /// The pilot's sideslip scatter (20 deg; the tail rotor's and fuselage's directivity turn
