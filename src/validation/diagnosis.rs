@@ -216,6 +216,57 @@ pub struct RankedUnit {
     /// The flyovers whose out-of-fold error the unit reduces most, with the reduction
     /// (dB² of that flyover's weight; at most five).
     pub flyover_gains: Vec<(String, f64)>,
+    /// For a carrier whose slope varies with the rotor state, how it varies.
+    #[serde(default)]
+    pub rotor_state_slope: Option<RotorStateSlope>,
+}
+
+/// How the fitted term of a flight-level atmospheric quantity whose slope varies with the
+/// rotor state ([`slope_varies_with_rotor_state`]) changes the residual across the
+/// campaign's range of the quantity, at each end of the rotor state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RotorStateSlope {
+    /// The quantity's range: its minimum and maximum over the samples (the term's knots).
+    pub range: [f64; 2],
+    /// The two `α_TPP` knots, deg (the weighted 10th and 90th percentiles).
+    pub alpha_tpp_deg: [f64; 2],
+    /// The fitted change of the residual (predicted − measured) from the quantity's minimum
+    /// to its maximum, at each `α_TPP` knot, dB.
+    pub change_db: [f64; 2],
+}
+
+impl RotorStateSlope {
+    /// The slope of term `t` in the coefficients `beta` (`None` for another kind of term).
+    fn of(t: &Term, beta: &[f64]) -> Option<RotorStateSlope> {
+        let Basis::FlightLevelByRotorState {
+            knots, by_knots, ..
+        } = &t.basis
+        else {
+            return None;
+        };
+        let (&lo, &hi) = (knots.first()?, knots.last()?);
+        let b = |j: usize, k: usize| beta.get(t.offset + 2 * j + k).copied();
+        let change = |k: usize| Some(b(knots.len() - 1, k)? - b(0, k)?);
+        Some(RotorStateSlope {
+            range: [lo, hi],
+            alpha_tpp_deg: *by_knots,
+            change_db: [change(0)?, change(1)?],
+        })
+    }
+
+    /// The verdict's clause: "across 2.0 .. 30.0 the residual changes by ...".
+    fn clause(&self) -> String {
+        format!(
+            "across its range {:.4} .. {:.4} the residual changes by {:+.2} dB at alpha_TPP \
+             <= {:.1} deg and by {:+.2} dB at alpha_TPP >= {:.1} deg",
+            self.range[0],
+            self.range[1],
+            self.change_db[0],
+            self.alpha_tpp_deg[0],
+            self.change_db[1],
+            self.alpha_tpp_deg[1]
+        )
+    }
 }
 
 /// A region of key or direction space and what support error the model places there.
@@ -611,6 +662,7 @@ fn diagnose_weighted(
             effects_in_model: Vec::new(),
             curve: partial_curve(&design, &data, &fit_all, &fitted, carrier, options.knots),
             flyover_gains: top_gains(table, &data, &d),
+            rotor_state_slope: RotorStateSlope::of(&design.terms[carrier], &fit_all),
         });
     }
     ranking.sort_by(|a, b| {
@@ -1843,6 +1895,14 @@ fn support_sentence(d: &Diagnosis) -> String {
 
 /// The report's sentence of a ranked unit: the effects that act through it, and those of
 /// them the validated model holds already.
+/// `"; " + ` the unit's [`RotorStateSlope::clause`], or nothing.
+fn rotor_state_clause(u: &RankedUnit) -> String {
+    u.rotor_state_slope
+        .as_ref()
+        .map(|r| format!("; {}", r.clause()))
+        .unwrap_or_default()
+}
+
 fn unit_note(u: &RankedUnit) -> String {
     super::attribution::effects_note(&u.effects, &u.effects_in_model)
 }
@@ -1884,8 +1944,12 @@ fn verdict(d: &Diagnosis, o: &DiagnosisOptions, model: &[String]) -> String {
     match d.ranking.iter().find(|u| u.significant) {
         Some(u) => {
             out.push_str(&format!(
-                " Beyond support, {} explains {:.2} dB rms (p = {:.4} after Holm; {}).",
-                u.name, u.explained_rms_db, u.p_adjusted, u.note
+                " Beyond support, {} explains {:.2} dB rms (p = {:.4} after Holm; {}{}).",
+                u.name,
+                u.explained_rms_db,
+                u.p_adjusted,
+                u.note,
+                rotor_state_clause(u)
             ));
             if u.effects.is_empty() {
                 out.push_str(&format!(
@@ -1926,8 +1990,11 @@ fn verdict(d: &Diagnosis, o: &DiagnosisOptions, model: &[String]) -> String {
             d.ranking
                 .first()
                 .map(|u| format!(
-                    "; the first is {} ({:.2} dB rms, p = {:.3} after Holm)",
-                    u.name, u.explained_rms_db, u.p_adjusted
+                    "; the first is {} ({:.2} dB rms, p = {:.3} after Holm{})",
+                    u.name,
+                    u.explained_rms_db,
+                    u.p_adjusted,
+                    rotor_state_clause(u)
                 ))
                 .unwrap_or_default()
         )),
@@ -1976,6 +2043,7 @@ mod tests {
             note: String::new(),
             curve: vec![],
             flyover_gains: vec![],
+            rotor_state_slope: None,
         };
         let mut v = u.clone();
         split_model_effects(&mut u, &["doppler".into(), "wind-trim".into()]);
@@ -2027,6 +2095,7 @@ mod tests {
             effects_in_model: vec![],
             curve: vec![],
             flyover_gains: vec![],
+            rotor_state_slope: None,
         };
         let mut u = vec![unit(0.01), unit(0.04), unit(0.03)];
         holm(&mut u);

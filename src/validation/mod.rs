@@ -57,8 +57,8 @@ pub use attribution::{
 pub use compare::{BeforeAfter, Comparison, VariableBeforeAfter, compare};
 pub use diagnosis::{
     Diagnosis, DiagnosisOptions, GrainShare, InSampleSupport, MIN_SUPPORT_SCALE_DB, RankedUnit,
-    Role, SupportRegion, SupportVerdict, TermImportance, diagnose, diagnose_with_in_sample,
-    role_of,
+    Role, RotorStateSlope, SupportRegion, SupportVerdict, TermImportance, diagnose,
+    diagnose_with_in_sample, role_of, slope_varies_with_rotor_state,
 };
 pub use doc32::Doc32Core;
 pub use injection::{Injection, InjectionError, InjectionReport, inject};

@@ -242,6 +242,20 @@ fn an_atmospheric_effect_that_acts_at_one_end_of_the_rotor_state_is_found() {
         "{}",
         d.verdict
     );
+    // How it varies: across the temperature's range (about 20 K) the change is
+    // 20 x 1.2 / 5.77 x max(alpha, 0) / 10: none at the 10th percentile of alpha (about
+    // -8 deg), 3.3 dB at the 90th (about +8 deg), where the best line in alpha through the
+    // hinge gives 2.2 dB, less the ridge's shrinkage.
+    let r = top.rotor_state_slope.as_ref().expect("a slope that varies");
+    assert!(
+        r.alpha_tpp_deg[0] < -6.0 && r.alpha_tpp_deg[1] > 6.0,
+        "{r:?}"
+    );
+    assert!(
+        (1.0..2.5).contains(&r.change_db[1]) && r.change_db[0].abs() < 0.3,
+        "{r:?}"
+    );
+    assert!(d.verdict.contains("dB at alpha_TPP >="), "{}", d.verdict);
 }
 
 #[test]
