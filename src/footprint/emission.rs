@@ -314,11 +314,7 @@ pub(crate) fn prepare_condition(
                 s.levels_db.len()
             )));
         }
-        levels_db.extend(
-            s.levels_db
-                .iter()
-                .map(|&l| if l.is_finite() { l } else { f32::NAN }),
-        );
+        push_prepared_levels(&mut levels_db, &s.levels_db);
     }
     let ln_doppler = samples
         .iter()
@@ -339,6 +335,16 @@ pub(crate) fn prepare_condition(
         points,
         flight: db.hemispheres[members[0]].flight,
     })
+}
+
+/// Appends a sample's band levels to a prepared condition's sample-major levels, every
+/// level that is not finite as NaN (no data).
+pub(crate) fn push_prepared_levels(levels_db: &mut Vec<f32>, sample_levels: &[f32]) {
+    levels_db.extend(
+        sample_levels
+            .iter()
+            .map(|&l| if l.is_finite() { l } else { f32::NAN }),
+    );
 }
 
 /// The rule that fills a condition's directions outside its own coverage from the

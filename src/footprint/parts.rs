@@ -6,6 +6,7 @@
 use super::FootprintError;
 use super::emission::{
     ConditionPooling, PreparedHemisphere, condition_index, emission_conditions, prepare_condition,
+    push_prepared_levels,
 };
 use super::predictor::Predictor;
 use crate::database::{Database, KeyMetric};
@@ -161,11 +162,7 @@ impl PredictorParts {
                                 if s.levels_db.len() != n {
                                     return None;
                                 }
-                                levels_db.extend(
-                                    s.levels_db
-                                        .iter()
-                                        .map(|&l| if l.is_finite() { l } else { f32::NAN }),
-                                );
+                                push_prepared_levels(&mut levels_db, &s.levels_db);
                             }
                             Some(Arc::new(PreparedHemisphere {
                                 index: Arc::clone(&p.index),

@@ -31,7 +31,8 @@
 //!   temperature, humidity, pressure, lapse rate, density altitude): that line with a slope
 //!   that varies linearly with the rotor state, the tensor product of its two hat
 //!   functions with two in `α_TPP` (knots at the weighted 10th and 90th percentiles),
-//!   `f(x, α) = Σ_{j,k} β_{jk} h_j(x) g_k(α)`. An emission change driven by the weather
+//!   `f(x, α) = Σ_{j,k} β_{jk} h_j(x) g_k(α)` (a tensor-product linear spline, de Boor,
+//!   *A Practical Guide to Splines*, 2001, ch. XVII). An emission change driven by the weather
 //!   that no file states (the tip vortices' core growth with turbulence, a rotor-speed
 //!   schedule) acts through the blade-vortex interaction, which the descents radiate and
 //!   the climbs do not, so its slope differs between them; averaged into one line it is
@@ -1893,8 +1894,6 @@ fn support_sentence(d: &Diagnosis) -> String {
     out
 }
 
-/// The report's sentence of a ranked unit: the effects that act through it, and those of
-/// them the validated model holds already.
 /// `"; " + ` the unit's [`RotorStateSlope::clause`], or nothing.
 fn rotor_state_clause(u: &RankedUnit) -> String {
     u.rotor_state_slope
@@ -1903,6 +1902,8 @@ fn rotor_state_clause(u: &RankedUnit) -> String {
         .unwrap_or_default()
 }
 
+/// The report's sentence of a ranked unit: the effects that act through it, and those of
+/// them the validated model holds already.
 fn unit_note(u: &RankedUnit) -> String {
     super::attribution::effects_note(&u.effects, &u.effects_in_model)
 }
