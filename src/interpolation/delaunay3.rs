@@ -268,6 +268,51 @@ fn insertion_order(points: &[[f64; 3]]) -> Vec<usize> {
     order
 }
 
+/// Open-addressing table pairing the new tetrahedra's faces around the inserted point by
+/// their edge: each edge of the cavity boundary is met exactly twice. Entries of earlier
+/// insertions are invalidated by a stamp, not cleared.
+#[derive(Default)]
+struct EdgeTable {
+    /// Per slot: the stamp of the insertion that wrote it, the edge, and the waiting face
+    /// (`u32::MAX` once paired).
+    slots: Vec<(u32, u64, u32, usize)>,
+    stamp: u32,
+    bits: u32,
+}
+
+impl EdgeTable {
+    /// Prepares the table for `entries` faces (load at most one half).
+    fn start(&mut self, entries: usize) {
+        let bits = (2 * entries).max(16).next_power_of_two().trailing_zeros();
+        if bits > self.bits || self.stamp == u32::MAX {
+            self.bits = bits.max(self.bits);
+            self.slots = vec![(0, 0, 0, 0); 1 << self.bits];
+            self.stamp = 0;
+        }
+        self.stamp += 1;
+    }
+
+    /// Registers face `m` of tetrahedron `t` on `edge`; returns the face waiting on the
+    /// same edge (which is then paired), or `None` if `t`'s face now waits.
+    fn pair(&mut self, edge: u64, t: u32, m: usize) -> Option<(u32, usize)> {
+        let mask = (1usize << self.bits) - 1;
+        let mut h = (edge.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> (64 - self.bits)) as usize;
+        loop {
+            let slot = &mut self.slots[h];
+            if slot.0 != self.stamp {
+                *slot = (self.stamp, edge, t, m);
+                return None;
+            }
+            if slot.1 == edge && slot.2 != u32::MAX {
+                let waiting = (slot.2, slot.3);
+                slot.2 = u32::MAX;
+                return Some(waiting);
+            }
+            h = (h + 1) & mask;
+        }
+    }
+}
+
 /// Scratch state of the incremental construction.
 struct Builder<'a> {
     pts: &'a [[f64; 3]],
@@ -284,7 +329,7 @@ struct Builder<'a> {
     stack: Vec<u32>,
     cavity: Vec<u32>,
     boundary: Vec<([u32; 4], usize, u32, usize)>,
-    face_map: Vec<(u32, u32, u32, usize)>,
+    edges: EdgeTable,
     created: Vec<u32>,
 }
 
@@ -536,8 +581,12 @@ impl<'a> Builder<'a> {
             self.alive[t as usize] = false;
             self.free.push(t);
         }
-        self.face_map.clear();
+        // Links between the new tetrahedra: face m (m != i) of a new tetrahedron holds q and
+        // the two boundary vertices at the positions other than i and m; each such edge is
+        // shared by exactly two new faces, paired through a hash table keyed by the edge.
+        self.edges.start(3 * self.boundary.len());
         self.created.clear();
+        let mut open = 0usize;
         for bi in 0..self.boundary.len() {
             let (nv, i, o, j) = self.boundary[bi];
             let mut n = [INFINITE; 4];
@@ -549,7 +598,6 @@ impl<'a> Builder<'a> {
                 if m == i {
                     continue;
                 }
-                // Face m of the new tet contains q and the two vertices at positions != i, m.
                 let mut pair = [0u32; 2];
                 let mut c = 0;
                 for (k, &vk) in nv.iter().enumerate() {
@@ -558,17 +606,19 @@ impl<'a> Builder<'a> {
                         c += 1;
                     }
                 }
-                let key = (pair[0].min(pair[1]), pair[0].max(pair[1]));
-                if let Some(pos) = self.face_map.iter().position(|&(x, y, _, _)| (x, y) == key) {
-                    let (_, _, other, om) = self.face_map.swap_remove(pos);
-                    self.tets[id as usize].n[m] = other;
-                    self.tets[other as usize].n[om] = id;
-                } else {
-                    self.face_map.push((key.0, key.1, id, m));
+                let edge =
+                    (u64::from(pair[0].min(pair[1])) << 32) | u64::from(pair[0].max(pair[1]));
+                match self.edges.pair(edge, id, m) {
+                    Some((other, om)) => {
+                        self.tets[id as usize].n[m] = other;
+                        self.tets[other as usize].n[om] = id;
+                        open -= 1;
+                    }
+                    None => open += 1,
                 }
             }
         }
-        if !self.face_map.is_empty() {
+        if open != 0 {
             return Err(Delaunay3Error::Internal {
                 index: vq as usize,
                 reason: "cavity boundary is not a closed surface",
@@ -612,7 +662,7 @@ impl Tetrahedralization {
             stack: Vec::new(),
             cavity: Vec::new(),
             boundary: Vec::new(),
-            face_map: Vec::new(),
+            edges: EdgeTable::default(),
             created: Vec::new(),
         };
         b.init([simplex[0], simplex[1], simplex[2], simplex[3]]);
