@@ -86,6 +86,9 @@
 
 use super::ValidationError;
 use super::attribution::{CurvePoint, SplitMix64};
+use super::between_flights::{
+    BetweenFlights, between_flights, sentence as between_flights_sentence,
+};
 use super::residuals::{Grain, ResidualSample, ResidualTable, VariableKind};
 use crate::effects::Variable;
 use rayon::prelude::*;
@@ -406,6 +409,10 @@ pub struct Diagnosis {
     pub support: SupportVerdict,
     /// The physical units, best first.
     pub ranking: Vec<RankedUnit>,
+    /// A change between flights at one class of microphones (the flyover × ground-type
+    /// interaction of the SEL residual; `None` when the campaign has one ground class).
+    #[serde(default)]
+    pub between_flights: Option<BetweenFlights>,
     /// The verdict in one paragraph.
     pub verdict: String,
     /// What the statistic is.
@@ -718,6 +725,7 @@ fn diagnose_weighted(
         joint_rms_db: (sum(full) / w_total).max(0.0).sqrt(),
         support,
         ranking,
+        between_flights: between_flights(table, options.alpha, options.min_explained_rms_db),
         verdict: String::new(),
         statistic: format!(
             "joint additive model of the residual (smooth terms on {} knots, flight-level \
@@ -1999,6 +2007,9 @@ fn verdict(d: &Diagnosis, o: &DiagnosisOptions, model: &[String]) -> String {
                 ))
                 .unwrap_or_default()
         )),
+    }
+    if let Some(b) = &d.between_flights {
+        out.push_str(&between_flights_sentence(b));
     }
     out
 }

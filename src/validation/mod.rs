@@ -11,6 +11,8 @@
 //! - `diagnosis.rs` ([`diagnose_with_in_sample`]): the verdict: how much of the error is
 //!   database support (against the in-sample run) and where, then the physical variables
 //!   ranked jointly on what support does not explain;
+//! - `between_flights.rs` ([`BetweenFlights`]): a change between flights at one class of
+//!   microphones (the flyover × ground-type interaction), which no variable carries;
 //! - `attribution.rs` ([`attribute`]): the one-variable view, each variable's cross-flyover
 //!   explained variance alone;
 //! - `summary.rs` ([`summarise`]): the `summary.json` document (schema in
@@ -35,6 +37,7 @@
 //! flyover).
 
 pub(crate) mod attribution;
+mod between_flights;
 pub(crate) mod compare;
 pub(crate) mod core;
 pub(crate) mod diagnosis;
@@ -54,6 +57,7 @@ pub use attribution::{
     Attribution, AttributionOptions, CurvePoint, MATERIALITY_FLOOR_DB, NO_EFFECT_NOTE,
     PairAttribution, VariableAttribution, attribute, explained_rms_db,
 };
+pub use between_flights::BetweenFlights;
 pub use compare::{BeforeAfter, Comparison, VariableBeforeAfter, compare};
 pub use diagnosis::{
     Diagnosis, DiagnosisOptions, GrainShare, InSampleSupport, MIN_SUPPORT_SCALE_DB, RankedUnit,

@@ -399,3 +399,56 @@ fn the_in_sample_run_measures_support_and_tames_support_outliers() {
     assert!(d.ranking[0].significant, "{}", d.verdict);
     assert!(d.verdict.contains("in-sample"), "{}", d.verdict);
 }
+
+#[test]
+fn a_change_between_flights_at_one_ground_class_is_found() {
+    // Every flight, the grass microphones (even indices) move together by a deviate of
+    // 0.7 dB sd that no variable records, under a 1.5 dB per-flyover support error and
+    // 0.3 dB noise: the flyover x ground-type interaction, which no ranked variable can
+    // carry out of fold.
+    let offsets = flyover_offsets(7, 1.5);
+    let ground = flyover_offsets(8, 0.7);
+    let t = table(31, |rng, f, m, _| {
+        offsets[f] + if m % 2 == 0 { ground[f] } else { 0.0 } + 0.3 * rng.normal()
+    });
+    let d = diagnose(&t, &DiagnosisOptions::default()).unwrap();
+    let b = d.between_flights.as_ref().expect("two ground classes");
+    assert!(b.significant, "{b:?}");
+    assert!(b.p_value <= 0.002, "{b:?}");
+    // The microphones stand on a line, the classes alternating: each one's three nearest
+    // are two of the other class and one of its own, so its departure from them carries
+    // 2/3 of the deviate with its class's sign, and the contrast 4/3 of it: 0.93 dB sd.
+    // Each SEL sample has 0.58 dB of noise (the frame's 0.3 dB and 0.5 dB of its own),
+    // which random groups of the microphones show too.
+    assert!(
+        (b.excess_db - 0.93).abs() < 0.3 && b.random_contrast_sd_db < 0.6,
+        "{b:?}"
+    );
+    assert!(d.verdict.contains("Between flights"), "{}", d.verdict);
+}
+
+#[test]
+fn constant_microphone_offsets_and_noise_are_not_a_change_between_flights() {
+    // A constant offset per microphone (a calibration error, 0.6 dB sd) and per ground
+    // class, a per-flyover support error and noise: nothing changes between flights at
+    // one class, so the test holds its level over ten tables (at most two significant at
+    // 0.05; the chance of three or more is 1.2 %).
+    let mut significant = 0;
+    for seed in 0..10u64 {
+        let offsets = flyover_offsets(100 + seed, 1.5);
+        let mut rng = Rng(200 + seed);
+        let mics: Vec<f64> = (0..MICS)
+            .map(|m| 0.6 * rng.normal() + if m % 2 == 0 { 0.5 } else { 0.0 })
+            .collect();
+        let t = table(300 + seed, |rng, f, m, _| {
+            offsets[f] + mics[m] + 0.5 * rng.normal()
+        });
+        let d = diagnose(&t, &DiagnosisOptions::default()).unwrap();
+        let b = d.between_flights.as_ref().expect("two ground classes");
+        if b.significant {
+            significant += 1;
+        }
+        assert_eq!(b.significant, d.verdict.contains("Between flights"));
+    }
+    assert!(significant <= 2, "{significant} of 10 significant");
+}

@@ -901,6 +901,35 @@ fn subtle_clean_is_support_and_no_physical_variable_is_significant() {
     for u in &s.diagnosis.ranking {
         assert!(!u.significant, "{}: {}", u.name, s.diagnosis.verdict);
     }
+    let b = s
+        .diagnosis
+        .between_flights
+        .as_ref()
+        .expect("grass and concrete");
+    assert!(!b.significant, "{b:?}");
+}
+
+/// Each flight's grass has its own flow resistivity (soil moisture, which no file records;
+/// 0.59 dB rms of SEL): no variable carries a deviate that is new every flight, but the
+/// contrast between the grass and the concrete microphones varies from flight to flight
+/// (0.65 dB sd of the departures from the three nearest microphones, 0.17 dB for random
+/// groups of them; docs/validation.md, "A change between flights").
+#[test]
+fn subtle_grass_resistivity_is_found_as_a_change_between_flights() {
+    let s = subtle("grass-resistivity");
+    let b = s
+        .diagnosis
+        .between_flights
+        .as_ref()
+        .expect("grass and concrete");
+    assert!(b.significant && b.p_value <= 0.005, "{b:?}");
+    assert_eq!(b.classes[0].0, "grass");
+    assert!(b.excess_db > 0.3, "{b:?}");
+    assert!(
+        s.diagnosis.verdict.contains("Between flights"),
+        "{}",
+        s.diagnosis.verdict
+    );
 }
 
 #[test]
