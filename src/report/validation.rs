@@ -729,6 +729,36 @@ fn diagnosis_tables(d: &Diagnosis, in_sample: Option<&InSample>) -> Vec<HtmlTabl
             })
             .collect(),
     ));
+    if let Some(b) = &d.between_flights {
+        out.push(HtmlTable::new(
+            "A change between flights at one class of microphones: the SEL error's contrast \
+             between ground classes (departures from each microphone's three nearest), its \
+             standard deviation over flights against random groups of the same microphones \
+             (999 permutations of the ground labels)",
+            &[
+                "classes (microphones)",
+                "flights",
+                "contrast sd dB",
+                "random groups dB",
+                "excess dB",
+                "p",
+                "significant",
+            ],
+            vec![vec![
+                b.classes
+                    .iter()
+                    .map(|(l, n)| format!("{l} ({n})"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                b.flights.to_string(),
+                format!("{:.2}", b.contrast_sd_db),
+                format!("{:.2}", b.random_contrast_sd_db),
+                format!("{:.2}", b.excess_db),
+                format!("{:.3}", b.p_value),
+                if b.significant { "yes" } else { "no" }.into(),
+            ]],
+        ));
+    }
     out
 }
 
