@@ -335,3 +335,41 @@ pub fn sentence(b: &BetweenFlights) -> String {
         names.join(", ")
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_interaction_of_a_two_by_two_layout_is_its_analytic_value() {
+        let class = [0, 0, 1, 1];
+        let of = |r: [[f64; 4]; 2]| -> Flights {
+            r.iter()
+                .map(|f| f.iter().copied().enumerate().collect())
+                .collect()
+        };
+        // The classes swap sign between the flights: d = ±1 about D = 0, so S = 1, and the
+        // contrast is +2 then -2 (sample sd 2√2).
+        let (s, c) = statistics(
+            &of([[1.0, 1.0, -1.0, -1.0], [-1.0, -1.0, 1.0, 1.0]]),
+            &class,
+            2,
+        );
+        assert!(
+            (s - 1.0).abs() < 1e-12 && (c - 8f64.sqrt()).abs() < 1e-12,
+            "{s} {c}"
+        );
+        // A constant offset of one class and a common offset of each flight: no interaction.
+        let (s, c) = statistics(&of([[1.0, 1.0, 0.0, 0.0], [4.0, 4.0, 3.0, 3.0]]), &class, 2);
+        assert!(s.abs() < 1e-12 && c.abs() < 1e-12, "{s} {c}");
+    }
+
+    #[test]
+    fn a_flight_with_one_class_only_does_not_count() {
+        let flights: Flights = vec![vec![(0, 5.0), (1, -5.0)], vec![(0, 1.0), (2, -1.0)]];
+        let (s, c) = statistics(&flights, &[0, 0, 1], 2);
+        // Only the second flight has both classes: d = ±1 equal to its own mean D.
+        assert!(s.abs() < 1e-12, "{s}");
+        assert!(c.is_nan(), "one contrast has no spread: {c}");
+    }
+}
