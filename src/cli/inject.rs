@@ -14,7 +14,9 @@ pub struct InjectArgs {
     /// The level change, `DRIVER=SIZE_DB[@SHAPE]`: SIZE_DB dB per standard deviation of the
     /// driver over the campaign, in every band. Drivers: temperature, humidity, pressure,
     /// lapse-rate, mass, wind-speed, density-altitude (per flyover), microphone (a seeded
-    /// normal deviate per microphone), wind-along-path, pitch-lag (per frame). Shapes: all
+    /// normal deviate per microphone), ground-flight (a seeded normal deviate per flyover at
+    /// the microphones of the most populated ground label), wind-along-path, pitch-lag (per
+    /// frame). Shapes: all
     /// (default), low-elevation (weight max(0, 1 - elevation / 25 deg)). Example:
     /// lapse-rate=0.8@low-elevation.
     #[arg(long, allow_hyphen_values = true)]

@@ -18,6 +18,9 @@
 //!   source or of the propagation through something the campaign states;
 //! - `microphone`: a standard normal deviate per microphone from `seed` (a calibration or a
 //!   local ground error);
+//! - `ground-flight`: a standard normal deviate per flyover from `seed` at the microphones
+//!   of the campaign's most populated ground label, none at the others (the ground's state
+//!   under them changing between flights: moisture, cover, frost);
 //! - per-frame quantities of the path, standardised over every measured row:
 //!   `wind-along-path` (the wind at mid-path height along the unit vector from the hub to
 //!   the microphone, as the diagnosis's variable of that name), and `pitch-lag` (the body
@@ -78,11 +81,14 @@ pub enum Driver {
     WindAlongPath,
     /// The body pitch minus its first-order history, per frame.
     PitchLag,
+    /// A seeded standard normal deviate per flyover at the microphones of the campaign's
+    /// most populated ground label, 0 at the others.
+    GroundFlight,
 }
 
 impl Driver {
     /// Every driver, in the order of the documentation.
-    pub const ALL: [Driver; 10] = [
+    pub const ALL: [Driver; 11] = [
         Driver::Temperature,
         Driver::Humidity,
         Driver::Pressure,
@@ -93,6 +99,7 @@ impl Driver {
         Driver::Microphone,
         Driver::WindAlongPath,
         Driver::PitchLag,
+        Driver::GroundFlight,
     ];
 
     /// The name written on the command line.
@@ -108,6 +115,7 @@ impl Driver {
             Driver::Microphone => "microphone",
             Driver::WindAlongPath => "wind-along-path",
             Driver::PitchLag => "pitch-lag",
+            Driver::GroundFlight => "ground-flight",
         }
     }
 
@@ -122,7 +130,10 @@ impl Driver {
             Driver::Mass => flight.mass_kg,
             Driver::WindSpeed => flight.wind.speed_m_s,
             Driver::DensityAltitude => density_altitude_m(a.density_kg_m3()),
-            Driver::Microphone | Driver::WindAlongPath | Driver::PitchLag => return None,
+            Driver::Microphone
+            | Driver::WindAlongPath
+            | Driver::PitchLag
+            | Driver::GroundFlight => return None,
         })
     }
 }
@@ -287,7 +298,8 @@ pub fn inject(
         .flights
         .iter()
         .zip(&geometry)
-        .map(|(f, g)| raw_driver(campaign, f, g, injection))
+        .enumerate()
+        .map(|(i, (f, g))| raw_driver(campaign, i, f, g, injection))
         .collect();
     let (mean, sd) = driver_moments(campaign, injection.driver, &raw);
     // A spread at rounding level (a pressure written once for every flyover) is none.
@@ -351,7 +363,7 @@ pub fn inject(
 /// (already standard) deviates.
 fn driver_moments(campaign: &Campaign, driver: Driver, raw: &[Vec<f64>]) -> (f64, f64) {
     let values: Vec<f64> = match driver {
-        Driver::Microphone => return (0.0, 1.0),
+        Driver::Microphone | Driver::GroundFlight => return (0.0, 1.0),
         Driver::WindAlongPath | Driver::PitchLag => raw
             .iter()
             .flatten()
@@ -374,9 +386,11 @@ fn driver_moments(campaign: &Campaign, driver: Driver, raw: &[Vec<f64>]) -> (f64
     (mean, var.sqrt())
 }
 
-/// The driver's raw value at every row of `flight`'s levels (`geometry`: the rows').
+/// The driver's raw value at every row of `flight` (the campaign's flight `index`)'s levels
+/// (`geometry`: the rows').
 fn raw_driver(
     campaign: &Campaign,
+    index: usize,
     flight: &Flight,
     geometry: &[RowGeometry],
     injection: &Injection,
@@ -391,6 +405,27 @@ fn raw_driver(
                 .mic
                 .iter()
                 .map(|&m| deviates.get(m as usize).copied().unwrap_or(f64::NAN))
+                .collect()
+        }
+        Driver::GroundFlight => {
+            let label = most_populated_ground(campaign);
+            let deviate = standard_normal(injection.seed ^ GROUND_FLIGHT_STREAM, index as u64);
+            let at: Vec<f64> = campaign
+                .microphones
+                .iter()
+                .map(|m| {
+                    if Some(m.ground.label()) == label {
+                        deviate
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            flight
+                .levels
+                .mic
+                .iter()
+                .map(|&m| at.get(m as usize).copied().unwrap_or(0.0))
                 .collect()
         }
         Driver::WindAlongPath => geometry.iter().map(|g| g.wind_along_path_m_s).collect(),
@@ -506,6 +541,28 @@ pub fn pitch_history_deg(track: &[TrackSample], tau_s: f64) -> Vec<f64> {
 /// A standard normal deviate for `(seed, index)`: the Box–Muller transform
 /// `√(−2 ln u₁) cos(2π u₂)` (Box and Muller, *Ann. Math. Statist.* 29, 1958, 610-611) of
 /// two uniform draws of [`SplitMix64`].
+/// Stream of the `ground-flight` deviates (apart from the `microphone` driver's).
+const GROUND_FLIGHT_STREAM: u64 = 0x6772_6f75_6e64_2d66;
+
+/// The ground label most microphones of `campaign` stand on (ties: the first met).
+fn most_populated_ground(campaign: &Campaign) -> Option<String> {
+    let mut counts: Vec<(String, usize)> = Vec::new();
+    for m in &campaign.microphones {
+        let l = m.ground.label();
+        match counts.iter_mut().find(|(x, _)| *x == l) {
+            Some(c) => c.1 += 1,
+            None => counts.push((l, 1)),
+        }
+    }
+    counts
+        .into_iter()
+        .fold(None, |best: Option<(String, usize)>, c| match best {
+            Some(b) if b.1 >= c.1 => Some(b),
+            _ => Some(c),
+        })
+        .map(|(l, _)| l)
+}
+
 fn standard_normal(seed: u64, index: u64) -> f64 {
     let mut rng = SplitMix64(seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15));
     let u1 = ((rng.next() >> 11) as f64 + 0.5) / (1u64 << 53) as f64;

@@ -192,3 +192,36 @@ fn the_command_writes_a_new_campaign_that_reads_back_and_never_overwrites() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("colour=1"));
     assert!(!other.exists());
 }
+
+#[test]
+fn the_ground_flight_driver_moves_one_ground_label_by_one_deviate_per_flyover() {
+    // The fixture's three microphones stand on three labels, one each: the most populated
+    // label is then the first met, the first microphone's.
+    let c = fixture();
+    let target = c.microphones[0].ground.label();
+    let (a, report) = inject(&c, &injection("ground-flight=0.6")).unwrap();
+    let again = inject(&c, &injection("ground-flight=0.6")).unwrap().0;
+    assert_eq!(format!("{a:?}"), format!("{again:?}"), "deterministic");
+    // One offset per flyover at the target's microphones, none at the others.
+    let mut offset: Vec<Option<f64>> = vec![None; c.flights.len()];
+    for (f, row, _, before, after) in changes(&c, &a) {
+        if !(before.is_finite() && before > c.background_db) {
+            continue;
+        }
+        let m = c.flights[f].levels.mic[row] as usize;
+        let d = after - before;
+        if c.microphones[m].ground.label() != target {
+            assert_eq!(d, 0.0, "microphone {m} is not on {target}");
+            continue;
+        }
+        match offset[f] {
+            None => offset[f] = Some(d),
+            Some(o) => assert!((o - d).abs() < 1e-4, "flyover {f}: {o} and {d}"),
+        }
+    }
+    let [Some(o0), Some(o1)] = [offset[0], offset[1]] else {
+        panic!("both flyovers move: {offset:?}");
+    };
+    assert!(o0 != 0.0 && o1 != 0.0 && o0 != o1, "{o0} {o1}");
+    assert!(report.levels_changed > 0);
+}
