@@ -976,6 +976,42 @@ pub fn write_validation_report(
             "Mean and rms band-level error per band (nominal Hz, in frequency order).".into(),
         );
     }
+    if let Some(b) = summary
+        .diagnosis
+        .as_ref()
+        .and_then(|d| d.between_flights.as_ref())
+        .filter(|b| !b.per_flight.is_empty() && b.classes.len() >= 2)
+    {
+        let file = figures_dir.join("between_flights.png");
+        let groups: Vec<String> = b.per_flight.iter().map(|c| c.0.clone()).collect();
+        bars_figure(
+            &file,
+            &format!(
+                "{} minus {} SEL error, per flight (sd {:.2} dB; random groups {:.2} dB)",
+                b.classes[0].0, b.classes[1].0, b.contrast_sd_db, b.random_contrast_sd_db
+            ),
+            "contrast less its mean, dB",
+            &groups,
+            &[(
+                "contrast".into(),
+                b.per_flight.iter().map(|c| c.1).collect(),
+            )],
+        )?;
+        push(
+            file,
+            format!(
+                "A change between flights at one class of microphones: per flight, the mean SEL \
+                 error (departures from each microphone's three nearest) at the {} microphones \
+                 minus that at the {} ones, less its mean over flights. Random groups of the \
+                 same microphones give {:.2} dB sd; p = {:.3}{}.",
+                b.classes[0].0,
+                b.classes[1].0,
+                b.random_contrast_sd_db,
+                b.p_value,
+                if b.significant { ", significant" } else { "" }
+            ),
+        );
+    }
     if !w.over_time.is_empty() {
         let file = figures_dir.join("over_time.png");
         curves_figure(

@@ -82,6 +82,10 @@ pub struct BetweenFlights {
     pub p_value: f64,
     /// Whether `p_value < alpha` and `excess_db` reaches the floor.
     pub significant: bool,
+    /// Per flight with microphones of the first two classes, in flyover order: its id and
+    /// its contrast less the contrast's mean over flights, dB.
+    #[serde(default)]
+    pub per_flight: Vec<(String, f64)>,
 }
 
 /// Per flight: `(microphone, residual)` of its SEL samples.
@@ -190,6 +194,25 @@ fn local_departures(flights: &Flights, table: &ResidualTable, k: usize) -> Fligh
         .collect()
 }
 
+/// Per flight (index) with microphones of classes 0 and 1: the contrast of their mean
+/// departures.
+fn contrasts(flights: &Flights, class: &[usize]) -> Vec<(usize, f64)> {
+    flights
+        .iter()
+        .enumerate()
+        .filter_map(|(f, samples)| {
+            let (mut n, mut s) = ([0.0; 2], [0.0; 2]);
+            for &(m, r) in samples {
+                if class[m] < 2 {
+                    n[class[m]] += 1.0;
+                    s[class[m]] += r;
+                }
+            }
+            (n[0] > 0.0 && n[1] > 0.0).then(|| (f, s[0] / n[0] - s[1] / n[1]))
+        })
+        .collect()
+}
+
 /// Sample standard deviation (NaN for fewer than two values).
 fn standard_deviation(x: &[f64]) -> f64 {
     if x.len() < 2 {
@@ -290,6 +313,12 @@ pub fn between_flights(table: &ResidualTable, alpha: f64, floor_db: f64) -> Opti
         }
     }
     let p_value = (1 + at_least) as f64 / (1 + PERMUTATIONS) as f64;
+    let observed = contrasts(&flights, &class);
+    let mean = observed.iter().map(|c| c.1).sum::<f64>() / observed.len().max(1) as f64;
+    let per_flight = observed
+        .into_iter()
+        .map(|(f, c)| (table.flyovers[f].id.clone(), c - mean))
+        .collect();
     let random_contrast = median(&mut c_null);
     let excess = (c_obs * c_obs - random_contrast * random_contrast)
         .max(0.0)
@@ -305,6 +334,7 @@ pub fn between_flights(table: &ResidualTable, alpha: f64, floor_db: f64) -> Opti
         excess_db: excess,
         p_value,
         significant: p_value < alpha && excess >= floor_db,
+        per_flight,
     })
 }
 

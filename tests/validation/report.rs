@@ -151,3 +151,49 @@ fn chromium_check_sees_a_figure_that_does_not_decode() {
     assert!(dom.contains("data-loaded=\"no\""), "{dom}");
     assert!(dom.contains("data-figures-loaded=\"0\""));
 }
+
+#[test]
+fn the_between_flights_contrast_is_drawn_per_flight_when_the_test_ran() {
+    let campaign = constant_campaign();
+    let options = LooOptions {
+        flights: vec!["S001".into(), "S003".into(), "S004".into()],
+        ..LooOptions::default()
+    };
+    let a = run_loo(campaign, &EffectList::seed(), &OffsetPredictor, &options).unwrap();
+    let mut summary = summarise(
+        &a,
+        &campaign.name,
+        Grain::La,
+        &AttributionOptions::default(),
+        &hemiprint::validation::DiagnosisOptions::default(),
+        None,
+    )
+    .unwrap();
+    let d = summary.diagnosis.as_mut().expect("a diagnosis");
+    // Three flyovers are too few for the test (at least four): nothing is drawn.
+    assert!(d.between_flights.is_none());
+    d.between_flights = Some(hemiprint::validation::BetweenFlights {
+        attribute: "ground-type".into(),
+        classes: vec![("grass".into(), 20), ("concrete".into(), 15)],
+        flights: 3,
+        interaction_rms_db: 0.5,
+        random_split_rms_db: 0.1,
+        contrast_sd_db: 1.0,
+        random_contrast_sd_db: 0.2,
+        excess_db: 0.98,
+        p_value: 0.001,
+        significant: true,
+        per_flight: vec![
+            ("S001".into(), 1.0),
+            ("S003".into(), -1.0),
+            ("S004".into(), 0.0),
+        ],
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let files = write_validation_report(dir.path(), &summary, &a, None).unwrap();
+    let figure = dir.path().join("figures/between_flights.png");
+    assert!(files.contains(&figure), "{files:?}");
+    assert_eq!(&std::fs::read(&figure).unwrap()[..4], b"\x89PNG");
+    let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    assert!(html.contains("A change between flights at one class of microphones"));
+}
