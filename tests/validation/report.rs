@@ -6,7 +6,9 @@
 use super::loo::{OffsetPredictor, constant_campaign};
 use hemiprint::effects::EffectList;
 use hemiprint::report::{HtmlFigure, write_html, write_validation_report};
-use hemiprint::validation::{AttributionOptions, Grain, LooOptions, compare, run_loo, summarise};
+use hemiprint::validation::{
+    AttributionOptions, Grain, LooOptions, LooResult, Summary, compare, run_loo, summarise,
+};
 use std::path::Path;
 use std::process::Command;
 
@@ -58,26 +60,34 @@ fn dump_dom(file: &Path) -> String {
     String::from_utf8_lossy(&out.stdout).to_string()
 }
 
-#[test]
-fn report_html_opens_in_chromium_with_every_figure_loaded() {
+/// The three validated flyovers of the constant campaign (their options), leave-one-out
+/// with the seed effects, and its summary.
+fn three_flyovers() -> (LooOptions, LooResult, Summary) {
     let campaign = constant_campaign();
     let options = LooOptions {
         flights: vec!["S001".into(), "S003".into(), "S004".into()],
         ..LooOptions::default()
     };
     let a = run_loo(campaign, &EffectList::seed(), &OffsetPredictor, &options).unwrap();
-    let b_effects = EffectList::parse("seed,-ground-reflection").unwrap();
-    let b = run_loo(campaign, &b_effects, &OffsetPredictor, &options).unwrap();
-    let attribution = AttributionOptions::default();
-    let mut summary = summarise(
+    let summary = summarise(
         &a,
         &campaign.name,
         Grain::La,
-        &attribution,
+        &AttributionOptions::default(),
         &hemiprint::validation::DiagnosisOptions::default(),
         None,
     )
     .unwrap();
+    (options, a, summary)
+}
+
+#[test]
+fn report_html_opens_in_chromium_with_every_figure_loaded() {
+    let campaign = constant_campaign();
+    let (options, a, mut summary) = three_flyovers();
+    let b_effects = EffectList::parse("seed,-ground-reflection").unwrap();
+    let b = run_loo(campaign, &b_effects, &OffsetPredictor, &options).unwrap();
+    let attribution = AttributionOptions::default();
     summary.comparison = Some(compare(&a, &b, Grain::La, 5, &attribution).unwrap());
     let dir = tempfile::tempdir().unwrap();
     let files = write_validation_report(dir.path(), &summary, &a, Some(&b)).unwrap();
@@ -154,21 +164,7 @@ fn chromium_check_sees_a_figure_that_does_not_decode() {
 
 #[test]
 fn the_between_flights_contrast_is_drawn_per_flight_when_the_test_ran() {
-    let campaign = constant_campaign();
-    let options = LooOptions {
-        flights: vec!["S001".into(), "S003".into(), "S004".into()],
-        ..LooOptions::default()
-    };
-    let a = run_loo(campaign, &EffectList::seed(), &OffsetPredictor, &options).unwrap();
-    let mut summary = summarise(
-        &a,
-        &campaign.name,
-        Grain::La,
-        &AttributionOptions::default(),
-        &hemiprint::validation::DiagnosisOptions::default(),
-        None,
-    )
-    .unwrap();
+    let (_, a, mut summary) = three_flyovers();
     let d = summary.diagnosis.as_mut().expect("a diagnosis");
     // Three flyovers are too few for the test (at least four): nothing is drawn.
     assert!(d.between_flights.is_none());
