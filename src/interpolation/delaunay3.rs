@@ -270,7 +270,9 @@ fn insertion_order(points: &[[f64; 3]]) -> Vec<usize> {
 
 /// Open-addressing table pairing the new tetrahedra's faces around the inserted point by
 /// their edge: each edge of the cavity boundary is met exactly twice. Entries of earlier
-/// insertions are invalidated by a stamp, not cleared.
+/// insertions are invalidated by a stamp, not cleared. Slots by Fibonacci hashing (the
+/// golden-ratio multiplier, Knuth, *The Art of Computer Programming* vol. 3, 2nd ed., 1998,
+/// Sect. 6.4) with linear probing.
 #[derive(Default)]
 struct EdgeTable {
     /// Per slot: the stamp of the insertion that wrote it, the edge, and the waiting face

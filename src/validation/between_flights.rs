@@ -46,6 +46,7 @@
 
 use super::attribution::SplitMix64;
 use super::residuals::{Grain, ResidualTable};
+use super::support_map::median;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -95,7 +96,6 @@ type Flights = Vec<Vec<(usize, f64)>>;
 /// microphone `m` (`classes` of them).
 fn statistics(flights: &Flights, class: &[usize], classes: usize) -> (f64, f64) {
     let mut dev: Vec<Vec<(f64, f64)>> = Vec::with_capacity(flights.len());
-    let mut contrasts = Vec::new();
     let (mut sum_n, mut mean_num) = (vec![0.0; classes], vec![0.0; classes]);
     for samples in flights {
         let mut n = vec![0.0; classes];
@@ -122,9 +122,6 @@ fn statistics(flights: &Flights, class: &[usize], classes: usize) -> (f64, f64) 
             sum_n[l] += d[l].0;
             mean_num[l] += d[l].0 * d[l].1;
         }
-        if n[0] > 0.0 && n[1] > 0.0 {
-            contrasts.push(s[0] / n[0] - s[1] / n[1]);
-        }
         dev.push(d);
     }
     let mean_dev: Vec<f64> = (0..classes)
@@ -144,7 +141,11 @@ fn statistics(flights: &Flights, class: &[usize], classes: usize) -> (f64, f64) 
         }
     }
     let s = if w > 0.0 { ss / w } else { f64::NAN };
-    (s, standard_deviation(&contrasts))
+    let c: Vec<f64> = contrasts(flights, class)
+        .into_iter()
+        .map(|(_, c)| c)
+        .collect();
+    (s, standard_deviation(&c))
 }
 
 /// Microphones of the local reference ([`local_departures`]).
@@ -220,16 +221,6 @@ fn standard_deviation(x: &[f64]) -> f64 {
     }
     let mean = x.iter().sum::<f64>() / x.len() as f64;
     (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (x.len() - 1) as f64).sqrt()
-}
-
-/// The median of `x` (sorted in place; NaN when empty).
-fn median(x: &mut [f64]) -> f64 {
-    x.sort_by(f64::total_cmp);
-    match x.len() {
-        0 => f64::NAN,
-        n if n % 2 == 1 => x[n / 2],
-        n => 0.5 * (x[n / 2 - 1] + x[n / 2]),
-    }
 }
 
 /// The test on `table`'s SEL residuals by the microphones' ground labels (module
@@ -319,7 +310,7 @@ pub fn between_flights(table: &ResidualTable, alpha: f64, floor_db: f64) -> Opti
         .into_iter()
         .map(|(f, c)| (table.flyovers[f].id.clone(), c - mean))
         .collect();
-    let random_contrast = median(&mut c_null);
+    let random_contrast = median(c_null);
     let excess = (c_obs * c_obs - random_contrast * random_contrast)
         .max(0.0)
         .sqrt();
@@ -328,7 +319,7 @@ pub fn between_flights(table: &ResidualTable, alpha: f64, floor_db: f64) -> Opti
         classes,
         flights: flights_used,
         interaction_rms_db: s_obs.max(0.0).sqrt(),
-        random_split_rms_db: median(&mut s_null).max(0.0).sqrt(),
+        random_split_rms_db: median(s_null).max(0.0).sqrt(),
         contrast_sd_db: c_obs,
         random_contrast_sd_db: random_contrast,
         excess_db: excess,

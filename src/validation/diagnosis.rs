@@ -1292,8 +1292,9 @@ pub fn slope_varies_with_rotor_state(variable: Variable) -> bool {
 }
 
 /// The `α_TPP` column and its two knots for [`Basis::FlightLevelByRotorState`]: its
-/// weighted 10th and 90th percentiles over the samples (`None` without the column or when
-/// they coincide).
+/// weighted 10th and 90th percentiles over the samples (`None` without the column, or when
+/// any two of its eleven decile knots coincide: a campaign with few distinct `α_TPP`
+/// values keeps one line per quantity).
 fn rotor_state_knots(table: &ResidualTable, data: &Data) -> Option<(usize, [f64; 2])> {
     let c = table.column(Variable::AlphaTpp)?;
     let finite: Vec<(f64, f64)> = data
