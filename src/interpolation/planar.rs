@@ -1,6 +1,7 @@
 //! The 2-D rule shared by the directivity index and the key index's planar fallback.
 //!
-//! A Delaunay triangulation (spade) of the sample positions; a query inside the hull gets the
+//! A Delaunay triangulation (spade) of the sample positions, kept as its triangles over a
+//! grid of cells, its vertex positions and its hull; a query inside the hull gets the
 //! barycentric weights of its triangle (two on an edge, one on a vertex); a query outside gets
 //! the weights of its nearest point on the hull, found by walking every hull edge and clamping
 //! the projection into the edge (spade's `OutsideOfConvexHull` edge is not the nearest one,
@@ -9,10 +10,7 @@
 
 use robust::{Coord, orient2d};
 use spade::handles::FixedVertexHandle;
-use spade::{
-    DelaunayTriangulation, HasPosition, HintGenerator, Point2, PositionInTriangulation,
-    Triangulation,
-};
+use spade::{DelaunayTriangulation, HasPosition, HintGenerator, Point2, Triangulation};
 
 use super::line::{Groups, LineIndex};
 
@@ -27,8 +25,8 @@ pub(crate) fn flush(p: [f64; 2]) -> [f64; 2] {
     p.map(|x| if x.abs() < FLUSH_TO_ZERO { 0.0 } else { x })
 }
 
-/// A hint generator that keeps no state: the triangulation stays immutable under queries
-/// (no shared atomic written from many threads) and every walk starts from the vertex we pass.
+/// A hint generator that keeps no state: every insertion's walk starts from the vertex we
+/// pass (the one inserted before), so that the build depends on the points' order only.
 #[derive(Debug, Default, Clone, Copy)]
 struct NoHint;
 
@@ -59,11 +57,15 @@ type Tri = DelaunayTriangulation<Point2<f64>, (), (), (), NoHint>;
 #[derive(Debug, Clone)]
 enum Kind {
     Triangulated {
-        tri: Box<Tri>,
+        /// The triangulation's vertex positions, by spade's vertex index (the distinct
+        /// input positions in insertion order). Only these, the triangles of `grid` and
+        /// the hull are kept of the triangulation: every location is decided on them with
+        /// the exact predicate of spade's own walk, and spade's edge structure (about as
+        /// large again as the grid) is dropped once built.
+        positions: Vec<[f64; 2]>,
         groups: Groups,
         /// Hull edges as (vertex a, vertex b, position a, position b).
         hull: Vec<(usize, usize, [f64; 2], [f64; 2])>,
-        hint: FixedVertexHandle,
         grid: Box<TriangleGrid>,
     },
     Line {
@@ -101,24 +103,32 @@ fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
+/// spade's Delaunay triangulation of `points` (flushed, validated by the caller), each
+/// inserted from the vertex of the one before, and the vertex index each point went to
+/// (equal positions share one vertex).
+fn triangulate(points: &[[f64; 2]]) -> (Tri, Vec<usize>) {
+    let mut tri = Tri::new();
+    let mut assignment = Vec::with_capacity(points.len());
+    let mut hint = None;
+    for p in points {
+        let point = Point2::new(p[0], p[1]);
+        let handle = match hint {
+            Some(h) => tri.insert_with_hint(point, h),
+            None => tri.insert(point),
+        }
+        .expect("coordinates validated by the caller");
+        hint = Some(handle);
+        assignment.push(handle.index());
+    }
+    (tri, assignment)
+}
+
 impl PlanarIndex {
     /// Builds the index. `points` must be non-empty, finite, with magnitudes at most
     /// [`MAX_PLANAR_COORDINATE`] (the callers validate and report errors).
     pub(crate) fn new(points: &[[f64; 2]]) -> PlanarIndex {
         let points: Vec<[f64; 2]> = points.iter().map(|&p| flush(p)).collect();
-        let mut tri = Tri::new();
-        let mut assignment = Vec::with_capacity(points.len());
-        let mut hint = None;
-        for p in &points {
-            let point = Point2::new(p[0], p[1]);
-            let handle = match hint {
-                Some(h) => tri.insert_with_hint(point, h),
-                None => tri.insert(point),
-            }
-            .expect("coordinates validated by the caller");
-            hint = Some(handle);
-            assignment.push(handle.index());
-        }
+        let (tri, assignment) = triangulate(&points);
         if tri.num_vertices() >= 3 && !tri.all_vertices_on_line() {
             let groups = Groups::from_assignment(&assignment, tri.num_vertices());
             let hull = tri
@@ -129,26 +139,18 @@ impl PlanarIndex {
                     (a.fix().index(), b.fix().index(), [pa.x, pa.y], [pb.x, pb.y])
                 })
                 .collect();
-            // Walk start: the vertex nearest the centroid.
-            let n = points.len() as f64;
-            let cx = points.iter().map(|p| p[0]).sum::<f64>() / n;
-            let cy = points.iter().map(|p| p[1]).sum::<f64>() / n;
-            let hint = tri
-                .vertices()
-                .min_by(|a, b| {
-                    let da = dist2([a.position().x, a.position().y], [cx, cy]);
-                    let db = dist2([b.position().x, b.position().y], [cx, cy]);
-                    da.total_cmp(&db)
+            let positions: Vec<[f64; 2]> = (0..tri.num_vertices())
+                .map(|i| {
+                    let q = tri.vertex(FixedVertexHandle::from_index(i)).position();
+                    [q.x, q.y]
                 })
-                .map(|v| v.fix())
-                .unwrap_or(FixedVertexHandle::from_index(0));
+                .collect();
             let grid = Box::new(TriangleGrid::new(&tri));
             return PlanarIndex {
                 kind: Kind::Triangulated {
-                    tri: Box::new(tri),
+                    positions,
                     groups,
                     hull,
-                    hint,
                     grid,
                 },
             };
@@ -243,16 +245,14 @@ impl PlanarIndex {
                 }
             }
             Kind::Triangulated {
-                tri,
+                positions,
                 groups,
                 hull,
-                hint,
                 grid,
             } => {
-                let point = Point2::new(p[0], p[1]);
                 let position = match grid.candidates(p) {
                     // Outside the grid's box: outside the hull.
-                    None => PositionInTriangulation::NoTriangulation,
+                    None => Located::Outside,
                     Some(cands) => {
                         if let Some((v, l)) = cands
                             .iter()
@@ -268,42 +268,33 @@ impl PlanarIndex {
                         }
                         // Near an edge or vertex, or in a cell the hull covers only in part
                         // (an empty cell: outside).
-                        exact_among_candidates(tri, grid, cands, p)
-                            .unwrap_or_else(|| tri.locate_with_hint(point, *hint))
+                        exact_among_candidates(positions, grid, cands, p)
                     }
                 };
                 match position {
-                    PositionInTriangulation::OnVertex(v) => {
-                        groups.push_split(v.index(), 1.0, out);
+                    Located::OnVertex(v) => {
+                        groups.push_split(v, 1.0, out);
                     }
-                    PositionInTriangulation::OnEdge(e) => {
-                        let [a, b] = tri.directed_edge(e).vertices();
+                    Located::OnEdge(a, b) => {
                         // Canonical order (lower vertex index first) so the weights do not
-                        // depend on which of the two half-edges the walk reported.
-                        let (a, b) = if a.fix().index() <= b.fix().index() {
-                            (a, b)
-                        } else {
-                            (b, a)
-                        };
-                        let (pa, pb) = (a.position(), b.position());
-                        let w = edge_weight([pa.x, pa.y], [pb.x, pb.y], p);
-                        groups.push_split(a.fix().index(), 1.0 - w, out);
-                        groups.push_split(b.fix().index(), w, out);
+                        // depend on which triangle of the edge found it.
+                        let (a, b) = (a.min(b), a.max(b));
+                        let w = edge_weight(positions[a], positions[b], p);
+                        groups.push_split(a, 1.0 - w, out);
+                        groups.push_split(b, w, out);
                     }
-                    PositionInTriangulation::OnFace(f) => {
-                        let face = tri.face(f);
-                        let vs = face.vertices();
-                        let mut l = face.barycentric_interpolation(point);
+                    Located::OnFace(t) => {
+                        let vs = grid.triangles[t as usize].vertices.map(|v| v as usize);
+                        let mut l = barycentric(vs.map(|v| positions[v]), p);
                         for li in &mut l {
                             *li = li.max(0.0);
                         }
                         let sum: f64 = l.iter().sum();
-                        for (v, li) in vs.iter().zip(l) {
-                            groups.push_split(v.fix().index(), li / sum, out);
+                        for (v, li) in vs.into_iter().zip(l) {
+                            groups.push_split(v, li / sum, out);
                         }
                     }
-                    PositionInTriangulation::OutsideOfConvexHull(_)
-                    | PositionInTriangulation::NoTriangulation => {
+                    Located::Outside => {
                         let mut best = (f64::INFINITY, 0usize, 0usize, 0.0);
                         for &(a, b, pa, pb) in hull {
                             let w = edge_weight(pa, pb, p);
@@ -359,7 +350,8 @@ struct FastTriangle {
 }
 
 /// Margin below which a barycentric coordinate is not trusted to decide containment: such
-/// queries (on or within rounding of an edge) go to spade's exact location.
+/// queries (on or within rounding of an edge) go to the exact predicates
+/// ([`exact_among_candidates`]).
 const INTERIOR_MARGIN: f64 = 1e-12;
 
 impl FastTriangle {
@@ -375,27 +367,51 @@ impl FastTriangle {
     }
 }
 
+/// Where a query lies in a triangulation ([`exact_among_candidates`]), by vertex index
+/// into [`Kind::Triangulated`]'s positions and triangle index into its grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Located {
+    /// On a vertex.
+    OnVertex(usize),
+    /// On the edge between two vertices (in no particular order).
+    OnEdge(usize, usize),
+    /// Strictly inside a triangle.
+    OnFace(u32),
+    /// Outside the hull.
+    Outside,
+}
+
+/// The barycentric coordinates `(λ1, λ2, λ3)` of `p` in the triangle `v` (spade's
+/// `FaceHandle::barycentric_interpolation`, term for term, so that a query decided here
+/// weighs exactly as spade's face would weigh it):
+/// `λ1 = ((y2 − y3)(x − x3) + (x3 − x2)(y − y3)) / D`,
+/// `λ2 = ((y3 − y1)(x − x3) + (x1 − x3)(y − y3)) / D`, `λ3 = 1 − λ1 − λ2`,
+/// `D = (y2 − y3)(x1 − x3) + (x3 − x2)(y1 − y3)`.
+fn barycentric(v: [[f64; 2]; 3], p: [f64; 2]) -> [f64; 3] {
+    let [[x1, y1], [x2, y2], [x3, y3]] = v;
+    let [x, y] = p;
+    let det = (y2 - y3) * (x1 - x3) + (x3 - x2) * (y1 - y3);
+    let lambda1 = ((y2 - y3) * (x - x3) + (x3 - x2) * (y - y3)) / det;
+    let lambda2 = ((y3 - y1) * (x - x3) + (x1 - x3) * (y - y3)) / det;
+    [lambda1, lambda2, 1.0 - lambda1 - lambda2]
+}
+
 /// Where `p` lies among `cands`, the triangles of its grid cell, decided with exact
-/// orientations (Shewchuk's `orient2d`, the predicate of spade's own walk): on a vertex, on
-/// an edge, or outside the triangulation. The cell lists every triangle whose bounding box
-/// overlaps it (the cell index is monotone in the coordinate), so a point in none of the
-/// closed candidates is outside the hull. `None` when `p` is strictly inside a candidate
-/// (within the fast test's margin of an edge), or an edge is not found: spade decides.
+/// orientations (Shewchuk's `orient2d`, the predicate of spade's own walk): strictly inside
+/// a triangle, on a vertex, on an edge, or outside the triangulation. The cell lists every
+/// triangle whose bounding box overlaps it (the cell index is monotone in the coordinate),
+/// so a point in none of the closed candidates is outside the hull; a point strictly
+/// inside a triangle is in no other, so this is the triangle spade's walk finds.
 fn exact_among_candidates(
-    tri: &Tri,
+    positions: &[[f64; 2]],
     grid: &TriangleGrid,
     cands: &[u32],
     p: [f64; 2],
-) -> Option<PositionInTriangulation> {
+) -> Located {
     let q = c2(p);
     for &t in cands {
-        let v = grid.triangles[t as usize]
-            .vertices
-            .map(|i| FixedVertexHandle::from_index(i as usize));
-        let at = v.map(|h| {
-            let x = tri.vertex(h).position();
-            Coord { x: x.x, y: x.y }
-        });
+        let v = grid.triangles[t as usize].vertices.map(|i| i as usize);
+        let at = v.map(|i| c2(positions[i]));
         // Side of the edge opposite each vertex (positive inside: spade's faces run
         // counterclockwise).
         let side = [
@@ -406,28 +422,24 @@ fn exact_among_candidates(
         if side.iter().any(|&s| s < 0.0) {
             continue;
         }
-        let edge = |a: usize, b: usize| {
-            tri.get_edge_from_neighbors(v[a], v[b])
-                .map(|e| PositionInTriangulation::OnEdge(e.fix()))
-        };
         return match side.map(|s| s == 0.0) {
-            [false, false, false] => None,
-            [true, false, false] => edge(1, 2),
-            [false, true, false] => edge(2, 0),
-            [false, false, true] => edge(0, 1),
-            [true, true, _] => Some(PositionInTriangulation::OnVertex(v[2])),
-            [true, _, true] => Some(PositionInTriangulation::OnVertex(v[1])),
-            [_, true, true] => Some(PositionInTriangulation::OnVertex(v[0])),
+            [false, false, false] => Located::OnFace(t),
+            [true, false, false] => Located::OnEdge(v[1], v[2]),
+            [false, true, false] => Located::OnEdge(v[2], v[0]),
+            [false, false, true] => Located::OnEdge(v[0], v[1]),
+            [true, true, _] => Located::OnVertex(v[2]),
+            [true, _, true] => Located::OnVertex(v[1]),
+            [_, true, true] => Located::OnVertex(v[0]),
         };
     }
-    Some(PositionInTriangulation::NoTriangulation)
+    Located::Outside
 }
 
 /// A uniform grid over the triangulation's bounding box listing, per cell, the triangles whose
 /// bounding boxes overlap it: the hot-path point location (a few triangle tests) for the
 /// millions of direction look-ups of a footprint. It only accelerates: a point within the
 /// fast test's margin of an edge, or in no candidate, is decided with exact predicates
-/// ([`exact_among_candidates`], then spade).
+/// ([`exact_among_candidates`]).
 #[derive(Debug, Clone)]
 struct TriangleGrid {
     triangles: Vec<FastTriangle>,
@@ -529,9 +541,72 @@ impl TriangleGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use spade::PositionInTriangulation;
 
-    /// Vertices, edge points and points outside the hull but inside the grid's box are
-    /// classified as spade's exact walk classifies them.
+    /// The triangulated index of `pts` with spade's own triangulation of them (the same
+    /// insertions, so the same vertex indices).
+    fn with_spade(pts: &[[f64; 2]]) -> (PlanarIndex, Tri) {
+        let index = PlanarIndex::new(pts);
+        let flushed: Vec<[f64; 2]> = pts.iter().map(|&p| flush(p)).collect();
+        (index, triangulate(&flushed).0)
+    }
+
+    /// spade's location of `p` as a [`Located`] (a face by its sorted vertices).
+    fn spade_located(tri: &Tri, p: [f64; 2]) -> (u8, Vec<usize>) {
+        let sorted = |mut v: Vec<usize>| {
+            v.sort_unstable();
+            v
+        };
+        match tri.locate(Point2::new(p[0], p[1])) {
+            PositionInTriangulation::OnVertex(v) => (0, vec![v.index()]),
+            PositionInTriangulation::OnEdge(e) => (
+                1,
+                sorted(
+                    tri.directed_edge(e)
+                        .vertices()
+                        .iter()
+                        .map(|x| x.fix().index())
+                        .collect(),
+                ),
+            ),
+            PositionInTriangulation::OnFace(f) => (
+                2,
+                sorted(
+                    tri.face(f)
+                        .vertices()
+                        .iter()
+                        .map(|x| x.fix().index())
+                        .collect(),
+                ),
+            ),
+            _ => (3, Vec::new()),
+        }
+    }
+
+    fn kind_of(grid: &TriangleGrid, l: Located) -> (u8, Vec<usize>) {
+        let mut v = match l {
+            Located::OnVertex(a) => vec![a],
+            Located::OnEdge(a, b) => vec![a, b],
+            Located::OnFace(t) => grid.triangles[t as usize]
+                .vertices
+                .iter()
+                .map(|&i| i as usize)
+                .collect(),
+            Located::Outside => Vec::new(),
+        };
+        v.sort_unstable();
+        let k = match l {
+            Located::OnVertex(_) => 0,
+            Located::OnEdge(..) => 1,
+            Located::OnFace(_) => 2,
+            Located::Outside => 3,
+        };
+        (k, v)
+    }
+
+    /// Vertices, edge points, interior points and points outside the hull but inside the
+    /// grid's box are classified as spade's exact walk classifies them, and the kept
+    /// positions are spade's vertices.
     #[test]
     fn exact_candidate_decisions_agree_with_spade() {
         // A lattice (exact midpoints) with a corner cut off, so that some grid cells hold
@@ -544,36 +619,18 @@ mod tests {
                 }
             }
         }
-        let index = PlanarIndex::new(&pts);
-        let Kind::Triangulated { tri, grid, .. } = &index.kind else {
+        let (index, tri) = with_spade(&pts);
+        let Kind::Triangulated {
+            positions, grid, ..
+        } = &index.kind
+        else {
             panic!("not triangulated")
         };
-        let kind = |p: &PositionInTriangulation| -> (u8, Vec<usize>) {
-            match p {
-                PositionInTriangulation::OnVertex(v) => (0, vec![v.index()]),
-                PositionInTriangulation::OnEdge(e) => {
-                    let mut v: Vec<usize> = tri
-                        .directed_edge(*e)
-                        .vertices()
-                        .iter()
-                        .map(|x| x.fix().index())
-                        .collect();
-                    v.sort_unstable();
-                    (1, v)
-                }
-                PositionInTriangulation::OnFace(f) => {
-                    let mut v: Vec<usize> = tri
-                        .face(*f)
-                        .vertices()
-                        .iter()
-                        .map(|x| x.fix().index())
-                        .collect();
-                    v.sort_unstable();
-                    (2, v)
-                }
-                _ => (3, Vec::new()),
-            }
-        };
+        assert_eq!(positions.len(), tri.num_vertices());
+        for v in tri.vertices() {
+            let q = v.position();
+            assert_eq!(positions[v.fix().index()], [q.x, q.y]);
+        }
         let mut queries: Vec<[f64; 2]> = pts.clone();
         for e in tri.undirected_edges() {
             let [a, b] = e.positions();
@@ -584,26 +641,65 @@ mod tests {
                 queries.push([0.5 * i as f64, 0.5 * j as f64]);
             }
         }
-        let (mut decided, mut outside, mut on) = (0, 0, 0);
+        let mut counts = [0usize; 4];
         for p in queries {
             let Some(cands) = grid.candidates(p) else {
                 continue;
             };
-            if let Some(got) = exact_among_candidates(tri, grid, cands, p) {
-                let want = tri.locate(Point2::new(p[0], p[1]));
-                assert_eq!(kind(&got), kind(&want), "at {p:?}");
-                decided += 1;
-                match kind(&got).0 {
-                    3 => outside += 1,
-                    0 | 1 => on += 1,
-                    _ => {}
-                }
-            }
+            let got = kind_of(grid, exact_among_candidates(positions, grid, cands, p));
+            assert_eq!(got, spade_located(&tri, p), "at {p:?}");
+            counts[got.0 as usize] += 1;
         }
+        let [vertex, edge, face, outside] = counts;
         assert!(
-            decided > 100 && outside > 10 && on > 50,
-            "{decided} {outside} {on}"
+            vertex + edge > 50 && face > 100 && outside > 10,
+            "{counts:?}"
         );
+    }
+
+    /// A query on an edge or strictly inside a triangle gets spade's weights: the edge's
+    /// projection, the face's barycentric coordinates.
+    #[test]
+    fn exact_locations_weigh_as_spade_does() {
+        let pts = [[0.0, 0.0], [4.0, 0.0], [0.0, 4.0], [4.0, 4.0], [2.0, 7.0]];
+        let (index, tri) = with_spade(&pts);
+        // On the diagonal edge (1, 2) at a quarter; near a vertex inside a triangle, by less
+        // than the fast test's margin from an edge.
+        for p in [[3.0, 1.0], [1e-13, 2.0], [2.0, 5.5]] {
+            let mut out = Vec::new();
+            assert!(index.locate(p, &mut out).inside);
+            let q = Point2::new(p[0], p[1]);
+            let want: Vec<(usize, f64)> = match tri.locate(q) {
+                PositionInTriangulation::OnEdge(e) => {
+                    let e = tri.directed_edge(e);
+                    let [a, b] = e.vertices();
+                    let (a, b) = if a.fix().index() <= b.fix().index() {
+                        (a, b)
+                    } else {
+                        (b, a)
+                    };
+                    let (pa, pb) = (a.position(), b.position());
+                    let w = edge_weight([pa.x, pa.y], [pb.x, pb.y], p);
+                    vec![(a.fix().index(), 1.0 - w), (b.fix().index(), w)]
+                }
+                PositionInTriangulation::OnFace(f) => {
+                    let face = tri.face(f);
+                    let l = face.barycentric_interpolation(q).map(|x| x.max(0.0));
+                    let sum: f64 = l.iter().sum();
+                    face.vertices()
+                        .iter()
+                        .zip(l)
+                        .map(|(v, li)| (v.fix().index(), li / sum))
+                        .collect()
+                }
+                other => panic!("{other:?} at {p:?}"),
+            };
+            let mut got = out.clone();
+            got.sort_by_key(|w| w.0);
+            let mut want = want;
+            want.sort_by_key(|w| w.0);
+            assert_eq!(got, want, "at {p:?}");
+        }
     }
 
     /// The grid settles interior queries itself and agrees with spade's exact location.
@@ -620,8 +716,8 @@ mod tests {
                 ]);
             }
         }
-        let index = PlanarIndex::new(&pts);
-        let Kind::Triangulated { tri, grid, .. } = &index.kind else {
+        let (index, tri) = with_spade(&pts);
+        let Kind::Triangulated { grid, .. } = &index.kind else {
             panic!("not triangulated")
         };
         let mut fast = 0;
@@ -636,14 +732,9 @@ mod tests {
             });
             if let Some((v, _)) = hit {
                 fast += 1;
-                let PositionInTriangulation::OnFace(f) = tri.locate(Point2::new(p[0], p[1])) else {
-                    panic!("spade disagrees at {p:?}")
-                };
-                let mut a = tri.face(f).vertices().map(|x| x.fix().index());
-                let mut b = v;
-                a.sort_unstable();
+                let mut b = v.to_vec();
                 b.sort_unstable();
-                assert_eq!(a, b);
+                assert_eq!(spade_located(&tri, p), (2, b), "at {p:?}");
             }
         }
         assert!(fast as f64 > 0.99 * total as f64, "{fast} of {total}");
