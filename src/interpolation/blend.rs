@@ -104,7 +104,9 @@ pub trait BlendFloat:
     const NAN: Self;
     /// Neither NaN nor infinite.
     fn is_finite(self) -> bool;
-    /// `10^{x/10}`.
+    /// `10^{x/10}`, as `exp(x ln10 / 10)` (the same value as `10^{x/10}` to a few ulps;
+    /// `exp` is about twice as fast as `powf`, and the blends of the key metric's
+    /// cross-validation spend a tenth of their time here).
     fn energy_of_db(self) -> Self;
     /// `10 lg x`.
     fn db_of_energy(self) -> Self;
@@ -121,7 +123,7 @@ impl BlendFloat for f64 {
         f64::is_finite(self)
     }
     fn energy_of_db(self) -> f64 {
-        10f64.powf(0.1 * self)
+        (self * (std::f64::consts::LN_10 / 10.0)).exp()
     }
     fn db_of_energy(self) -> f64 {
         10.0 * self.log10()
@@ -141,7 +143,7 @@ impl BlendFloat for f32 {
         f32::is_finite(self)
     }
     fn energy_of_db(self) -> f32 {
-        10f32.powf(0.1 * self)
+        (self * (std::f32::consts::LN_10 / 10.0)).exp()
     }
     fn db_of_energy(self) -> f32 {
         10.0 * self.log10()

@@ -36,7 +36,7 @@
 
 use super::ValidationError;
 use super::residuals::error_statistics;
-use crate::acoustics::levels::{db_from_energy, energy_from_db};
+use crate::acoustics::levels::{db_from_energy, energy_from_db_exp as energy_from_db};
 use crate::database::{
     ConditionBlendRecord, ConditionBlendScore, DirectivitySample, KeyMetric, KeyMetricRecord,
     KeyMetricScore,
