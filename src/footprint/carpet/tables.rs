@@ -540,6 +540,7 @@ pub(super) fn instant_tables(
     let per_node = !correction.is_empty() && correction.depends_on_direction();
     let energy_factor = |dl: &f64| energy(*dl) as f32;
     let mut source_change = Vec::new();
+    let mut source_change_f32: Vec<f32> = Vec::new();
     let mut source_energy: Vec<f32> = if correction.is_empty() || per_node {
         Vec::new()
     } else {
@@ -753,8 +754,13 @@ pub(super) fn instant_tables(
             if per_node {
                 let d = directivity_of_body_vector(&directions.at(i, j));
                 correction.level_change_db(instant, &d, &mut source_change);
-                source_energy.clear();
-                source_energy.extend(source_change.iter().map(energy_factor));
+                // Every node's factors at once by the vectorised `10^{ΔL/10}` (a band
+                // count of library `exp` calls per node was a tenth of the kernel's time;
+                // its relative error is below 1e-6 for changes within ±20 dB).
+                source_change_f32.clear();
+                source_change_f32.extend(source_change.iter().map(|&x| x as f32));
+                source_energy.resize(source_change_f32.len(), 0.0);
+                energies_from_db_f32(&source_change_f32, &mut source_energy);
             }
             // Applied to the received bands: the emission's band b re-mapped by the Doppler
             // factor lands within one band of b, and the change is taken at b.
