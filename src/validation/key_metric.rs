@@ -36,7 +36,7 @@
 
 use super::ValidationError;
 use super::residuals::error_statistics;
-use crate::acoustics::levels::{db_from_energy, energy_from_db_exp as energy_from_db};
+use crate::acoustics::levels::{db_from_energy, energy_from_db_exp};
 use crate::database::{
     ConditionBlendRecord, ConditionBlendScore, DirectivitySample, KeyMetric, KeyMetricRecord,
     KeyMetricScore,
@@ -218,7 +218,7 @@ fn compared_energies(
     let measured = received_energy_of(s, band_energy, |b| blended[b].is_finite());
     let interpolated: f64 = (0..a.len())
         .filter(|&b| (s.levels_db[b] as f64).is_finite() && blended[b].is_finite())
-        .map(|b| energy_from_db(blended[b]) * a[b])
+        .map(|b| energy_from_db_exp(blended[b]) * a[b])
         .sum::<f64>()
         / spreading(s);
     (measured, interpolated)
@@ -396,7 +396,7 @@ fn a_weighted_band_energies(s: &DirectivitySample, a: &[f64], out: &mut Vec<f64>
     out.clear();
     out.extend(s.levels_db.iter().zip(a).map(|(&l, &ab)| {
         if l.is_finite() {
-            energy_from_db(l as f64) * ab
+            energy_from_db_exp(l as f64) * ab
         } else {
             f64::NAN
         }
