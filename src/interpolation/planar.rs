@@ -564,20 +564,13 @@ mod tests {
                 sorted(
                     tri.directed_edge(e)
                         .vertices()
-                        .iter()
                         .map(|x| x.fix().index())
-                        .collect(),
+                        .to_vec(),
                 ),
             ),
             PositionInTriangulation::OnFace(f) => (
                 2,
-                sorted(
-                    tri.face(f)
-                        .vertices()
-                        .iter()
-                        .map(|x| x.fix().index())
-                        .collect(),
-                ),
+                sorted(tri.face(f).vertices().map(|x| x.fix().index()).to_vec()),
             ),
             _ => (3, Vec::new()),
         }
