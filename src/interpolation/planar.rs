@@ -64,8 +64,8 @@ enum Kind {
         /// large again as the grid) is dropped once built.
         positions: Vec<[f64; 2]>,
         groups: Groups,
-        /// Hull edges as (vertex a, vertex b, position a, position b).
-        hull: Vec<(usize, usize, [f64; 2], [f64; 2])>,
+        /// Hull edges as (vertex a, vertex b), indices into `positions`.
+        hull: Vec<(usize, usize)>,
         grid: Box<TriangleGrid>,
     },
     Line {
@@ -133,11 +133,7 @@ impl PlanarIndex {
             let groups = Groups::from_assignment(&assignment, tri.num_vertices());
             let hull = tri
                 .convex_hull()
-                .map(|e| {
-                    let (a, b) = (e.from(), e.to());
-                    let (pa, pb) = (a.position(), b.position());
-                    (a.fix().index(), b.fix().index(), [pa.x, pa.y], [pb.x, pb.y])
-                })
+                .map(|e| (e.from().fix().index(), e.to().fix().index()))
                 .collect();
             let positions: Vec<[f64; 2]> = (0..tri.num_vertices())
                 .map(|i| {
@@ -296,7 +292,8 @@ impl PlanarIndex {
                     }
                     Located::Outside => {
                         let mut best = (f64::INFINITY, 0usize, 0usize, 0.0);
-                        for &(a, b, pa, pb) in hull {
+                        for &(a, b) in hull {
+                            let (pa, pb) = (positions[a], positions[b]);
                             let w = edge_weight(pa, pb, p);
                             let dx = p[0] - (pa[0] + w * (pb[0] - pa[0]));
                             let dy = p[1] - (pa[1] + w * (pb[1] - pa[1]));
@@ -326,8 +323,8 @@ impl PlanarIndex {
 
 /// Relative position of the projection of `p` onto the segment `a -> b`, clamped to [0, 1]
 /// (the weight of `b`): `((p - a) . (b - a)) / |b - a|^2`, the formula of spade's
-/// `project_point().relative_position()`, evaluated on the stored hull positions so that the
-/// hot path needs no handle look-up.
+/// `project_point().relative_position()`, evaluated on the kept vertex positions (spade's
+/// structure is not kept, [`Kind::Triangulated`]).
 fn edge_weight(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
     let d = [b[0] - a[0], b[1] - a[1]];
     let len2 = d[0] * d[0] + d[1] * d[1];
@@ -381,9 +378,11 @@ enum Located {
     Outside,
 }
 
-/// The barycentric coordinates `(λ1, λ2, λ3)` of `p` in the triangle `v` (spade's
-/// `FaceHandle::barycentric_interpolation`, term for term, so that a query decided here
-/// weighs exactly as spade's face would weigh it):
+/// The barycentric coordinates `(λ1, λ2, λ3)` of `p` in the triangle `v`: the solution of
+/// `p = λ1 v1 + λ2 v2 + λ3 v3`, `λ1 + λ2 + λ3 = 1` by Cramer's rule (C. Ericson,
+/// *Real-Time Collision Detection*, 2005, Sect. 3.4), written as spade's
+/// `FaceHandle::barycentric_interpolation` writes it, term for term, so that a query decided
+/// here weighs exactly as spade's face would weigh it:
 /// `λ1 = ((y2 − y3)(x − x3) + (x3 − x2)(y − y3)) / D`,
 /// `λ2 = ((y3 − y1)(x − x3) + (x1 − x3)(y − y3)) / D`, `λ3 = 1 − λ1 − λ2`,
 /// `D = (y2 − y3)(x1 − x3) + (x3 − x2)(y1 − y3)`.

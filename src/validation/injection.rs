@@ -538,9 +538,6 @@ pub fn pitch_history_deg(track: &[TrackSample], tau_s: f64) -> Vec<f64> {
     out
 }
 
-/// A standard normal deviate for `(seed, index)`: the Box–Muller transform
-/// `√(−2 ln u₁) cos(2π u₂)` (Box and Muller, *Ann. Math. Statist.* 29, 1958, 610-611) of
-/// two uniform draws of [`SplitMix64`].
 /// Stream of the `ground-flight` deviates (apart from the `microphone` driver's).
 const GROUND_FLIGHT_STREAM: u64 = 0x6772_6f75_6e64_2d66;
 
@@ -563,6 +560,9 @@ fn most_populated_ground(campaign: &Campaign) -> Option<String> {
         .map(|(l, _)| l)
 }
 
+/// A standard normal deviate for `(seed, index)`: the Box–Muller transform
+/// `√(−2 ln u₁) cos(2π u₂)` (Box and Muller, *Ann. Math. Statist.* 29, 1958, 610-611) of
+/// two uniform draws of [`SplitMix64`].
 fn standard_normal(seed: u64, index: u64) -> f64 {
     let mut rng = SplitMix64(seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15));
     let u1 = ((rng.next() >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
